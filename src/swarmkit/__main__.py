@@ -1,0 +1,5 @@
+import sys
+
+from swarmkit.cli import main
+
+sys.exit(main())

@@ -1,0 +1,105 @@
+"""What a case study is.
+
+A case study is declarative: it names its local-state space (with human-readable labels), its action set,
+the shape and meaning of its policy, how the original's data generation drew random policies, its controller
+(one of the engine's compiled controllers, with parameters) and its global fitness. The engine
+(:mod:`swarmkit.sim`) reads nothing else, so a new case study is one new module in this package that defines a
+module-level ``CASE``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from types import MappingProxyType
+from typing import Literal
+
+import numpy as np
+
+from swarmkit.errors import SwarmkitError
+
+PolicyKind = Literal["bernoulli", "categorical"]
+Agent = Literal["particle", "oriented"]
+Fitness = Literal["clusters", "food"]
+
+
+@dataclass(frozen=True)
+class CaseStudy:
+    """One case study of the paper (or a new one).
+
+    Attributes:
+        name: short name used everywhere (``"A"``, ``"B1"``...).
+        title: one-line description for reports.
+        controller: the engine's compiled controller this case runs (``"aggregation"``, ``"pfsm"``,
+            ``"forage"``).
+        agent: ``"particle"`` (global-frame velocity command, box-clipped at 1 m/s) or ``"oriented"``
+            (forward speed clipped at 0.5 m/s plus an unclipped yaw rate).
+        state_labels: one label per local state, index = state id.
+        action_labels: one label per action, index = action id.
+        policy_kind: ``"bernoulli"`` when ``n_actions == 1`` and ``policy[s, 0]`` is the probability of taking
+            the single action in state ``s`` (not taking it is the alternative); ``"categorical"`` when each
+            row of the policy is a probability distribution over the actions.
+        policy_meaning: what ``policy[s, a]`` means, in words.
+        fitness: global fitness F_g: ``"clusters"`` (n / number of connected clusters, link < 1.8 m) or
+            ``"food"`` (nest food level minus its initial value).
+        params: controller parameters (defaults; a config may override them with :meth:`with_params`).
+        duration: default simulated time T [s] of training and benchmark runs.
+        train_max_robots: training swarm sizes are uniform on 1..train_max_robots.
+        benchmark_robots: swarm size of the benchmark runs.
+        model1_hidden: hidden-layer width of Model 1 (paper Table 1).
+        model1_lr: Adam learning rate of Model 1 (paper Table 1).
+    """
+
+    name: str
+    title: str
+    controller: str
+    agent: Agent
+    state_labels: tuple[str, ...]
+    action_labels: tuple[str, ...]
+    policy_kind: PolicyKind
+    policy_meaning: str
+    fitness: Fitness
+    params: Mapping[str, float] = field(default_factory=dict)
+    duration: float = 200.0
+    train_max_robots: int = 30
+    benchmark_robots: int = 30
+    model1_hidden: int = 30
+    model1_lr: float = 1e-5
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
+        if self.policy_kind == "bernoulli" and self.n_actions != 1:
+            raise ValueError(f"case {self.name}: a bernoulli policy has exactly one action")
+
+    @property
+    def n_states(self) -> int:
+        return len(self.state_labels)
+
+    @property
+    def n_actions(self) -> int:
+        return len(self.action_labels)
+
+    @property
+    def policy_shape(self) -> tuple[int, int]:
+        return (self.n_states, self.n_actions)
+
+    def random_policy(self, rng: np.random.Generator) -> np.ndarray:
+        """A random policy drawn as the original's data generation did.
+
+        Entries are i.i.d. U[0, 1); for a categorical policy each row is then divided by its sum (which is
+        *not* uniform on the simplex: a fidelity row). Returns float64 of shape :attr:`policy_shape`.
+        """
+        policy = rng.random(self.policy_shape)
+        if self.policy_kind == "categorical":
+            policy /= policy.sum(axis=1, keepdims=True)
+        return policy
+
+    def with_params(self, **overrides: float) -> CaseStudy:
+        """A copy with some controller parameters changed; unknown names are rejected."""
+        unknown = sorted(set(overrides) - set(self.params))
+        if unknown:
+            raise SwarmkitError(
+                f"case {self.name}: unknown controller parameter(s) {', '.join(unknown)}; "
+                f"expected one of {', '.join(sorted(self.params))}"
+            )
+        return replace(self, params={**self.params, **overrides})

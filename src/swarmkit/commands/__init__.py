@@ -1,0 +1,1 @@
+"""Sub-commands of the ``swarmkit`` CLI, one module each (see :mod:`swarmkit.cli`)."""

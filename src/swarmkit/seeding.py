@@ -1,0 +1,48 @@
+"""The seeding contract.
+
+Every run's randomness derives from ``(root_seed, case, dataset, run_index)`` through
+:class:`numpy.random.SeedSequence`, so a run's result depends only on those four values: not on how runs
+are batched, sharded over jobs, or spread over threads.
+
+A run's sequence is split into independent child streams with fixed roles (:data:`STREAMS`), so that adding
+a draw to one stage (say, the arena generator) never shifts the draws of another (say, the spawn positions).
+"""
+
+from __future__ import annotations
+
+import zlib
+
+import numpy as np
+
+#: Roles of the child streams of one run, in spawn order. Never reorder: append only.
+STREAMS = ("policy", "arena", "spawn", "engine", "swarm_size")
+
+
+def stable_id(name: str) -> int:
+    """A stable 32-bit integer for a name (Python's ``hash`` is salted per process)."""
+    return zlib.crc32(name.encode("utf-8"))
+
+
+def run_seed(root_seed: int, case: str, dataset: str, run_index: int) -> np.random.SeedSequence:
+    """The seed sequence of one run of one dataset of one case."""
+    if root_seed < 0:
+        raise ValueError(f"root seed must be a non-negative integer, got {root_seed}")
+    return np.random.SeedSequence(root_seed, spawn_key=(stable_id(case), stable_id(dataset), int(run_index)))
+
+
+def run_streams(seq: np.random.SeedSequence) -> dict[str, np.random.SeedSequence]:
+    """The named child streams of a run's seed sequence (see :data:`STREAMS`)."""
+    return dict(zip(STREAMS, seq.spawn(len(STREAMS)), strict=True))
+
+
+def rng(seq: np.random.SeedSequence) -> np.random.Generator:
+    """A numpy Generator (PCG64) on a seed sequence."""
+    return np.random.Generator(np.random.PCG64(seq))
+
+
+def engine_state(seq: np.random.SeedSequence) -> np.ndarray:
+    """Initial state (4 x uint64, never all zero) of the engine's in-kernel xoshiro256** generator."""
+    state = seq.generate_state(4, dtype=np.uint64)
+    if not state.any():
+        state[0] = np.uint64(0x9E3779B97F4A7C15)
+    return state

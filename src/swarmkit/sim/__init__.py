@@ -1,0 +1,1 @@
+"""The simulator: compiled, batched, deterministic (see DESIGN.md §2)."""
