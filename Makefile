@@ -1,0 +1,41 @@
+# Two entry points for a fresh machine (see README.md):
+#   make reproduce   set up .venv and run the main job (snakemake -j2 reproduce-paper, config/config.yaml)
+#   make test        set up .venv and run the test suite
+VENV ?= .venv
+PY := $(VENV)/bin/python
+# torch first: on the project's machines this pin takes a local CPU build; elsewhere it comes from the registry.
+TORCH_SPEC ?= torch==2.13.0
+JOBS ?= 2
+
+.PHONY: setup test test-all reproduce tiny lint bench clean
+
+setup: $(VENV)/.installed
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "$(TORCH_SPEC)"
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $@
+
+test: setup
+	$(VENV)/bin/pytest
+
+test-all: setup
+	$(VENV)/bin/pytest -m ""
+
+reproduce: setup
+	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) reproduce-paper
+
+tiny: setup
+	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) --configfile config/test.yaml reproduce-paper
+
+lint: setup
+	$(VENV)/bin/ruff check src tests benchmarks
+	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake --lint
+
+bench: setup
+	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
+
+clean:
+	rm -rf results .snakemake
