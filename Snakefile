@@ -1,0 +1,38 @@
+# swarmkit workflow: every figure (4-12) and Table 2 of Coppola et al. (2020), per case study.
+#
+#   snakemake -j2 reproduce-paper            everything, paper scale (config/config.yaml)
+#   snakemake -j2 case_B2                    one case study
+#   snakemake -j2 fig7                       one figure type, every case
+#   snakemake -j2 --configfile config/test.yaml reproduce-paper    the tiny CI configuration
+#
+# Rules are thin: each calls one `swarmkit <step>` command. See README.md and docs/workflow.md.
+
+from snakemake.utils import min_version
+
+min_version("8.10")
+
+
+configfile: "config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/simulate.smk"
+include: "workflow/rules/model1.smk"
+include: "workflow/rules/model2.smk"
+include: "workflow/rules/optimize.smk"
+include: "workflow/rules/benchmark.smk"
+include: "workflow/rules/figures.smk"
+
+
+localrules:
+    reproduce_paper,
+    summary,
+
+
+rule reproduce_paper:
+    """The main job: every figure and report of every configured case, and the summary page."""
+    input:
+        all_case_outputs(CASES),
+        f"{RESULTS}/index.md",
+    output:
+        touch("reproduce-paper"),

@@ -1,0 +1,54 @@
+# swarmkit: paper-scale configuration (the default of `snakemake -j2 reproduce-paper`).
+# Every key is validated against workflow/schemas/config.schema.yaml at start-up: an unknown or mistyped key
+# fails before any job runs. Seeds of every run and every optimiser derive from `root_seed`, so results do not
+# depend on -j, shard counts or execution order.
+
+root_seed: 2020
+
+# Case studies to run (each is a module under src/swarmkit/cases/).
+cases: [A, B1, B2, C]
+
+# Per-case overrides. Any key left out takes the case module's default.
+#   duration: simulated time T [s] of training, validation and benchmark runs (A/B: 200, C: 500)
+#   train_max_robots: training swarm sizes are U{1..train_max_robots} (A/B: 30, C: 20)
+#   benchmark_robots: swarm size of benchmark runs (A/B: 30, C: 20)
+#   params: controller parameters (see docs/fidelity.md and src/swarmkit/cases/<case>.py)
+case_overrides:
+  A: {}
+  B1: {}
+  B2: {}
+  C: {}
+
+# The four datasets of every case (paper: 500 training runs; VS1-VS3 100 runs each).
+datasets:
+  train: {runs: 500, arena: square20, shards: 4}
+  vs1: {runs: 100, arena: square20, shards: 1}
+  vs2: {runs: 100, arena: square10, shards: 1}
+  vs3: {runs: 100, arena: random, shards: 1}
+
+# Model 1 (micro-macro network). hidden/lr default to the paper's Table 1 per case.
+model1:
+  epochs: 1            # passes over each training run in turn (streaming)
+  batch_size: 32
+  record_every: 10     # learning-curve point every this many training runs
+  threads: 2
+
+# Desired states S_des: "auto" = exhaustive when N <= 20, else DEAP GA.
+desired:
+  method: auto
+
+# PageRank policy optimisation (DEAP GA, the original's sizes).
+optimize:
+  population: 20
+  generations: 500
+  epsilon: 0.0         # lower bound on every policy entry (the paper's Remark); 0 = none, as the paper
+
+# Benchmarks (Figs. 7-8): square20, case.benchmark_robots robots, case duration.
+benchmark:
+  runs: 100                 # runs of the PR-optimised (and evolved) policy
+  random_policies: 100      # random policies
+  runs_per_random_policy: 1
+
+# Figures: file formats written for every figure.
+figures:
+  formats: [png, pdf]

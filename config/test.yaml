@@ -1,0 +1,30 @@
+# Tiny configuration for CI: the whole DAG end to end in a few minutes on 2 cores.
+root_seed: 7
+cases: [A, B1, B2, C]
+case_overrides:
+  A: {duration: 20}
+  B1: {duration: 20}
+  B2: {duration: 20}
+  C: {duration: 40, train_max_robots: 8, benchmark_robots: 8}
+datasets:
+  train: {runs: 12, arena: square20, shards: 2}
+  vs1: {runs: 4, arena: square20, shards: 1}
+  vs2: {runs: 4, arena: square10, shards: 1}
+  vs3: {runs: 4, arena: random, shards: 1}
+model1:
+  epochs: 1
+  batch_size: 16
+  record_every: 4
+  threads: 1
+desired:
+  method: auto
+optimize:
+  population: 8
+  generations: 10
+  epsilon: 0.0
+benchmark:
+  runs: 4
+  random_policies: 4
+  runs_per_random_policy: 1
+figures:
+  formats: [png, pdf]

@@ -1,0 +1,95 @@
+# Helpers shared by the rules: configuration validation, per-case settings, output paths.
+
+import json
+from pathlib import Path
+
+from snakemake.utils import validate
+
+from swarmkit.cases import CASES as KNOWN_CASES
+
+validate(config, schema="../schemas/config.schema.yaml")
+
+RESULTS = "results"
+CASES = list(config["cases"])
+_unknown = [c for c in CASES if c not in KNOWN_CASES]
+if _unknown:
+    raise ValueError(
+        f"config key 'cases': unknown case(s) {', '.join(_unknown)}; expected some of {', '.join(KNOWN_CASES)}"
+    )
+for _c in config.get("case_overrides", {}):
+    if _c not in KNOWN_CASES:
+        raise ValueError(f"config key 'case_overrides.{_c}': unknown case; expected one of {', '.join(KNOWN_CASES)}")
+DATASETS = ["train", "vs1", "vs2", "vs3"]
+VALIDATION_SETS = ["vs1", "vs2", "vs3"]
+TABLES = ["runs", "log", "transitions"]
+#: Pairs of cases with the same local-state space whose Model 1 is cross-validated (paper Fig. 4).
+CROSS_PAIRS = {"B1": "B2", "B2": "B1"}
+
+
+wildcard_constraints:
+    case="|".join(KNOWN_CASES),
+    dataset="|".join(DATASETS),
+    shard=r"\d+",
+
+
+def case_setting(case, key):
+    """A case's setting: the config's override, else the case module's default."""
+    override = config.get("case_overrides", {}).get(case, {})
+    if key in override:
+        return override[key]
+    return getattr(KNOWN_CASES[case], key)
+
+
+def case_params_args(case):
+    """`--param name=value` arguments for the case's controller-parameter overrides."""
+    params = config.get("case_overrides", {}).get(case, {}).get("params", {})
+    return " ".join(f"--param {k}={v}" for k, v in sorted(params.items()))
+
+
+def dataset_setting(dataset, key, default=None):
+    return config["datasets"][dataset].get(key, default)
+
+
+def n_shards(dataset):
+    return int(dataset_setting(dataset, "shards", 1))
+
+
+def dataset_dir(case, dataset):
+    return f"{RESULTS}/{case}/data/{dataset}"
+
+
+def dataset_tables(case, dataset):
+    return [f"{dataset_dir(case, dataset)}/{t}.parquet" for t in TABLES]
+
+
+def cross_case(case):
+    other = CROSS_PAIRS.get(case)
+    return other if other in CASES else None
+
+
+def figure(case, name):
+    return f"{RESULTS}/{case}/figures/{name}.png"
+
+
+FIGURES = {
+    "fig4": "fig4_learning_curve",
+    "fig5": "fig5_prediction",
+    "fig6": "fig6_model_convergence",
+    "fig7": "fig7_benchmark_box",
+    "fig8": "fig8_benchmark_curves",
+    "fig9": "fig9_pagerank_original",
+    "fig10": "fig10_pagerank_change",
+}
+
+
+def case_outputs(case):
+    """Every product of one case study."""
+    return [figure(case, name) for name in FIGURES.values()] + [
+        f"{RESULTS}/{case}/verification.md",
+        f"{RESULTS}/{case}/verification.json",
+        f"{RESULTS}/{case}/policy_pr.yaml",
+    ]
+
+
+def all_case_outputs(cases):
+    return [path for case in cases for path in case_outputs(case)]

@@ -1,0 +1,17 @@
+# Model 2 (transition model) and its convergence over training runs (Fig. 6).
+
+
+rule model2:
+    """Per-action and environment transition counts summed over the training runs; alpha."""
+    input:
+        lambda w: dataset_tables(w.case, "train"),
+    output:
+        model=f"{RESULTS}/{{case}}/model2/model2.json",
+        convergence=f"{RESULTS}/{{case}}/model2/convergence.parquet",
+    log:
+        f"{RESULTS}/{{case}}/logs/model2.log",
+    params:
+        data=lambda w: dataset_dir(w.case, "train"),
+    shell:
+        "swarmkit model2 --dataset {params.data} --out {output.model}"
+        " --convergence-out {output.convergence} 2> {log}"
