@@ -1,0 +1,51 @@
+"""Argument helpers shared by the sub-commands."""
+
+from __future__ import annotations
+
+import argparse
+
+from swarmkit.cases import get_case
+from swarmkit.cases.base import CaseStudy
+from swarmkit.errors import SwarmkitError
+
+
+def add_case_arguments(parser: argparse.ArgumentParser) -> None:
+    """The positional CASE and repeatable ``--param name=value`` controller-parameter overrides."""
+    parser.add_argument("case", help="case study (A, B1, B2, C)")
+    parser.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=VALUE",
+        help="override a controller parameter of the case (repeatable), e.g. --param decision_period=41",
+    )
+
+
+def resolve_case(args: argparse.Namespace) -> CaseStudy:
+    """The case named by ``args.case`` with ``args.param`` overrides applied."""
+    case = get_case(args.case)
+    overrides: dict[str, float] = {}
+    for item in args.param or []:
+        name, sep, value = item.partition("=")
+        if not sep or not name:
+            raise SwarmkitError(f"--param {item!r}: expected NAME=VALUE")
+        try:
+            overrides[name.strip()] = float(value)
+        except ValueError:
+            raise SwarmkitError(f"--param {item!r}: value {value!r} is not a number") from None
+    return case.with_params(**overrides) if overrides else case
+
+
+def add_threads_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--threads", type=int, default=None, help="simulation threads (default: all cores)")
+
+
+def set_threads(n: int | None) -> None:
+    """Limit numba's worker threads (the engine parallelises over runs)."""
+    if n is None:
+        return
+    if n < 1:
+        raise SwarmkitError(f"--threads must be >= 1, got {n}")
+    import numba
+
+    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))

@@ -1,0 +1,23 @@
+"""``swarmkit summary``: the Markdown page that shows every figure and Table 2, per case study."""
+
+from __future__ import annotations
+
+import argparse
+
+NAME = "summary"
+HELP = "write the summary page (results/index.md) listing every figure and verification report"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--results", default="results", help="results folder (default: results)")
+    parser.add_argument("--out", default=None, help="output Markdown file (default: RESULTS/index.md)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from swarmkit.plots.summary import write_index
+
+    out = Path(args.out) if args.out else Path(args.results) / "index.md"
+    write_index(Path(args.results), out)
+    return 0
