@@ -1,0 +1,26 @@
+"""``swarmkit model2``: sum a dataset's transition counts into Model 2 (the transition model)."""
+
+from __future__ import annotations
+
+import argparse
+
+NAME = "model2"
+HELP = "build Model 2 (transition model) from a dataset's transition counts"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--dataset", required=True, help="dataset folder (runs, log, transitions)")
+    parser.add_argument("--out", required=True, help="model file (JSON; the counts go beside it as .npz)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from swarmkit.model2 import build_model2
+
+    model = build_model2(args.dataset, args.out)
+    info = model.unobserved
+    print(
+        f"model2: case {model.case}, {model.n_runs_} runs, {int(model.counts_actions_.sum())} action and "
+        f"{int(model.counts_env_.sum())} environment transitions; "
+        + (f"no information on state(s) {', '.join(map(str, info))}" if info else "every state observed")
+    )
+    return 0

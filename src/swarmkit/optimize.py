@@ -1,0 +1,291 @@
+"""Model-based policy optimisation: a genetic algorithm that maximises F_pr (paper section
+"Model-based policy optimization").
+
+The GA is the original's (``original-pipeline.md`` §4.3), built from DEAP's operators:
+
+* genome: the policy, flat and row-major (gene ``s·M + k`` is ``π(s, a_k)``), genes i.i.d. U[0, 1);
+* population 20, 500 generations;
+* ``selTournament(tournsize=3)``; ``cxUniform(indpb=0.1)`` on consecutive pairs with probability 0.5;
+  ``mutPolynomialBounded(eta=0.1, low=0, up=1, indpb=0.1)`` with probability 0.2;
+* every offspring re-evaluated, the whole population replaced (no elitism).
+
+Two things are added, as DESIGN.md §4 asks: a **hall of fame**, so the best policy ever evaluated is returned
+(the original returned the best of the final population, which without elitism can be worse than one seen
+earlier), and the optional lower bound **ε** of the paper's Remark (every policy entry ≥ ε; 0 = off, as in
+the paper's experiments). States that never occur in the training counts are not optimised: their rows of
+the returned policy are the training (mean random) policy.
+
+Randomness: DEAP's operators draw from Python's global :mod:`random`. It is seeded from ``seed`` for the
+run and the caller's state is restored afterwards, so a run is reproducible and leaves no trace on other
+users of :mod:`random` (not thread-safe: do not run two optimisations in threads of one process).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from deap import base, tools
+
+from swarmkit.errors import SwarmkitError
+from swarmkit.model2 import TransitionModel, mean_random_policy
+from swarmkit.pagerank import FprEvaluator, check_epsilon
+
+#: The original's GA settings (original-pipeline.md §4.3).
+POPULATION = 20
+GENERATIONS = 500
+TOURNAMENT_SIZE = 3
+P_CROSSOVER = 0.5
+CX_INDPB = 0.1
+P_MUTATION = 0.2
+MUT_ETA = 0.1
+MUT_INDPB = 0.1
+
+
+class _Fitness(base.Fitness):
+    weights = (1.0,)
+
+
+class _Individual(list):
+    """A genome (list of floats) with a DEAP fitness; a private class, so no global ``creator`` state."""
+
+    def __init__(self, genes: Iterable[float] = ()) -> None:
+        super().__init__(genes)
+        self.fitness = _Fitness()
+
+
+def _clone(ind: _Individual) -> _Individual:
+    """Shallow copy of the genes plus the fitness: what ``toolbox.clone`` (a deepcopy) does, ~20x faster."""
+    new = _Individual(ind)
+    if ind.fitness.valid:
+        new.fitness.values = ind.fitness.values
+    return new
+
+
+@dataclass
+class OptimizationResult:
+    """Outcome of :func:`optimize_policy`.
+
+    Attributes:
+        policy: (N, M) the best policy ever evaluated (hall of fame), decoded (ε applied; rows of states
+            without information set to the training policy).
+        fitness: F_pr of ``policy``.
+        initial_policy: the reference policy (the training model's mean random policy).
+        initial_fitness: F_pr of ``initial_policy``.
+        logbook: one dict per generation (0 = the initial population): gen, nevals, max, mean, std, min of
+            the population's F_pr.
+        desired: desired states used (observed ones); dropped_desired: desired states without information.
+        unobserved: states without information (not optimised).
+        seed, population, generations, epsilon: the settings used.
+    """
+
+    policy: np.ndarray
+    fitness: float
+    initial_policy: np.ndarray
+    initial_fitness: float
+    logbook: list[dict[str, float]]
+    desired: list[int]
+    dropped_desired: list[int]
+    unobserved: list[int]
+    seed: int
+    population: int
+    generations: int
+    epsilon: float
+    case: str | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready record of the run (settings, F_pr before/after, logbook), stored beside the policy."""
+        return {
+            "case": self.case,
+            "seed": self.seed,
+            "population": self.population,
+            "generations": self.generations,
+            "epsilon": self.epsilon,
+            "desired": self.desired,
+            "dropped_desired": self.dropped_desired,
+            "unobserved": self.unobserved,
+            "fpr_initial": self.initial_fitness,
+            "fpr_best": self.fitness,
+            "logbook": self.logbook,
+            **self.extra,
+        }
+
+
+def _seed_int(seed: int | np.random.SeedSequence) -> int:
+    if isinstance(seed, np.random.SeedSequence):
+        return int.from_bytes(seed.generate_state(4, dtype=np.uint64).tobytes(), "little")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or int(seed) < 0:
+        raise SwarmkitError(f"seed {seed!r} must be a non-negative integer")
+    return int(seed)
+
+
+def optimize_policy(
+    model: TransitionModel,
+    desired: Iterable[int] | np.ndarray,
+    *,
+    seed: int | np.random.SeedSequence,
+    population: int = POPULATION,
+    generations: int = GENERATIONS,
+    epsilon: float = 0.0,
+    progress: bool = True,
+) -> OptimizationResult:
+    """Find the policy that maximises F_pr under ``model`` for ``desired`` (the original's GA + hall of fame).
+
+    ``epsilon`` > 0 bounds every policy entry from below (bernoulli: genes clipped to [ε, 1]; categorical:
+    normalised rows mixed with the uniform row, ``(1 − Mε)·row + ε``). Same seed → identical result.
+    """
+    if population < 2:
+        raise SwarmkitError(f"population {population} is too small; expected at least 2")
+    if generations < 0:
+        raise SwarmkitError(f"generations {generations} must be >= 0")
+    check_epsilon(epsilon, model.n_actions_)
+    ev = FprEvaluator(model, desired, epsilon=epsilon)
+    n, m = model.n_states_, model.n_actions_
+    seed_int = _seed_int(seed)
+
+    def evaluate(pop: list[_Individual]) -> np.ndarray:
+        fit = ev.genomes(np.array(pop, dtype=np.float64))
+        for ind, f in zip(pop, fit, strict=True):
+            ind.fitness.values = (float(f),)
+        return fit
+
+    logbook = tools.Logbook()
+    logbook.header = ["gen", "nevals", "max", "mean", "std", "min"]
+
+    def record(gen: int, fit: np.ndarray) -> None:
+        logbook.record(
+            gen=gen,
+            nevals=len(fit),
+            max=float(fit.max()),
+            mean=float(fit.mean()),
+            std=float(fit.std()),
+            min=float(fit.min()),
+        )
+
+    hof = tools.HallOfFame(1, similar=lambda a, b: list(a) == list(b))
+    saved_state = random.getstate()
+    try:
+        random.seed(seed_int)
+        pop = [_Individual(random.random() for _ in range(n * m)) for _ in range(population)]
+        record(0, evaluate(pop))
+        hof.update(pop)
+        bar = None
+        if progress:
+            from tqdm import tqdm
+
+            bar = tqdm(total=generations, desc="PageRank GA", unit="gen", leave=False)
+        for gen in range(1, generations + 1):
+            offspring = [_clone(i) for i in tools.selTournament(pop, len(pop), tournsize=TOURNAMENT_SIZE)]
+            for a, b in zip(offspring[::2], offspring[1::2], strict=False):
+                if random.random() < P_CROSSOVER:
+                    tools.cxUniform(a, b, indpb=CX_INDPB)
+            for mutant in offspring:
+                if random.random() < P_MUTATION:
+                    tools.mutPolynomialBounded(mutant, eta=MUT_ETA, low=0.0, up=1.0, indpb=MUT_INDPB)
+            # Full re-evaluation of every offspring, as the original (F_pr is deterministic, so this only
+            # costs time; kept so the loop is the original's for any fitness).
+            for ind in offspring:
+                del ind.fitness.values
+            pop[:] = offspring
+            fit = evaluate(pop)
+            record(gen, fit)
+            hof.update(pop)
+            if bar is not None:
+                bar.update(1)
+                if gen % 25 == 0:
+                    bar.set_postfix(best=f"{hof[0].fitness.values[0]:.4f}")
+        if bar is not None:
+            bar.close()
+    finally:
+        random.setstate(saved_state)
+
+    best = ev.decode(np.asarray(hof[0], dtype=np.float64))
+    unobserved = model.unobserved
+    default = np.clip(mean_random_policy(n, m), epsilon, 1.0)
+    if unobserved:
+        best[unobserved] = default[unobserved]
+    best_fit = ev(best)
+    hof_fit = hof[0].fitness.values[0]
+    if not math.isclose(best_fit, hof_fit, rel_tol=1e-9, abs_tol=1e-12):  # pragma: no cover - invariant
+        raise RuntimeError(f"decoded best policy has F_pr {best_fit}, its genome had {hof_fit}")
+    initial = mean_random_policy(n, m)
+    return OptimizationResult(
+        policy=best,
+        fitness=best_fit,
+        initial_policy=initial,
+        initial_fitness=ev(initial),
+        logbook=[dict(r) for r in logbook],
+        desired=[int(s) for s in ev.desired],
+        dropped_desired=[int(s) for s in ev.dropped],
+        unobserved=unobserved,
+        seed=seed_int,
+        population=population,
+        generations=generations,
+        epsilon=float(epsilon),
+        case=model.case,
+    )
+
+
+def optimize_files(
+    model_path: str | os.PathLike[str],
+    desired_path: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    seed: int,
+    epsilon: float = 0.0,
+    population: int = POPULATION,
+    generations: int = GENERATIONS,
+    log_path: str | os.PathLike[str] | None = None,
+    progress: bool = True,
+) -> OptimizationResult:
+    """The ``swarmkit optimize`` step: Model 2 file + desired-state file → optimised policy file.
+
+    Everything is read and validated, and the optimisation finished, before anything is written; the
+    policy (and the optional JSON log with F_pr and the logbook) are written atomically.
+    """
+    import json
+
+    from swarmkit.model2 import atomic_write_text
+    from swarmkit.pagerank import read_desired
+    from swarmkit.policy import Policy, write_policy
+
+    model = TransitionModel.load(model_path)
+    if model.case is None:
+        raise SwarmkitError(f"model file {model_path} names no case; rebuild it with 'swarmkit model2'")
+    desired = read_desired(desired_path, model.case)
+    result = optimize_policy(
+        model,
+        desired,
+        seed=seed,
+        population=population,
+        generations=generations,
+        epsilon=epsilon,
+        progress=progress,
+    )
+    policy = Policy(
+        model.case,
+        result.policy,
+        {
+            "source": "pagerank-optimised",
+            "model2": os.fspath(model_path),
+            "desired": [int(s) for s in desired],
+            "seed": int(seed),
+            "epsilon": float(epsilon),
+            "population": population,
+            "generations": generations,
+            "fpr_initial": result.initial_fitness,
+            "fpr_best": result.fitness,
+        },
+    )
+    if log_path is not None:
+        text = json.dumps(result.summary(), indent=2) + "\n"
+    write_policy(out, policy)
+    if log_path is not None:
+        atomic_write_text(log_path, text)
+    return result
