@@ -1,0 +1,20 @@
+"""``swarmkit combine``: concatenate the shards of a dataset into one dataset folder."""
+
+from __future__ import annotations
+
+import argparse
+
+NAME = "combine"
+HELP = "combine the shard folders of one dataset into a dataset (byte-identical to a single job's)"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", required=True, help="output dataset folder")
+    parser.add_argument("shards", nargs="+", metavar="SHARD_DIR", help="the shard folders (any order)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from swarmkit.dataset import combine_datasets
+
+    combine_datasets(args.out, args.shards)
+    return 0
