@@ -148,3 +148,17 @@ def test_policy_show_bad_file_exits_2(tmp_path, capsys):
     assert main(["policy", "show", str(bad)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("swarmkit policy: error:") and str(bad) in err[0]
+
+
+def test_the_example_in_docs_formats_is_a_valid_policy_file(tmp_path):
+    """docs/formats.md shows a policy file: it must read, and write back byte for byte."""
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "docs" / "formats.md").read_text(encoding="utf-8")
+    example = re.search(r"```yaml\n(.*?)```", text, re.S).group(1)
+    path = tmp_path / "example.yaml"
+    path.write_text(example, encoding="utf-8")
+    policy = read_policy(path, case="A")
+    write_policy(tmp_path / "again.yaml", policy)
+    assert (tmp_path / "again.yaml").read_text(encoding="utf-8") == example
