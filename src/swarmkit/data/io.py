@@ -36,10 +36,11 @@ from swarmkit.errors import SwarmkitError
 ROW_GROUP_ROWS = 1 << 20
 
 #: Writer options; every one is fixed so the bytes are reproducible (pyarrow writes no timestamps).
+#: Dictionary encoding only for string columns (see :func:`_dictionary_columns`): on the log's float columns
+#: it never pays and made writing 3x slower and files 40 % larger (measured on a 64-run batch of case A).
 _WRITE_OPTIONS: dict[str, Any] = {
     "compression": "zstd",
-    "compression_level": 3,
-    "use_dictionary": True,
+    "compression_level": 1,
     "write_statistics": True,
     "version": "2.6",
     "data_page_version": "1.0",
@@ -120,6 +121,11 @@ def conform(table_name: str, table: TableLike) -> pa.Table:
     return pa.Table.from_arrays(columns, schema=schema)
 
 
+def _dictionary_columns(schema: pa.Schema) -> list[str] | bool:
+    names = [f.name for f in schema if pa.types.is_string(f.type)]
+    return names or False
+
+
 class TableWriter:
     """Streams rows of one table into a Parquet file in row groups of exactly :data:`ROW_GROUP_ROWS` rows.
 
@@ -143,7 +149,9 @@ class TableWriter:
         self.rows_written = 0
         self._buffer: list[pa.Table] = []
         self._buffered = 0
-        self._writer = pq.ParquetWriter(str(path), self.schema, **_WRITE_OPTIONS)
+        self._writer = pq.ParquetWriter(
+            str(path), self.schema, use_dictionary=_dictionary_columns(self.schema), **_WRITE_OPTIONS
+        )
 
     def write(self, table: TableLike) -> None:
         """Append rows (cast to the table's schema; a SwarmkitError if they do not fit it)."""
