@@ -197,6 +197,15 @@ def test_convergence_ends_at_zero_and_matches_running_estimate():
     assert set(only0.entries[:, 0].tolist()) == {0}
     with pytest.raises(SwarmkitError):
         convergence(c, action=5)
+    with_env = convergence(c, environment=True)
+    final_e = TransitionModel().fit(c).E_
+    assert (with_env.entries[:, 0] == -1).sum() == int((final_e > 0).sum())
+    frame = with_env.to_frame()
+    assert len(frame) == 10 * len(with_env.entries)
+    row = frame[
+        (frame.runs_seen == 3) & (frame.action == k) & (frame.from_state == i) & (frame.to_state == j)
+    ]
+    assert row["diff"].item() == pytest.approx(three - final[k, i, j])
 
 
 @settings(max_examples=30, deadline=None)

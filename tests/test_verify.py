@@ -247,13 +247,29 @@ def _write_dataset(folder, case: str, counts: np.ndarray) -> None:
     write_table(folder / "transitions.parquet", "transitions", trans, config=config)
 
 
+def test_cli_defaults_match_library():
+    from swarmkit import optimize
+    from swarmkit import verify as v
+    from swarmkit.commands import optimize as opt_cmd
+    from swarmkit.commands import verify as ver_cmd
+
+    assert (opt_cmd.POPULATION, opt_cmd.GENERATIONS) == (optimize.POPULATION, optimize.GENERATIONS)
+    assert (ver_cmd.STATIC_TOL, ver_cmd.EDGE_TOL) == (v.STATIC_TOL, v.EDGE_TOL)
+
+
 def test_cli_model2_optimize_verify_end_to_end(tmp_path, capsys):
     model, _ = table2a_model()
     per_run = np.stack([np.stack([model.counts_actions_[0], model.counts_env_])] * 3)
     _write_dataset(tmp_path / "train", "A", per_run)
     m2 = tmp_path / "model2.json"
-    assert main(["model2", "--dataset", str(tmp_path / "train"), "--out", str(m2)]) == 0
+    conv = tmp_path / "convergence.parquet"
+    argv = ["model2", "--dataset", str(tmp_path / "train"), "--out", str(m2), "--convergence-out", str(conv)]
+    assert main(argv) == 0
     assert "no information on state(s) 6, 7" in capsys.readouterr().out
+    table = pd.read_parquet(conv)
+    assert list(table.columns) == ["runs_seen", "action", "from_state", "to_state", "diff"]
+    assert set(table["runs_seen"]) == {1, 2, 3}
+    assert np.allclose(table["diff"], 0.0)  # three identical runs: the estimate never moves
     loaded = TransitionModel.load(m2, case="A")
     np.testing.assert_array_equal(loaded.counts_actions_[0], 3 * model.counts_actions_[0])
     des = tmp_path / "desired.json"
@@ -267,12 +283,16 @@ def test_cli_model2_optimize_verify_end_to_end(tmp_path, capsys):
     p = read_policy(pol, case="A")
     assert p.metadata["fpr_best"] >= p.metadata["fpr_initial"]
     assert json.loads(log.read_text())["logbook"][0]["gen"] == 0
-    md, js, pr = tmp_path / "t2.md", tmp_path / "t2.json", tmp_path / "pr.json"
+    md, js, pr = tmp_path / "t2.md", tmp_path / "t2.json", tmp_path / "pagerank_analysis.csv"
     vargs = ["verify", "--model2", str(m2), "--policy", str(pol), "--desired", str(des)]
-    assert main([*vargs, "--out-md", str(md), "--out-json", str(js), "--out-pagerank", str(pr)]) == 0
+    assert main([*vargs, "--out-md", str(md), "--out-json", str(js), "--pagerank-out", str(pr)]) == 0
     assert "| P 1 |" in md.read_text()
     assert json.loads(js.read_text())["case"] == "A"
-    assert len(json.loads(pr.read_text())["delta"]) == 8
+    frame = pd.read_csv(pr)
+    assert len(frame) == 8
+    for col in ("state", "label", "desired", "pagerank_H", "pagerank_E", "delta"):  # what Figs. 9-10 read
+        assert col in frame.columns
+    assert frame["desired"].tolist() == [False, True, True, True, True, True, False, False]
 
     # bad inputs: one clear error each (exit 2, one line), nothing overwritten
     before = {f: f.read_bytes() for f in (pol, md, js)}

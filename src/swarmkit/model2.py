@@ -354,6 +354,13 @@ class TransitionModel:
         model._derive()
         return model
 
+    @staticmethod
+    def convergence(
+        counts: np.ndarray, action: int | None = None, *, environment: bool = False
+    ) -> Convergence:
+        """Fig. 6 data for per-run ``counts``; see :func:`swarmkit.model2.convergence`."""
+        return convergence(counts, action, environment=environment)
+
     def __repr__(self) -> str:
         if not hasattr(self, "A_"):
             return f"TransitionModel(case={self.case!r})"
@@ -371,55 +378,90 @@ class Convergence:
     Attributes:
         runs: (n_runs,) 1, 2, ..., n_runs: number of training runs summed.
         diff: (n_runs, n_entries) estimate after ``runs[i]`` runs minus the final estimate.
-        entries: (n_entries, 3) int: (action, from, to) of each column.
+        entries: (n_entries, 3) int: (action, from, to) of each column; action −1 is the environment.
     """
 
     runs: np.ndarray
     diff: np.ndarray
     entries: np.ndarray
 
+    def to_frame(self) -> Any:
+        """Long table ``runs_seen, action, from_state, to_state, diff`` (one row per run and entry)."""
+        import pandas as pd
 
-def convergence(counts: np.ndarray, action: int | None = None) -> Convergence:
+        n_runs, n_entries = self.diff.shape
+        return pd.DataFrame(
+            {
+                "runs_seen": np.repeat(self.runs.astype(np.int32), n_entries),
+                "action": np.tile(self.entries[:, 0].astype(np.int8), n_runs),
+                "from_state": np.tile(self.entries[:, 1].astype(np.int16), n_runs),
+                "to_state": np.tile(self.entries[:, 2].astype(np.int16), n_runs),
+                "diff": self.diff.reshape(-1),
+            }
+        )
+
+
+def convergence(counts: np.ndarray, action: int | None = None, *, environment: bool = False) -> Convergence:
     """Every estimated probability of ``Â_k`` after i runs minus its final value (Fig. 6).
 
     Only entries whose final value is > 0 are reported (as the original plotted them). ``action=None``
     takes every action, as the paper's caption says ("all transition probabilities in the action models");
-    ``action=0`` reproduces what the original plotted (the first action only). Runs are taken in the order
-    given (``count_arrays`` returns run_id order).
+    ``action=0`` reproduces what the original plotted (the first action only). ``environment=True`` adds
+    the entries of ``Ê`` (action −1). Runs are taken in the order given (``count_arrays``: run_id order).
     """
     c = np.asarray(counts)
     if c.ndim != 4 or c.shape[1] < 2 or c.shape[2] != c.shape[3]:
         raise SwarmkitError(f"transition counts of shape {c.shape} are not (n_runs, n_actions + 1, N, N)")
+    if c.shape[0] == 0:
+        raise SwarmkitError("convergence needs at least one run of transition counts")
     n_actions = c.shape[1] - 1
     if action is None:
-        actions = np.arange(n_actions)
+        actions = list(range(n_actions))
     else:
         if not 0 <= int(action) < n_actions:
             raise SwarmkitError(f"action {action} is out of range 0..{n_actions - 1}")
-        actions = np.array([int(action)])
-    running = np.cumsum(c[:, actions].astype(np.float64), axis=0)  # (R, k, N, N)
+        actions = [int(action)]
+    slots = actions + ([n_actions] if environment else [])
+    running = np.cumsum(c[:, slots].astype(np.float64), axis=0)  # (R, k, N, N)
     est = normalize_rows(running)
     final = est[-1]
     keep = final > 0
-    idx = np.argwhere(keep)  # (n_entries, 3): position in `actions`, from, to
+    idx = np.argwhere(keep)  # (n_entries, 3): position in `slots`, from, to
     diff = (est - final)[:, keep]
+    labels = np.array([a if a < n_actions else -1 for a in slots])
     entries = idx.copy()
-    entries[:, 0] = actions[idx[:, 0]]
+    entries[:, 0] = labels[idx[:, 0]]
     return Convergence(runs=np.arange(1, c.shape[0] + 1), diff=diff, entries=entries)
 
 
 # ---------------------------------------------------------------------- pipeline step
-def build_model2(dataset: str | os.PathLike[str], out: str | os.PathLike[str]) -> TransitionModel:
-    """The ``swarmkit model2`` step: sum a dataset's transition counts into Model 2 and save it."""
+def build_model2(
+    dataset: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    convergence_out: str | os.PathLike[str] | None = None,
+) -> TransitionModel:
+    """The ``swarmkit model2`` step: sum a dataset's transition counts into Model 2 and save it.
+
+    With ``convergence_out`` the Fig. 6 table (:meth:`Convergence.to_frame`, all actions) is written too,
+    as Parquet (or CSV when the name ends in ``.csv``). Everything is computed before anything is written.
+    """
     from swarmkit.cases import get_case
-    from swarmkit.data import read_dataset
+    from swarmkit.data import atomic_path, read_dataset
     from swarmkit.data.samples import count_arrays
 
     ds = read_dataset(dataset)
     case = get_case(ds.case)
     counts = count_arrays(ds.transitions, case.n_states, case.n_actions, run_ids=ds.run_ids)
-    if counts.shape[0] == 0:
+    if counts.shape[0] == 0 or counts.sum() == 0:
         raise SwarmkitError(f"dataset {dataset} has no transitions to build Model 2 from")
     model = TransitionModel(case=case.name).fit(counts)
+    table = convergence(counts).to_frame() if convergence_out is not None else None
     model.save(out)
+    if table is not None and convergence_out is not None:
+        with atomic_path(convergence_out) as tmp:
+            if str(convergence_out).endswith(".csv"):
+                table.to_csv(tmp, index=False)
+            else:
+                table.to_parquet(tmp, index=False)
     return model

@@ -26,7 +26,7 @@ import math
 import os
 import random
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -97,7 +97,6 @@ class OptimizationResult:
     generations: int
     epsilon: float
     case: str | None = None
-    extra: dict[str, Any] = field(default_factory=dict)
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready record of the run (settings, F_pr before/after, logbook), stored beside the policy."""
@@ -113,7 +112,6 @@ class OptimizationResult:
             "fpr_initial": self.initial_fitness,
             "fpr_best": self.fitness,
             "logbook": self.logbook,
-            **self.extra,
         }
 
 

@@ -421,12 +421,49 @@ class PageRankAnalysis:
     fpr_train: float
     fpr_opt: float
     training_policy: str
+    labels: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2) + "\n"
+        return json.dumps(self.to_dict(), indent=2, ensure_ascii=False) + "\n"
+
+    def to_frame(self) -> Any:
+        """One row per state: ``state, label, tag, desired, observed, pagerank_H, pagerank_E,
+        pagerank_train, pagerank_opt, delta`` (the tables of Figs. 9 and 10)."""
+        import pandas as pd
+
+        labels = self.labels or [str(s) for s in self.states]
+        return pd.DataFrame(
+            {
+                "state": self.states,
+                "label": labels,
+                "tag": self.tags,
+                "desired": [t == "desired" for t in self.tags],
+                "observed": [t != "no information" for t in self.tags],
+                "pagerank_H": self.pr_H,
+                "pagerank_E": self.pr_E,
+                "pagerank_train": self.pr_train,
+                "pagerank_opt": self.pr_opt,
+                "delta": self.delta,
+            }
+        )
+
+    def write(self, path: str | os.PathLike[str]) -> None:
+        """Write atomically as JSON (``.json``), Parquet (``.parquet``) or CSV (anything else)."""
+        from swarmkit.data import atomic_path
+
+        name = str(path)
+        if name.endswith(".json"):
+            atomic_write_text(path, self.to_json())
+            return
+        frame = self.to_frame()
+        with atomic_path(path) as tmp:
+            if name.endswith(".parquet"):
+                frame.to_parquet(tmp, index=False)
+            else:
+                frame.to_csv(tmp, index=False)
 
 
 def pagerank_analysis(
@@ -472,7 +509,17 @@ def pagerank_analysis(
         fpr_train=ev(p0),
         fpr_opt=ev(p1),
         training_policy=source,
+        labels=_labels(model.case, n),
     )
+
+
+def _labels(case: str | None, n: int) -> list[str]:
+    from swarmkit.cases import CASES
+
+    study = CASES.get(case) if case is not None else None
+    if study is not None and study.n_states == n:
+        return list(study.state_labels)
+    return [str(s) for s in range(n)]
 
 
 # ---------------------------------------------------------------------- pipeline step
@@ -491,7 +538,8 @@ def verify_files(
     """The ``swarmkit verify`` step: Model 2 + policy + desired states → Table 2 (Markdown and JSON).
 
     All inputs are read and cross-checked (one case throughout) before anything is written; every output
-    is written atomically. With ``out_pagerank``, the Figs. 9-10 analysis is written as JSON as well.
+    is written atomically. With ``out_pagerank``, the Figs. 9-10 analysis is written as well (CSV, or
+    JSON/Parquet by extension; see :meth:`PageRankAnalysis.write`).
     """
     from swarmkit.pagerank import read_desired
     from swarmkit.policy import read_policy
@@ -515,5 +563,5 @@ def verify_files(
     atomic_write_text(out_md, md)
     atomic_write_text(out_json, js)
     if analysis is not None and out_pagerank is not None:
-        atomic_write_text(out_pagerank, analysis.to_json())
+        analysis.write(out_pagerank)
     return report

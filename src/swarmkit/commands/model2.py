@@ -11,12 +11,17 @@ HELP = "build Model 2 (transition model) from a dataset's transition counts"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dataset", required=True, help="dataset folder (runs, log, transitions)")
     parser.add_argument("--out", required=True, help="model file (JSON; the counts go beside it as .npz)")
+    parser.add_argument(
+        "--convergence-out",
+        default=None,
+        help="optional Fig. 6 table (Parquet, or CSV by extension): estimate after i runs minus final",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     from swarmkit.model2 import build_model2
 
-    model = build_model2(args.dataset, args.out)
+    model = build_model2(args.dataset, args.out, convergence_out=args.convergence_out)
     info = model.unobserved
     print(
         f"model2: case {model.case}, {model.n_runs_} runs, {int(model.counts_actions_.sum())} action and "

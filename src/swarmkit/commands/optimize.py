@@ -8,9 +8,13 @@ NAME = "optimize"
 HELP = "optimise a policy for the desired states by the PageRank fitness F_pr on Model 2"
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from swarmkit.optimize import GENERATIONS, POPULATION
+#: Defaults of swarmkit.optimize (POPULATION, GENERATIONS), repeated so that building the parser does not
+#: import numba and DEAP (every CLI call builds every sub-command's parser); a test keeps them equal.
+POPULATION = 20
+GENERATIONS = 500
 
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model2", required=True, help="Model 2 file written by 'swarmkit model2'")
     parser.add_argument(
         "--desired", required=True, help="desired-state file (JSON with 'case' and 'desired')"

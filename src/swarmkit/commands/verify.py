@@ -8,9 +8,13 @@ NAME = "verify"
 HELP = "verify a policy on Model 2: static states, Propositions 1 and 2 (Table 2, Markdown and JSON)"
 
 
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from swarmkit.verify import EDGE_TOL, STATIC_TOL
+#: Defaults of swarmkit.verify (STATIC_TOL, EDGE_TOL), repeated so that building the parser does not import
+#: networkx and numba (every CLI call builds every sub-command's parser); a test keeps them equal.
+STATIC_TOL = 1e-3
+EDGE_TOL = 1e-8
 
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model2", required=True, help="Model 2 file written by 'swarmkit model2'")
     parser.add_argument("--policy", required=True, help="policy file (YAML)")
     parser.add_argument(
@@ -18,7 +22,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out-md", required=True, help="report in Table 2's layout (Markdown)")
     parser.add_argument("--out-json", required=True, help="report as JSON")
-    parser.add_argument("--out-pagerank", default=None, help="optional JSON: PageRank analysis (Figs. 9-10)")
+    parser.add_argument(
+        "--pagerank-out",
+        "--out-pagerank",
+        dest="pagerank_out",
+        default=None,
+        help="optional PageRank analysis table of Figs. 9-10 (CSV; JSON or Parquet by extension)",
+    )
     parser.add_argument(
         "--static-tol",
         type=float,
@@ -39,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
         args.desired,
         args.out_md,
         args.out_json,
-        out_pagerank=args.out_pagerank,
+        out_pagerank=args.pagerank_out,
         static_tol=args.static_tol,
         edge_tol=args.edge_tol,
     )

@@ -1,0 +1,154 @@
+"""Benchmarks of the framework's hot paths on B1-shaped transition counts (16 states x 8 actions).
+
+* F_pr: one evaluation of the PageRank fitness through the public ``swarmkit.pagerank.fpr`` (builds H_π and
+  G_π, power iteration, F_pr). Target <= 50 us.
+* PR optimisation: ``swarmkit.optimize.optimize_policy`` at the paper's budget (population 20, 500
+  generations). Target <= 2 s.
+
+The counts imitate what B1's training data looks like (500 runs of 1..30 robots under random policies): a
+robot is alone most of the time (state 0 dominates and mostly transitions to itself at the decision
+timer), single-sector states are next, many-neighbour states are rare, so the matrices are sparse with a
+strong diagonal; turning rotates the sector pattern in the direction of the yaw rate; the environment
+matrix is nearly empty (B1 logs E only for the first update and after wall collisions).
+
+Run: ``python benchmarks/bench_framework.py`` (prints each figure and its ratio to the target).
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import numpy as np
+
+from swarmkit.cases._pfsm import YAW_RATES
+from swarmkit.model2 import TransitionModel
+from swarmkit.optimize import optimize_policy
+from swarmkit.pagerank import FprEvaluator, fpr, pagerank_iterations
+
+N, M = 16, 8
+YAW = np.array(YAW_RATES)  # rad/s of B1's eight actions
+FPR_TARGET_US = 50.0
+OPT_TARGET_S = 2.0
+
+
+def _rotate(s: int, direction: int) -> int:
+    """Rotate the 4-bit sector pattern (front 8, left 4, back 2, right 1) by one sector."""
+    bits = [(s >> b) & 1 for b in (3, 2, 1, 0)]  # front, left, back, right
+    bits = bits[-direction:] + bits[:-direction] if direction else bits
+    return sum(bit << b for bit, b in zip(bits, (3, 2, 1, 0), strict=True))
+
+
+def b1_transition_matrices() -> tuple[np.ndarray, np.ndarray]:
+    """Per-action and environment transition probabilities of a B1-like robot (rows = from)."""
+    T = np.zeros((M, N, N))
+    for k, w in enumerate(YAW):
+        for s in range(N):
+            occ = [b for b in range(4) if s >> b & 1]
+            free = [b for b in range(4) if not s >> b & 1]
+            row = np.zeros(N)
+            row[s] += 0.85 if s == 0 else 0.35  # timer decision without a change
+            for b in free:  # a neighbour enters an empty sector (more likely when already near others)
+                row[s | 1 << b] += (0.03 if s == 0 else 0.04) / max(1, len(free)) * 4
+            for b in occ:  # a neighbour leaves
+                row[s & ~(1 << b)] += 0.12
+            if occ:  # turning rotates the pattern, in the direction of the yaw rate
+                row[_rotate(s, 1 if w > 0 else -1)] += 0.3 * abs(w)
+            T[k, s] = row / row.sum()
+    TE = np.zeros((N, N))
+    for s in range(N):
+        TE[s, s] = 0.7
+        TE[s, 0] += 0.3
+    return T, TE
+
+
+def b1_counts(seed: int = 0, n_runs: int = 500) -> np.ndarray:
+    """Per-run counts (n_runs, M + 1, N, N) drawn from :func:`b1_transition_matrices`."""
+    rng = np.random.default_rng(seed)
+    T, TE = b1_transition_matrices()
+    popcount = np.array([bin(s).count("1") for s in range(N)])
+    visits_per_robot = np.array([60.0, 6.0, 1.5, 0.4, 0.1])[popcount]  # decisions per run of 200 s
+    out = np.zeros((n_runs, M + 1, N, N), dtype=np.int64)
+    for r in range(n_runs):
+        robots = rng.integers(1, 31)
+        policy = rng.random((N, M))
+        policy /= policy.sum(axis=1, keepdims=True)
+        visits = rng.poisson(visits_per_robot * robots * (0.2 + robots / 30))
+        for s in range(N):
+            per_action = rng.multinomial(visits[s], policy[s])
+            for k in range(M):
+                if per_action[k]:
+                    out[r, k, s] = rng.multinomial(per_action[k], T[k, s])
+            n_env = rng.binomial(visits[s], 0.01)
+            if n_env:
+                out[r, M, s] = rng.multinomial(n_env, TE[s])
+    return out
+
+
+def _median_us(fn, n: int) -> float:
+    reps = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(n):
+            fn()
+        reps.append((time.perf_counter() - t0) / n * 1e6)
+    return statistics.median(reps)
+
+
+def main() -> None:
+    counts = b1_counts()
+    model = TransitionModel(case="B1").fit(counts)
+    desired = list(range(1, 16))  # the paper's S_des for B1
+    density = float((model.A_ > 0).mean())
+    diag = float(np.mean([model.A_[k].diagonal()[model.A_[k].sum(1) > 0].mean() for k in range(M)]))
+    print(
+        f"B1-shaped model: {counts.shape[0]} runs, {int(counts.sum())} transitions, "
+        f"A density {density:.2f}, mean diagonal {diag:.2f}, unobserved {model.unobserved}"
+    )
+    rng = np.random.default_rng(1)
+    policies = rng.random((64, N, M))
+    policies /= policies.sum(axis=2, keepdims=True)
+    its = [pagerank_iterations(model.G(p))[1] for p in policies]
+    print(f"power iterations per evaluation: median {statistics.median(its):.0f}, max {max(its)}")
+
+    fpr(policies[0], model, desired)  # compile / load the numba cache
+    state = {"i": 0}
+
+    def one_public() -> None:
+        state["i"] = (state["i"] + 1) % len(policies)
+        fpr(policies[state["i"]], model, desired)
+
+    us = _median_us(one_public, 2000)
+    print(
+        f"B1 F_pr eval (fpr(), incl. H_pi and G): {us:.1f} us "
+        f"(target <= {FPR_TARGET_US:g} us, ratio {us / FPR_TARGET_US:.2f})"
+    )
+
+    ev = FprEvaluator(model, desired)
+    us_ev = _median_us(lambda: ev(policies[3]), 2000)
+    X = rng.random((20, N * M))
+    us_batch = _median_us(lambda: ev.genomes(X), 200) / 20
+    print(f"  prepared evaluator: {us_ev:.1f} us/call; GA batch kernel: {us_batch:.1f} us/genome")
+
+    optimize_policy(model, desired, seed=0, generations=2, progress=False)  # warm-up
+    times = []
+    for seed in range(3):
+        t0 = time.perf_counter()
+        res = optimize_policy(model, desired, seed=seed, progress=False)
+        times.append(time.perf_counter() - t0)
+    t = statistics.median(times)
+    print(
+        f"B1 PR optimisation (20 x 500): {t:.2f} s "
+        f"(target <= {OPT_TARGET_S:g} s, ratio {t / OPT_TARGET_S:.2f}); "
+        f"F_pr {res.initial_fitness:.3f} -> {res.fitness:.3f}"
+    )
+    # where the time goes: the 501 batched evaluations alone
+    t0 = time.perf_counter()
+    for _ in range(501):
+        ev.genomes(X)
+    t_eval = time.perf_counter() - t0
+    print(f"  of which F_pr evaluations ~{t_eval:.2f} s, DEAP operators and bookkeeping ~{t - t_eval:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
