@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any, NamedTuple
 
+import numba as nb
 import numpy as np
 import pandas as pd
 import pyarrow as pa
@@ -41,6 +42,37 @@ def _column(table: Any, name: str) -> np.ndarray:
     raise TypeError(f"expected a pandas DataFrame or a pyarrow Table, got {type(table)}")
 
 
+@nb.njit(cache=True)
+def _count_states(
+    run: np.ndarray, time: np.ndarray, state: np.ndarray, n_states: int
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """One pass over the log rows: per sample (a run of equal (run, time)), the robots in each state.
+
+    Returns the counts (n_samples, n_states), each sample's first row, and whether the rows were in
+    (run, time) order (if not, the caller sorts and calls again). A single compiled pass: the numpy version
+    needed five temporaries of the table's length and took ~1 s cold on a training set.
+    """
+    n = len(run)
+    n_samples = 0
+    in_order = True
+    for i in range(n):
+        if i == 0 or run[i] != run[i - 1] or time[i] != time[i - 1]:
+            n_samples += 1
+            if i > 0 and (run[i] < run[i - 1] or (run[i] == run[i - 1] and time[i] < time[i - 1])):
+                in_order = False
+    counts = np.zeros((n_samples, n_states), dtype=np.int64)
+    first = np.empty(n_samples, dtype=np.int64)
+    k = -1
+    for i in range(n):
+        if i == 0 or run[i] != run[i - 1] or time[i] != time[i - 1]:
+            k += 1
+            first[k] = i
+        s = state[i]
+        if s >= 0:
+            counts[k, s] += 1
+    return counts, first, in_order
+
+
 def state_fractions(log: pd.DataFrame | pa.Table, n_states: int) -> list[RunSamples]:
     """Per run (ascending run id): the times, P_s (fractions over robots that have a state) and F_g.
 
@@ -62,24 +94,15 @@ def state_fractions(log: pd.DataFrame | pa.Table, n_states: int) -> list[RunSamp
     if lo < -1 or hi >= n_states:
         bad = lo if lo < -1 else hi
         raise SwarmkitError(f"log: state {bad} out of range; expected -1 (none) or 0..{n_states - 1}")
-    # Rows of one sample must be contiguous; the writer emits (run, time, robot) order, else sort.
-    d_run = np.diff(run)
-    d_time = np.diff(time)
-    if not np.all((d_run > 0) | ((d_run == 0) & (d_time >= 0))):
+    # The schema's dtypes (no copy for a table read from disk), so the kernel compiles once.
+    run = run.astype(np.int32, copy=False)
+    time = time.astype(np.float32, copy=False)
+    state = state.astype(np.int8, copy=False)
+    counts, first, in_order = _count_states(run, time, state, n_states)
+    if not in_order:  # rows of one sample must be contiguous: the writer's (run, time, robot) order, or sort
         order = np.lexsort((time, run))
         run, time, state, fitness = run[order], time[order], state[order], fitness[order]
-        d_run, d_time = np.diff(run), np.diff(time)
-    new_sample = np.empty(len(run), dtype=bool)
-    new_sample[0] = True
-    np.logical_or(d_run != 0, d_time != 0, out=new_sample[1:])
-    first = np.flatnonzero(new_sample)
-    n_samples = len(first)
-    sample = np.cumsum(new_sample, dtype=np.int64)  # 1-based sample number of each row
-    # Column 0 of each sample's row of counts collects state -1, so no boolean masking of the rows.
-    width = n_states + 1
-    index = sample * width + state  # == (sample - 1) * width + (state + 1)
-    index -= width - 1
-    counts = np.bincount(index, minlength=n_samples * width).reshape(n_samples, width)[:, 1:]
+        counts, first, in_order = _count_states(run, time, state, n_states)
     counts = counts.astype(np.float64)
     totals = counts.sum(axis=1)
     keep = totals > 0
