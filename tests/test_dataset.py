@@ -164,6 +164,13 @@ def test_combine_rejects_bad_shard_sets(tmp_path):
         with pytest.raises(SwarmkitError, match=message):
             combine_datasets(tmp_path / "out", folders)
         assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
+    # A shard whose runs table lost a run (same metadata): caught before anything is written.
+    info = io.table_info(s[1] / "runs.parquet", "runs")
+    runs = io.read_table(s[1] / "runs.parquet", "runs")
+    io.write_table(s[1] / "runs.parquet", "runs", runs.slice(1), config=info.config, shard=info.shard)
+    with pytest.raises(SwarmkitError, match=r"does not hold exactly run ids 2..3, shard 1/2 of 4 runs"):
+        combine_datasets(tmp_path / "out", s)
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").iterdir())
 
 
 def test_fixed_policy_file_and_random_arenas(tmp_path):

@@ -316,7 +316,9 @@ def simulate_dataset(
     )
     out_dir = Path(out)
     if out_dir.exists() and not out_dir.is_dir():
-        raise SwarmkitError(f"--out {out_dir}: exists and is not a folder; expected a folder for the dataset")
+        raise SwarmkitError(
+            f"output {out_dir}: exists and is not a folder; expected a folder for the dataset"
+        )
     config = {
         "case": study.name,
         "params": dict(study.params),
@@ -379,7 +381,7 @@ def combine_datasets(out: str | os.PathLike[str], shard_folders: Sequence[str | 
     """
     if not shard_folders:
         raise SwarmkitError("combine: no shard folders given; expected the folders of every shard")
-    infos = []
+    shards: list[tuple[Path, dict[str, Any], tuple[int, int]]] = []
     for folder in map(Path, shard_folders):
         if not folder.is_dir():
             raise SwarmkitError(f"{folder}: no such shard folder")
@@ -390,19 +392,16 @@ def combine_datasets(out: str | os.PathLike[str], shard_folders: Sequence[str | 
                 raise SwarmkitError(f"{info.path}: written by a different job than {runs.path}")
         if runs.shard is None:
             raise SwarmkitError(f"{folder}: holds a whole dataset, not a shard (no swarmkit.shard metadata)")
-        infos.append((folder, runs))
-    config = infos[0][1].config
-    count = infos[0][1].shard[1]  # type: ignore[index]
-    for folder, info in infos[1:]:
-        if info.config != config:
-            raise SwarmkitError(
-                f"{folder}: a shard of a different dataset than {infos[0][0]} (its swarmkit.config differs)"
-            )
-        if info.shard[1] != count:  # type: ignore[index]
-            raise SwarmkitError(f"{folder}: shard of {info.shard[1]} shards; {infos[0][0]} is one of {count}")  # type: ignore[index]
+        shards.append((folder, runs.config, runs.shard))
+    first_folder, config, (_, count) = shards[0]
     by_index: dict[int, Path] = {}
-    for folder, info in infos:
-        i = info.shard[0]  # type: ignore[index]
+    for folder, cfg, (i, k) in shards:
+        if cfg != config:
+            raise SwarmkitError(
+                f"{folder}: a shard of a different dataset than {first_folder} (its swarmkit.config differs)"
+            )
+        if k != count:
+            raise SwarmkitError(f"{folder}: shard of {k} shards; {first_folder} is one of {count}")
         if i in by_index:
             raise SwarmkitError(f"{folder}: shard {i}/{count} given twice (also {by_index[i]})")
         by_index[i] = folder
@@ -411,29 +410,28 @@ def combine_datasets(out: str | os.PathLike[str], shard_folders: Sequence[str | 
         raise SwarmkitError(
             f"combine: shard(s) {', '.join(f'{i}/{count}' for i in missing)} missing; expected all {count}"
         )
-    n_runs = int(config.get("n_runs", -1))
-    ordered = [by_index[i] for i in range(count)]
-    expected_ids = []
-    for i, folder in enumerate(ordered):
-        ids = np.concatenate(
-            [t.column("run_id").to_numpy() for t in iter_table(folder / TABLE_FILES["runs"], "runs")]
-            or [np.zeros(0, np.int32)]
+    if not isinstance(config.get("n_runs"), int):
+        raise SwarmkitError(
+            f"{first_folder}: its swarmkit.config has no n_runs; expected shards from 'simulate'"
         )
-        want = np.arange(shard_range(n_runs, i, count).start, shard_range(n_runs, i, count).stop)
-        if not np.array_equal(ids, want):
+    n_runs = config["n_runs"]
+    ordered = [by_index[i] for i in range(count)]
+    blocks = [shard_range(n_runs, i, count) for i in range(count)]
+    for i, folder in enumerate(ordered):
+        ids = [t.column("run_id").to_numpy() for t in iter_table(folder / TABLE_FILES["runs"], "runs")]
+        got = np.concatenate(ids) if ids else np.zeros(0, dtype=np.int32)
+        if not np.array_equal(got, np.arange(blocks[i].start, blocks[i].stop)):
             raise SwarmkitError(
-                f"{folder}: runs table does not hold run ids {want[0] if len(want) else ''}.."
-                f"{want[-1] if len(want) else ''} of shard {i}/{count} of {n_runs} runs"
+                f"{folder}: its runs table does not hold exactly run ids "
+                f"{blocks[i].start}..{blocks[i].stop - 1}, shard {i}/{count} of {n_runs} runs"
             )
-        expected_ids.append(want)
     out_dir = Path(out)
     with _dataset_writers(out_dir, config, None) as writers:
         for name, fname in TABLE_FILES.items():
             for i, folder in enumerate(ordered):
-                lo, hi = (expected_ids[i][0], expected_ids[i][-1]) if len(expected_ids[i]) else (0, -1)
                 for tbl in iter_table(folder / fname, name):
                     ids = tbl.column("run_id").to_numpy()
-                    if len(ids) and (ids.min() < lo or ids.max() > hi):
+                    if len(ids) and (ids.min() < blocks[i].start or ids.max() >= blocks[i].stop):
                         raise SwarmkitError(f"{folder / fname}: run ids outside shard {i}/{count}'s runs")
                     writers[name].write(tbl)
     return out_dir
