@@ -210,3 +210,15 @@ def test_errors_leave_no_file(tmp_path):
         with pytest.raises(SwarmkitError, match=message):
             simulate_dataset("A", **opts)
         assert not out.exists() or not any(out.iterdir()), kwargs
+
+
+def test_random_arenas_shard_like_a_single_job(tmp_path):
+    """A new seeded arena per run: each run's arena comes from its own stream, so shards agree too."""
+    opts = {**SMALL, "n_runs": 5, "arena": "random"}
+    single = simulate_dataset("C", dataset="vs3", out=tmp_path / "single", **opts)
+    shards = [
+        simulate_dataset("C", dataset="vs3", shard=(i, 2), out=tmp_path / f"s{i}", **opts) for i in range(2)
+    ]
+    assert _bytes(combine_datasets(tmp_path / "combined", shards)) == _bytes(single)
+    xs = read_dataset(single).log.groupby("run_id")["x"].agg(["min", "max"])
+    assert len({tuple(r) for r in xs.round(3).to_numpy()}) == 5  # runs differ (arenas and spawns)
