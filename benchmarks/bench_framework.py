@@ -11,7 +11,8 @@ timer), single-sector states are next, many-neighbour states are rare, so the ma
 strong diagonal; turning rotates the sector pattern in the direction of the yaw rate; the environment
 matrix is nearly empty (B1 logs E only for the first update and after wall collisions).
 
-Run: ``python benchmarks/bench_framework.py`` (prints each figure and its ratio to the target).
+Run: ``python benchmarks/bench_framework.py`` (prints each figure and its ratio to the target);
+``--dataset DIR`` measures on the counts of a simulated B1 dataset instead (``swarmkit simulate B1``).
 """
 
 from __future__ import annotations
@@ -85,24 +86,45 @@ def b1_counts(seed: int = 0, n_runs: int = 500) -> np.ndarray:
     return out
 
 
-def _median_us(fn, n: int) -> float:
+def _times_us(fn, n: int, repeat: int = 7) -> tuple[float, float]:
+    """(median, min) over ``repeat`` rounds of the mean time of ``n`` calls, in microseconds.
+
+    The median is the figure compared with the target; the min shows the uncontended cost on a machine that
+    other jobs share.
+    """
     reps = []
-    for _ in range(5):
+    for _ in range(repeat):
         t0 = time.perf_counter()
         for _ in range(n):
             fn()
         reps.append((time.perf_counter() - t0) / n * 1e6)
-    return statistics.median(reps)
+    return statistics.median(reps), min(reps)
 
 
-def main() -> None:
-    counts = b1_counts()
+def main(argv: list[str] | None = None) -> None:
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--dataset", default=None, help="a simulated B1 dataset folder (default: synthetic)")
+    args = parser.parse_args(argv)
+    if args.dataset is None:
+        counts = b1_counts()
+        source = "B1-shaped synthetic"
+    else:
+        from swarmkit.data import read_dataset
+        from swarmkit.data.samples import count_arrays
+
+        ds = read_dataset(args.dataset)
+        if ds.case != "B1":
+            raise SystemExit(f"{args.dataset}: a dataset of case {ds.case}; expected B1")
+        counts = count_arrays(ds.transitions, N, M, run_ids=ds.run_ids)
+        source = f"B1 dataset {args.dataset}"
     model = TransitionModel(case="B1").fit(counts)
     desired = list(range(1, 16))  # the paper's S_des for B1
     density = float((model.A_ > 0).mean())
     diag = float(np.mean([model.A_[k].diagonal()[model.A_[k].sum(1) > 0].mean() for k in range(M)]))
     print(
-        f"B1-shaped model: {counts.shape[0]} runs, {int(counts.sum())} transitions, "
+        f"{source} model: {counts.shape[0]} runs, {int(counts.sum())} transitions, "
         f"A density {density:.2f}, mean diagonal {diag:.2f}, unobserved {model.unobserved}"
     )
     rng = np.random.default_rng(1)
@@ -118,29 +140,31 @@ def main() -> None:
         state["i"] = (state["i"] + 1) % len(policies)
         fpr(policies[state["i"]], model, desired)
 
-    us = _median_us(one_public, 2000)
+    us, us_min = _times_us(one_public, 2000)
     print(
         f"B1 F_pr eval (fpr(), incl. H_pi and G): {us:.1f} us "
-        f"(target <= {FPR_TARGET_US:g} us, ratio {us / FPR_TARGET_US:.2f})"
+        f"(target <= {FPR_TARGET_US:g} us, ratio {us / FPR_TARGET_US:.2f}); min {us_min:.1f} us"
     )
-
+    cold, _ = _times_us(lambda: FprEvaluator(model, desired)(policies[5]), 500)
     ev = FprEvaluator(model, desired)
-    us_ev = _median_us(lambda: ev(policies[3]), 2000)
     X = rng.random((20, N * M))
-    us_batch = _median_us(lambda: ev.genomes(X), 200) / 20
-    print(f"  prepared evaluator: {us_ev:.1f} us/call; GA batch kernel: {us_batch:.1f} us/genome")
+    batch, batch_min = _times_us(lambda: ev.genomes(X), 200)
+    print(
+        f"  first call for a new desired set (evaluator built): {cold:.1f} us; "
+        f"GA batch kernel: {batch / 20:.1f} us/genome (min {batch_min / 20:.1f})"
+    )
 
     optimize_policy(model, desired, seed=0, generations=2, progress=False)  # warm-up
     times = []
-    for seed in range(3):
+    for seed in range(5):
         t0 = time.perf_counter()
         res = optimize_policy(model, desired, seed=seed, progress=False)
         times.append(time.perf_counter() - t0)
     t = statistics.median(times)
     print(
         f"B1 PR optimisation (20 x 500): {t:.2f} s "
-        f"(target <= {OPT_TARGET_S:g} s, ratio {t / OPT_TARGET_S:.2f}); "
-        f"F_pr {res.initial_fitness:.3f} -> {res.fitness:.3f}"
+        f"(target <= {OPT_TARGET_S:g} s, ratio {t / OPT_TARGET_S:.2f}); min {min(times):.2f} s; "
+        f"F_pr {res.initial_fitness:.3f} -> {res.fitness:.3f} (last seed)"
     )
     # where the time goes: the 501 batched evaluations alone
     t0 = time.perf_counter()

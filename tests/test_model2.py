@@ -138,8 +138,9 @@ def test_bad_policy_rejected():
     model = TransitionModel().fit(sparse_counts(np.random.default_rng(0), 1, 2, 4))
     with pytest.raises(SwarmkitError, match="shape"):
         model.H(np.full((4, 3), 1 / 3))
-    with pytest.raises(SwarmkitError, match=r"\[0, 1\]"):
-        model.H(np.full((4, 2), 1.5))
+    for bad in (1.5, -0.1, np.nan, np.inf):
+        with pytest.raises(SwarmkitError, match=r"\[0, 1\]"):
+            model.H(np.full((4, 2), bad))
 
 
 def test_save_load_roundtrip_and_case_rejection(tmp_path):

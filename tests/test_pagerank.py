@@ -140,6 +140,17 @@ def test_fpr_of_all_states_is_one_and_desired_validated():
         fpr(pi, model, [0, 9])
 
 
+def test_fpr_cache_follows_refit():
+    model = _model(2, 2, 5)
+    pi = mean_random_policy(5, 2)
+    first = fpr(pi, model, [1, 2])
+    other = _model(3, 2, 5)
+    model.fit(np.concatenate([other.counts_actions_, other.counts_env_[None]])[None])
+    fresh = FprEvaluator(model, [1, 2])(pi)
+    assert fpr(pi, model, [1, 2]) == fresh
+    assert fresh != first
+
+
 def test_desired_states_without_information_are_dropped():
     c = np.zeros((1, 2, 4, 4), dtype=np.int64)
     c[0, 0, 0, 1] = c[0, 0, 1, 0] = c[0, 0, 1, 1] = 3

@@ -193,6 +193,7 @@ class TransitionModel:
         self._A_obs = np.ascontiguousarray(self.A_[:, obs][:, :, obs])
         self._E_obs = np.ascontiguousarray(self.E_[obs][:, obs])
         self._alpha_obs = np.ascontiguousarray(self.alpha_[obs])
+        self._fpr_cache: dict[tuple[int, ...], Any] = {}  # prepared F_pr evaluators (swarmkit.pagerank.fpr)
 
     def _require_fit(self) -> None:
         if not hasattr(self, "A_"):
@@ -223,7 +224,8 @@ class TransitionModel:
                 f"policy of shape {np.shape(policy)} does not fit a model of {self.n_states_} states and "
                 f"{self.n_actions_} action(s)"
             )
-        if not np.isfinite(p).all() or (p < 0).any() or (p > 1).any():
+        # min/max: two reductions instead of four passes; NaN fails both comparisons, inf the second
+        if not (p.min() >= 0.0 and p.max() <= 1.0):
             raise SwarmkitError("policy entries must be probabilities in [0, 1]")
         return p
 

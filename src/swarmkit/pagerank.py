@@ -198,7 +198,17 @@ def validate_desired(
     Accepts state ids or a boolean mask of length ``n_states``. ``source`` names the file or argument in
     the error message.
     """
-    arr = np.asarray(list(desired) if not isinstance(desired, np.ndarray) else desired)
+    if not isinstance(desired, np.ndarray):
+        items = list(desired)
+        if items and all(type(x) is int for x in items):  # fast path: plain ids (F_pr is evaluated often)
+            ids = sorted(set(items))
+            if ids[0] < 0 or ids[-1] >= n_states:
+                bad = sorted(x for x in ids if not 0 <= x < n_states)
+                raise SwarmkitError(f"{source}: desired state id(s) {bad} out of range 0..{n_states - 1}")
+            return np.array(ids, dtype=np.int64)
+        arr = np.asarray(items)
+    else:
+        arr = desired
     if arr.dtype == bool:
         if arr.shape != (n_states,):
             raise SwarmkitError(
@@ -340,9 +350,23 @@ def fpr(policy: np.ndarray, model: TransitionModel, desired: Iterable[int] | np.
     """F_pr of ``policy`` under ``model`` for the desired states (paper eq. (pagerank)).
 
     ``N · Σ_{s∈des} PR_s / |des|`` over the observed states. An empty desired set is a SwarmkitError.
-    For many evaluations build one :class:`FprEvaluator` instead.
+    The prepared :class:`FprEvaluator` is kept on the model per desired list of plain ints (refitting the
+    model clears it), so repeated calls cost one kernel call; for GA genomes use :class:`FprEvaluator`.
     """
-    return FprEvaluator(model, desired)(policy)
+    key = None
+    if isinstance(desired, list | tuple | range):
+        items = tuple(desired)
+        if all(type(x) is int for x in items):
+            key = items
+    cache = model.__dict__.setdefault("_fpr_cache", {})
+    ev = cache.get(key) if key is not None else None
+    if ev is None:
+        ev = FprEvaluator(model, desired)
+        if key is not None:
+            if len(cache) >= 32:  # a handful of desired sets per model in practice; keep it bounded
+                cache.clear()
+            cache[key] = ev
+    return ev(policy)
 
 
 def model_pagerank(model: TransitionModel, matrix: np.ndarray) -> np.ndarray:
