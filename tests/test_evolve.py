@@ -1,0 +1,302 @@
+"""Standard and model-based hybrid evolution: GA mechanics, seeding, checkpoint/resume, the hybrid's
+model-based individual, outputs and the CLI. Tiny settings (population 6, 2 reruns, T = 10 s) keep each test
+well under a few seconds."""
+
+from __future__ import annotations
+
+import random
+import zipfile
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from swarmkit.cases import get_case
+from swarmkit.errors import SwarmkitError
+from swarmkit.evolve import (
+    LOGBOOK_COLUMNS,
+    EvolutionSettings,
+    Simulator,
+    evolve,
+    initial_genes,
+    parse_robots,
+    read_checkpoint,
+    run_samples,
+    vary,
+    write_logbook,
+)
+
+STATS = ["generation", "mean", "std", "max", "min", "simulations", "model_based_fitness"]
+
+
+def tiny(**kw) -> EvolutionSettings:
+    base = {
+        "generations": 3,
+        "population": 6,
+        "reruns": 2,
+        "duration": 10.0,
+        "root_seed": 3,
+        "pr_population": 6,
+        "pr_generations": 10,
+    }
+    base.update(kw)
+    return EvolutionSettings(**base)
+
+
+# ---------------------------------------------------------------------------------------------- GA pieces
+def test_vary_is_seeded_and_leaves_global_random_alone():
+    genes = initial_genes(10, 8, random.Random(1))
+    fit = np.linspace(0.0, 1.0, 10)
+    random.seed(12345)
+    before = random.getstate()
+    a = vary(genes, fit, random.Random(7))
+    assert random.getstate() == before
+    b = vary(genes, fit, random.Random(7))
+    c = vary(genes, fit, random.Random(8))
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+    assert a.shape == genes.shape
+    assert np.all((a >= 0.0) & (a <= 1.0))
+
+
+def test_tournament_favours_fit_individuals():
+    # Selection pressure: with distinct genomes, the fittest genome's genes appear in offspring more often
+    # than the least fit's (tournament of 3 can never pick the worst unless all 3 draws are the worst).
+    n = 40
+    genes = np.repeat(np.arange(n, dtype=np.float64)[:, None] / n, 4, axis=1)
+    fit = np.arange(n, dtype=np.float64)
+    counts = np.zeros(n)
+    rng = random.Random(0)
+    for _ in range(20):
+        off = vary(genes, fit, rng)
+        for row in off:
+            match = np.flatnonzero(np.all(genes == row, axis=1))
+            counts[match] += 1
+    assert counts[-5:].sum() > 5 * counts[:5].sum()
+
+
+def test_parse_robots():
+    assert parse_robots("10-19") == (10, 19)
+    assert parse_robots("30") == (30, 30)
+    for bad in ("x", "19-10", "0-3", "1-2-3"):
+        with pytest.raises(SwarmkitError):
+            parse_robots(bad)
+
+
+def test_settings_are_validated():
+    with pytest.raises(SwarmkitError, match="variant"):
+        EvolutionSettings(variant="lamarckian")
+    with pytest.raises(SwarmkitError, match="population"):
+        EvolutionSettings(population=1)
+    with pytest.raises(SwarmkitError, match="robots"):
+        EvolutionSettings(robots=(5, 2))
+
+
+# ---------------------------------------------------------------------------------------------- simulations
+def test_simulator_seeds_swarm_sizes_and_batches_in_one_call():
+    case = get_case("A")
+    sim = Simulator(case, tiny(robots=(10, 19)))
+    pol = [np.full((8, 1), 0.5)] * 3
+    specs = sim.specs(pol, first_run=0)
+    assert len(specs) == 6
+    sizes = [s.n_robots for s in specs]
+    assert all(10 <= n <= 19 for n in sizes)
+    assert [s.n_robots for s in sim.specs(pol, first_run=0)] == sizes
+    # the run counter decides the seeds: a shifted counter gives other runs
+    shifted = [s.n_robots for s in sim.specs(pol, first_run=6)]
+    assert shifted != sizes or [s.seed.spawn_key for s in specs] != [
+        s.seed.spawn_key for s in sim.specs(pol, first_run=6)
+    ]
+
+
+def test_run_samples_match_state_fractions():
+    from swarmkit.data.samples import state_fractions
+    from swarmkit.sim.engine import simulate
+
+    case = get_case("A")
+    sim = Simulator(case, tiny())
+    specs = sim.specs([np.full((8, 1), 0.7)], first_run=0)
+    result = simulate(case, specs, 5.0)
+    rows = []
+    for r in range(len(specs)):
+        n = int(result.n_robots[r])
+        for t, time in enumerate(result.log_time):
+            for k in range(n):
+                rows.append((r, time, k, int(result.log_state[r, t, k]), result.log_fitness[r, t]))
+    log = pd.DataFrame(rows, columns=["run_id", "time", "robot", "state", "fitness"])
+    ref = state_fractions(log, case.n_states)
+    ours = run_samples(result, case.n_states)
+    assert len(ours) == len(ref)
+    for (p, f), r in zip(ours, ref, strict=True):
+        np.testing.assert_allclose(p, r.P_s)
+        np.testing.assert_array_equal(f, r.F_g)
+
+
+# ---------------------------------------------------------------------------------------------- evolution
+def test_standard_evolution_is_reproducible_and_seeded():
+    case = get_case("A")
+    a = evolve(case, tiny(), progress=False)
+    b = evolve(case, tiny(), progress=False)
+    c = evolve(case, tiny(rep=1), progress=False)
+    pd.testing.assert_frame_equal(a.logbook[STATS], b.logbook[STATS])
+    assert not a.logbook["mean"].equals(c.logbook["mean"])
+    lb = a.logbook
+    assert list(lb.columns[: len(LOGBOOK_COLUMNS)]) == list(LOGBOOK_COLUMNS)
+    assert lb["generation"].tolist() == [1, 2, 3]
+    assert (lb["variant"] == "standard").all()
+    assert (lb["min"] <= lb["mean"]).all() and (lb["mean"] <= lb["max"]).all()
+    # every individual is re-simulated every generation: population x reruns per generation
+    assert lb["simulations"].tolist() == [6 * 2 * g for g in (2, 3, 4)]
+    # the logbook's last row describes the final population
+    assert lb["mean"].iloc[-1] == pytest.approx(a.state.fitness.mean())
+    assert a.best_fitness == a.state.fitness.max()
+
+
+def test_categorical_genomes_become_normalised_policies():
+    case = get_case("B1")
+    res = evolve(case, tiny(generations=1, population=4, reruns=1), progress=False)
+    assert res.best_policy.shape == (16, 8)
+    np.testing.assert_allclose(res.best_policy.sum(axis=1), 1.0)
+
+
+@pytest.mark.parametrize("variant", ["standard", "model-based"])
+def test_resume_gives_the_uninterrupted_logbook(tmp_path, variant):
+    case = get_case("A")
+    full = evolve(case, tiny(variant=variant), checkpoint=tmp_path / "full.ckpt", progress=False)
+    ckpt = tmp_path / "part.ckpt"
+    evolve(case, tiny(variant=variant, generations=1), checkpoint=ckpt, progress=False)
+    resumed = evolve(case, tiny(variant=variant), checkpoint=ckpt, resume=True, progress=False)
+    pd.testing.assert_frame_equal(full.logbook[STATS], resumed.logbook[STATS])
+    np.testing.assert_array_equal(full.state.genes, resumed.state.genes)
+    np.testing.assert_array_equal(full.best_policy, resumed.best_policy)
+    if variant == "model-based":
+        np.testing.assert_array_equal(full.state.models.counts, resumed.state.models.counts)
+
+
+def test_checkpoint_is_json_and_npy_without_pickle(tmp_path):
+    case = get_case("A")
+    ckpt = tmp_path / "mb.ckpt"
+    evolve(case, tiny(variant="model-based", generations=1), checkpoint=ckpt, progress=False)
+    with zipfile.ZipFile(ckpt) as zf:
+        names = zf.namelist()
+    assert "state.json" in names
+    assert all(n == "state.json" or n.endswith(".npy") for n in names)
+    meta, arrays = read_checkpoint(ckpt)  # np.load(allow_pickle=False) inside
+    assert meta["generation"] == 1
+    assert len(meta["python_random_state"][1]) == 625
+    assert "bit_generator" in meta["numpy_state"]
+    assert arrays["genes"].shape == (6, 8)
+    assert arrays["hybrid/counts"].shape == (2, 8, 8)
+    assert any(k.startswith("model1/net/") for k in arrays)
+    assert any(k.startswith("model1/adam/") for k in arrays)
+    assert not list(tmp_path.glob(".*.tmp"))  # atomic writes leave no temporary files
+
+
+def test_resume_refuses_other_settings_and_missing_files(tmp_path):
+    case = get_case("A")
+    ckpt = tmp_path / "c.ckpt"
+    evolve(case, tiny(generations=1), checkpoint=ckpt, progress=False)
+    with pytest.raises(SwarmkitError, match="population"):
+        evolve(case, tiny(population=8), checkpoint=ckpt, resume=True, progress=False)
+    with pytest.raises(SwarmkitError, match="case"):
+        evolve(get_case("C"), tiny(), checkpoint=ckpt, resume=True, progress=False)
+    with pytest.raises(SwarmkitError, match="does not exist"):
+        evolve(case, tiny(), checkpoint=tmp_path / "nope.ckpt", resume=True, progress=False)
+    (tmp_path / "junk.ckpt").write_text("not a zip")
+    with pytest.raises(SwarmkitError, match="not a readable"):
+        evolve(case, tiny(), checkpoint=tmp_path / "junk.ckpt", resume=True, progress=False)
+
+
+def test_model_based_individual_is_in_every_generation():
+    case = get_case("A")
+    seen = []
+
+    def check(state):
+        i = state.model_based_index
+        info = state.model_based_info
+        assert 0 <= i < state.settings.population
+        assert info["generation"] == state.generation
+        # it holds the PR-optimised policy's genome and that policy's own simulated fitness
+        np.testing.assert_array_equal(state.genes[i], np.asarray(state.model_based_policy).ravel())
+        assert state.fitness[i] == info["fitness"]
+        # it replaced the worst offspring
+        others = np.delete(state.fitness, i)
+        assert info["replaced_fitness"] <= others.min()
+        # the logbook row includes it
+        row = state.logbook[-1]
+        assert row["model_based_fitness"] == info["fitness"]
+        assert row["mean"] == pytest.approx(state.fitness.mean())
+        # every simulation so far, the model-based individual's own included, fed Model 2
+        assert state.models.n_runs == state.run_counter
+        assert state.models.counts.sum() > 0
+        seen.append(state.generation)
+
+    res = evolve(case, tiny(variant="model-based"), progress=False, on_generation=check)
+    assert seen == [1, 2, 3]
+    lb = res.logbook
+    assert lb["model_based_fitness"].notna().all()
+    # population x reruns offspring runs plus reruns model-based runs per generation
+    assert lb["simulations"].tolist() == [12 + g * (12 + 2) for g in (1, 2, 3)]
+
+
+def test_hybrid_models_are_reproducible():
+    case = get_case("A")
+    a = evolve(case, tiny(variant="model-based", generations=2), progress=False)
+    b = evolve(case, tiny(variant="model-based", generations=2), progress=False)
+    pd.testing.assert_frame_equal(a.logbook[STATS], b.logbook[STATS])
+    assert a.state.model_based_info == b.state.model_based_info
+
+
+# ---------------------------------------------------------------------------------------------- outputs, CLI
+def test_cli_writes_logbook_and_policy(tmp_path):
+    from swarmkit.cli import main
+    from swarmkit.policy import read_policy
+
+    lb, pol, ck = tmp_path / "lb.csv", tmp_path / "best.yaml", tmp_path / "ev.ckpt"
+    args = [
+        "evolve", "A", "--variant", "model-based", "--generations", "1", "--population", "4",
+        "--reruns", "2", "--robots", "10-12", "--duration", "10", "--seed", "5", "--rep", "2",
+        "--pr-generations", "5", "--checkpoint", str(ck), "--out-logbook", str(lb),
+        "--out-policy", str(pol), "--no-progress", "--threads", "1",
+    ]  # fmt: skip
+    assert main(args) == 0
+    table = pd.read_csv(lb)
+    assert list(table.columns[:7]) == list(LOGBOOK_COLUMNS)
+    assert table["variant"].tolist() == ["model-based"]
+    assert table["seed"].tolist() == [2] and table["root_seed"].tolist() == [5]
+    policy = read_policy(pol, case="A")
+    assert policy.metadata["variant"] == "model-based"
+    assert policy.metadata["fitness"] == pytest.approx(table["max"].iloc[-1])
+    # resume to 2 generations appends one row and keeps the first
+    args[args.index("--generations") + 1] = "2"
+    assert main([*args, "--resume"]) == 0
+    table2 = pd.read_csv(lb)
+    assert table2["generation"].tolist() == [1, 2]
+    cols = list(LOGBOOK_COLUMNS[2:])
+    pd.testing.assert_frame_equal(table2.iloc[:1][cols], table[cols], check_dtype=False)
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys):
+    from swarmkit.cli import main
+
+    rc = main(
+        ["evolve", "A", "--robots", "9-3", "--out-logbook", str(tmp_path / "a.csv"), "--out-policy",
+         str(tmp_path / "b.yaml")]
+    )  # fmt: skip
+    assert rc == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--robots" in err[0]
+
+
+def test_logbook_feeds_the_evolution_figure(tmp_path):
+    from swarmkit.plots.evolution import plot_evolution
+
+    case = get_case("A")
+    paths = []
+    for variant in ("standard", "model-based"):
+        for rep in (0, 1):
+            res = evolve(case, tiny(variant=variant, rep=rep, generations=2), progress=False)
+            paths.append(write_logbook(tmp_path / f"{variant}_{rep}.csv", res.logbook))
+    table = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
+    out = plot_evolution(table, case="A", out=tmp_path / "fig11")
+    assert any(str(p).endswith(".png") for p in out)
