@@ -435,12 +435,52 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     assert cli.main(["figure", "benchmark-box", "--case", "A", "--out", str(tmp_path / "b"), str(path)]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and str(path) in err and "'series'" in err
-    assert cli.main(["figure", "benchmark-box", "--out", str(tmp_path / "b"), str(path)]) == 2
-    assert "--case is required" in capsys.readouterr().err
     assert (
-        cli.main(["figure", "online", "--case", "A", "--out", str(tmp_path / "o"), str(path), str(path)]) == 2
+        cli.main(
+            ["figure", "online", "--case", "A", "--run-id", "3", "--out", str(tmp_path / "o"), str(path)]
+        )
+        == 2
     )
-    assert "expected one input table, got 2" in capsys.readouterr().err
+    assert "--run-id applies to the prediction figure only" in capsys.readouterr().err
+
+
+def test_cli_box_and_curves_from_per_series_curve_files(tmp_path, capsys, monkeypatch):
+    """The workflow passes the benchmark step's F_g(t) files, one per series, to both Figs. 7 and 8."""
+    seen = _capture(monkeypatch)
+    rng = np.random.default_rng(20)
+    files = []
+    for s in ("PR-based", "Random"):
+        f = tmp_path / f"{s}.parquet"
+        benchmark_curves(rng, series=(s,), n_runs=6).assign(policy=0).to_parquet(f)
+        files.append(str(f))
+    assert cli.main(["figure", "benchmark-box", "--case", "B2", "--out", str(tmp_path / "box"), *files]) == 0
+    assert (
+        cli.main(["figure", "benchmark-curves", "--case", "B2", "--out", str(tmp_path / "cur"), *files]) == 0
+    )
+    box = seen[0].axes[0]
+    assert [t.get_text() for t in box.get_xticklabels()] == ["Random\n(n = 6)", "PR-based\n(n = 6)"]
+    # The points of each box are the runs' last samples, F_g(T).
+    pr = pd.read_parquet(files[0])
+    final = pr[pr["time"] == pr["time"].max()].sort_values("run")["fitness"].to_numpy()
+    assert np.allclose(np.sort(box.collections[1].get_offsets()[:, 1]), np.sort(final))
+    assert _legend(seen[1]) == ["Random (6 runs)", "PR-based (6 runs)"]
+
+
+def test_prediction_reads_model1_sample_columns(tmp_path, monkeypatch):
+    seen = _capture(monkeypatch)
+    df = prediction(np.random.default_rng(21)).rename(columns={"true": "F_true", "predicted": "F_pred"})
+    m1.plot_prediction(df.assign(pearson=0.5), case="B1", out=tmp_path / "p")
+    assert np.array_equal(seen[0].axes[0].get_lines()[1].get_ydata(), df["F_pred"].to_numpy())
+
+
+def test_pagerank_change_no_information_states(tmp_path, monkeypatch):
+    seen = _capture(monkeypatch)
+    df = pagerank_change(np.random.default_rng(22), n=8)
+    df["tag"] = np.where(df["desired"], "desired", "transitional")
+    df.loc[7, ["tag", "desired"]] = ["no information", False]
+    FIGURES["pagerank-change"].function(df, case="A", out=tmp_path / "pc")
+    assert _legend(seen[0]) == ["Desired", "Transitional", "No information (unseen)"]
+    assert [len(b) for b in seen[0].axes[0].containers] == [4, 3, 1]
 
 
 # --- the summary page ---
@@ -492,11 +532,12 @@ def test_summary_of_nothing(tmp_path):
     assert "No results yet" in out.read_text()
 
 
-def test_cli_index(tmp_path, capsys):
-    _tiny_png(tmp_path / "results" / "C" / "figures" / "fig9.png")
+def test_summary_command_uses_write_index(tmp_path):
+    _tiny_png(tmp_path / "results" / "C" / "figures" / "fig9_pagerank_original.png")
     out = tmp_path / "site" / "index.md"
-    assert cli.main(["figure", "index", "--out", str(out), str(tmp_path / "results")]) == 0
-    assert "(../results/C/figures/fig9.png)" in out.read_text()
+    assert cli.main(["summary", "--results", str(tmp_path / "results"), "--out", str(out)]) == 0
+    text = out.read_text()
+    assert "(../results/C/figures/fig9_pagerank_original.png)" in text and "#### Fig. 9 — " in text
 
 
 @pytest.mark.parametrize("name", sorted(SYNTHETIC))

@@ -29,6 +29,8 @@ from swarmkit.errors import SwarmkitError
 
 #: A figure's input: a table already in memory, or the path of a CSV or Parquet file.
 TableInput = pd.DataFrame | str | os.PathLike[str]
+#: One table or several (one file per series, say), concatenated after each is checked.
+Tables = TableInput | Sequence[TableInput]
 
 #: Okabe & Ito (2008) colour-blind-safe palette.
 OKABE_ITO: Mapping[str, str] = {
@@ -115,23 +117,22 @@ def as_table(data: TableInput) -> pd.DataFrame:
     raise SwarmkitError(f"expected a DataFrame or a CSV/Parquet path, got {type(data).__name__}")
 
 
-def require(
+def _require_one(
     data: TableInput,
-    numeric: Sequence[str] = (),
-    other: Sequence[str] = (),
+    numeric: Sequence[str],
+    other: Sequence[str],
     *,
     what: str,
-    nullable: Sequence[str] = (),
+    nullable: Sequence[str],
+    optional_numeric: Sequence[str],
+    optional_other: Sequence[str],
+    aliases: Mapping[str, str],
 ) -> pd.DataFrame:
-    """Check that a table has the columns a figure needs; return a copy with only those columns.
-
-    ``numeric`` columns must hold numbers with no missing values, ``other`` columns (labels, booleans) must
-    be present; ``nullable`` numeric columns may have missing values (drawn as gaps). ``what`` names the
-    figure's table in the message. The error names the file and every
-    missing column, so a user fixes the producing step in one go.
-    """
     df = as_table(data)
     src = source_of(df)
+    renames = {a: n for a, n in aliases.items() if n not in df.columns and a in df.columns}
+    if renames:
+        df = df.rename(columns=renames)
     expected = [*numeric, *other]
     missing = [c for c in expected if c not in df.columns]
     if missing:
@@ -142,8 +143,9 @@ def require(
         )
     if len(df) == 0:
         raise SwarmkitError(f"{src}: the {what} table has no rows; expected at least one")
-    out = df[expected].copy()
-    for c in numeric:
+    present = [c for c in (*optional_numeric, *optional_other) if c in df.columns]
+    out = df[expected + present].copy()
+    for c in (*numeric, *(c for c in optional_numeric if c in present)):
         col = pd.to_numeric(out[c], errors="coerce")
         bad = col.isna() & ~out[c].isna()
         if bad.any():
@@ -155,7 +157,45 @@ def require(
                 f"{src}: column {c!r} has {int(col.isna().sum())} missing value(s); expected none"
             )
         out[c] = col
+    out["_source"] = src
     out.attrs["source"] = src
+    return out
+
+
+def require(
+    data: TableInput | Sequence[TableInput],
+    numeric: Sequence[str] = (),
+    other: Sequence[str] = (),
+    *,
+    what: str,
+    nullable: Sequence[str] = (),
+    optional_numeric: Sequence[str] = (),
+    optional_other: Sequence[str] = (),
+    aliases: Mapping[str, str] | None = None,
+) -> pd.DataFrame:
+    """Check that one or several tables have the columns a figure needs; return them as one table.
+
+    ``numeric`` columns must hold numbers with no missing values, ``other`` columns (labels, booleans) must
+    be present; ``nullable`` numeric columns may have missing values (drawn as gaps); ``optional_*``
+    columns are kept (and checked) when present; ``aliases`` maps another producer's column name to the
+    contract's (used only when the contract's name is absent). Several tables (one file per series, say)
+    are checked one by one and concatenated; the result has only the named columns plus ``_source``, the
+    file each row came from. ``what`` names the figure's table in the message, which names the file and
+    every missing column, so a user fixes the producing step in one go.
+    """
+    parts = [data] if isinstance(data, pd.DataFrame | str | os.PathLike) else list(data)
+    if not parts:
+        raise SwarmkitError(f"{what}: no input table given; expected at least one")
+    kw = {
+        "what": what,
+        "nullable": nullable,
+        "optional_numeric": optional_numeric,
+        "optional_other": optional_other,
+        "aliases": aliases or {},
+    }
+    checked = [_require_one(p, numeric, other, **kw) for p in parts]
+    out = checked[0] if len(checked) == 1 else pd.concat(checked, ignore_index=True)
+    out.attrs["source"] = ", ".join(dict.fromkeys(part.attrs["source"] for part in checked))
     return out
 
 

@@ -39,15 +39,21 @@ def _colours(series: list[str]) -> dict[str, str]:
     return {s: SERIES_COLOUR[s] if s in SERIES_COLOUR else next(extra) for s in series}
 
 
-def plot_benchmark_box(table: c.TableInput, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
+def plot_benchmark_box(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """Box plots of the final fitness F_g(T) per series, in the order Random, PR-based, Simulation-based.
 
     Boxes: quartiles and median, whiskers at 1.5 IQR (matplotlib's default, as the original's
     ``plt.boxplot``). Every run is also drawn as a faint point, spread sideways by a fixed (not random)
     sequence so the figure is reproducible; the number of runs is under each box.
+
+    Each row is one run's F_g(T); a table that also has ``run`` and ``time`` columns (the F_g(t) table of
+    the benchmark step, the input of Fig. 8) is reduced to each run's last sample first, so both figures
+    can be drawn from the same files.
     """
-    df = c.require(table, ("fitness",), ("series",), what="benchmark-box")
+    df = c.require(table, ("fitness",), ("series",), what="benchmark-box", optional_numeric=("run", "time"))
     df["series"] = df["series"].astype(str)
+    if "run" in df.columns and "time" in df.columns:
+        df = df.sort_values("time", kind="stable").groupby(["_source", "series", "run"], sort=True).tail(1)
     series = _ordered_series(df)
     colour = _colours(series)
     data = [df.loc[df["series"] == s, "fitness"].to_numpy(dtype=float) for s in series]
@@ -79,7 +85,7 @@ def plot_benchmark_box(table: c.TableInput, *, case: str, out: str | os.PathLike
         return c.save(fig, out)
 
 
-def plot_benchmark_curves(table: c.TableInput, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
+def plot_benchmark_curves(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """Mean ± std of F_g(t) over the runs of each series (paper Fig. 8), one colour per series.
 
     The original drew no legend; this one names each series and its number of runs.

@@ -21,7 +21,7 @@ from swarmkit.plots import _common as c
 VARIANTS = ("standard", "model-based")
 
 
-def plot_evolution(table: c.TableInput, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
+def plot_evolution(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """One line per (variant, seed): model-based green solid (thick), standard grey dashed (thin), as the
     original; the generation axis is logarithmic, as the paper's caption notes.
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import os
 import re
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -24,6 +23,8 @@ from swarmkit.plots import _common as c
 
 LEARNING_NUMERIC = ("runs_seen", "mean", "std", "n_runs", "n_constant_excluded")
 PREDICTION_NUMERIC = ("time", "true", "predicted")
+#: Column names of swarmkit.model1.sample_prediction's table, read as the contract's.
+PREDICTION_ALIASES = {"F_true": "true", "F_pred": "predicted"}
 
 #: "VS1 (B2 model)" -> ("VS1", "B2 model"): the validation set and the network it was evaluated with.
 _CROSS = re.compile(r"^(?P<base>.*?)\s*\((?P<model>[^()]*)\)\s*$")
@@ -36,9 +37,7 @@ def _split_set(name: str) -> tuple[str, str | None]:
     return (m["base"], m["model"]) if m else (name, None)
 
 
-def plot_learning_curve(
-    tables: c.TableInput | Sequence[c.TableInput], *, case: str, out: str | os.PathLike[str]
-) -> list[Path]:
+def plot_learning_curve(tables: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """Correlation of Model 1's prediction with the real F_g on the validation sets, against training runs
     seen (paper Fig. 4).
 
@@ -49,18 +48,8 @@ def plot_learning_curve(
     of runs behind each line at the end of training and how many constant-F_g runs were left out (their
     correlation is undefined; the original counted them as 1.0).
     """
-    if isinstance(tables, pd.DataFrame | str | os.PathLike):
-        tables = [tables]
-    parts = [
-        c.require(t, LEARNING_NUMERIC, ("set",), what="learning-curve", nullable=("mean", "std"))
-        for t in tables
-    ]
-    if not parts:
-        raise SwarmkitError("learning-curve: no input table given; expected at least one")
-    for p in parts:
-        p["set"] = p["set"].astype(str)
-        p["_source"] = c.source_of(p)
-    df = pd.concat(parts, ignore_index=True)
+    df = c.require(tables, LEARNING_NUMERIC, ("set",), what="learning-curve", nullable=("mean", "std"))
+    df["set"] = df["set"].astype(str)
     dup = df[df.duplicated(["set", "runs_seen"], keep=False)]
     if len(dup):
         row = dup.iloc[0]
@@ -107,18 +96,24 @@ def plot_learning_curve(
 
 
 def plot_prediction(
-    table: c.TableInput, *, case: str, out: str | os.PathLike[str], run_id: int | None = None
+    table: c.Tables,
+    *,
+    case: str,
+    out: str | os.PathLike[str],
+    run_id: int | None = None,
 ) -> list[Path]:
     """Model 1's prediction of F_g(t) against the real F_g(t) over one validation run (paper Fig. 5).
 
     The table holds one run; when it holds several (a ``run_id`` column with more than one value), pass
     ``run_id`` to choose. The Pearson correlation of the two curves is shown in the legend, since that is
-    the number Fig. 4 averages.
+    the number Fig. 4 averages. ``F_true``/``F_pred`` (the column names of
+    :func:`swarmkit.model1.sample_prediction`) are read as ``true``/``predicted``.
     """
-    df = c.as_table(table)
-    src = c.source_of(df)
-    has_run = "run_id" in df.columns
-    d = c.require(df, PREDICTION_NUMERIC + (("run_id",) if has_run else ()), what="prediction")
+    d = c.require(
+        table, PREDICTION_NUMERIC, what="prediction", optional_numeric=("run_id",), aliases=PREDICTION_ALIASES
+    )
+    src = c.source_of(d)
+    has_run = "run_id" in d.columns
     if run_id is not None and not has_run:
         raise SwarmkitError(f"{src}: run_id={run_id} was asked for but the table has no 'run_id' column")
     if has_run:

@@ -30,7 +30,7 @@ def _action_label(case: str, action: int) -> str:
     return f"Action {action}"
 
 
-def plot_model_convergence(table: c.TableInput, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
+def plot_model_convergence(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """Difference between each transition probability's running estimate and its final value (Fig. 6).
 
     One thin line (alpha 0.3) per (action, from, to) entry, y clipped to (−1, 1) as in the paper. One panel

@@ -21,7 +21,7 @@ COLOUR = {"local": c.OKABE_ITO["vermillion"], "shared": c.OKABE_ITO["blue"]}
 LABEL = {"local": "Local model", "shared": "Shared model"}
 
 
-def plot_online(table: c.TableInput, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
+def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """Every run as a thin grey line (alpha 0.2); per variant the mean over its runs with a ±std band."""
     df = c.require(table, ("run", "time", "fitness"), ("variant",), what="online")
     df["variant"] = df["variant"].astype(str)

@@ -62,7 +62,7 @@ def _state_ticks(ax: Any, df: pd.DataFrame) -> None:
     ax.set_xlabel("Local state")
 
 
-def plot_pagerank_original(table: c.TableInput, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
+def plot_pagerank_original(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """PageRank of each local state under the training model's H alone and E alone (Fig. 9).
 
     Two overlapping bar series (alpha 0.5), as the original; each bar has an opaque outline in its own
@@ -93,15 +93,28 @@ def plot_pagerank_original(table: c.TableInput, *, case: str, out: str | os.Path
         return c.save(fig, out)
 
 
-def plot_pagerank_change(table: c.TableInput, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
+def plot_pagerank_change(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
     """Change of each state's PageRank from the training model to the optimised policy (Fig. 10).
 
     Desired states (S_des) green, transitional states blue (hatched as well, so the two differ without
-    colour). When every |Δ| is below 0.01 the values are multiplied by 1000 and the y label says so; the
-    original did this for case C only, by name.
+    colour); with a ``tag`` column (as ``swarmkit verify`` writes it), states tagged "no information"
+    (never seen in the training data) are grey. When every |Δ| is below 0.01 the values are multiplied by
+    1000 and the y label says so; the original did this for case C only, by name.
     """
-    df = _states(c.require(table, ("state", "delta"), ("label", "desired"), what="pagerank-change"))
-    desired = c.as_bool(df, "desired")
+    df = _states(
+        c.require(
+            table, ("state", "delta"), ("label", "desired"), what="pagerank-change", optional_other=("tag",)
+        )
+    )
+    desired = c.as_bool(df, "desired").copy()
+    # States never observed in the training data carry no information (verify's tag): neither kind.
+    no_info = (
+        df["tag"].astype(str).eq("no information").to_numpy()
+        if "tag" in df.columns
+        else np.zeros(len(df), dtype=bool)
+    )
+    desired &= ~no_info
+    transitional = ~desired & ~no_info
     ids = df["state"].to_numpy()
     delta = df["delta"].to_numpy(dtype=float)
     scaled = bool(np.all(np.abs(delta) < 0.01)) and bool(np.any(delta != 0))
@@ -110,10 +123,10 @@ def plot_pagerank_change(table: c.TableInput, *, case: str, out: str | os.PathLi
         fig, ax = c.new_figure(_figsize(len(ids)))
         if desired.any():
             ax.bar(ids[desired], y[desired], width=0.8, color=c.OKABE_ITO["green"], label="Desired")
-        if (~desired).any():
+        if transitional.any():
             ax.bar(
-                ids[~desired],
-                y[~desired],
+                ids[transitional],
+                y[transitional],
                 width=0.8,
                 color=c.OKABE_ITO["blue"],
                 hatch="//",
@@ -121,6 +134,12 @@ def plot_pagerank_change(table: c.TableInput, *, case: str, out: str | os.PathLi
                 linewidth=0,
                 label="Transitional",
             )
+        if no_info.any():
+            ax.bar(
+                ids[no_info], y[no_info], width=0.8, color=c.GREY, alpha=0.6, label="No information (unseen)"
+            )
+            # Their change is (close to) zero, so also mark where they are.
+            ax.scatter(ids[no_info], np.zeros(int(no_info.sum())), marker="x", s=30, color=c.GREY, zorder=3)
         ax.axhline(0.0, color="black", linewidth=0.8)
         _state_ticks(ax, df)
         ax.set_ylabel("Δ PageRank (×1000)" if scaled else "Δ PageRank")

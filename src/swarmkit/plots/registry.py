@@ -24,8 +24,7 @@ class FigureSpec:
         paper_figure: its number in the paper (4..12).
         caption: a one-line caption for reports (the paper caption, shortened).
         target: ``"module:function"`` under :mod:`swarmkit.plots`; the function is
-            ``function(data, *, case, out) -> list[Path]``.
-        multiple_inputs: whether it takes several tables (the learning curve: one per validation set).
+            ``function(data, *, case, out) -> list[Path]``, ``data`` one table or several (concatenated).
         cases: the case studies the paper shows it for (None: all of them).
     """
 
@@ -33,7 +32,6 @@ class FigureSpec:
     paper_figure: int
     caption: str
     target: str
-    multiple_inputs: bool = False
     cases: tuple[str, ...] | None = None
 
     @property
@@ -50,7 +48,6 @@ FIGURES: dict[str, FigureSpec] = {
             4,
             "Correlation between predicted and real global fitness on the validation sets during learning",
             "model1:plot_learning_curve",
-            multiple_inputs=True,
         ),
         FigureSpec(
             "prediction",
