@@ -279,8 +279,8 @@ class TransitionModel:
             "n_states": self.n_states_,
             "n_actions": self.n_actions_,
             "n_runs": self.n_runs_,
-            "n_action_transitions": float(self.counts_actions_.sum()),
-            "n_environment_transitions": float(self.counts_env_.sum()),
+            "n_action_transitions": self.counts_actions_.sum().item(),
+            "n_environment_transitions": self.counts_env_.sum().item(),
             "observed": self.observed_states,
             "unobserved": self.unobserved,
             "alpha": [float(a) for a in self.alpha_],
@@ -350,6 +350,8 @@ class TransitionModel:
             raise SwarmkitError(
                 f"counts file {npz} has shapes {ca.shape}, {ce.shape}; expected ({m}, {n}, {n})"
             )
+        if model.case is not None:
+            model._check_case_shape(int(m), int(n))
         model.counts_actions_ = ca
         model.counts_env_ = ce
         model.n_runs_ = int(meta.get("n_runs", 0))
