@@ -52,3 +52,19 @@ benchmark:
 # Figures: file formats written for every figure.
 figures:
   formats: [png, pdf]
+
+# Standard and model-based hybrid evolution (Fig. 11; the standard run rep 0 gives the evolved benchmark of
+# Figs. 7-8). Paper scale: population 100, 5 reruns of U{10..19} robots per individual, T = case duration.
+evolution:
+  standard_reps: 3
+  model_based_reps: 3
+  generations: {A: 100, B1: 300, B2: 300, C: 100}
+  population: 100
+  reruns: 5
+  robots: [10, 19]           # swarm sizes, inclusive (the original's np.random.randint(10, 20))
+  arena: square20
+  pr_population: 20          # the hybrid's PageRank GA (the original's sizes)
+  pr_generations: 500
+  model1_lr: 1.0e-3          # the hybrid's persistent Model 1 (see src/swarmkit/evolve.py)
+  model1_batch_size: 256
+  threads: 2

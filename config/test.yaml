@@ -28,3 +28,16 @@ benchmark:
   runs_per_random_policy: 1
 figures:
   formats: [png, pdf]
+evolution:
+  standard_reps: 1
+  model_based_reps: 1
+  generations: {A: 2, B1: 2, B2: 2, C: 2}
+  population: 6
+  reruns: 2
+  robots: [10, 19]
+  arena: square20
+  pr_population: 6
+  pr_generations: 10
+  model1_lr: 1.0e-3
+  model1_batch_size: 256
+  threads: 2

@@ -80,3 +80,31 @@ properties:
         type: array
         items: {enum: [png, pdf, svg]}
         default: [png, pdf]
+  evolution:
+    type: object
+    additionalProperties: false
+    description: standard and model-based hybrid evolution (Fig. 11) and the evolved benchmark
+    properties:
+      standard_reps: {type: integer, minimum: 1, default: 3, description: standard evolutions per case}
+      model_based_reps: {type: integer, minimum: 0, default: 3, description: hybrid evolutions per case}
+      generations:
+        description: generations per case (a number for every case, or a mapping case -> number)
+        oneOf:
+          - {type: integer, minimum: 1}
+          - {type: object, additionalProperties: {type: integer, minimum: 1}}
+        default: {A: 100, B1: 300, B2: 300, C: 100}
+      population: {type: integer, minimum: 2, default: 100}
+      reruns: {type: integer, minimum: 1, default: 5, description: simulations per individual and generation}
+      robots:
+        type: array
+        items: {type: integer, minimum: 1}
+        minItems: 2
+        maxItems: 2
+        default: [10, 19]
+        description: swarm sizes [lo, hi], inclusive
+      arena: {type: string, minLength: 1, default: square20}
+      pr_population: {type: integer, minimum: 2, default: 20}
+      pr_generations: {type: integer, minimum: 0, default: 500}
+      model1_lr: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
+      model1_batch_size: {type: integer, minimum: 1, default: 256}
+      threads: {type: integer, minimum: 1, default: 2}
