@@ -1,0 +1,145 @@
+"""Benchmark of the batched engine (swarmkit.sim.engine): throughput per case and JIT compile time.
+
+Run: ``python benchmarks/bench_sim.py`` (options: ``--runs``, ``--repeat``, ``--skip-compile``).
+
+Throughput: one thread (``numba.set_num_threads(1)``), 30 robots, 200 s simulated, logging on, random
+policies as the training data uses, arena square20, several runs per batch so the figure is steady. The
+figure is robot-steps per second of :meth:`Batch.advance` (the compiled call, wall clock), best of
+``--repeat``. Beside it: the same per CPU-second of this process (``time.process_time``; on a machine shared
+with other jobs the wall clock also counts time the thread was not running), and the wall-clock figure
+including the Batch set-up (spawning, wall grid, allocation).
+
+Compile time: a child process with an empty ``NUMBA_CACHE_DIR`` compiles every kernel (first call in a
+fresh process); a second child with the same cache folder shows what is left once the cache is warm.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+TARGETS = {"A": 2e7, "B1": 1e7, "B2": 1e7, "C": 1e7}
+
+
+def _specs(case_name: str, n_runs: int, n_robots: int):
+    import numpy as np
+
+    from swarmkit.cases import get_case
+    from swarmkit.seeding import rng, run_seed, run_streams
+    from swarmkit.sim.arenas import square
+    from swarmkit.sim.engine import RunSpec
+
+    case = get_case(case_name)
+    arena = square(20.0, "square20")
+    runs = []
+    for i in range(n_runs):
+        seq = run_seed(2024, case_name, "bench", i)
+        policy = case.random_policy(rng(run_streams(seq)["policy"]))
+        runs.append(RunSpec(n_robots=n_robots, policy=np.asarray(policy), arena=arena, seed=seq))
+    return case, runs
+
+
+def throughput(case_name: str, n_runs: int, repeat: int, n_robots: int = 30, duration: float = 200.0):
+    """Robot-steps/s of advance (wall clock), including the set-up (wall clock), and of advance per CPU
+    second of this process (a fairer figure on a machine shared with other jobs); best of ``repeat``."""
+    from swarmkit.sim.engine import Batch
+
+    case, runs = _specs(case_name, n_runs, n_robots)
+    Batch(case, runs[:1], 1.0).advance()  # load the compiled kernels outside the timing
+    best_adv = best_all = best_cpu = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        batch = Batch(case, runs, duration, log=True)
+        t1 = time.perf_counter()
+        c1 = time.process_time()
+        batch.advance()
+        c2 = time.process_time()
+        t2 = time.perf_counter()
+        best_adv = min(best_adv, t2 - t1)
+        best_all = min(best_all, t2 - t0)
+        best_cpu = min(best_cpu, c2 - c1)
+    work = n_runs * n_robots * batch.n_steps
+    return work / best_adv, work / best_all, work / best_cpu
+
+
+_CHILD = """
+import time
+t0 = time.perf_counter()
+import numpy as np
+from swarmkit.cases import get_case
+from swarmkit.seeding import run_seed
+from swarmkit.sim.arenas import square
+from swarmkit.sim.engine import Batch, RunSpec
+t1 = time.perf_counter()
+for name in ("A", "B1", "B2", "C"):
+    case = get_case(name)
+    pol = case.random_policy(np.random.default_rng(0))
+    Batch(case, [RunSpec(3, pol, square(20.0), run_seed(0, name, "jit", 0))], 1.0).advance()
+t2 = time.perf_counter()
+print(f"{t1 - t0:.3f} {t2 - t1:.3f}")
+"""
+
+
+def compile_times() -> tuple[tuple[float, float], tuple[float, float]]:
+    """(import s, first-calls s) in a fresh process with an empty cache, then again with the cache warm."""
+    out = []
+    with tempfile.TemporaryDirectory(prefix="swarmkit-numba-cache-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        for _ in range(2):
+            proc = subprocess.run(
+                [sys.executable, "-c", _CHILD], env=env, capture_output=True, text=True, check=True
+            )
+            imp, first = (float(v) for v in proc.stdout.split())
+            out.append((imp, first))
+    return out[0], out[1]
+
+
+# TODO(lead): end-to-end timing of `swarmkit simulate` (500 runs, swarm sizes 1..30 (C 1..20), T = 200 s
+# (C 500 s), square20, 2 cores, Parquet writing included; target <= 20 s per case and peak RSS <= 2 GiB,
+# measured on the child with resource.getrusage(RUSAGE_CHILDREN)). It belongs here once the `simulate`
+# command's arguments are settled; see end_to_end() below for the measuring harness.
+def end_to_end(argv: list[str]) -> tuple[float, float]:
+    """Wall time [s] and peak RSS [GiB] of one child command (e.g. a ``swarmkit simulate`` call)."""
+    import resource
+
+    t0 = time.perf_counter()
+    subprocess.run(argv, check=True)
+    wall = time.perf_counter() - t0
+    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
+    return wall, peak_kib / 2**20
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=16, help="runs per batch (default 16)")
+    parser.add_argument("--repeat", type=int, default=3, help="timed repetitions, best kept (default 3)")
+    parser.add_argument("--skip-compile", action="store_true", help="skip the JIT compile-time measurement")
+    parser.add_argument("--cases", default="A,B1,B2,C", help="comma-separated cases (default all)")
+    args = parser.parse_args()
+
+    import numba
+
+    numba.set_num_threads(1)
+    print(f"engine throughput: 1 thread, 30 robots, 200 s, log on, square20, {args.runs} runs per batch")
+    for name in args.cases.split(","):
+        adv, total, cpu = throughput(name, args.runs, args.repeat)
+        target = TARGETS[name]
+        verdict = "met" if adv >= target else "NOT met"
+        print(
+            f"B-sim {name:>2}: {adv:.3g} robot-steps/s (target >= {target:.0e}, ratio {adv / target:.2f}, "
+            f"{verdict}); per CPU-second {cpu:.3g} (ratio {cpu / target:.2f}); "
+            f"with Batch set-up {total:.3g} robot-steps/s"
+        )
+    if not args.skip_compile:
+        (imp0, first0), (imp1, first1) = compile_times()
+        print(f"JIT, fresh process, empty cache: import {imp0:.2f} s, first calls (4 cases) {first0:.2f} s")
+        print(f"JIT, second process, warm cache: import {imp1:.2f} s, first calls (4 cases) {first1:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

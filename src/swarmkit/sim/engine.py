@@ -1,0 +1,513 @@
+"""The batched simulation engine: many independent runs of one case advanced in lock-step at 20 Hz.
+
+Why batched: the paper's pipeline needs thousands of short runs (500 training runs per case, 100-run
+benchmarks, evolution with 500 runs per generation). One compiled call advances all runs of a batch
+(``numba.prange`` over runs), so Python overhead is paid once per chunk, not once per robot-step. State lives
+in padded struct-of-arrays (:mod:`swarmkit.sim.kernels` documents the layout) so that callers can log, learn
+online or evolve between chunks (:meth:`Batch.advance`, :meth:`Batch.set_policy`).
+
+Faithful to ``original-simulator.md`` §1-§5, with DESIGN.md §2's fixes:
+
+- synchronous (Jacobi) update of all robots instead of the original's one-thread-per-robot asynchrony;
+- case A's state is ``min(neighbours, 7)`` (the original aborted on 8+; :attr:`Batch.n_clamped` counts the
+  decisions where the clamp fired) and timer phases are random (``random_timer_phase = 0`` restores the
+  original's phase lock);
+- B1/B2 use a symmetric +-45 deg front sector (``front_dropout`` mimics the original's bug);
+- C's ``explore`` starts as Bernoulli(``explore_initial_prob``) per robot;
+- a robot's first decision only sets its previous state: it is not counted as a transition from state 0;
+- exact floating-point wall intersection (:mod:`swarmkit.sim.geometry`).
+
+Determinism: a run's result depends only on its :class:`RunSpec` (policy, arena, seed, swarm size) and the
+case, never on the batch it is in, its position there, the number of threads or how :meth:`Batch.advance`
+is chunked. Spawn positions, headings and C's initial food come from the run's ``spawn`` stream (numpy, on the
+Python side); every in-run draw comes from an xoshiro256** generator seeded from its ``engine`` stream.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from swarmkit.cases._pfsm import YAW_RATES
+from swarmkit.cases.base import CaseStudy
+from swarmkit.errors import SwarmkitError
+from swarmkit.seeding import engine_state, rng, run_streams
+from swarmkit.sim import kernels as K
+
+STEPS_PER_SECOND = 20
+
+_CONTROLLERS = {
+    "aggregation": (K.CTRL_AGGREGATION, "particle"),
+    "pfsm": (K.CTRL_PFSM, "oriented"),
+    "forage": (K.CTRL_FORAGE, "oriented"),
+}
+
+# case.params key -> packed index, per controller; keys marked optional get the default when absent
+_PARAM_KEYS: dict[str, dict[str, tuple[int, float | None]]] = {
+    "aggregation": {
+        "decision_period": (K.P_PERIOD, None),
+        "speed": (K.P_SPEED, None),
+        "heading_noise": (K.P_HEADING_NOISE, None),
+        "random_timer_phase": (K.P_RANDOM_PHASE, 1.0),
+    },
+    "pfsm": {
+        "decision_period": (K.P_PERIOD, None),
+        "speed": (K.P_SPEED, None),
+        "speed_coupled": (K.P_SPEED_COUPLED, 0.0),
+        "straight_after": (K.P_STRAIGHT_AFTER, -1.0),
+        "front_dropout": (K.P_FRONT_DROPOUT, 0.0),
+    },
+    "forage": {
+        "decision_period": (K.P_PERIOD, None),
+        "speed": (K.P_SPEED, None),
+        "n_food": (K.P_N_FOOD, None),
+        "nest_radius": (K.P_NEST_RADIUS, None),
+        "food_radius": (K.P_FOOD_RADIUS, None),
+        "nest_initial": (K.P_NEST_INITIAL, None),
+        "explore_cost": (K.P_EXPLORE_COST, None),
+        "rest_cost": (K.P_REST_COST, None),
+        "explore_initial_prob": (K.P_EXPLORE_P0, None),
+        "explore_yaw_std": (K.P_YAW_STD, None),
+        "home_yaw_gain": (K.P_HOME_GAIN, None),
+        "bin_gain": (K.P_BIN_GAIN, None),
+        "bin_offset": (K.P_BIN_OFFSET, None),
+    },
+}
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run: swarm size, policy, arena and seed sequence (streams ``spawn`` and ``engine`` are used).
+
+    ``arena`` is a :class:`swarmkit.sim.arenas.Arena` (anything with ``walls``, ``spawn_box``, ``reach`` and
+    ``sample_points(rng, n)``).
+    """
+
+    n_robots: int
+    policy: np.ndarray
+    arena: Any
+    seed: np.random.SeedSequence
+
+
+@dataclass
+class BatchResult:
+    """Everything a batch produced; see ``docs/architecture.md`` (Engine) for the fields' meaning.
+
+    ``n_clamped`` (case A: decisions at which the neighbour count exceeded the last state) is an addition
+    to the architecture's field list.
+    """
+
+    case: str
+    duration: float
+    n_robots: np.ndarray
+    fitness: np.ndarray
+    log_time: np.ndarray
+    log_fitness: np.ndarray
+    log_x: np.ndarray
+    log_y: np.ndarray
+    log_heading: np.ndarray
+    log_state: np.ndarray
+    counts: np.ndarray
+    n_decisions: np.ndarray
+    n_clamped: np.ndarray | None = None
+
+
+def _fresh(seq: np.random.SeedSequence) -> np.random.SeedSequence:
+    """A copy of ``seq`` that has spawned no children yet.
+
+    ``SeedSequence.spawn`` is stateful: if a caller already split the run's sequence (to draw its policy,
+    say), splitting the same object again would give *different* streams. Rebuilding it from its entropy and
+    spawn key makes the engine's streams a function of the run's seed alone.
+    """
+    return np.random.SeedSequence(seq.entropy, spawn_key=seq.spawn_key, pool_size=seq.pool_size)
+
+
+def _pack_params(case: CaseStudy) -> np.ndarray:
+    keys = _PARAM_KEYS[case.controller]
+    packed = np.zeros(K.N_PARAMS)
+    packed[K.P_RANDOM_PHASE] = 1.0  # B and C always draw a random initial timer phase
+    packed[K.P_STRAIGHT_AFTER] = -1.0
+    for key, (idx, default) in keys.items():
+        if key in case.params:
+            value = float(case.params[key])
+        elif default is not None:
+            value = default
+        else:
+            raise SwarmkitError(f"case {case.name}: controller parameter {key!r} is missing")
+        if not math.isfinite(value):
+            raise SwarmkitError(f"case {case.name}: parameter {key}={value} is not a finite number")
+        packed[idx] = value
+    period = packed[K.P_PERIOD]
+    if period < 1 or period != int(period):
+        raise SwarmkitError(
+            f"case {case.name}: decision_period={period} must be a positive whole number of steps"
+        )
+    if case.controller == "forage":
+        n_food = packed[K.P_N_FOOD]
+        if n_food < 0 or n_food != int(n_food):
+            raise SwarmkitError(f"case {case.name}: n_food={n_food} must be a non-negative whole number")
+        if not 0.0 <= packed[K.P_EXPLORE_P0] <= 1.0:
+            raise SwarmkitError(f"case {case.name}: explore_initial_prob must lie in [0, 1]")
+    if case.controller == "pfsm" and not 0.0 <= packed[K.P_FRONT_DROPOUT] <= 1.0:
+        raise SwarmkitError(f"case {case.name}: front_dropout must lie in [0, 1]")
+    return packed
+
+
+def validate_policy_for_engine(case: CaseStudy, policy: Any, where: str) -> np.ndarray:
+    """The policy as float64 (n_states, n_actions), or a SwarmkitError naming ``where`` and the problem."""
+    arr = np.asarray(policy, dtype=np.float64)
+    if arr.shape != case.policy_shape:
+        raise SwarmkitError(
+            f"{where}: policy has shape {arr.shape}, expected {case.policy_shape} for case {case.name}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise SwarmkitError(f"{where}: policy has non-finite entries")
+    if np.any(arr < 0):
+        raise SwarmkitError(f"{where}: policy has negative entries (min {arr.min():g})")
+    if case.policy_kind == "categorical":
+        sums = arr.sum(axis=1)
+        bad = np.flatnonzero(np.abs(sums - 1.0) > 1e-6)
+        if bad.size:
+            s = int(bad[0])
+            raise SwarmkitError(f"{where}: policy row {s} sums to {sums[s]:.9g}, expected 1 (within 1e-6)")
+    elif np.any(arr > 1.0):
+        raise SwarmkitError(f"{where}: policy has probabilities above 1 (max {arr.max():g})")
+    return np.ascontiguousarray(arr)
+
+
+def _segment_distances(px: np.ndarray, py: np.ndarray, walls: np.ndarray) -> np.ndarray:
+    """Distances (len(px), n_walls) from points to wall segments."""
+    x0, y0, x1, y1 = (walls[:, k][None, :] for k in range(4))
+    dx = x1 - x0
+    dy = y1 - y0
+    ll = dx * dx + dy * dy
+    qx = px[:, None] - x0
+    qy = py[:, None] - y0
+    with np.errstate(invalid="ignore", divide="ignore"):
+        t = np.where(ll > 0, (qx * dx + qy * dy) / np.where(ll > 0, ll, 1.0), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    return np.hypot(qx - t * dx, qy - t * dy)
+
+
+def wall_grid(walls: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A uniform grid over the walls' bounding box listing, per cell, every wall within reach of the cell.
+
+    Why: most robot-steps happen far from any wall; a segment of length <= WALL_CHECK_RADIUS that starts in a
+    cell can only touch walls within that distance of the cell, so the kernels test those walls only
+    (an exact restriction: results are identical to testing all walls). Returns (meta, cell_ptr, cell_idx).
+    """
+    meta = np.zeros(K.NG)
+    meta[K.G_RCHECK2] = K.WALL_CHECK_RADIUS**2
+    if len(walls) == 0:
+        meta[K.G_INVH] = 1.0
+        return meta, np.zeros(1, np.int32), np.zeros(0, np.int32)
+    xmin = float(min(walls[:, 0].min(), walls[:, 2].min()))
+    xmax = float(max(walls[:, 0].max(), walls[:, 2].max()))
+    ymin = float(min(walls[:, 1].min(), walls[:, 3].min()))
+    ymax = float(max(walls[:, 1].max(), walls[:, 3].max()))
+    cell = max(1.0, math.sqrt((xmax - xmin + 2) * (ymax - ymin + 2) / 250_000.0))
+    xmin -= cell
+    ymin -= cell
+    nx = int(math.ceil((xmax + cell - xmin) / cell))
+    ny = int(math.ceil((ymax + cell - ymin) / cell))
+    cx = xmin + (np.arange(nx) + 0.5) * cell
+    cy = ymin + (np.arange(ny) + 0.5) * cell
+    gx, gy = np.meshgrid(cx, cy)  # cell index = iy * nx + ix
+    dist = _segment_distances(gx.ravel(), gy.ravel(), walls)
+    near = dist <= K.WALL_CHECK_RADIUS + cell * math.sqrt(0.5) + 1e-6
+    cell_ptr = np.zeros(nx * ny + 1, np.int32)
+    np.cumsum(near.sum(axis=1), out=cell_ptr[1:])
+    cell_idx = np.nonzero(near)[1].astype(np.int32)  # row-major: walls of cell 0, then cell 1, ...
+    meta[K.G_X0] = xmin
+    meta[K.G_Y0] = ymin
+    meta[K.G_INVH] = 1.0 / cell
+    meta[K.G_NX] = nx
+    meta[K.G_NY] = ny
+    return meta, cell_ptr, cell_idx
+
+
+def _arena_walls(arena: Any, where: str) -> np.ndarray:
+    try:
+        walls = np.asarray(arena.walls, dtype=np.float64)
+    except (AttributeError, TypeError, ValueError):
+        raise SwarmkitError(f"{where}: arena has no usable 'walls' array") from None
+    if walls.size == 0:
+        return np.zeros((0, 4))
+    if walls.ndim != 2 or walls.shape[1] != 4:
+        raise SwarmkitError(f"{where}: arena walls have shape {walls.shape}, expected (n_walls, 4)")
+    if not np.all(np.isfinite(walls)):
+        raise SwarmkitError(f"{where}: arena walls have non-finite coordinates")
+    return walls
+
+
+class Batch:
+    """Many independent runs of one case advanced in lock-step at 20 Hz (prange over runs).
+
+    ``advance(n)`` runs ``n`` more steps of every run; ``set_policy`` changes a run's policy between chunks
+    (it takes effect at that run's next decisions). Logs are kept every 10 steps from step 10 (t = 0.5 s).
+    """
+
+    def __init__(self, case: CaseStudy, runs: Sequence[RunSpec], duration: float, *, log: bool = True):
+        if case.controller not in _CONTROLLERS:
+            raise SwarmkitError(
+                f"case {case.name}: controller {case.controller!r} is not one of {', '.join(_CONTROLLERS)}"
+            )
+        ctrl, agent = _CONTROLLERS[case.controller]
+        if case.agent != agent:
+            raise SwarmkitError(
+                f"case {case.name}: controller {case.controller} needs a {agent} agent, not {case.agent}"
+            )
+        if case.controller == "pfsm" and (case.n_actions != len(YAW_RATES) or case.n_states != 16):
+            raise SwarmkitError(
+                f"case {case.name}: the pfsm controller needs 16 states and {len(YAW_RATES)} actions"
+            )
+        try:
+            duration = float(duration)
+        except (TypeError, ValueError):
+            raise SwarmkitError(f"duration={duration!r} must be a number of seconds") from None
+        if not (math.isfinite(duration) and duration > 0):
+            raise SwarmkitError(f"duration={duration} must be a positive number of seconds")
+        n_steps = int(round(duration * STEPS_PER_SECOND))
+        if n_steps < 1:
+            raise SwarmkitError(f"duration={duration} s is shorter than one step (0.05 s)")
+        runs = list(runs)
+        if not runs:
+            raise SwarmkitError("a batch needs at least one run")
+
+        self.case = case
+        self.duration = duration
+        self.n_steps = n_steps
+        self.step = 0
+        self._ctrl = ctrl
+        self._oriented = agent == "oriented"
+        self._params = _pack_params(case)
+        self._yaw = np.asarray(YAW_RATES if case.controller == "pfsm" else [0.0], dtype=np.float64)
+        self._log = bool(log)
+
+        n_runs = len(runs)
+        n_arr = np.zeros(n_runs, np.int64)
+        walls_list = []
+        for r, spec in enumerate(runs):
+            where = f"run {r}"
+            n = spec.n_robots
+            if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
+                raise SwarmkitError(f"{where}: n_robots={n!r} must be a whole number >= 1")
+            n_arr[r] = n
+            walls_list.append(_arena_walls(spec.arena, where))
+        self.n_runs = n_runs
+        self._n = n_arr
+        max_n = int(n_arr.max())
+        self.max_robots = max_n
+        n_food = int(self._params[K.P_N_FOOD]) if ctrl == K.CTRL_FORAGE else 0
+        self._n_food = n_food
+        nf_alloc = max(n_food, 1)
+
+        self._F = np.zeros((n_runs, K.NF, max_n))
+        self._I = np.zeros((n_runs, K.NI, max_n), np.int64)
+        self._RS = np.zeros((n_runs, K.NR))
+        self._stats = np.zeros((n_runs, K.NS), np.int64)
+        self._counts = np.zeros((n_runs, case.n_actions + 1, case.n_states, case.n_states), np.int64)
+        self._rng = np.zeros((n_runs, 4), np.uint64)
+        self._policy = np.zeros((n_runs, case.n_states, case.n_actions))
+        max_walls = max(1, max(len(w) for w in walls_list))
+        self._walls = np.zeros((n_runs, max_walls, 4))
+        self._n_walls = np.zeros(n_runs, np.int64)
+        self._sbox = np.zeros((n_runs, 4))
+        self._reach = np.zeros(n_runs)
+        self._food = np.zeros((n_runs, 2, nf_alloc))  # x row, y row (vectorised scans)
+        self._taken = np.zeros((n_runs, nf_alloc), np.int64)
+
+        grids: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+        run_grids = []
+        for r, spec in enumerate(runs):
+            where = f"run {r}"
+            self._policy[r] = validate_policy_for_engine(case, spec.policy, where)
+            walls = walls_list[r]
+            self._walls[r, : len(walls)] = walls
+            self._n_walls[r] = len(walls)
+            key = walls.tobytes()
+            if key not in grids:
+                grids[key] = wall_grid(walls)
+            run_grids.append(grids[key])
+            try:
+                box = np.asarray(spec.arena.spawn_box, dtype=np.float64).reshape(4)
+                reach = float(spec.arena.reach)
+            except (AttributeError, TypeError, ValueError):
+                raise SwarmkitError(f"{where}: arena needs a spawn_box (4 numbers) and a reach") from None
+            if not (np.all(np.isfinite(box)) and box[0] <= box[1] and box[2] <= box[3] and reach > 0):
+                raise SwarmkitError(f"{where}: arena spawn_box={tuple(box)} / reach={reach} are not valid")
+            self._sbox[r] = box
+            self._reach[r] = reach
+            if not isinstance(spec.seed, np.random.SeedSequence):
+                raise SwarmkitError(
+                    f"{where}: seed must be a numpy SeedSequence (see swarmkit.seeding.run_seed)"
+                )
+            streams = run_streams(_fresh(spec.seed))
+            spawn = rng(streams["spawn"])
+            n = int(n_arr[r])
+            pts = np.asarray(spec.arena.sample_points(spawn, n), dtype=np.float64)
+            if pts.shape != (n, 2):
+                raise SwarmkitError(
+                    f"{where}: arena.sample_points returned shape {pts.shape}, expected ({n}, 2)"
+                )
+            self._F[r, K.F_X, :n] = pts[:, 0]
+            self._F[r, K.F_Y, :n] = pts[:, 1]
+            self._F[r, K.F_PSI, :n] = spawn.uniform(-math.pi, math.pi, n)
+            if n_food:
+                food = np.asarray(spec.arena.sample_points(spawn, n_food), dtype=np.float64)
+                self._food[r, :, :n_food] = food.T
+            self._rng[r] = engine_state(streams["engine"])
+
+        max_cells = max(len(g[1]) for g in run_grids)
+        max_nnz = max(1, max(len(g[2]) for g in run_grids))
+        self._gm = np.zeros((n_runs, K.NG))
+        self._cptr = np.zeros((n_runs, max_cells), np.int32)
+        self._cidx = np.zeros((n_runs, max_nnz), np.int32)
+        for r, (meta, ptr, idx) in enumerate(run_grids):
+            self._gm[r] = meta
+            self._cptr[r, : len(ptr)] = ptr
+            self._cidx[r, : len(idx)] = idx
+
+        n_samples = n_steps // K.LOG_EVERY if self._log else 0
+        self._n_samples = n_samples
+        shape = (n_runs, n_samples, max_n)
+        self._lx = np.full(shape, np.nan, np.float32)
+        self._ly = np.full(shape, np.nan, np.float32)
+        self._lh = np.full(shape, np.nan, np.float32)
+        self._ls = np.full(shape, -1, np.int8)
+        self._lf = np.full((n_runs, n_samples), np.nan)
+
+        K.init_batch(self._ctrl, self._params, self._n, self._F, self._I, self._RS, self._rng)
+
+    # --- stepping ---------------------------------------------------------------------------------------
+    @property
+    def done(self) -> bool:
+        """Whether all ``n_steps`` steps have been run."""
+        return self.step >= self.n_steps
+
+    def advance(self, n_steps: int | None = None) -> None:
+        """Run ``n_steps`` more steps of every run (``None``: to the end; never past the end)."""
+        remaining = self.n_steps - self.step
+        if n_steps is None:
+            n = remaining
+        else:
+            if isinstance(n_steps, bool) or not isinstance(n_steps, int | np.integer) or n_steps < 0:
+                raise SwarmkitError(f"advance(n_steps={n_steps!r}): expected a whole number >= 0 or None")
+            n = min(int(n_steps), remaining)
+        if n <= 0:
+            return
+        K.advance_batch(
+            n,
+            self.step,
+            self._ctrl,
+            self._oriented,
+            self._params,
+            self._yaw,
+            self._n,
+            self._F,
+            self._I,
+            self._RS,
+            self._stats,
+            self._counts,
+            self._rng,
+            self._policy,
+            self._walls,
+            self._n_walls,
+            self._gm,
+            self._cptr,
+            self._cidx,
+            self._sbox,
+            self._reach,
+            self._food,
+            self._taken,
+            self._n_food,
+            self._log,
+            self._lx,
+            self._ly,
+            self._lh,
+            self._ls,
+            self._lf,
+        )
+        self.step += n
+
+    def set_policy(self, run: int, policy: np.ndarray) -> None:
+        """Replace run ``run``'s policy; it takes effect at that run's next decisions."""
+        self._check_run(run)
+        self._policy[run] = validate_policy_for_engine(self.case, policy, f"run {run}")
+
+    def _check_run(self, run: int) -> None:
+        if isinstance(run, bool) or not isinstance(run, int | np.integer) or not 0 <= run < self.n_runs:
+            raise SwarmkitError(f"run={run!r}: expected a run index in 0..{self.n_runs - 1}")
+
+    # --- reading ----------------------------------------------------------------------------------------
+    def counts(self) -> np.ndarray:
+        """Transition counts so far, int64 (n_runs, n_actions + 1, n_states, n_states), C[from, to]."""
+        return self._counts.copy()
+
+    def fitness(self) -> np.ndarray:
+        """F_g of every run now (n / clusters, or the nest level's change)."""
+        out = np.zeros(self.n_runs)
+        K.batch_fitness(self._ctrl, self._params, self._n, self._F, self._RS, out)
+        return out
+
+    @property
+    def n_decisions(self) -> np.ndarray:
+        """Decisions taken so far per run (each robot's first one included)."""
+        return self._stats[:, K.S_NDEC].copy()
+
+    @property
+    def n_clamped(self) -> np.ndarray:
+        """Per run: decisions at which a case-A robot saw more neighbours than its last state (8+)."""
+        return self._stats[:, K.S_NCLAMP].copy()
+
+    def snapshot(self, run: int) -> dict[str, Any]:
+        """The current scene of one run, for animation: robots' x, y, heading (wrapped), state, and for
+        foraging the food positions and the nest level (absolute, and its change)."""
+        self._check_run(run)
+        n = int(self._n[run])
+        F = self._F[run]
+        psi = F[K.F_PSI, :n]
+        snap: dict[str, Any] = {
+            "step": self.step,
+            "time": self.step / STEPS_PER_SECOND,
+            "x": F[K.F_X, :n].copy(),
+            "y": F[K.F_Y, :n].copy(),
+            "heading": np.angle(np.exp(1j * psi)),
+            "state": self._I[run, K.I_ST, :n].copy(),
+        }
+        if self._ctrl == K.CTRL_FORAGE:
+            snap["food"] = self._food[run, :, : self._n_food].T.copy()
+            snap["nest"] = float(self._RS[run, K.R_NEST])
+            snap["food_delta"] = float(self._RS[run, K.R_NEST] - self._params[K.P_NEST_INITIAL])
+            snap["holds_food"] = self._I[run, K.I_HOLDS, :n].astype(bool)
+        return snap
+
+    def result(self) -> BatchResult:
+        """The batch's results so far (log samples up to the current step)."""
+        done = min(self.step // K.LOG_EVERY, self._n_samples)
+        return BatchResult(
+            case=self.case.name,
+            duration=self.step / STEPS_PER_SECOND if not self.done else self.duration,
+            n_robots=self._n.copy(),
+            fitness=self.fitness(),
+            log_time=(np.arange(1, done + 1) * (K.LOG_EVERY / STEPS_PER_SECOND)).astype(np.float64),
+            log_fitness=self._lf[:, :done].copy(),
+            log_x=self._lx[:, :done].copy(),
+            log_y=self._ly[:, :done].copy(),
+            log_heading=self._lh[:, :done].copy(),
+            log_state=self._ls[:, :done].copy(),
+            counts=self.counts(),
+            n_decisions=self.n_decisions,
+            n_clamped=self.n_clamped,
+        )
+
+
+def simulate(case: CaseStudy, runs: Sequence[RunSpec], duration: float, *, log: bool = True) -> BatchResult:
+    """Run a whole batch to the end and return its results."""
+    batch = Batch(case, runs, duration, log=log)
+    batch.advance()
+    return batch.result()
