@@ -377,33 +377,29 @@ def test_cli_train_evaluate_round_trip(tmp_path, datasets, capsys):
     assert meta["case"] == "A" and meta["hyperparameters"]["hidden"] == 30  # Table 1 for A
     assert meta["hyperparameters"]["lr"] == 1e-5 and meta["hyperparameters"]["seed"] == 3
     assert meta["training_data"]["path"] == str(datasets / "a_train")
-    curve = pd.read_csv(out.with_suffix(".curve.csv"))
+    curve = pd.read_csv(tmp_path / "learning_curve.csv")
     assert set(curve["set"]) == {"VS1", "VS2"} and curve.runs_seen.max() == 8
 
-    scores = tmp_path / "scores.csv"
-    assert (
-        main(
-            ["evaluate-model1", "--model", str(out), "--data", str(datasets / "a_vs1"), "--out", str(scores)]
-        )
-        == 0
-    )
+    scores, pred = tmp_path / "scores.csv", tmp_path / "prediction_vs1.csv"
+    argv = ["evaluate-model1", "--model", str(out), "--data", str(datasets / "a_vs1")]
+    assert main([*argv, "--out", str(scores), "--prediction-out", str(pred)]) == 0
     table = pd.read_csv(scores)
     assert len(table) == 4 and {"run_id", "pearson", "constant"} <= set(table.columns)
-    sample = pd.read_csv(tmp_path / "scores.sample.csv")
+    sample = pd.read_csv(pred)
     assert {"time", "F_true", "F_pred"} <= set(sample.columns) and len(sample) == 20
+    assert main([*argv, "--prediction-out", str(pred), "--prediction-run", "2"]) == 0
+    assert set(pd.read_csv(pred).run_id) == {2}
+    assert main(argv) == 2  # nothing to write
+    assert "nothing to write" in capsys.readouterr().err
     curve_out = tmp_path / "curve.csv"
-    argv = [
-        "evaluate-model1",
-        "--model",
-        str(out),
-        "--data",
-        str(datasets / "a_vs1"),
-        "--out",
-        str(curve_out),
-    ]
-    assert main([*argv, "--curve", "--name", "VS1"]) == 0
+    assert main([*argv, "--out", str(curve_out), "--curve", "--name", "VS1"]) == 0
     again = pd.read_csv(curve_out)
     np.testing.assert_allclose(again["mean"], curve[curve["set"] == "VS1"]["mean"], atol=1e-9)
+    # --curve-out puts the curve elsewhere.
+    other = tmp_path / "sub" / "curve_a.csv"
+    argv = ["train-model1", "--train", str(datasets / "a_train"), "--out", str(tmp_path / "m2.pt")]
+    assert main([*argv, "--epochs", "1", "--curve-out", str(other)]) == 0
+    assert other.exists()
 
 
 def test_cli_rejects_other_case_and_empty_data_without_overwriting(tmp_path, datasets, capsys):

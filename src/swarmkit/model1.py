@@ -897,8 +897,8 @@ def sample_prediction(model: MicroMacroModel, runs: RunSet, run_id: int | None =
 
 
 def curve_path(model_path: str | os.PathLike) -> Path:
-    """Where the learning curve of a model file goes: ``model1.pt`` -> ``model1.curve.csv``."""
-    return Path(model_path).with_suffix(".curve.csv")
+    """Default place of a model's learning curve: ``learning_curve.csv`` in the model file's folder."""
+    return Path(model_path).parent / "learning_curve.csv"
 
 
 def train_model1(
@@ -910,6 +910,7 @@ def train_model1(
     case: str | None = None,
     cross_case: bool = False,
     record_every: int = 10,
+    curve_out: str | os.PathLike | None = None,
     **hyper: Any,
 ) -> MicroMacroModel:
     """The ``train-model1`` step: read the data, train, write ``out`` (.pt), its sidecar and its curve CSV.
@@ -917,11 +918,13 @@ def train_model1(
     Args:
         train_dir: the training dataset folder; its case picks N, the hidden width and the learning rate.
         validate_dirs: validation dataset folders (VS1, VS2, VS3...), recorded along the learning curve.
-        out: the weights file (``model1.pt``); the sidecar and the ``.curve.csv`` are written beside it.
+        out: the weights file (``model1.pt``); the sidecar (``model1.json``) is written beside it.
         names: names of the validation sets in the curve (default: each dataset's name).
         case: if given, the training data must be of this case.
         cross_case: allow validation sets of another case (with the same number of states).
         record_every: learning-curve resolution, in training runs.
+        curve_out: the learning curve's CSV (default :func:`curve_path`: ``learning_curve.csv`` beside
+            ``out``).
         **hyper: hyper-parameters of :class:`MicroMacroModel` (None values keep the case's defaults).
 
     All inputs are read and checked before anything is written.
@@ -948,7 +951,7 @@ def train_model1(
     model = MicroMacroModel.for_case(str(train.case), **hyper)
     model.fit(train, vsets, record_every=record_every)
     curve = model.learning_curve_
-    with atomic_path(curve_path(out)) as tmp:
+    with atomic_path(curve_path(out) if curve_out is None else curve_out) as tmp:
         curve.to_csv(tmp, index=False)
         model.save(out)
     return model
@@ -957,21 +960,24 @@ def train_model1(
 def evaluate_model1(
     model_path: str | os.PathLike,
     data_dir: str | os.PathLike,
-    out: str | os.PathLike,
+    out: str | os.PathLike | None = None,
     *,
     cross_case: bool = False,
     curve: bool = False,
     name: str | None = None,
-    sample_out: str | os.PathLike | None = None,
-    sample_run: int | None = None,
+    prediction_out: str | os.PathLike | None = None,
+    prediction_run: int | None = None,
 ) -> pd.DataFrame:
-    """The ``evaluate-model1`` step: scores (or the learning curve) of a saved model on one dataset.
+    """The ``evaluate-model1`` step: a saved model on one dataset.
 
-    Writes ``out`` (CSV): per-run correlations of the final model, or with ``curve`` the learning curve on
-    this dataset from the model's training snapshots (for Fig. 4's cross-case lines). Also writes the times,
-    true and predicted F_g of one run (Fig. 5) to ``sample_out`` (default: ``out`` with suffix
-    ``.sample.csv``).
+    Writes ``out`` (CSV), if given: per-run correlations of the final model, or with ``curve`` the learning
+    curve on this dataset from the model's training snapshots (Fig. 4's cross-case lines); and
+    ``prediction_out`` (CSV), if given: the times, true and predicted F_g of one run (Fig. 5;
+    :func:`sample_prediction`, the run of median correlation unless ``prediction_run``). At least one of the
+    two is required. Returns the scores or the curve.
     """
+    if out is None and prediction_out is None:
+        raise SwarmkitError("evaluate-model1: nothing to write; give --out and/or --prediction-out")
     meta = read_sidecar(model_path)
     runs = load_runs(data_dir, name=name)
     model = MicroMacroModel.load(model_path, case=runs.case, cross_case=cross_case)
@@ -980,11 +986,12 @@ def evaluate_model1(
     if not curve:
         table.insert(0, "set", runs.name)
         table.insert(0, "model_case", meta.get("case"))
-    sample = sample_prediction(model, runs, sample_run)
-    sample_out = Path(out).with_suffix(".sample.csv") if sample_out is None else Path(sample_out)
-    with atomic_path(out) as tmp_out, atomic_path(sample_out) as tmp_sample:
-        table.to_csv(tmp_out, index=False)
-        sample.to_csv(tmp_sample, index=False)
+    sample = sample_prediction(model, runs, prediction_run) if prediction_out is not None else None
+    with contextlib.ExitStack() as stack:
+        if out is not None:
+            table.to_csv(stack.enter_context(atomic_path(out)), index=False)
+        if sample is not None:
+            sample.to_csv(stack.enter_context(atomic_path(prediction_out)), index=False)
     return table
 
 

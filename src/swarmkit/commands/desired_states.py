@@ -19,9 +19,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.desired import (
-        desired_states_step,
-    )  # lazy: the CLI imports every command module
+    from swarmkit.desired import desired_states_step  # lazy: the CLI imports every command module
 
     result = desired_states_step(
         args.model, args.train, args.out, method=args.method, seed=args.seed, top=args.top, query=args.query

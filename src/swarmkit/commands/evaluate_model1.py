@@ -1,34 +1,30 @@
-"""``swarmkit evaluate-model1``: correlations of a saved Model 1 on a dataset (Fig. 4 cross-case, Fig. 5)."""
+"""``swarmkit evaluate-model1``: a saved Model 1 on a dataset (Fig. 4's cross-case lines, Fig. 5)."""
 
 from __future__ import annotations
 
 import argparse
 
 NAME = "evaluate-model1"
-HELP = (
-    "Evaluate a saved Model 1 on a dataset: per-run correlations or the learning curve, and one sample run."
-)
+HELP = "Evaluate a saved Model 1 on a dataset: per-run correlations or the learning curve, and one run's F_g."
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", required=True, metavar="FILE", help="weights file (model1.pt)")
     parser.add_argument("--data", required=True, metavar="DIR", help="dataset folder to evaluate on")
-    parser.add_argument(
-        "--out", required=True, metavar="CSV", help="per-run scores, or the curve with --curve"
-    )
+    parser.add_argument("--out", metavar="CSV", help="per-run correlations, or the curve with --curve")
     parser.add_argument("--cross-case", action="store_true", help="allow a dataset of another case")
     parser.add_argument("--curve", action="store_true", help="learning curve over the training snapshots")
     parser.add_argument("--name", help="name of the set in the output (default: the dataset's)")
-    parser.add_argument("--sample-out", metavar="CSV", help="one run's true and predicted F_g (Fig. 5)")
     parser.add_argument(
-        "--sample-run", type=int, metavar="RUN_ID", help="that run (default: median correlation)"
+        "--prediction-out", "--sample-out", metavar="CSV", help="one run's true and predicted F_g (Fig. 5)"
+    )
+    parser.add_argument(
+        "--prediction-run", "--sample-run", type=int, metavar="RUN_ID", help="that run (default: median r)"
     )
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.model1 import (
-        evaluate_model1,
-    )  # lazy: the CLI imports every command module
+    from swarmkit.model1 import evaluate_model1  # lazy: the CLI imports every command module
 
     table = evaluate_model1(
         args.model,
@@ -37,8 +33,8 @@ def run(args: argparse.Namespace) -> int:
         cross_case=args.cross_case,
         curve=args.curve,
         name=args.name,
-        sample_out=args.sample_out,
-        sample_run=args.sample_run,
+        prediction_out=args.prediction_out,
+        prediction_run=args.prediction_run,
     )
     if args.curve:
         last = table.iloc[-1]

@@ -19,6 +19,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", required=True, metavar="FILE", help="weights file (model1.pt); sidecar beside"
     )
+    parser.add_argument(
+        "--curve-out", metavar="CSV", help="learning curve (default: learning_curve.csv beside --out)"
+    )
     parser.add_argument("--case", help="refuse training data that is not of this case")
     parser.add_argument("--cross-case", action="store_true", help="allow validation sets of another case")
     parser.add_argument("--epochs", type=int, help="passes over each training run (default 10)")
@@ -36,9 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.model1 import (
-        train_model1,
-    )  # lazy: the CLI imports every command module
+    from swarmkit.model1 import train_model1  # lazy: the CLI imports every command module
 
     model = train_model1(
         args.train,
@@ -48,6 +49,7 @@ def run(args: argparse.Namespace) -> int:
         case=args.case,
         cross_case=args.cross_case,
         record_every=args.record_every,
+        curve_out=args.curve_out,
         epochs=args.epochs,
         batch_size=args.batch_size,
         hidden=args.hidden,
