@@ -11,6 +11,9 @@ including the Batch set-up (spawning, wall grid, allocation).
 
 Compile time: a child process with an empty ``NUMBA_CACHE_DIR`` compiles every kernel (first call in a
 fresh process); a second child with the same cache folder shows what is left once the cache is warm.
+
+End to end: ``swarmkit simulate <case> --runs 500`` in a child process (all cores, Parquet writing
+included): wall time, the child's peak RSS (``RUSAGE_CHILDREN``) and CPU time.
 """
 
 from __future__ import annotations
@@ -98,19 +101,34 @@ def compile_times() -> tuple[tuple[float, float], tuple[float, float]]:
     return out[0], out[1]
 
 
-# TODO(lead): end-to-end timing of `swarmkit simulate` (500 runs, swarm sizes 1..30 (C 1..20), T = 200 s
-# (C 500 s), square20, 2 cores, Parquet writing included; target <= 20 s per case and peak RSS <= 2 GiB,
-# measured on the child with resource.getrusage(RUSAGE_CHILDREN)). It belongs here once the `simulate`
-# command's arguments are settled; see end_to_end() below for the measuring harness.
-def end_to_end(argv: list[str]) -> tuple[float, float]:
-    """Wall time [s] and peak RSS [GiB] of one child command (e.g. a ``swarmkit simulate`` call)."""
-    import resource
+_E2E_TARGET_S = 20.0
+_E2E_TARGET_GIB = 2.0
 
-    t0 = time.perf_counter()
-    subprocess.run(argv, check=True)
-    wall = time.perf_counter() - t0
-    peak_kib = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    return wall, peak_kib / 2**20
+_E2E_WRAPPER = """
+import resource, subprocess, sys, time
+t0 = time.perf_counter()
+subprocess.run(sys.argv[1:], check=True)
+wall = time.perf_counter() - t0
+ru = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(f"{wall:.3f} {ru.ru_maxrss / 2**20:.4f} {ru.ru_utime + ru.ru_stime:.3f}")
+"""
+
+
+def end_to_end(case_name: str, runs: int = 500) -> tuple[float, float, float]:
+    """Wall time [s], peak RSS [GiB] and CPU time [s] of ``swarmkit simulate <case> --runs 500``.
+
+    Defaults of the command: swarm sizes 1..30 (C 1..20), T = the case's (200 s; C 500 s), square20, all
+    cores, Parquet tables written to a temporary folder. The wrapper process waits for the command only, so
+    its RUSAGE_CHILDREN peak is the command's own.
+    """
+    with tempfile.TemporaryDirectory(prefix="swarmkit-e2e-") as out:
+        argv = [sys.executable, "-m", "swarmkit", "simulate", case_name, "--runs", str(runs)]
+        argv += ["--out", os.path.join(out, case_name), "--no-progress"]
+        proc = subprocess.run(
+            [sys.executable, "-c", _E2E_WRAPPER, *argv], capture_output=True, text=True, check=True
+        )
+    wall, gib, cpu = (float(v) for v in proc.stdout.split()[-3:])
+    return wall, gib, cpu
 
 
 def main() -> int:
@@ -119,6 +137,9 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3, help="timed repetitions, best kept (default 3)")
     parser.add_argument("--skip-compile", action="store_true", help="skip the JIT compile-time measurement")
     parser.add_argument("--cases", default="A,B1,B2,C", help="comma-separated cases (default all)")
+    parser.add_argument(
+        "--skip-e2e", action="store_true", help="skip the end-to-end `swarmkit simulate` timing"
+    )
     args = parser.parse_args()
 
     import numba
@@ -138,6 +159,18 @@ def main() -> int:
         (imp0, first0), (imp1, first1) = compile_times()
         print(f"JIT, fresh process, empty cache: import {imp0:.2f} s, first calls (4 cases) {first0:.2f} s")
         print(f"JIT, second process, warm cache: import {imp1:.2f} s, first calls (4 cases) {first1:.2f} s")
+    if not args.skip_e2e:
+        print(
+            "end to end: swarmkit simulate <case> --runs 500 "
+            "(sizes 1..30, C 1..20; T 200 s, C 500 s; square20)"
+        )
+        for name in args.cases.split(","):
+            wall, gib, cpu = end_to_end(name)
+            print(
+                f"B-e2e {name:>2}: {wall:.1f} s wall (target <= {_E2E_TARGET_S:.0f} s, ratio "
+                f"{wall / _E2E_TARGET_S:.2f}), peak RSS {gib:.2f} GiB "
+                f"(target <= {_E2E_TARGET_GIB:.0f}, ratio {gib / _E2E_TARGET_GIB:.2f}), CPU {cpu:.1f} s"
+            )
     return 0
 
 

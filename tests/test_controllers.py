@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import networkx as nx
 import numpy as np
 import pytest
 
@@ -70,7 +71,7 @@ def sense_codes(xs, ys, psis):
     code = np.zeros(n, np.int64)
     lgx = np.zeros(n)
     lgy = np.zeros(n)
-    K.sense_pfsm(x, y, np.cos(psi), np.sin(psi), n, cnt, lgx, lgy, code)
+    K.sense_pfsm(x, y, np.cos(psi), np.sin(psi), n, cnt, lgx, lgy, code, np.arange(n))
     return cnt, code, lgx, lgy
 
 
@@ -153,14 +154,14 @@ def test_lattice_vector_has_the_one_plus_one_over_n_factor():
     cnt = np.zeros(3, np.int64)
     lgx = np.zeros(3)
     lgy = np.zeros(3)
-    K.sense_neighbours(x, y, 3, cnt, lgx, lgy)
+    K.sense_neighbours(x, y, 3, cnt, lgx, lgy, np.arange(3))
     assert list(cnt) == [2, 2, 2]  # 1.0, 1.2 and 1.56 m apart
     expect = 1.5 * np.array([K.lattice_gain(1.0), K.lattice_gain(1.2)])  # (1 + 1/2) * sum g * unit vector
     np.testing.assert_allclose([lgx[0], lgy[0]], expect, rtol=1e-12)
     cnt2 = np.zeros(2, np.int64)
     l2x = np.zeros(2)
     l2y = np.zeros(2)
-    K.sense_neighbours(np.array([0.0, 1.0]), np.array([0.0, 0.0]), 2, cnt2, l2x, l2y)
+    K.sense_neighbours(np.array([0.0, 1.0]), np.array([0.0, 0.0]), 2, cnt2, l2x, l2y, np.arange(2))
     assert l2x[0] == pytest.approx(2.0 * K.lattice_gain(1.0)) and l2x[1] == pytest.approx(-l2x[0])
 
 
@@ -187,6 +188,29 @@ def test_sensing_matches_a_direct_per_robot_computation():
             ):
                 s |= bit
         assert state_of_robot0(code[i]) == s
+
+
+def test_sensing_does_not_depend_on_the_order_it_starts_from():
+    rng = np.random.default_rng(11)
+    n = 40
+    x, y = rng.uniform(-4, 4, n), rng.uniform(-4, 4, n)
+    x[5] = x[9]  # a tie in x, broken by index
+    c, s = np.cos(rng.uniform(-3, 3, n)), np.sin(rng.uniform(-3, 3, n))
+    outs = []
+    for start in (np.arange(n), rng.permutation(n), np.arange(n)[::-1].copy()):
+        order = start.copy()
+        cnt, code, lgx, lgy = np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n), np.zeros(n)
+        K.sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order)
+        keys = list(zip(x[order], order, strict=True))
+        assert keys == sorted(keys)  # sorted by (x, index)
+        outs.append((cnt, code, lgx, lgy, order))
+    for other in outs[1:]:
+        for a, b in zip(outs[0], other, strict=True):
+            np.testing.assert_array_equal(a, b)  # bit-identical
+    parent = np.zeros(n, np.int64)
+    comps = K.n_clusters(x, y, n, parent, rng.permutation(n))
+    d = np.hypot(x[:, None] - x[None], y[:, None] - y[None]) < 1.8
+    assert comps == nx.number_connected_components(nx.from_numpy_array(d.astype(int)))
 
 
 # --- small rules -----------------------------------------------------------------------------------------

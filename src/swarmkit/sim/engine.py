@@ -30,6 +30,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import numba
 import numpy as np
 
 from swarmkit.cases._pfsm import YAW_RATES
@@ -346,6 +347,10 @@ class Batch:
                 raise SwarmkitError(
                     f"{where}: seed must be a numpy SeedSequence (see swarmkit.seeding.run_seed)"
                 )
+            if not callable(getattr(spec.arena, "sample_points", None)):
+                raise SwarmkitError(
+                    f"{where}: arena has no sample_points(rng, n) method (see swarmkit.sim.arenas)"
+                )
             streams = run_streams(_fresh(spec.seed))
             spawn = rng(streams["spawn"])
             n = int(n_arr[r])
@@ -400,6 +405,16 @@ class Batch:
             n = min(int(n_steps), remaining)
         if n <= 0:
             return
+        # Dynamic scheduling, one run per chunk: runs differ in swarm size (cost ~ n^2), so numba's default
+        # static split of the run range would leave one thread idle while the other finishes big runs.
+        previous = numba.set_parallel_chunksize(1)
+        try:
+            self._advance(n)
+        finally:
+            numba.set_parallel_chunksize(previous)
+        self.step += n
+
+    def _advance(self, n: int) -> None:
         K.advance_batch(
             n,
             self.step,
@@ -432,7 +447,6 @@ class Batch:
             self._ls,
             self._lf,
         )
-        self.step += n
 
     def set_policy(self, run: int, policy: np.ndarray) -> None:
         """Replace run ``run``'s policy; it takes effect at that run's next decisions."""

@@ -1,15 +1,19 @@
 """Compiled kernels of the batched engine: sensing, controllers A/B/C, kinematics, walls, logging.
 
 Everything here is a plain ``numba.njit(cache=True)`` function on arrays, so that the compile cost is paid
-once per machine and so that tests can call each piece (sensing, one controller decision, a kinematic step)
-on hand-built configurations. :mod:`swarmkit.sim.engine` owns the arrays and calls :func:`advance_batch`.
+once per machine (controllers are chosen by an integer code: first-class function arguments would defeat the
+cache). Tests call the small pieces (sensing, sector and bin rules, decisions) directly; the per-robot step
+itself (controller, wall probes, kinematics, wall kill) is written out inside :func:`run_steps`, because numba
+reference-counts the array arguments of non-trivial calls, which measured more expensive than the physics.
+:mod:`swarmkit.sim.engine` owns the arrays and calls :func:`advance_batch`.
 
 Semantics follow ``original-simulator.md`` §1-§5 with the fixes of DESIGN.md §2 (see the engine module's
-docstring for the list). The update is synchronous (Jacobi): every robot senses and decides from the state at
-the start of the step, then all robots integrate. The only shared resources inside a run are C's nest level
-and food items; nest changes of one step are summed and applied at its end, and a food item grabbed during a
-step is invisible to later robots of the same step (robot-index order decides a tie) and reappears at its new
-place at the end of the step.
+docstring for the list). The update is synchronous (Jacobi): every robot senses from the positions at the
+start of the step and decides from its own state; integrating robot i before robot j decides does not break
+this, since no controller reads another robot's state. The only shared resources inside a run are C's nest
+level and food items; nest changes of one step are summed and applied at its end, and a food item grabbed
+during a step is invisible to later robots of the same step (robot-index order decides a tie) and reappears
+at its new place at the end of the step.
 
 Layout (one run): ``F[field, robot]`` float64 and ``I[field, robot]`` int64 with the row indices below,
 ``RS[field]`` run scalars, ``stats[field]`` run counters, ``counts[action, from, to]`` with the environment as
@@ -196,22 +200,47 @@ def timer_advance(t: int, period: int) -> int:
 
 # --- sensing --------------------------------------------------------------------------------------------
 @nb.njit(**_JIT)
-def sense_neighbours(x, y, n, cnt, lgx, lgy):
-    """Neighbour counts and global-frame lattice vectors L of robots 0..n-1 (one pass over pairs).
+def sort_by_x(x, n, order):
+    """Sort ``order[:n]`` (a permutation of 0..n-1) by (x, index), in place.
+
+    Insertion sort: between steps robots move a few centimetres, so the previous step's order is almost
+    sorted and this costs about n comparisons. The (x, index) key makes the result unique, so it does not
+    depend on the order it started from (results stay independent of chunking).
+    """
+    for p in range(1, n):
+        j = order[p]
+        xj = x[j]
+        q = p - 1
+        while q >= 0 and (x[order[q]] > xj or (x[order[q]] == xj and order[q] > j)):
+            order[q + 1] = order[q]
+            q -= 1
+        order[q + 1] = j
+
+
+@nb.njit(**_JIT)
+def sense_neighbours(x, y, n, cnt, lgx, lgy, order):
+    """Neighbour counts and global-frame lattice vectors L of robots 0..n-1.
 
     L_i = (1 + 1/n_i) * sum_j g(d_ij) (dx, dy) / d_ij over neighbours d_ij < 1.8 m (strict). A coincident
     pair (d = 0, measure zero) counts as neighbours but adds nothing to L (its bearing is undefined).
+    Pairs are found by a sweep over robots sorted by x (``order``, kept between calls; see
+    :func:`sort_by_x`): only pairs less than 1.8 m apart in x are looked at.
     """
     r2 = SENSE_RANGE * SENSE_RANGE
+    sort_by_x(x, n, order)
     for i in range(n):
         cnt[i] = 0
         lgx[i] = 0.0
         lgy[i] = 0.0
-    for i in range(n):
+    for p in range(n):
+        i = order[p]
         xi = x[i]
         yi = y[i]
-        for j in range(i + 1, n):
+        for q in range(p + 1, n):
+            j = order[q]
             dx = x[j] - xi
+            if dx >= SENSE_RANGE:
+                break
             dy = y[j] - yi
             d2 = dx * dx + dy * dy
             if d2 < r2:
@@ -234,25 +263,30 @@ def sense_neighbours(x, y, n, cnt, lgx, lgy):
 
 
 @nb.njit(**_JIT)
-def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code):
+def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
     """As :func:`sense_neighbours`, plus each robot's sector bits (``code``, see :func:`sector_code`).
 
     ``c``, ``s`` are cos and sin of the headings; body-frame offsets replace the original's atan2 bearings
     (same sectors, no trigonometry per pair).
     """
     r2 = SENSE_RANGE * SENSE_RANGE
+    sort_by_x(x, n, order)
     for i in range(n):
         cnt[i] = 0
         lgx[i] = 0.0
         lgy[i] = 0.0
         code[i] = 0
-    for i in range(n):
+    for p in range(n):
+        i = order[p]
         xi = x[i]
         yi = y[i]
         ci = c[i]
         si = s[i]
-        for j in range(i + 1, n):
+        for q in range(p + 1, n):
+            j = order[q]
             dx = x[j] - xi
+            if dx >= SENSE_RANGE:
+                break
             dy = y[j] - yi
             d2 = dx * dx + dy * dy
             if d2 < r2:
@@ -399,17 +433,23 @@ def _find(parent, i):
 
 
 @nb.njit(**_JIT)
-def n_clusters(x, y, n, parent):
-    """Connected components of the graph 'distance < 1.8 m' (strict) over robots 0..n-1 (union-find)."""
+def n_clusters(x, y, n, parent, order):
+    """Connected components of the graph 'distance < 1.8 m' (strict) over robots 0..n-1 (union-find over
+    the pairs of an x-sorted sweep, as in :func:`sense_neighbours`)."""
     r2 = SENSE_RANGE * SENSE_RANGE
+    sort_by_x(x, n, order)
     for i in range(n):
         parent[i] = i
     comps = n
-    for i in range(n):
+    for p in range(n):
+        i = order[p]
         xi = x[i]
         yi = y[i]
-        for j in range(i + 1, n):
+        for q in range(p + 1, n):
+            j = order[q]
             dx = x[j] - xi
+            if dx >= SENSE_RANGE:
+                break
             dy = y[j] - yi
             if dx * dx + dy * dy < r2:
                 ri = _find(parent, i)
@@ -421,19 +461,22 @@ def n_clusters(x, y, n, parent):
 
 
 @nb.njit(**_JIT)
-def run_fitness(ctrl, params, n, F, RS, parent):
+def run_fitness(ctrl, params, n, F, RS, parent, order):
     """F_g of one run now: n / clusters, or for foraging the nest level minus its initial value."""
     if ctrl == CTRL_FORAGE:
         return RS[R_NEST] - params[P_NEST_INITIAL]
-    return n / n_clusters(F[F_X], F[F_Y], n, parent)
+    return n / n_clusters(F[F_X], F[F_Y], n, parent, order)
 
 
 @nb.njit(**_JIT)
 def batch_fitness(ctrl, params, n_arr, F, RS, out):
     """F_g of every run now."""
     parent = np.empty(F.shape[2], np.int64)
+    order = np.empty(F.shape[2], np.int64)
     for r in range(n_arr.shape[0]):
-        out[r] = run_fitness(ctrl, params, n_arr[r], F[r], RS[r], parent)
+        for i in range(n_arr[r]):
+            order[i] = i
+        out[r] = run_fitness(ctrl, params, n_arr[r], F[r], RS[r], parent, order)
 
 
 # --- initialisation -------------------------------------------------------------------------------------
@@ -531,6 +574,7 @@ def run_steps(
     cs = np.ones(n)
     sn = np.zeros(n)
     parent = np.empty(n, np.int64)
+    order = np.arange(n)
     FOODX = food[0]
     FOODY = food[1]
     pend = np.empty((2, max(n_food, 1)))
@@ -550,9 +594,9 @@ def run_steps(
                 cs[i] = math.cos(PSI[i])
                 sn[i] = math.sin(PSI[i])
         if ctrl == CTRL_PFSM:
-            sense_pfsm(X, Y, cs, sn, n, cnt, lgx, lgy, code)
+            sense_pfsm(X, Y, cs, sn, n, cnt, lgx, lgy, code, order)
         else:
-            sense_neighbours(X, Y, n, cnt, lgx, lgy)
+            sense_neighbours(X, Y, n, cnt, lgx, lgy, order)
         nest0 = RS[R_NEST]
         dn = 0.0
         ngrab = 0
@@ -749,7 +793,7 @@ def run_steps(
                     ly[smp, i] = Y[i]
                     lh[smp, i] = wrap_pi(PSI[i])
                     ls[smp, i] = ST[i]
-                lf[smp] = run_fitness(ctrl, params, n, F, RS, parent)
+                lf[smp] = run_fitness(ctrl, params, n, F, RS, parent, order)
 
 
 @nb.njit(parallel=True, **_JIT)
