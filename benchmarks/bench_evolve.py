@@ -1,0 +1,177 @@
+"""Benchmark of the evolution (swarmkit.evolve): one paper-scale generation, the hybrid's overhead, the
+projected wall time of a paper-scale standard evolution, and (``--compare``) standard against model-based on
+a small budget.
+
+Run: ``python benchmarks/bench_evolve.py`` (options below; ``--compare`` adds the small-budget experiment).
+
+E1 One generation of the standard evolution at paper scale: population 100 x 5 runs of U{10..19} robots,
+   T = 200 s, square20, every run in one engine call on all cores (numba threads: ``--threads``, default 2).
+   Measured with :func:`swarmkit.evolve.step` (variation + simulation + bookkeeping), the mean of
+   ``--generations`` generations after the initial population; target <= 3 s per generation, cases A and B1.
+   Beside the wall clock: this process's CPU time per generation divided by the threads (what the wall clock
+   would be if both cores were ours alone; on a machine shared with other jobs the wall clock also counts
+   time the threads were not running).
+E2 One generation of the model-based hybrid: the same plus Model 1's pass over the new runs, S_des, the
+   PageRank GA (20 x 500) and the 5 runs of the model-based individual; the overhead is reported per part.
+E3 Paper-scale standard evolution: the measured per-generation wall time x generations (A 100, B1 300),
+   i.e. a projection from the measured generations, not a measured full run.
+E4 (``--compare``) Small budget, case A: ``--compare-generations`` generations of population
+   ``--compare-population``, standard and model-based, over ``--compare-seeds`` reps; the mean over reps of
+   the population's mean fitness per generation, and its average over the first generations.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+TARGET_GENERATION_S = 3.0
+PAPER_GENERATIONS = {"A": 100, "B1": 300, "B2": 300, "C": 100}
+
+
+def _evolution(case_name: str, variant: str, population: int, seed: int, rep: int = 0, **kw):
+    from swarmkit.cases import get_case
+    from swarmkit.evolve import EvolutionSettings, Simulator, _new_state
+
+    case = get_case(case_name)
+    settings = EvolutionSettings(variant=variant, population=population, root_seed=seed, rep=rep, **kw)
+    return case, settings, Simulator(case, settings), _new_state(case, settings)
+
+
+def generation_times(case_name: str, variant: str, generations: int, threads: int, seed: int) -> dict:
+    """Wall and CPU seconds per generation (mean of ``generations``), after the initial evaluation."""
+    import numba
+
+    from swarmkit.evolve import step
+
+    numba.set_num_threads(threads)
+    case, settings, sim, state = _evolution(case_name, variant, 100, seed)
+    # warm the compiled kernels (and torch, for the hybrid) outside the timing
+    sim.evaluate(state.genes[:2], 10**9, models=False)
+    t0, c0 = time.perf_counter(), time.process_time()
+    ev = sim.evaluate(state.genes, 0, models=state.models is not None)
+    init_wall = time.perf_counter() - t0
+    state.run_counter = state.genes.shape[0] * settings.reruns
+    state.fitness = ev.fitness
+    steps0 = 0
+    if state.models is not None:
+        state.models.add(ev, state.models_rng)
+        state.models.seconds = dict.fromkeys(state.models.seconds, 0.0)
+        steps0 = state.models.model1.n_steps
+    walls, cpus = [], []
+    for _ in range(generations):
+        t0, c0 = time.perf_counter(), time.process_time()
+        step(state, sim)
+        walls.append(time.perf_counter() - t0)
+        cpus.append(time.process_time() - c0)
+    out = {
+        "wall": sum(walls) / len(walls),
+        "cpu_per_thread": sum(cpus) / len(cpus) / threads,
+        "init_wall": init_wall,
+        "walls": walls,
+        "mean_fitness": [row["mean"] for row in state.logbook],
+    }
+    if state.models is not None:
+        out["parts"] = {k: v / generations for k, v in state.models.seconds.items()}
+        out["model1_steps"] = (state.models.model1.n_steps - steps0) // generations
+    return out
+
+
+def compare(generations: int, population: int, seeds: int, first: int, threads: int, root_seed: int) -> None:
+    import numba
+    import numpy as np
+
+    from swarmkit.cases import get_case
+    from swarmkit.evolve import EvolutionSettings, evolve
+
+    numba.set_num_threads(threads)
+    case = get_case("A")
+    means = {}
+    mb_rows: list = []
+    for variant in ("standard", "model-based"):
+        rows = []
+        for rep in range(seeds):
+            t0 = time.perf_counter()
+            s = EvolutionSettings(
+                variant=variant, generations=generations, population=population, root_seed=root_seed, rep=rep
+            )
+            res = evolve(case, s, progress=False)
+            rows.append(res.logbook["mean"].to_numpy())
+            if variant == "model-based":
+                mb_rows.append(res.logbook["model_based_fitness"].to_numpy())
+            curve = np.array2string(rows[-1], precision=3, max_line_width=200)
+            took = time.perf_counter() - t0
+            print(
+                f"  {variant:11s} rep {rep}: mean fitness per generation {curve} ({took:.0f} s)", flush=True
+            )
+        means[variant] = np.mean(rows, axis=0)
+    diff = means["model-based"] - means["standard"]
+    for variant, m in means.items():
+        curve = np.array2string(m, precision=3, max_line_width=200)
+        print(f"E4 A {variant:11s} mean over {seeds} reps: {curve}")
+    curve = np.array2string(np.mean(mb_rows, axis=0), precision=3, max_line_width=200)
+    print(f"E4 A the model-based individual's own fitness, mean over {seeds} reps: {curve}")
+    k = min(first, generations)
+    print(
+        f"E4 A mean population fitness, generations 1-{k}: standard {means['standard'][:k].mean():.4f}, "
+        f"model-based {means['model-based'][:k].mean():.4f} (difference {diff[:k].mean():+.4f}; "
+        f"all {generations} generations: {diff.mean():+.4f})"
+    )
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--cases", nargs="*", default=["A", "B1"], help="cases of E1-E3 (none: skip them)")
+    p.add_argument("--generations", type=int, default=3, help="generations measured per case (default 3)")
+    p.add_argument("--threads", type=int, default=2)
+    p.add_argument("--seed", type=int, default=2020)
+    p.add_argument("--skip-hybrid", action="store_true", help="no E2")
+    p.add_argument("--compare", action="store_true", help="run E4 (minutes)")
+    p.add_argument("--compare-generations", type=int, default=10)
+    p.add_argument("--compare-population", type=int, default=20)
+    p.add_argument("--compare-seeds", type=int, default=3)
+    p.add_argument("--compare-first", type=int, default=5)
+    args = p.parse_args()
+
+    for name in args.cases:
+        std = generation_times(name, "standard", args.generations, args.threads, args.seed)
+        ratio = std["wall"] / TARGET_GENERATION_S
+        print(
+            f"E1 {name} standard generation (100 x 5 runs, 10-19 robots, 200 s): {std['wall']:.2f} s wall "
+            f"(target <= {TARGET_GENERATION_S:g} s, ratio {ratio:.2f}{'' if ratio <= 1 else ', NOT MET'}); "
+            f"CPU/{args.threads} threads {std['cpu_per_thread']:.2f} s (ratio "
+            f"{std['cpu_per_thread'] / TARGET_GENERATION_S:.2f}); per generation "
+            f"{', '.join(f'{w:.2f}' for w in std['walls'])} s",
+            flush=True,
+        )
+        gens = PAPER_GENERATIONS[name]
+        print(
+            f"E3 {name} paper-scale standard evolution ({gens} generations): projected "
+            f"{std['wall'] * gens / 3600:.2f} h wall from {args.generations} measured generations "
+            f"({std['cpu_per_thread'] * gens / 3600:.2f} h at the CPU-time rate)",
+            flush=True,
+        )
+        if not args.skip_hybrid:
+            mb = generation_times(name, "model-based", args.generations, args.threads, args.seed)
+            parts = ", ".join(f"{k} {v:.2f} s" for k, v in mb["parts"].items())
+            over = mb["wall"] - std["wall"]
+            print(
+                f"E2 {name} model-based generation: {mb['wall']:.2f} s wall (overhead {over:+.2f} s over "
+                f"standard, {100 * over / std['wall']:+.0f} %; per generation: {parts}; "
+                f"5 extra runs of the model-based individual); Model 1 Adam steps per generation "
+                f"{mb['model1_steps']}",
+                flush=True,
+            )
+    if args.compare:
+        compare(
+            args.compare_generations,
+            args.compare_population,
+            args.compare_seeds,
+            args.compare_first,
+            args.threads,
+            args.seed,
+        )
+
+
+if __name__ == "__main__":
+    main()
