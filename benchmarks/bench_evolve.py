@@ -5,7 +5,8 @@ a small budget.
 Run: ``python benchmarks/bench_evolve.py`` (options below; ``--compare`` adds the small-budget experiment).
 
 E1 One generation of the standard evolution at paper scale: population 100 x 5 runs of U{10..19} robots,
-   T = 200 s, square20, every run in one engine call on all cores (numba threads: ``--threads``, default 2).
+   T = the case's duration (A/B 200 s, C 500 s), square20, every run in one engine call on all cores
+   (numba threads: ``--threads``, default 2).
    Measured with :func:`swarmkit.evolve.step` (variation + simulation + bookkeeping), the mean of
    ``--generations`` generations after the initial population; target <= 3 s per generation, cases A and B1.
    Beside the wall clock: this process's CPU time per generation divided by the threads (what the wall clock
@@ -26,6 +27,7 @@ import argparse
 import time
 
 TARGET_GENERATION_S = 3.0
+TARGET_CASES = ("A", "B1")
 PAPER_GENERATIONS = {"A": 100, "B1": 300, "B2": 300, "C": 100}
 
 
@@ -120,6 +122,8 @@ def compare(generations: int, population: int, seeds: int, first: int, threads: 
 
 
 def main() -> None:
+    from swarmkit.cases import get_case
+
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--cases", nargs="*", default=["A", "B1"], help="cases of E1-E3 (none: skip them)")
     p.add_argument("--generations", type=int, default=3, help="generations measured per case (default 3)")
@@ -136,11 +140,17 @@ def main() -> None:
     for name in args.cases:
         std = generation_times(name, "standard", args.generations, args.threads, args.seed)
         ratio = std["wall"] / TARGET_GENERATION_S
+        duration = get_case(name).duration
+        if name in TARGET_CASES:
+            verdict = (
+                f"target <= {TARGET_GENERATION_S:g} s, ratio {ratio:.2f}{'' if ratio <= 1 else ', NOT MET'}"
+            )
+        else:
+            verdict = f"no target for {name}; {ratio:.2f} x the A/B1 target"
         print(
-            f"E1 {name} standard generation (100 x 5 runs, 10-19 robots, 200 s): {std['wall']:.2f} s wall "
-            f"(target <= {TARGET_GENERATION_S:g} s, ratio {ratio:.2f}{'' if ratio <= 1 else ', NOT MET'}); "
-            f"CPU/{args.threads} threads {std['cpu_per_thread']:.2f} s (ratio "
-            f"{std['cpu_per_thread'] / TARGET_GENERATION_S:.2f}); per generation "
+            f"E1 {name} standard generation (100 x 5 runs, 10-19 robots, {duration:g} s): "
+            f"{std['wall']:.2f} s wall ({verdict}); CPU/{args.threads} threads "
+            f"{std['cpu_per_thread']:.2f} s; per generation "
             f"{', '.join(f'{w:.2f}' for w in std['walls'])} s",
             flush=True,
         )

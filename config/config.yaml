@@ -67,4 +67,5 @@ evolution:
   pr_generations: 500
   model1_lr: 1.0e-3          # the hybrid's persistent Model 1 (see src/swarmkit/evolve.py)
   model1_batch_size: 256
+  model1_max_samples: 200000
   threads: 2

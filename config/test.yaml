@@ -40,4 +40,5 @@ evolution:
   pr_generations: 10
   model1_lr: 1.0e-3
   model1_batch_size: 256
+  model1_max_samples: 200000
   threads: 2

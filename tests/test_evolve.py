@@ -300,3 +300,32 @@ def test_logbook_feeds_the_evolution_figure(tmp_path):
     table = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
     out = plot_evolution(table, case="A", out=tmp_path / "fig11")
     assert any(str(p).endswith(".png") for p in out)
+
+
+def test_model1_stream_learns_caps_its_samples_and_round_trips():
+    from swarmkit.evolve import Model1Stream
+
+    case = get_case("A")
+    rng = np.random.default_rng(0)
+    w = np.arange(8, dtype=np.float64)
+    runs = []
+    for _ in range(20):
+        p = rng.dirichlet(np.ones(8), size=100)
+        runs.append((p, p @ w))
+    m = Model1Stream(case, tiny(model1_batch_size=50, model1_max_samples=1000), seed=1)
+    x = np.concatenate([p for p, _ in runs])
+    y = np.concatenate([f for _, f in runs])
+    before = np.corrcoef(m.model.predict(x), y)[0, 1]
+    for k in range(15):
+        assert m.train(runs, seed=k) == 2000
+    assert m.n_steps == 15 * 1000 // 50  # the cap, not the 2000 samples, sets the steps
+    after = np.corrcoef(m.model.predict(x), y)[0, 1]
+    assert np.isfinite(after) and after > 0.95 and after > before
+    # its whole state (weights, Adam moments, target scaling) restores exactly
+    meta, arrays = m.state()
+    m2 = Model1Stream(case, tiny(model1_batch_size=50, model1_max_samples=1000), seed=99)
+    m2.load_state(meta, arrays)
+    np.testing.assert_array_equal(m.model.predict(x), m2.model.predict(x))
+    m.train(runs, seed=123)
+    m2.train(runs, seed=123)
+    np.testing.assert_array_equal(m.model.predict(x), m2.model.predict(x))

@@ -30,11 +30,15 @@ logbook's statistics include it, as the original's did.
 
 **How Model 1 is retrained** (our choice; the original trained one persistent network with batch size 1,
 lr 1e-6, one time-ordered pass over each new run's samples): one persistent network with the case's
-Table-1 width and learning rate, given one more pass over the samples of each newly simulated batch of runs
-in mini-batches of :attr:`EvolutionSettings.model1_batch_size` (the runs are taken in order, each run's
-samples in time order). Nothing is retrained from scratch. A pass over a paper-scale generation (500 runs x
-400 samples) costs a few hundred milliseconds with batches of 256; the cost is printed by
-``benchmarks/bench_evolve.py``.
+Table-1 width, given one more pass over the samples of each newly simulated batch of runs (a generation's
+offspring; the model-based individual's runs), shuffled across the whole batch, in mini-batches of
+``model1_batch_size`` (256) with Adam at ``model1_lr`` (1e-3; the paper's Table-1 rates, 1e-5 and 1e-6,
+move the network too little in one generation's ~800 steps for S_des to mean anything early on, which is
+when the hybrid matters), at most ``model1_max_samples`` (200 000) samples per pass, drawn at random. The
+target is standardised with the first batch's (the initial population's) mean and standard deviation, then
+kept fixed. Nothing is retrained from scratch. Measured (``benchmarks/bench_evolve.py``, E2): about 0.5 s
+of Model 1 per paper-scale generation of A or B1 (790 Adam steps), the S_des search and the PageRank GA
+about 0.3 s, against 1.5-2 s of simulation.
 
 **Randomness.** The GA's operators draw from Python's global :mod:`random` (DEAP uses it); the evolution keeps
 a private state, seeded from ``(root_seed, case, rep)`` (not from the variant, so the standard and the
@@ -118,6 +122,9 @@ class EvolutionSettings:
         model1_epochs: passes over each new batch of runs, hybrid only.
         model1_lr: Adam learning rate of the hybrid's Model 1 (1e-3: see the module docstring); None: the
             case's rate of paper Table 1 (1e-5, C 1e-6), which learns little in one generation's steps.
+        model1_max_samples: at most this many samples (drawn at random) per pass over a batch of runs,
+            hybrid only: bounds Model 1's cost per generation (a paper-scale generation of A/B logs 200 000
+            samples, of C 500 000).
     """
 
     variant: str = "standard"
@@ -135,6 +142,7 @@ class EvolutionSettings:
     model1_batch_size: int = 256
     model1_epochs: int = 1
     model1_lr: float | None = 1e-3
+    model1_max_samples: int = 200_000
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "robots", tuple(int(r) for r in self.robots))
@@ -154,6 +162,7 @@ class EvolutionSettings:
             ("pr_generations", 0),
             ("model1_batch_size", 1),
             ("model1_epochs", 1),
+            ("model1_max_samples", 1),
         ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
@@ -466,12 +475,14 @@ class Model1Stream:
         self.opt = torch.optim.Adam(net.parameters(), lr=float(lr), **_fused_adam())
         self.scaled = False
         self.n_steps = 0
+        self.max_samples = int(settings.model1_max_samples)
         self.model.net_ = net
         self.model.target_mean_ = 0.0
         self.model.target_std_ = 1.0
 
     def train(self, samples: Sequence[tuple[np.ndarray, np.ndarray]], seed: int) -> int:
-        """One pass (per epoch) over the samples of a batch of runs; returns the number of samples."""
+        """One pass (per epoch) over the samples of a batch of runs (at most ``model1_max_samples`` of
+        them, drawn at random); returns the number of samples of the batch."""
         import torch
         from torch import nn
 
@@ -491,9 +502,9 @@ class Model1Stream:
         gen = torch.Generator().manual_seed(int(seed % 2**63))
         with _torch_threads(1):
             for _ in range(self.model.epochs):
-                order = torch.randperm(n, generator=gen)
+                order = torch.randperm(n, generator=gen)[: self.max_samples]
                 xs, ys = x[order], y[order]
-                for i in range(0, n, bs):
+                for i in range(0, len(order), bs):
                     self.opt.zero_grad(set_to_none=True)
                     loss = nn.functional.mse_loss(self.net(xs[i : i + bs]), ys[i : i + bs])
                     loss.backward()

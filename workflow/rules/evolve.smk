@@ -63,6 +63,7 @@ rule evolve:
         pr_generations=EVOLUTION.get("pr_generations", 500),
         model1_lr=EVOLUTION.get("model1_lr", 1e-3),
         model1_batch=EVOLUTION.get("model1_batch_size", 256),
+        model1_max=EVOLUTION.get("model1_max_samples", 200000),
         duration=lambda w: case_setting(w.case, "duration"),
         extra=lambda w: case_params_args(w.case),
         seed=config["root_seed"],
@@ -76,6 +77,7 @@ rule evolve:
         " --duration {params.duration} --arena {params.arena} --seed {params.seed} --rep {wildcards.rep}"
         " --pr-population {params.pr_population} --pr-generations {params.pr_generations}"
         " --model1-lr {params.model1_lr} --model1-batch-size {params.model1_batch}"
+        " --model1-max-samples {params.model1_max}"
         " --checkpoint {params.checkpoint} $resume --out-logbook {output.logbook} --out-policy {output.policy}"
         " --threads {threads} --no-progress {params.extra} 2> {log}"
 

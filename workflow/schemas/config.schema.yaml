@@ -107,4 +107,5 @@ properties:
       pr_generations: {type: integer, minimum: 0, default: 500}
       model1_lr: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
       model1_batch_size: {type: integer, minimum: 1, default: 256}
+      model1_max_samples: {type: integer, minimum: 1, default: 200000, description: Model 1 samples per pass}
       threads: {type: integer, minimum: 1, default: 2}

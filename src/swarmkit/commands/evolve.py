@@ -45,6 +45,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     hybrid.add_argument("--model1-lr", type=float, default=1e-3, help="Model 1 Adam learning rate")
     hybrid.add_argument("--model1-batch-size", type=int, default=256, help="Model 1 mini-batch size")
     hybrid.add_argument("--model1-epochs", type=int, default=1, help="Model 1 passes over each new batch")
+    hybrid.add_argument(
+        "--model1-max-samples", type=int, default=200_000, help="Model 1 samples per pass, at most"
+    )
     parser.add_argument("--out-logbook", required=True, help="logbook CSV (one row per generation)")
     parser.add_argument("--out-policy", required=True, help="policy file of the final generation's best")
     add_threads_argument(parser)
@@ -72,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
         model1_lr=args.model1_lr,
         model1_batch_size=args.model1_batch_size,
         model1_epochs=args.model1_epochs,
+        model1_max_samples=args.model1_max_samples,
     )
     evolve_files(
         case,
