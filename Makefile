@@ -28,7 +28,7 @@ reproduce: setup
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) reproduce-paper
 
 tiny: setup
-	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) --configfile config/test.yaml reproduce-paper
+	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) reproduce-paper --configfile config/test.yaml
 
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks

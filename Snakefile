@@ -3,7 +3,7 @@
 #   snakemake -j2 reproduce-paper            everything, paper scale (config/config.yaml)
 #   snakemake -j2 case_B2                    one case study
 #   snakemake -j2 fig7                       one figure type, every case
-#   snakemake -j2 --configfile config/test.yaml reproduce-paper    the tiny CI configuration
+#   snakemake -j2 reproduce-paper --configfile config/test.yaml    the tiny CI configuration
 #
 # Rules are thin: each calls one `swarmkit <step>` command. See README.md and docs/workflow.md.
 
