@@ -16,6 +16,8 @@ rule benchmark_pr:
         extra=lambda w: case_params_args(w.case),
         seed=config["root_seed"],
     threads: 2
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit benchmark {wildcards.case} --policy {input} --series PR-based --runs {params.runs}"
         " --robots {params.robots} --duration {params.duration} --seed {params.seed}"
@@ -36,15 +38,10 @@ rule benchmark_random:
         extra=lambda w: case_params_args(w.case),
         seed=config["root_seed"],
     threads: 2
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit benchmark {wildcards.case} --policy random --series Random"
         " --random-policies {params.policies} --runs {params.per}"
         " --robots {params.robots} --duration {params.duration} --seed {params.seed}"
         " --threads {threads} --no-progress {params.extra} --out {output} 2> {log}"
-
-
-def benchmark_inputs(wildcards):
-    return [
-        f"{RESULTS}/{wildcards.case}/benchmark/random.parquet",
-        f"{RESULTS}/{wildcards.case}/benchmark/pr.parquet",
-    ]

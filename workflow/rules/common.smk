@@ -93,3 +93,24 @@ def case_outputs(case):
 
 def all_case_outputs(cases):
     return [path for case in cases for path in case_outputs(case)]
+
+
+def figure_output(name):
+    return report(
+        f"{RESULTS}/{{case}}/figures/{name}.png",
+        caption=f"../report/{name.split('_')[0]}.rst",
+        category="{case}",
+        subcategory=name.split("_")[0].replace("fig", "Figure "),
+    )
+
+
+def learning_curve_inputs(wildcards):
+    curves = [f"{RESULTS}/{wildcards.case}/model1/learning_curve.csv"]
+    return curves
+
+
+def benchmark_inputs(wildcards):
+    return [
+        f"{RESULTS}/{wildcards.case}/benchmark/random.parquet",
+        f"{RESULTS}/{wildcards.case}/benchmark/pr.parquet",
+    ]

@@ -1,29 +1,17 @@
 # Figures (PNG + PDF) per case, the summary page, and the per-case and per-figure targets.
 
 
-def _fig_out(name):
-    return report(
-        f"{RESULTS}/{{case}}/figures/{name}.png",
-        caption=f"../report/{name.split('_')[0]}.rst",
-        category="{case}",
-        subcategory=name.split("_")[0].replace("fig", "Figure "),
-    )
-
-
-def _learning_curves(wildcards):
-    curves = [f"{RESULTS}/{wildcards.case}/model1/learning_curve.csv"]
-    return curves
-
-
 rule fig4_learning_curve:
     input:
-        _learning_curves,
+        learning_curve_inputs,
     output:
-        _fig_out(FIGURES["fig4"]),
+        figure_output(FIGURES["fig4"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig4.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure learning-curve --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
@@ -32,11 +20,13 @@ rule fig5_prediction:
     input:
         f"{RESULTS}/{{case}}/model1/prediction_vs1.csv",
     output:
-        _fig_out(FIGURES["fig5"]),
+        figure_output(FIGURES["fig5"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig5.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure prediction --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
@@ -45,11 +35,13 @@ rule fig6_model_convergence:
     input:
         f"{RESULTS}/{{case}}/model2/convergence.parquet",
     output:
-        _fig_out(FIGURES["fig6"]),
+        figure_output(FIGURES["fig6"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig6.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure model-convergence --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
@@ -58,11 +50,13 @@ rule fig7_benchmark_box:
     input:
         benchmark_inputs,
     output:
-        _fig_out(FIGURES["fig7"]),
+        figure_output(FIGURES["fig7"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig7.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure benchmark-box --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
@@ -71,11 +65,13 @@ rule fig8_benchmark_curves:
     input:
         benchmark_inputs,
     output:
-        _fig_out(FIGURES["fig8"]),
+        figure_output(FIGURES["fig8"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig8.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure benchmark-curves --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
@@ -84,11 +80,13 @@ rule fig9_pagerank_original:
     input:
         f"{RESULTS}/{{case}}/pagerank_analysis.csv",
     output:
-        _fig_out(FIGURES["fig9"]),
+        figure_output(FIGURES["fig9"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig9.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure pagerank-original --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
@@ -97,11 +95,13 @@ rule fig10_pagerank_change:
     input:
         f"{RESULTS}/{{case}}/pagerank_analysis.csv",
     output:
-        _fig_out(FIGURES["fig10"]),
+        figure_output(FIGURES["fig10"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig10.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure pagerank-change --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
@@ -114,8 +114,12 @@ rule summary:
         f"{RESULTS}/index.md",
     log:
         f"{RESULTS}/logs/summary.log",
+    params:
+        results=lambda w, output: str(Path(output[0]).parent),
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
-        "swarmkit summary --results {RESULTS} --out {output} 2> {log}"
+        "swarmkit summary --results {params.results} --out {output} 2> {log}"
 
 
 # One target per case study: `snakemake -j2 case_B2`.

@@ -22,6 +22,8 @@ rule train_model1:
     threads: config["model1"].get("threads", 2)
     resources:
         mem_mb=4000,
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit train-model1 --train {params.train} --validate {params.validate} --names VS1 VS2 VS3"
         " --epochs {params.epochs} --batch-size {params.batch} --record-every {params.every}"
@@ -39,6 +41,8 @@ rule evaluate_model1:
         f"{RESULTS}/{{case}}/logs/evaluate_model1.log",
     params:
         data=lambda w: dataset_dir(w.case, "vs1"),
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit evaluate-model1 --model {input.model} --data {params.data} --prediction-out {output} 2> {log}"
 
@@ -56,6 +60,8 @@ rule desired_states:
         train=lambda w: dataset_dir(w.case, "train"),
         method=config["desired"].get("method", "auto"),
         seed=config["root_seed"],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit desired-states --model {input.model} --train {params.train} --method {params.method}"
         " --seed {params.seed} --out {output} 2> {log}"

@@ -12,6 +12,8 @@ rule model2:
         f"{RESULTS}/{{case}}/logs/model2.log",
     params:
         data=lambda w: dataset_dir(w.case, "train"),
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit model2 --dataset {params.data} --out {output.model}"
         " --convergence-out {output.convergence} 2> {log}"

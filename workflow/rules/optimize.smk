@@ -15,6 +15,8 @@ rule optimize_policy:
         gens=config["optimize"].get("generations", 500),
         eps=config["optimize"].get("epsilon", 0.0),
         seed=config["root_seed"],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit optimize --model2 {input.model2} --desired {input.desired} --population {params.population}"
         " --generations {params.gens} --epsilon {params.eps} --seed {params.seed} --no-progress"
@@ -38,6 +40,8 @@ rule verify_policy:
         pagerank=f"{RESULTS}/{{case}}/pagerank_analysis.csv",
     log:
         f"{RESULTS}/{{case}}/logs/verify.log",
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit verify --model2 {input.model2} --policy {input.policy} --desired {input.desired}"
         " --out-md {output.md} --out-json {output.json} --pagerank-out {output.pagerank} 2> {log}"

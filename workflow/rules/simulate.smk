@@ -20,6 +20,8 @@ rule simulate_shard:
     threads: 2
     resources:
         mem_mb=2000,
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit simulate {wildcards.case} --dataset {wildcards.dataset} --runs {params.runs}"
         " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
@@ -44,5 +46,7 @@ rule combine_dataset:
         out=lambda w: dataset_dir(w.case, w.dataset),
     resources:
         mem_mb=2000,
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit combine --out {params.out} {input} 2> {log}"
