@@ -329,3 +329,18 @@ def test_model1_stream_learns_caps_its_samples_and_round_trips():
     m.train(runs, seed=123)
     m2.train(runs, seed=123)
     np.testing.assert_array_equal(m.model.predict(x), m2.model.predict(x))
+
+
+def test_logbook_does_not_depend_on_the_number_of_threads():
+    import numba
+
+    case = get_case("A")
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = evolve(case, tiny(variant="model-based", generations=2), progress=False)
+        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        two = evolve(case, tiny(variant="model-based", generations=2), progress=False)
+    finally:
+        numba.set_num_threads(old)
+    pd.testing.assert_frame_equal(one.logbook[STATS], two.logbook[STATS])
