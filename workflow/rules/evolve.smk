@@ -7,39 +7,14 @@
 # (population, reruns, seed...) is refused with a clear error: delete it to start over.
 
 EVOLUTION = config.get("evolution", {})
-EVOLUTION_VARIANTS = {"standard": "standard_reps", "model-based": "model_based_reps"}
-_EVOLUTION_DEFAULT_GENERATIONS = {"A": 100, "B1": 300, "B2": 300, "C": 100}
-
-
-def evolution_generations(case):
-    """Generations of the case's evolutions: a per-case mapping or one number for every case."""
-    gens = EVOLUTION.get("generations", _EVOLUTION_DEFAULT_GENERATIONS)
-    if isinstance(gens, dict):
-        return int(gens.get(case, _EVOLUTION_DEFAULT_GENERATIONS.get(case, 100)))
-    return int(gens)
-
-
-def evolution_reps(variant):
-    default = 3
-    return int(EVOLUTION.get(EVOLUTION_VARIANTS[variant], default))
-
-
-def evolution_dir(case):
-    return f"{RESULTS}/{case}/evolution"
-
-
-def evolution_logbooks(case):
-    """The logbooks of every evolution of a case (the inputs of Fig. 11)."""
-    return [
-        f"{evolution_dir(case)}/{variant}_{rep}.csv"
-        for variant in EVOLUTION_VARIANTS
-        for rep in range(evolution_reps(variant))
-    ]
-
-
-def evolution_robots():
-    lo, hi = EVOLUTION.get("robots", [10, 19])
-    return f"{int(lo)}-{int(hi)}"
+#: Repetitions per variant (paper scale 3 + 3).
+EVOLUTION_REPS = {
+    "standard": int(EVOLUTION.get("standard_reps", 3)),
+    "model-based": int(EVOLUTION.get("model_based_reps", 3)),
+}
+#: Generations per case: a mapping case -> number, or one number for every case.
+EVOLUTION_GENERATIONS = EVOLUTION.get("generations", {"A": 100, "B1": 300, "B2": 300, "C": 100})
+EVOLUTION_ROBOTS = "-".join(str(int(n)) for n in EVOLUTION.get("robots", [10, 19]))
 
 
 rule evolve:
@@ -53,11 +28,15 @@ rule evolve:
         variant="standard|model-based",
         rep=r"\d+",
     params:
-        checkpoint=lambda w: f"{evolution_dir(w.case)}/{w.variant}_{w.rep}.ckpt",
-        generations=lambda w: evolution_generations(w.case),
+        checkpoint=lambda w: f"{RESULTS}/{w.case}/evolution/{w.variant}_{w.rep}.ckpt",
+        generations=lambda w: (
+            EVOLUTION_GENERATIONS.get(w.case, 100)
+            if isinstance(EVOLUTION_GENERATIONS, dict)
+            else EVOLUTION_GENERATIONS
+        ),
         population=EVOLUTION.get("population", 100),
         reruns=EVOLUTION.get("reruns", 5),
-        robots=evolution_robots(),
+        robots=EVOLUTION_ROBOTS,
         arena=EVOLUTION.get("arena", "square20"),
         pr_population=EVOLUTION.get("pr_population", 20),
         pr_generations=EVOLUTION.get("pr_generations", 500),
@@ -70,6 +49,8 @@ rule evolve:
     threads: EVOLUTION.get("threads", 2)
     resources:
         mem_mb=4000,
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "resume=''; if [ -f {params.checkpoint} ]; then resume=--resume; fi; "
         "swarmkit evolve {wildcards.case} --variant {wildcards.variant} --generations {params.generations}"
@@ -98,6 +79,8 @@ rule benchmark_evolved:
         extra=lambda w: case_params_args(w.case),
         seed=config["root_seed"],
     threads: 2
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit benchmark {wildcards.case} --policy {input} --series Simulation-based --runs {params.runs}"
         " --robots {params.robots} --duration {params.duration} --seed {params.seed}"
@@ -107,12 +90,18 @@ rule benchmark_evolved:
 rule fig11_evolution:
     """Fig. 11: mean population fitness per generation, standard against model-based (log generation axis)."""
     input:
-        lambda w: evolution_logbooks(w.case),
+        lambda w: [
+            f"{RESULTS}/{w.case}/evolution/{variant}_{rep}.csv"
+            for variant, reps in EVOLUTION_REPS.items()
+            for rep in range(reps)
+        ],
     output:
         f"{RESULTS}/{{case}}/figures/fig11_evolution.png",
     log:
         f"{RESULTS}/{{case}}/logs/fig11.log",
     params:
         out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
     shell:
         "swarmkit figure evolution --case {wildcards.case} --out {params.out} {input} 2> {log}"
