@@ -385,7 +385,10 @@ class MicroMacroModel:
         tied_hidden: share one weight matrix between the H x H layers (the original's network).
         seed: seeds the weight initialisation and the shuffling (private generators; global RNG states of the
             caller are left untouched).
-        threads: torch CPU threads used by fit and predict.
+        threads: torch CPU threads used by fit and predict. Keep 1 for training: a step multiplies matrices
+            of a few thousand numbers, and with 2 threads it measured 5-20x slower on the 2-core machines
+            (thread hand-offs cost more than the arithmetic). Results are bit-identical for a given seed and
+            thread count.
         case: the case study the model is for (recorded in the sidecar; loading checks it).
         keep_snapshots: keep the weights at every learning-curve point, so that the curve can later be
             computed on other data (the cross-case lines of Fig. 4).

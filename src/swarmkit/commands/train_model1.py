@@ -34,7 +34,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--tied-hidden", action="store_true", default=None, help="share hidden weights (original)"
     )
     parser.add_argument("--seed", type=int, help="seed of initialisation and shuffling (default 0)")
-    parser.add_argument("--threads", type=int, help="torch CPU threads (default 1)")
+    parser.add_argument("--threads", type=int, help="torch CPU threads (default 1; more is slower here)")
     parser.add_argument("--record-every", type=int, default=10, help="curve resolution in training runs")
 
 
