@@ -3,6 +3,7 @@
 #   snakemake -j2 reproduce-paper            everything, paper scale (config/config.yaml)
 #   snakemake -j2 case_B2                    one case study
 #   snakemake -j2 fig7                       one figure type, every case
+#   snakemake -j2 standalone                 everything but the evolutions (minutes, not hours)
 #   snakemake -j2 reproduce-paper --configfile config/test.yaml    the tiny CI configuration
 #
 # Rules are thin: each calls one `swarmkit <step>` command. See README.md and docs/workflow.md.
@@ -21,11 +22,13 @@ include: "workflow/rules/model1.smk"
 include: "workflow/rules/model2.smk"
 include: "workflow/rules/optimize.smk"
 include: "workflow/rules/benchmark.smk"
+include: "workflow/rules/evolve.smk"
 include: "workflow/rules/figures.smk"
 
 
 localrules:
     reproduce_paper,
+    standalone,
     summary,
 
 
@@ -36,3 +39,11 @@ rule reproduce_paper:
         f"{RESULTS}/index.md",
     output:
         touch("reproduce-paper"),
+
+
+rule standalone:
+    """The standalone framework for every configured case, without the evolutions (which take hours at paper
+    scale): datasets, Model 1, S_des, Model 2, PR optimisation, verification, PR and random benchmarks,
+    Figs. 4-6, 9-10 and Table 2."""
+    input:
+        [path for case in CASES for path in standalone_outputs(case)],

@@ -79,6 +79,7 @@ FIGURES = {
     "fig8": "fig8_benchmark_curves",
     "fig9": "fig9_pagerank_original",
     "fig10": "fig10_pagerank_change",
+    "fig11": "fig11_evolution",
 }
 
 
@@ -88,6 +89,22 @@ def case_outputs(case):
         f"{RESULTS}/{case}/verification.md",
         f"{RESULTS}/{case}/verification.json",
         f"{RESULTS}/{case}/policy_pr.yaml",
+    ]
+
+
+#: Figures that need the evolutions (the "Simulation-based" series and Fig. 11).
+EVOLUTION_FIGURES = ("fig7", "fig8", "fig11")
+
+
+def standalone_outputs(case):
+    """The standalone pipeline of one case (paper Figs. 4-6, 9-10, Table 2, PR and random benchmarks):
+    everything but the evolutions."""
+    figs = [figure(case, name) for key, name in FIGURES.items() if key not in EVOLUTION_FIGURES]
+    return figs + [
+        f"{RESULTS}/{case}/verification.md",
+        f"{RESULTS}/{case}/verification.json",
+        f"{RESULTS}/{case}/benchmark/pr.parquet",
+        f"{RESULTS}/{case}/benchmark/random.parquet",
     ]
 
 
@@ -113,4 +130,5 @@ def benchmark_inputs(wildcards):
     return [
         f"{RESULTS}/{wildcards.case}/benchmark/random.parquet",
         f"{RESULTS}/{wildcards.case}/benchmark/pr.parquet",
+        f"{RESULTS}/{wildcards.case}/benchmark/evolved.parquet",
     ]

@@ -96,7 +96,7 @@ rule fig11_evolution:
             for rep in range(reps)
         ],
     output:
-        f"{RESULTS}/{{case}}/figures/fig11_evolution.png",
+        figure_output(FIGURES["fig11"]),
     log:
         f"{RESULTS}/{{case}}/logs/fig11.log",
     params:
