@@ -101,7 +101,9 @@ def bench_sdes(model, threads: int):
     from swarmkit.desired import desired_states
     from swarmkit.model1 import MicroMacroModel
 
+    note = ""
     if model.n_states != 16:  # e.g. case A data: time S_des on a 16-state network of the same width
+        note = ", on an untrained 16-state network: the timing only"
         with torch.random.fork_rng(devices=[]):
             model = MicroMacroModel(16, hidden=model.hidden, threads=threads)
             model.net_ = model._build()
@@ -113,7 +115,7 @@ def bench_sdes(model, threads: int):
         res = desired_states(model, np.arange(16), method="exhaustive")
         best = min(best, time.perf_counter() - t0)
     print(
-        f"M2 exhaustive S_des, N = 16 ({res.n_evaluated} sets, fractions): {best:.3f} s "
+        f"M2 exhaustive S_des, N = 16 ({res.n_evaluated} sets, fractions{note}): {best:.3f} s "
         f"(target <= {TARGET_SDES_S:.0f} s, ratio {best / TARGET_SDES_S:.2f}); S_des = {list(res.desired)}"
     )
 

@@ -242,6 +242,15 @@ def test_save_load_round_trip(tmp_path, trained):
     np.testing.assert_allclose(again["mean"], model.learning_curve_["mean"], rtol=0, atol=1e-12)
 
 
+def test_same_seed_same_files(tmp_path):
+    """Two trainings with one seed write byte-identical weights and sidecar files."""
+    train, val = planted_runs(5, seed=1), planted_runs(2, seed=3)
+    for k in (1, 2):
+        fast_model(epochs=1).fit(train, {"v": val}, record_every=2).save(tmp_path / f"m{k}.pt")
+    assert (tmp_path / "m1.pt").read_bytes() == (tmp_path / "m2.pt").read_bytes()
+    assert (tmp_path / "m1.json").read_text() == (tmp_path / "m2.json").read_text()
+
+
 def test_load_rejects_another_case_unless_cross_case(tmp_path, trained):
     model, _, val = trained
     model = copy.deepcopy(model)

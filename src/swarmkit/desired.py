@@ -1,11 +1,16 @@
 """The desired local states S_des: the set of states that, occupied together, Model 1 rates best.
 
 The paper looks for a binary vector B over the N local states that maximises F_nn(B) and calls the states with
-B_s = 1 the desired states. Two choices make that search meaningful (both rows of ``docs/fidelity.md``):
+B_s = 1 the desired states. Two choices (both rows of ``docs/fidelity.md``):
 
 * **Query as fractions.** The network was trained on P_s(t), fractions of robots that sum to 1, so a set B is
   queried as B / sum(B): "all robots spread evenly over the states of B". The original fed the raw 0/1 vector,
   a point far outside the training distribution (``query="binary"`` reproduces it).
+  Caveat, measured on simulated A and B1 data: a mixture B / sum(B) scores roughly the *average* of its
+  states' values, so for a nearly additive network the best set is a single state (A: {2}, B1: {3}),
+  whereas the binary query scores roughly their *sum* and returns every state with a positive effect
+  (A: {1, 2, 3, 4}, B1: {1..15}, close to the paper's {1..5} and {1..15}). The default follows the design
+  of record; compare both (``top`` lists the runners-up) before relying on either.
 * **Observed states only.** A state that never occurs in the training data carries no information: the
   network's answer for it is an artefact of its initial weights. Such states are kept at 0 and reported.
 

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import io
 import json
 import math
 import os
@@ -687,7 +688,6 @@ class MicroMacroModel:
             "training": {
                 "runs_seen": getattr(self, "runs_seen_", None),
                 "adam_steps": getattr(self, "n_steps_", None),
-                "seconds": getattr(self, "fit_seconds_", None),
                 "torch": torch.__version__,
             },
             "metrics": getattr(self, "metrics_", {}),
@@ -709,7 +709,9 @@ class MicroMacroModel:
             tensors.update({f"snapshot.{runs_seen}.{k}": v for k, v in sd.items()})
         text = json.dumps(self.sidecar(), indent=2, allow_nan=True)
         with atomic_path(path) as tmp_pt, atomic_path(side) as tmp_js:
-            torch.save(tensors, tmp_pt)
+            buf = io.BytesIO()  # a file object: the zip's inner folder is then "archive", not the temp name
+            torch.save(tensors, buf)
+            tmp_pt.write_bytes(buf.getvalue())
             tmp_js.write_text(text + "\n", encoding="utf-8")
         return path, side
 
@@ -772,7 +774,6 @@ class MicroMacroModel:
         model.metrics_ = meta.get("metrics", {})
         model.runs_seen_ = meta.get("training", {}).get("runs_seen")
         model.n_steps_ = meta.get("training", {}).get("adam_steps")
-        model.fit_seconds_ = meta.get("training", {}).get("seconds")
         model.learning_curve_ = pd.DataFrame(meta.get("learning_curve", []), columns=list(CURVE_COLUMNS))
         return model
 
