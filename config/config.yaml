@@ -28,14 +28,19 @@ datasets:
 
 # Model 1 (micro-macro network). hidden/lr default to the paper's Table 1 per case.
 model1:
-  epochs: 1            # passes over each training run in turn (streaming)
+  epochs: 10           # passes over each training run before the next (streaming; see docs/fidelity.md M2)
   batch_size: 32
   record_every: 10     # learning-curve point every this many training runs
-  threads: 2
+  threads: 1           # torch threads; for this small network 1 is faster than 2
 
 # Desired states S_des: "auto" = exhaustive when N <= 20, else DEAP GA.
 desired:
   method: auto
+  # How a candidate set B is put to Model 1. "binary": the raw 0/1 vector, as the original did; it yields the
+  # paper's S_des (A: {1..5}, B1: {1..15}). "fractions": B / sum(B), the distribution the model was trained on
+  # (DESIGN.md §4); for a nearly linear model its maximum is the single best state, and the PR-optimised B1/B2
+  # policies then lose to random ones (docs/fidelity.md, M8).
+  query: binary
 
 # PageRank policy optimisation (DEAP GA, the original's sizes).
 optimize:

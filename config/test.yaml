@@ -18,6 +18,7 @@ model1:
   threads: 1
 desired:
   method: auto
+  query: binary
 optimize:
   population: 8
   generations: 10

@@ -123,6 +123,8 @@ def figure_output(name):
 
 def learning_curve_inputs(wildcards):
     curves = [f"{RESULTS}/{wildcards.case}/model1/learning_curve.csv"]
+    if cross_case(wildcards.case):
+        curves += [f"{RESULTS}/{wildcards.case}/model1/cross_{vs}.csv" for vs in VALIDATION_SETS]
     return curves
 
 

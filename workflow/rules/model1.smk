@@ -59,9 +59,33 @@ rule desired_states:
     params:
         train=lambda w: dataset_dir(w.case, "train"),
         method=config["desired"].get("method", "auto"),
+        query=config["desired"].get("query", "binary"),
         seed=config["root_seed"],
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit desired-states --model {input.model} --train {params.train} --method {params.method}"
+        " --query {params.query}"
         " --seed {params.seed} --out {output} 2> {log}"
+
+
+rule cross_case_curve:
+    """The partner case's Model 1 (same local states: B1 <-> B2) on this case's validation set, over its
+    training snapshots: the dashed lines of Fig. 4."""
+    input:
+        model=lambda w: f"{RESULTS}/{cross_case(w.case)}/model1/model1.pt",
+        data=lambda w: dataset_tables(w.case, w.vs),
+    output:
+        f"{RESULTS}/{{case}}/model1/cross_{{vs}}.csv",
+    log:
+        f"{RESULTS}/{{case}}/logs/cross_case_curve_{{vs}}.log",
+    wildcard_constraints:
+        vs="|".join(VALIDATION_SETS),
+    params:
+        data=lambda w: dataset_dir(w.case, w.vs),
+        name=lambda w: f"{w.vs.upper()} ({cross_case(w.case)} model)",
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit evaluate-model1 --model {input.model} --data {params.data} --cross-case --curve"
+        " --name '{params.name}' --out {output} 2> {log}"

@@ -58,6 +58,7 @@ properties:
     additionalProperties: false
     properties:
       method: {enum: [auto, exhaustive, ga], default: auto}
+      query: {enum: [binary, fractions], default: binary}
   optimize:
     type: object
     additionalProperties: false
