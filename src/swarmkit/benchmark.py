@@ -1,9 +1,9 @@
 """Benchmarks of policies by simulation (paper Figs. 7 and 8).
 
 A benchmark runs one or more policies with a fixed swarm size in the benchmark arena and keeps, per run, the
-whole F_g(t) curve (its last point is F_g(T), the box plots' value). Seeds follow the seeding contract with the
-dataset name ``benchmark/<series>``, so the PR-based, random and evolved series draw independent runs, and a
-series' runs do not depend on how many other series exist.
+whole F_g(t) curve (its last point is F_g(T), the box plots' value). Seeds follow the seeding contract with
+the dataset name ``benchmark/<series>``, so the PR-based, random and evolved series draw independent runs,
+and a series' runs do not depend on how many other series exist.
 """
 
 from __future__ import annotations

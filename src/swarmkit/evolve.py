@@ -75,9 +75,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from deap import base, tools
 
-from swarmkit import seeding
+from swarmkit import ga, seeding
 from swarmkit.cases.base import CaseStudy
 from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
@@ -86,13 +85,6 @@ from swarmkit.pagerank import decode_genome
 VARIANTS = ("standard", "model-based")
 
 #: The original's GA operators for the standard evolution (original-pipeline.md §4.3, §7.1).
-TOURNAMENT_SIZE = 3
-P_CROSSOVER = 0.5
-CX_INDPB = 0.1
-P_MUTATION = 0.2
-MUT_ETA = 0.1
-MUT_INDPB = 0.1
-
 #: Columns of the logbook CSV (the contract of ``swarmkit figure evolution``), then extra columns.
 LOGBOOK_COLUMNS = ("variant", "seed", "generation", "mean", "std", "max", "min")
 LOGBOOK_EXTRA = ("root_seed", "rep", "simulations", "model_based_fitness", "wall_s")
@@ -225,25 +217,6 @@ def parse_robots(text: str) -> tuple[int, int]:
 
 
 # ---------------------------------------------------------------------------------------------- DEAP glue
-class _Fitness(base.Fitness):
-    weights = (1.0,)
-
-
-class _Individual(list):
-    """A genome with a DEAP fitness; a private class, so no global ``deap.creator`` state."""
-
-    def __init__(self, genes: Sequence[float] = ()) -> None:
-        super().__init__(genes)
-        self.fitness = _Fitness()
-
-
-def _clone(ind: _Individual) -> _Individual:
-    new = _Individual(ind)
-    if ind.fitness.valid:
-        new.fitness.values = ind.fitness.values
-    return new
-
-
 def _random_state_to_json(state: tuple) -> list:
     version, internal, gauss = state
     return [version, list(internal), gauss]
@@ -254,43 +227,25 @@ def _random_state_from_json(data: Sequence) -> tuple:
     return (int(version), tuple(int(x) for x in internal), gauss)
 
 
-@contextlib.contextmanager
-def _private_random(rng: random.Random) -> Iterator[None]:
-    """Let DEAP (which draws from the global :mod:`random`) use ``rng``'s state; restore the caller's."""
-    saved = random.getstate()
-    random.setstate(rng.getstate())
-    try:
-        yield
-    finally:
-        rng.setstate(random.getstate())
-        random.setstate(saved)
-
-
 def vary(genes: np.ndarray, fitness: np.ndarray, rng: random.Random) -> np.ndarray:
     """One generation of the original's variation: tournament 3, cxUniform, polynomial-bounded mutation.
 
     ``genes`` (P, L) and ``fitness`` (P,) are the current population; returns the offspring's genes (P, L).
     Every offspring is re-evaluated by the caller (no fitness is inherited: the fitness is noisy).
     """
-    with _private_random(rng):
+    with ga.private_random(rng):
         pop = []
         for g, f in zip(genes.tolist(), fitness.tolist(), strict=True):
-            ind = _Individual(g)
+            ind = ga.Individual(g)
             ind.fitness.values = (f,)
             pop.append(ind)
-        offspring = [_clone(i) for i in tools.selTournament(pop, len(pop), tournsize=TOURNAMENT_SIZE)]
-        for a, b in zip(offspring[::2], offspring[1::2], strict=False):
-            if random.random() < P_CROSSOVER:
-                tools.cxUniform(a, b, indpb=CX_INDPB)
-        for mutant in offspring:
-            if random.random() < P_MUTATION:
-                tools.mutPolynomialBounded(mutant, eta=MUT_ETA, low=0.0, up=1.0, indpb=MUT_INDPB)
+        offspring = ga.offspring(pop)
     return np.array(offspring, dtype=np.float64).reshape(genes.shape)
 
 
 def initial_genes(population: int, length: int, rng: random.Random) -> np.ndarray:
     """The original's initial population: i.i.d. ``random.random()`` genes (U[0, 1))."""
-    with _private_random(rng):
+    with ga.private_random(rng):
         rows = [[random.random() for _ in range(length)] for _ in range(population)]
     return np.array(rows, dtype=np.float64).reshape(population, length)
 

@@ -30,8 +30,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from deap import base, tools
+from deap import tools
 
+from swarmkit import ga
 from swarmkit.errors import SwarmkitError
 from swarmkit.model2 import TransitionModel, mean_random_policy
 from swarmkit.pagerank import FprEvaluator, check_epsilon
@@ -39,32 +40,6 @@ from swarmkit.pagerank import FprEvaluator, check_epsilon
 #: The original's GA settings (original-pipeline.md §4.3).
 POPULATION = 20
 GENERATIONS = 500
-TOURNAMENT_SIZE = 3
-P_CROSSOVER = 0.5
-CX_INDPB = 0.1
-P_MUTATION = 0.2
-MUT_ETA = 0.1
-MUT_INDPB = 0.1
-
-
-class _Fitness(base.Fitness):
-    weights = (1.0,)
-
-
-class _Individual(list):
-    """A genome (list of floats) with a DEAP fitness; a private class, so no global ``creator`` state."""
-
-    def __init__(self, genes: Iterable[float] = ()) -> None:
-        super().__init__(genes)
-        self.fitness = _Fitness()
-
-
-def _clone(ind: _Individual) -> _Individual:
-    """Shallow copy of the genes plus the fitness: what ``toolbox.clone`` (a deepcopy) does, ~20x faster."""
-    new = _Individual(ind)
-    if ind.fitness.valid:
-        new.fitness.values = ind.fitness.values
-    return new
 
 
 @dataclass
@@ -147,7 +122,7 @@ def optimize_policy(
     n, m = model.n_states_, model.n_actions_
     seed_int = _seed_int(seed)
 
-    def evaluate(pop: list[_Individual]) -> np.ndarray:
+    def evaluate(pop: list[ga.Individual]) -> np.ndarray:
         fit = ev.genomes(np.array(pop, dtype=np.float64))
         for ind, f in zip(pop, fit, strict=True):
             ind.fitness.values = (float(f),)
@@ -170,7 +145,7 @@ def optimize_policy(
     saved_state = random.getstate()
     try:
         random.seed(seed_int)
-        pop = [_Individual(random.random() for _ in range(n * m)) for _ in range(population)]
+        pop = [ga.Individual(random.random() for _ in range(n * m)) for _ in range(population)]
         record(0, evaluate(pop))
         hof.update(pop)
         bar = None
@@ -179,17 +154,9 @@ def optimize_policy(
 
             bar = tqdm(total=generations, desc="PageRank GA", unit="gen", leave=False)
         for gen in range(1, generations + 1):
-            offspring = [_clone(i) for i in tools.selTournament(pop, len(pop), tournsize=TOURNAMENT_SIZE)]
-            for a, b in zip(offspring[::2], offspring[1::2], strict=False):
-                if random.random() < P_CROSSOVER:
-                    tools.cxUniform(a, b, indpb=CX_INDPB)
-            for mutant in offspring:
-                if random.random() < P_MUTATION:
-                    tools.mutPolynomialBounded(mutant, eta=MUT_ETA, low=0.0, up=1.0, indpb=MUT_INDPB)
-            # Full re-evaluation of every offspring, as the original (F_pr is deterministic, so this only
-            # costs time; kept so the loop is the original's for any fitness).
-            for ind in offspring:
-                del ind.fitness.values
+            # Every offspring is re-evaluated, as the original (F_pr is deterministic: this only costs time;
+            # kept so the loop is the original's for any fitness).
+            offspring = ga.offspring(pop)
             pop[:] = offspring
             fit = evaluate(pop)
             record(gen, fit)

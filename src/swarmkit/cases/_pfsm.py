@@ -1,6 +1,7 @@
 """Shared declarations of the directional-sensor aggregation cases B1 and B2."""
 
-SECTORS = ("front", "left", "back", "right")  # bits 8, 4, 2, 1: front = heading, left = +90 deg (positive yaw)
+#: Sector names for bits 8, 4, 2, 1: front = the heading, left = +90 deg (the positive-yaw side).
+SECTORS = ("front", "left", "back", "right")
 YAW_RATES = (-1.0, -0.7, -0.3, -0.1, 0.1, 0.3, 0.7, 1.0)  # rad/s, action a -> omega_a
 
 

@@ -1,4 +1,4 @@
-"""Case study B2: B1 with speed coupled to the turn rate and straight driving after 1 s (paper §"Case study B2").
+"""Case study B2: B1 with speed coupled to the turn rate, straight after 1 s (paper §"Case study B2").
 
 Same sensors, states and actions as B1. Forward speed = 0.5 |omega_a|; the yaw rate is applied only in the
 first 20 steps (1 s) of each 41-step decision cycle.

@@ -32,7 +32,7 @@ CASE = CaseStudy(
     state_labels=tuple(state_label(s) for s in range(30)),
     action_labels=("explore",),
     policy_kind="bernoulli",
-    policy_meaning="policy[s, 0] = P(explore for food | nest food changed by bin s since last decision); else rest",
+    policy_meaning="policy[s, 0] = P(explore | nest food changed by bin s since the last decision)",
     fitness="food",
     params={
         "decision_period": 201,  # steps (10.05 s) of the explore/rest timer

@@ -1,4 +1,4 @@
-# SLURM profile: `snakemake --profile workflow/profiles/slurm reproduce-paper`
+# SLURM profile: `snakemake --profile profiles/slurm reproduce-paper`
 # Needs `pip install snakemake-executor-plugin-slurm` (the `cluster` extra: pip install -e ".[cluster]").
 executor: slurm
 jobs: 100                 # concurrent SLURM jobs

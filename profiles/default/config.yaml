@@ -1,5 +1,5 @@
 # Used automatically by `snakemake` run from the repository root (Snakemake >= 8 picks up
-# workflow/profiles/default). Local execution on the cores given with -j.
+# profiles/default). Local execution on the cores given with -j.
 rerun-incomplete: true
 printshellcmds: false
 show-failed-logs: true

@@ -1,0 +1,104 @@
+"""The Snakemake workflow: lint, DAG, config validation, and the whole DAG end to end on the tiny config.
+
+The end-to-end test runs ``snakemake -j2 reproduce-paper --configfile config/test.yaml`` in a scratch folder
+(a few minutes on 2 cores) and checks that every expected figure and report exists and is non-empty.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent)) or shutil.which("snakemake")
+pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")
+
+CASES = ("A", "B1", "B2", "C")
+FIGURES = (
+    "fig4_learning_curve",
+    "fig5_prediction",
+    "fig6_model_convergence",
+    "fig7_benchmark_box",
+    "fig8_benchmark_curves",
+    "fig9_pagerank_original",
+    "fig10_pagerank_change",
+    "fig11_evolution",
+)
+
+
+def snakemake(*args: str, workdir: Path, timeout: float = 600) -> subprocess.CompletedProcess[str]:
+    env_path = f"{Path(sys.executable).parent}:{__import__('os').environ.get('PATH', '')}"
+    return subprocess.run(
+        [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir), *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env={**__import__("os").environ, "PATH": env_path},
+        check=False,
+    )
+
+
+def test_lint_is_clean(tmp_path: Path) -> None:
+    res = snakemake("--lint", workdir=tmp_path, timeout=120)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "Lints for" not in res.stdout + res.stderr
+
+
+def test_dry_run_builds_the_whole_dag(tmp_path: Path) -> None:
+    res = snakemake(
+        "-n", "reproduce-paper", "--configfile", str(ROOT / "config/config.yaml"), workdir=tmp_path
+    )
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    for rule in ("simulate_shard", "train_model1", "optimize_policy", "verify_policy", "evolve", "summary"):
+        assert rule in out
+
+
+@pytest.mark.parametrize(
+    ("edit", "needle"),
+    [
+        (lambda c: c["optimize"].update(populaton=20), "populaton"),
+        (lambda c: c["datasets"]["train"].update(runs="many"), "many"),
+        (lambda c: c.update(cases=["A", "Z"]), "Z"),
+    ],
+)
+def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, edit, needle: str) -> None:
+    config = yaml.safe_load((ROOT / "config/test.yaml").read_text())
+    edit(config)
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, timeout=120)
+    assert res.returncode != 0
+    assert needle in res.stdout + res.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_tiny_config_end_to_end(tmp_path: Path) -> None:
+    res = snakemake(
+        "-j2",
+        "reproduce-paper",
+        "--configfile",
+        str(ROOT / "config/test.yaml"),
+        workdir=tmp_path,
+        timeout=900,
+    )
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    results = tmp_path / "results"
+    expected = [results / "index.md"]
+    for case in CASES:
+        for fig in FIGURES:
+            expected += [results / case / "figures" / f"{fig}.png", results / case / "figures" / f"{fig}.pdf"]
+        expected += [
+            results / case / name for name in ("verification.md", "verification.json", "policy_pr.yaml")
+        ]
+    missing = [str(p.relative_to(tmp_path)) for p in expected if not p.is_file() or p.stat().st_size == 0]
+    assert not missing, f"missing or empty outputs: {missing}"
+    index = (results / "index.md").read_text()
+    for case in CASES:
+        assert f"{case}/figures/fig4_learning_curve.png" in index
+    assert "| P 1 |" in (results / "A" / "verification.md").read_text()
