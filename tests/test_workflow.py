@@ -43,8 +43,8 @@ def snakemake(*args: str, workdir: Path, timeout: float = 600) -> subprocess.Com
     )
 
 
-def test_lint_is_clean(tmp_path: Path) -> None:
-    res = snakemake("--lint", workdir=tmp_path, timeout=120)
+def test_lint_is_clean() -> None:
+    res = snakemake("--lint", workdir=ROOT, timeout=120)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "Lints for" not in res.stdout + res.stderr
 
