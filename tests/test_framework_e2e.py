@@ -1,0 +1,90 @@
+"""The framework end to end for case A, through the CLI: simulation -> Model 1 -> S_des -> Model 2 -> PageRank
+optimisation -> verification report -> benchmarks; the PR-optimised policy must beat random policies."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from swarmkit.benchmark import final_fitness, read_benchmark, write_benchmark
+from swarmkit.cli import main
+from swarmkit.errors import SwarmkitError
+
+
+def run(*argv: str) -> None:
+    assert main(list(argv)) == 0, argv
+
+
+@pytest.fixture(scope="module")
+def pipeline(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    d = tmp_path_factory.mktemp("e2e")
+    run("simulate", "A", "--dataset", "train", "--runs", "60", "--seed", "11", "--no-progress", "--out", f"{d}/train")
+    run("simulate", "A", "--dataset", "vs1", "--runs", "8", "--seed", "11", "--no-progress", "--out", f"{d}/vs1")
+    run("train-model1", "--train", f"{d}/train", "--validate", f"{d}/vs1", "--names", "VS1", "--seed", "11",
+        "--threads", "1", "--out", f"{d}/model1.pt")  # fmt: skip
+    run("desired-states", "--model", f"{d}/model1.pt", "--train", f"{d}/train", "--query", "binary",
+        "--out", f"{d}/desired.json")  # fmt: skip
+    run("model2", "--dataset", f"{d}/train", "--out", f"{d}/model2.json")
+    run("optimize", "--model2", f"{d}/model2.json", "--desired", f"{d}/desired.json", "--seed", "11",
+        "--no-progress", "--out", f"{d}/policy.yaml")  # fmt: skip
+    run("verify", "--model2", f"{d}/model2.json", "--policy", f"{d}/policy.yaml", "--desired", f"{d}/desired.json",
+        "--out-md", f"{d}/verification.md", "--out-json", f"{d}/verification.json")  # fmt: skip
+    run("benchmark", "A", "--policy", f"{d}/policy.yaml", "--series", "PR-based", "--runs", "30", "--seed", "5",
+        "--no-progress", "--out", f"{d}/pr.parquet")  # fmt: skip
+    run("benchmark", "A", "--policy", "random", "--random-policies", "30", "--runs", "1", "--seed", "5",
+        "--no-progress", "--out", f"{d}/random.parquet")  # fmt: skip
+    return d
+
+
+def test_verification_report_is_written(pipeline: Path) -> None:
+    md = (pipeline / "verification.md").read_text()
+    for row in ("| P 1 |", "| P 2.1 |", "| P 2.2 |"):
+        assert row in md
+    report = json.loads((pipeline / "verification.json").read_text())
+    desired = json.loads((pipeline / "desired.json").read_text())["desired"]
+    assert report["case"] == "A"
+    assert report["desired"] == [s for s in desired if s not in report["unobserved"]]
+    assert 0 not in report["desired"]  # no neighbours is never a desired state for aggregation
+    assert {"proposition1", "proposition2", "deadlock"} <= set(report)
+
+
+def test_pr_policy_beats_random_policies(pipeline: Path) -> None:
+    pr = final_fitness(read_benchmark(pipeline / "pr.parquet"))
+    rnd = final_fitness(read_benchmark(pipeline / "random.parquet"))
+    assert len(pr) == 30 and len(rnd) == 30
+    assert set(rnd["policy"]) == set(range(30))  # one run of each of 30 random policies
+    assert pr.fitness.mean() > rnd.fitness.mean()
+
+
+def test_benchmark_is_deterministic_and_depends_on_the_seed(pipeline: Path, tmp_path: Path) -> None:
+    args = ["benchmark", "A", "--policy", str(pipeline / "policy.yaml"), "--series", "PR-based", "--runs", "3",
+            "--duration", "20", "--no-progress"]  # fmt: skip
+    run(*args, "--seed", "5", "--out", f"{tmp_path}/a.parquet")
+    run(*args, "--seed", "5", "--out", f"{tmp_path}/b.parquet")
+    run(*args, "--seed", "6", "--out", f"{tmp_path}/c.parquet")
+    assert (tmp_path / "a.parquet").read_bytes() == (tmp_path / "b.parquet").read_bytes()
+    a, c = read_benchmark(tmp_path / "a.parquet"), read_benchmark(tmp_path / "c.parquet")
+    assert not np.array_equal(a.fitness.to_numpy(), c.fitness.to_numpy())
+    assert a.time.max() == pytest.approx(20.0)
+
+
+def test_benchmark_reader_rejects_other_files(pipeline: Path, tmp_path: Path) -> None:
+    with pytest.raises(SwarmkitError, match="not a swarmkit benchmark"):
+        read_benchmark(pipeline / "train" / "runs.parquet")
+    with pytest.raises(SwarmkitError, match="no such benchmark"):
+        read_benchmark(tmp_path / "missing.parquet")
+    bad = read_benchmark(pipeline / "pr.parquet").drop(columns=["fitness"])
+    with pytest.raises(SwarmkitError, match="schema"):
+        write_benchmark(tmp_path / "bad.parquet", bad)
+    assert not (tmp_path / "bad.parquet").exists()
+
+
+def test_benchmark_cli_rejects_a_policy_of_another_case(pipeline: Path, tmp_path: Path, capsys) -> None:
+    code = main(["benchmark", "B1", "--policy", str(pipeline / "policy.yaml"), "--runs", "1", "--no-progress",
+                 "--out", f"{tmp_path}/x.parquet"])  # fmt: skip
+    assert code == 2
+    assert "B1" in capsys.readouterr().err
+    assert not (tmp_path / "x.parquet").exists()
