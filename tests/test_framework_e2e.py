@@ -21,21 +21,114 @@ def run(*argv: str) -> None:
 @pytest.fixture(scope="module")
 def pipeline(tmp_path_factory: pytest.TempPathFactory) -> Path:
     d = tmp_path_factory.mktemp("e2e")
-    run("simulate", "A", "--dataset", "train", "--runs", "60", "--seed", "11", "--no-progress", "--out", f"{d}/train")
-    run("simulate", "A", "--dataset", "vs1", "--runs", "8", "--seed", "11", "--no-progress", "--out", f"{d}/vs1")
-    run("train-model1", "--train", f"{d}/train", "--validate", f"{d}/vs1", "--names", "VS1", "--seed", "11",
-        "--threads", "1", "--out", f"{d}/model1.pt")  # fmt: skip
-    run("desired-states", "--model", f"{d}/model1.pt", "--train", f"{d}/train", "--query", "binary",
-        "--out", f"{d}/desired.json")  # fmt: skip
+    run(
+        "simulate",
+        "A",
+        "--dataset",
+        "train",
+        "--runs",
+        "60",
+        "--seed",
+        "11",
+        "--no-progress",
+        "--out",
+        f"{d}/train",
+    )
+    run(
+        "simulate",
+        "A",
+        "--dataset",
+        "vs1",
+        "--runs",
+        "8",
+        "--seed",
+        "11",
+        "--no-progress",
+        "--out",
+        f"{d}/vs1",
+    )
+    run(
+        "train-model1",
+        "--train",
+        f"{d}/train",
+        "--validate",
+        f"{d}/vs1",
+        "--names",
+        "VS1",
+        "--seed",
+        "11",
+        "--threads",
+        "1",
+        "--out",
+        f"{d}/model1.pt",
+    )
+    run(
+        "desired-states",
+        "--model",
+        f"{d}/model1.pt",
+        "--train",
+        f"{d}/train",
+        "--query",
+        "binary",
+        "--out",
+        f"{d}/desired.json",
+    )
     run("model2", "--dataset", f"{d}/train", "--out", f"{d}/model2.json")
-    run("optimize", "--model2", f"{d}/model2.json", "--desired", f"{d}/desired.json", "--seed", "11",
-        "--no-progress", "--out", f"{d}/policy.yaml")  # fmt: skip
-    run("verify", "--model2", f"{d}/model2.json", "--policy", f"{d}/policy.yaml", "--desired", f"{d}/desired.json",
-        "--out-md", f"{d}/verification.md", "--out-json", f"{d}/verification.json")  # fmt: skip
-    run("benchmark", "A", "--policy", f"{d}/policy.yaml", "--series", "PR-based", "--runs", "30", "--seed", "5",
-        "--no-progress", "--out", f"{d}/pr.parquet")  # fmt: skip
-    run("benchmark", "A", "--policy", "random", "--random-policies", "30", "--runs", "1", "--seed", "5",
-        "--no-progress", "--out", f"{d}/random.parquet")  # fmt: skip
+    run(
+        "optimize",
+        "--model2",
+        f"{d}/model2.json",
+        "--desired",
+        f"{d}/desired.json",
+        "--seed",
+        "11",
+        "--no-progress",
+        "--out",
+        f"{d}/policy.yaml",
+    )
+    run(
+        "verify",
+        "--model2",
+        f"{d}/model2.json",
+        "--policy",
+        f"{d}/policy.yaml",
+        "--desired",
+        f"{d}/desired.json",
+        "--out-md",
+        f"{d}/verification.md",
+        "--out-json",
+        f"{d}/verification.json",
+    )
+    run(
+        "benchmark",
+        "A",
+        "--policy",
+        f"{d}/policy.yaml",
+        "--series",
+        "PR-based",
+        "--runs",
+        "30",
+        "--seed",
+        "5",
+        "--no-progress",
+        "--out",
+        f"{d}/pr.parquet",
+    )
+    run(
+        "benchmark",
+        "A",
+        "--policy",
+        "random",
+        "--random-policies",
+        "30",
+        "--runs",
+        "1",
+        "--seed",
+        "5",
+        "--no-progress",
+        "--out",
+        f"{d}/random.parquet",
+    )
     return d
 
 
@@ -60,8 +153,19 @@ def test_pr_policy_beats_random_policies(pipeline: Path) -> None:
 
 
 def test_benchmark_is_deterministic_and_depends_on_the_seed(pipeline: Path, tmp_path: Path) -> None:
-    args = ["benchmark", "A", "--policy", str(pipeline / "policy.yaml"), "--series", "PR-based", "--runs", "3",
-            "--duration", "20", "--no-progress"]  # fmt: skip
+    args = [
+        "benchmark",
+        "A",
+        "--policy",
+        str(pipeline / "policy.yaml"),
+        "--series",
+        "PR-based",
+        "--runs",
+        "3",
+        "--duration",
+        "20",
+        "--no-progress",
+    ]
     run(*args, "--seed", "5", "--out", f"{tmp_path}/a.parquet")
     run(*args, "--seed", "5", "--out", f"{tmp_path}/b.parquet")
     run(*args, "--seed", "6", "--out", f"{tmp_path}/c.parquet")
@@ -83,8 +187,19 @@ def test_benchmark_reader_rejects_other_files(pipeline: Path, tmp_path: Path) ->
 
 
 def test_benchmark_cli_rejects_a_policy_of_another_case(pipeline: Path, tmp_path: Path, capsys) -> None:
-    code = main(["benchmark", "B1", "--policy", str(pipeline / "policy.yaml"), "--runs", "1", "--no-progress",
-                 "--out", f"{tmp_path}/x.parquet"])  # fmt: skip
+    code = main(
+        [
+            "benchmark",
+            "B1",
+            "--policy",
+            str(pipeline / "policy.yaml"),
+            "--runs",
+            "1",
+            "--no-progress",
+            "--out",
+            f"{tmp_path}/x.parquet",
+        ]
+    )
     assert code == 2
     assert "B1" in capsys.readouterr().err
     assert not (tmp_path / "x.parquet").exists()
