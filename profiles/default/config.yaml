@@ -5,3 +5,6 @@ printshellcmds: false
 show-failed-logs: true
 keep-going: false
 latency-wait: 5
+# Rules without their own resources declare these (simulation, training and evolution rules set more).
+default-resources:
+  mem_mb: 1000
