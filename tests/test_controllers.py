@@ -8,7 +8,6 @@ path), with robot state written through the documented layout of :mod:`swarmkit.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import networkx as nx
 import numpy as np
@@ -17,28 +16,8 @@ import pytest
 from swarmkit.cases import get_case
 from swarmkit.seeding import run_seed
 from swarmkit.sim import kernels as K
+from swarmkit.sim.arenas import square
 from swarmkit.sim.engine import Batch, RunSpec
-
-try:
-    from swarmkit.sim.arenas import square
-except ImportError:  # arenas not there yet: an equivalent square arena
-
-    @dataclass(frozen=True)
-    class _Square:
-        name: str
-        walls: np.ndarray
-        spawn_box: tuple[float, float, float, float]
-        reach: float
-
-        def sample_points(self, rng: np.random.Generator, n: int) -> np.ndarray:
-            b = self.spawn_box
-            return np.column_stack([rng.uniform(b[0], b[1], n), rng.uniform(b[2], b[3], n)])
-
-    def square(half_width: float, name: str | None = None):  # type: ignore[no-redef]
-        h = float(half_width)
-        walls = np.array([[-h, -h, h, -h], [h, -h, h, h], [h, h, -h, h], [-h, h, -h, -h]])
-        return _Square(name or f"square{h:g}", walls, (-0.95 * h, 0.95 * h, -0.95 * h, 0.95 * h), 4 * h + 1)
-
 
 SQ20 = square(20.0, "square20")
 
