@@ -9,9 +9,12 @@ from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 
 
-def add_case_arguments(parser: argparse.ArgumentParser) -> None:
-    """The positional CASE and repeatable ``--param name=value`` controller-parameter overrides."""
-    parser.add_argument("case", help="case study (A, B1, B2, C)")
+def add_case_arguments(parser: argparse.ArgumentParser, *, positional: bool = True) -> None:
+    """CASE (positional, or ``--case``) and repeatable ``--param name=value`` parameter overrides."""
+    if positional:
+        parser.add_argument("case", help="case study (A, B1, B2, C)")
+    else:
+        parser.add_argument("--case", required=True, help="case study (A, B1, B2, C)")
     parser.add_argument(
         "--param",
         action="append",

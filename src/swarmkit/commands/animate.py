@@ -4,19 +4,14 @@ from __future__ import annotations
 
 import argparse
 
+from swarmkit.commands._common import add_case_arguments
+
 NAME = "animate"
 HELP = "simulate one run and animate it (.gif; .mp4 if ffmpeg is installed; .png for one frame)"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--case", required=True, help="case study (A, B1, B2, C)")
-    parser.add_argument(
-        "--param",
-        action="append",
-        default=[],
-        metavar="NAME=VALUE",
-        help="override a controller parameter of the case (repeatable), e.g. --param decision_period=41",
-    )
+    add_case_arguments(parser, positional=False)
     parser.add_argument(
         "--policy", default="random", help="a policy file, or 'random' (drawn from the run's seed; default)"
     )
