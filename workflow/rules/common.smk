@@ -1,6 +1,7 @@
 # Helpers shared by the rules: configuration validation, per-case settings, output paths.
 
-import json
+import os
+import sys
 from pathlib import Path
 
 from snakemake.utils import validate
@@ -8,6 +9,16 @@ from snakemake.utils import validate
 from swarmkit.cases import CASES as KNOWN_CASES
 
 validate(config, schema="../schemas/config.schema.yaml")
+
+envvars:
+    "PATH",
+
+
+# The rules call `swarmkit`: make the one installed beside this Snakemake found even when Snakemake was started
+# by its path (.venv/bin/snakemake) without activating the environment.
+_bin = os.path.dirname(sys.executable)
+if _bin not in os.environ.get("PATH", "").split(os.pathsep):
+    os.environ["PATH"] = _bin + os.pathsep + os.environ.get("PATH", "")
 
 RESULTS = "results"
 CASES = list(config["cases"])
