@@ -18,8 +18,15 @@ from swarmkit import __version__, commands
 from swarmkit.errors import SwarmkitError
 
 
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose usage errors are one line (the usage summary is one ``--help`` away)."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="swarmkit", description="Model-based learning of transparent swarm behaviours."
     )
     parser.add_argument("--version", action="version", version=f"swarmkit {__version__}")
