@@ -4,6 +4,8 @@
   G_π, power iteration, F_pr). Target <= 50 us.
 * PR optimisation: ``swarmkit.optimize.optimize_policy`` at the paper's budget (population 20, 500
   generations). Target <= 2 s.
+* Exact PR optimisation: ``optimize_policy(method="exact")`` (policy iteration, with state 0 pinned as the
+  workflow's blind-spot rule does for B1), compared with the GA's F_pr. Target <= 50 ms.
 
 The counts imitate what B1's training data looks like (500 runs of 1..30 robots under random policies): a
 robot is alone most of the time (state 0 dominates and mostly transitions to itself at the decision
@@ -31,6 +33,7 @@ N, M = 16, 8
 YAW = np.array(YAW_RATES)  # rad/s of B1's eight actions
 FPR_TARGET_US = 50.0
 OPT_TARGET_S = 2.0
+EXACT_TARGET_MS = 50.0
 
 
 def _rotate(s: int, direction: int) -> int:
@@ -172,6 +175,23 @@ def main(argv: list[str] | None = None) -> None:
         ev.genomes(X)
     t_eval = time.perf_counter() - t0
     print(f"  of which F_pr evaluations ~{t_eval:.2f} s, DEAP operators and bookkeeping ~{t - t_eval:.2f} s")
+
+    for pinned in ([], [0]):
+        optimize_policy(model, desired, seed=0, method="exact", pinned=pinned, progress=False)  # warm-up
+        times = []
+        for _ in range(20):
+            t0 = time.perf_counter()
+            ex = optimize_policy(model, desired, seed=0, method="exact", pinned=pinned, progress=False)
+            times.append(time.perf_counter() - t0)
+        ga = optimize_policy(model, desired, seed=0, pinned=pinned, progress=False)
+        ms = statistics.median(times) * 1e3
+        print(
+            f"B1 exact PR optimisation{' (state 0 pinned)' if pinned else ''}: {ms:.1f} ms "
+            f"(target <= {EXACT_TARGET_MS:g} ms, ratio {ms / EXACT_TARGET_MS:.2f}); "
+            f"min {min(times) * 1e3:.1f} ms; "
+            f"F_pr exact {ex.fitness:.4f} vs GA {ga.fitness:.4f} ({100 * ga.fitness / ex.fitness:.1f} %)"
+            + (f"; caveats: {ex.caveats}" if ex.caveats else "")
+        )
 
 
 if __name__ == "__main__":

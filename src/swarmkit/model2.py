@@ -444,11 +444,15 @@ def build_model2(
     out: str | os.PathLike[str],
     *,
     convergence_out: str | os.PathLike[str] | None = None,
+    evidence_out: str | os.PathLike[str] | None = None,
+    seed: int = 0,
 ) -> TransitionModel:
     """The ``swarmkit model2`` step: sum a dataset's transition counts into Model 2 and save it.
 
     With ``convergence_out`` the Fig. 6 table (:meth:`Convergence.to_frame`, all actions) is written too,
-    as Parquet (or CSV when the name ends in ``.csv``). Everything is computed before anything is written.
+    as Parquet (or CSV when the name ends in ``.csv``); with ``evidence_out`` the per-state action evidence
+    that finds blind-spot states (:mod:`swarmkit.blindspots`; its bootstrap is seeded from ``seed``, the
+    root seed, and the case). Everything is computed before anything is written.
     """
     from swarmkit.cases import get_case
     from swarmkit.data import atomic_path, read_dataset
@@ -461,7 +465,15 @@ def build_model2(
         raise SwarmkitError(f"dataset {dataset} has no transitions to build Model 2 from")
     model = TransitionModel(case=case.name).fit(counts)
     table = convergence(counts).to_frame() if convergence_out is not None else None
+    evidence = None
+    if evidence_out is not None:
+        from swarmkit.blindspots import action_evidence
+        from swarmkit.seeding import step_seed
+
+        evidence = action_evidence(counts, seed=step_seed(seed, case.name, "model2/evidence"), case=case.name)
     model.save(out)
+    if evidence is not None and evidence_out is not None:
+        evidence.save(evidence_out)
     if table is not None and convergence_out is not None:
         with atomic_path(convergence_out) as tmp:
             if str(convergence_out).endswith(".csv"):

@@ -15,6 +15,14 @@ earlier), and the optional lower bound **ε** of the paper's Remark (every polic
 the paper's experiments). States that never occur in the training counts are not optimised: their rows of
 the returned policy are the training (mean random) policy.
 
+Two further choices (docs/optimisation.md):
+
+* ``method="exact"`` replaces the GA by the exact maximum of F_pr (:mod:`swarmkit.mdp`, policy iteration on
+  the average-reward MDP that F_pr is); ``"ga"`` is the paper's method.
+* ``pinned`` states (the blind spots of :mod:`swarmkit.blindspots`) keep the training policy's row, in the
+  GA's fitness (the genes of those rows are reset before every evaluation, so they never change) as well as
+  in the result.
+
 Randomness: DEAP's operators draw from Python's global :mod:`random`. It is seeded from ``seed`` for the
 run and the caller's state is restored afterwards, so a run is reproducible and leaves no trace on other
 users of :mod:`random` (not thread-safe: do not run two optimisations in threads of one process).
@@ -25,8 +33,8 @@ from __future__ import annotations
 import math
 import os
 import random
-from collections.abc import Iterable
-from dataclasses import dataclass
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -40,6 +48,7 @@ from swarmkit.pagerank import FprEvaluator, check_epsilon
 #: The original's GA settings (original-pipeline.md §4.3).
 POPULATION = 20
 GENERATIONS = 500
+METHODS = ("ga", "exact")
 
 
 @dataclass
@@ -57,6 +66,9 @@ class OptimizationResult:
         desired: desired states used (observed ones); dropped_desired: desired states without information.
         unobserved: states without information (not optimised).
         seed, population, generations, epsilon: the settings used.
+        method: ``"ga"`` or ``"exact"``.
+        blind_spots: states pinned to the training policy (not optimised).
+        caveats: for ``"exact"``, the reasons the result may not be the exact maximum (empty: exact).
     """
 
     policy: np.ndarray
@@ -72,11 +84,15 @@ class OptimizationResult:
     generations: int
     epsilon: float
     case: str | None = None
+    method: str = "ga"
+    blind_spots: list[int] = field(default_factory=list)
+    caveats: list[str] = field(default_factory=list)
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready record of the run (settings, F_pr before/after, logbook), stored beside the policy."""
         return {
             "case": self.case,
+            "method": self.method,
             "seed": self.seed,
             "population": self.population,
             "generations": self.generations,
@@ -84,6 +100,8 @@ class OptimizationResult:
             "desired": self.desired,
             "dropped_desired": self.dropped_desired,
             "unobserved": self.unobserved,
+            "blind_spots": self.blind_spots,
+            "caveats": self.caveats,
             "fpr_initial": self.initial_fitness,
             "fpr_best": self.fitness,
             "logbook": self.logbook,
@@ -106,13 +124,21 @@ def optimize_policy(
     population: int = POPULATION,
     generations: int = GENERATIONS,
     epsilon: float = 0.0,
+    method: str = "ga",
+    pinned: Sequence[int] = (),
     progress: bool = True,
 ) -> OptimizationResult:
-    """Find the policy that maximises F_pr under ``model`` for ``desired`` (the original's GA + hall of fame).
+    """Find the policy that maximises F_pr under ``model`` for ``desired``.
 
-    ``epsilon`` > 0 bounds every policy entry from below (bernoulli: genes clipped to [ε, 1]; categorical:
-    normalised rows mixed with the uniform row, ``(1 − Mε)·row + ε``). Same seed → identical result.
+    ``method="ga"``: the original's GA + hall of fame; ``"exact"``: policy iteration (:mod:`swarmkit.mdp`;
+    the GA settings and the seed are then unused but recorded). ``epsilon`` > 0 bounds every policy entry
+    from below (bernoulli: genes clipped to [ε, 1]; categorical: normalised rows mixed with the uniform row,
+    ``(1 − Mε)·row + ε``). ``pinned`` states keep the training policy's row. Same seed → identical result.
     """
+    if method not in METHODS:
+        raise SwarmkitError(
+            f"optimisation method {method!r} is unknown; expected one of {', '.join(METHODS)}"
+        )
     if population < 2:
         raise SwarmkitError(f"population {population} is too small; expected at least 2")
     if generations < 0:
@@ -121,8 +147,41 @@ def optimize_policy(
     ev = FprEvaluator(model, desired, epsilon=epsilon)
     n, m = model.n_states_, model.n_actions_
     seed_int = _seed_int(seed)
+    initial = mean_random_policy(n, m)
+    pinned = sorted({int(s) for s in pinned})
+    bad = [s for s in pinned if not 0 <= s < n]
+    if bad:
+        raise SwarmkitError(f"pinned state(s) {bad} out of range 0..{n - 1}")
+    common = {
+        "initial_policy": initial,
+        "initial_fitness": ev(initial),
+        "desired": [int(s) for s in ev.desired],
+        "dropped_desired": [int(s) for s in ev.dropped],
+        "unobserved": model.unobserved,
+        "seed": seed_int,
+        "population": population,
+        "generations": generations,
+        "epsilon": float(epsilon),
+        "case": model.case,
+        "method": method,
+        "blind_spots": pinned,
+    }
+    if method == "exact":
+        from swarmkit.mdp import optimize_exact
+
+        ex = optimize_exact(model, ev.desired, epsilon=epsilon, pinned={s: initial[s] for s in pinned})
+        return OptimizationResult(
+            policy=ex.policy, fitness=ex.fitness, logbook=[], caveats=ex.caveats, **common
+        )
+    # Pinned genes hold the training policy's values, which decode to exactly its rows (0.5 -> 0.5 for one
+    # action; a uniform row -> the uniform row, also after the epsilon mix).
+    pin_genes = np.array([s * m + k for s in pinned for k in range(m)], dtype=np.int64)
+    pin_values = initial[pinned].reshape(-1) if pinned else np.empty(0)
 
     def evaluate(pop: list[ga.Individual]) -> np.ndarray:
+        for ind in pop:
+            for g, v in zip(pin_genes.tolist(), pin_values.tolist(), strict=True):
+                ind[g] = v
         fit = ev.genomes(np.array(pop, dtype=np.float64))
         for ind, f in zip(pop, fit, strict=True):
             ind.fitness.values = (float(f),)
@@ -172,29 +231,14 @@ def optimize_policy(
 
     best = ev.decode(np.asarray(hof[0], dtype=np.float64))
     unobserved = model.unobserved
-    default = np.clip(mean_random_policy(n, m), epsilon, 1.0)
+    default = np.clip(initial, epsilon, 1.0)
     if unobserved:
         best[unobserved] = default[unobserved]
     best_fit = ev(best)
     hof_fit = hof[0].fitness.values[0]
     if not math.isclose(best_fit, hof_fit, rel_tol=1e-9, abs_tol=1e-12):  # pragma: no cover - invariant
         raise RuntimeError(f"decoded best policy has F_pr {best_fit}, its genome had {hof_fit}")
-    initial = mean_random_policy(n, m)
-    return OptimizationResult(
-        policy=best,
-        fitness=best_fit,
-        initial_policy=initial,
-        initial_fitness=ev(initial),
-        logbook=[dict(r) for r in logbook],
-        desired=[int(s) for s in ev.desired],
-        dropped_desired=[int(s) for s in ev.dropped],
-        unobserved=unobserved,
-        seed=seed_int,
-        population=population,
-        generations=generations,
-        epsilon=float(epsilon),
-        case=model.case,
-    )
+    return OptimizationResult(policy=best, fitness=best_fit, logbook=[dict(r) for r in logbook], **common)
 
 
 def optimize_files(
@@ -206,13 +250,18 @@ def optimize_files(
     epsilon: float = 0.0,
     population: int = POPULATION,
     generations: int = GENERATIONS,
+    method: str = "ga",
+    evidence_path: str | os.PathLike[str] | None = None,
+    blind_spot_delta: float | None = None,
     log_path: str | os.PathLike[str] | None = None,
     progress: bool = True,
 ) -> OptimizationResult:
     """The ``swarmkit optimize`` step: Model 2 file + desired-state file → optimised policy file.
 
-    Everything is read and validated, and the optimisation finished, before anything is written; the
-    policy (and the optional JSON log with F_pr and the logbook) are written atomically.
+    With ``evidence_path`` (written by ``swarmkit model2 --evidence-out``) and ``blind_spot_delta``, the
+    blind-spot states are pinned to the training policy (:mod:`swarmkit.blindspots`). Everything is read
+    and validated, and the optimisation finished, before anything is written; the policy (and the optional
+    JSON log with F_pr and the logbook) are written atomically.
     """
     import json
 
@@ -224,6 +273,19 @@ def optimize_files(
     if model.case is None:
         raise SwarmkitError(f"model file {model_path} names no case; rebuild it with 'swarmkit model2'")
     desired = read_desired(desired_path, model.case)
+    pinned: list[int] = []
+    if blind_spot_delta is not None:
+        if evidence_path is None:
+            raise SwarmkitError("a blind-spot threshold needs the action-evidence file (--evidence)")
+        from swarmkit.blindspots import ActionEvidence
+
+        evidence = ActionEvidence.load(evidence_path, model.case)
+        if evidence.effect.shape != (model.n_states_,):
+            raise SwarmkitError(
+                f"action-evidence file {evidence_path} has {evidence.effect.size} states; the model has "
+                f"{model.n_states_}"
+            )
+        pinned = evidence.blind_spots(blind_spot_delta)
     result = optimize_policy(
         model,
         desired,
@@ -231,6 +293,8 @@ def optimize_files(
         population=population,
         generations=generations,
         epsilon=epsilon,
+        method=method,
+        pinned=pinned,
         progress=progress,
     )
     policy = Policy(
@@ -238,12 +302,17 @@ def optimize_files(
         result.policy,
         {
             "source": "pagerank-optimised",
+            "method": method,
             "model2": os.fspath(model_path),
             "desired": [int(s) for s in desired],
             "seed": int(seed),
             "epsilon": float(epsilon),
             "population": population,
             "generations": generations,
+            "unobserved": result.unobserved,
+            "blind_spots": result.blind_spots,
+            "blind_spot_delta": blind_spot_delta,
+            "exact_caveats": result.caveats,
             "fpr_initial": result.initial_fitness,
             "fpr_best": result.fitness,
         },

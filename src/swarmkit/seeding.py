@@ -30,6 +30,16 @@ def run_seed(root_seed: int, case: str, dataset: str, run_index: int) -> np.rand
     return np.random.SeedSequence(root_seed, spawn_key=(stable_id(case), stable_id(dataset), int(run_index)))
 
 
+def step_seed(root_seed: int, case: str, step: str, *extra: int) -> np.random.SeedSequence:
+    """The seed sequence of one pipeline step of one case (an optimiser, a bootstrap, a network).
+
+    Distinct steps and cases get independent streams, so two optimisers never share a seed by accident.
+    """
+    if root_seed < 0:
+        raise ValueError(f"root seed must be a non-negative integer, got {root_seed}")
+    return np.random.SeedSequence(root_seed, spawn_key=(stable_id(case), stable_id(step), *map(int, extra)))
+
+
 def run_streams(seq: np.random.SeedSequence) -> dict[str, np.random.SeedSequence]:
     """The named child streams of a run's seed sequence (see :data:`STREAMS`)."""
     return dict(zip(STREAMS, seq.spawn(len(STREAMS)), strict=True))

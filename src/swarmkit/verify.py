@@ -136,6 +136,8 @@ class VerificationReport:
         conditions: P 1, P 2.1, P 2.2.
         alpha_outside: states with information whose α is 0 or 1 (Proposition 2 assumes 0 < α < 1).
         static_tol, edge_tol: the thresholds used.
+        blind_spots: states whose policy row was kept at the training policy because Model 2 has no
+            evidence that the actions differ there (:mod:`swarmkit.blindspots`; from the policy's metadata).
     """
 
     case: str
@@ -152,6 +154,7 @@ class VerificationReport:
     static_tol: float
     edge_tol: float
     metadata: dict[str, Any] = field(default_factory=dict)
+    blind_spots: list[int] = field(default_factory=list)
 
     def condition(self, name: str) -> ConditionResult:
         """The condition called ``name`` (``"P 1"``, ``"P 2.1"``, ``"P 2.2"``)."""
@@ -194,6 +197,11 @@ class VerificationReport:
             text += f" No information on {_names(self.unobserved)}."
         if self.desired_dropped:
             text += f" Desired but without information (left out): {format_ids(self.desired_dropped, 's')}."
+        if self.blind_spots:
+            text += (
+                f" Blind spots (no evidence that the actions differ; kept at the training policy): "
+                f"{format_ids(self.blind_spots, 's')}."
+            )
         return text
 
     def to_markdown(self) -> str:
@@ -221,7 +229,11 @@ class VerificationReport:
                 f"{format_ids(self.alpha_outside, 's')}.",
             ]
         mentioned = sorted(
-            set(self.static) | set(self.desired) | set(self.unobserved) | set(self.desired_dropped)
+            set(self.static)
+            | set(self.desired)
+            | set(self.unobserved)
+            | set(self.desired_dropped)
+            | set(self.blind_spots)
         )
         for c in self.conditions:
             for s, t in c.counterexamples.items():
@@ -243,6 +255,7 @@ class VerificationReport:
             "desired": self.desired,
             "desired_dropped": self.desired_dropped,
             "unobserved": self.unobserved,
+            "blind_spots": self.blind_spots,
             "deadlock": {
                 "outcome": self.deadlock,
                 "states": self.deadlock_states,
@@ -311,11 +324,15 @@ def verify(
     *,
     static_tol: float = STATIC_TOL,
     edge_tol: float = EDGE_TOL,
+    blind_spots: Iterable[int] = (),
 ) -> VerificationReport:
     """Check the deadlock outcome and Propositions 1 and 2 for ``policy`` under ``model`` (see module doc).
 
-    ``policy`` is a matrix ``(N, M)`` or a :class:`swarmkit.policy.Policy` (its case must match).
+    ``policy`` is a matrix ``(N, M)`` or a :class:`swarmkit.policy.Policy` (its case must match); a
+    Policy's ``blind_spots`` metadata is reported unless ``blind_spots`` is given.
     """
+    if not blind_spots and hasattr(policy, "metadata"):
+        blind_spots = policy.metadata.get("blind_spots") or ()
     study, p = _resolve(model, policy, case)
     if static_tol < 0 or edge_tol < 0:
         raise SwarmkitError(f"tolerances must be >= 0, got static_tol={static_tol}, edge_tol={edge_tol}")
@@ -393,6 +410,7 @@ def verify(
         alpha_outside=alpha_outside,
         static_tol=float(static_tol),
         edge_tol=float(edge_tol),
+        blind_spots=sorted(int(b) for b in blind_spots),
     )
 
 

@@ -17,11 +17,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="optional Fig. 6 table (Parquet, or CSV by extension): estimate after i runs minus final",
     )
 
+    parser.add_argument(
+        "--evidence-out",
+        default=None,
+        help="optional action-evidence file (JSON): per-state effect of the action, for blind spots",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="root seed of the evidence bootstrap (default 0)")
+
 
 def run(args: argparse.Namespace) -> int:
     from swarmkit.model2 import build_model2
 
-    model = build_model2(args.dataset, args.out, convergence_out=args.convergence_out)
+    model = build_model2(
+        args.dataset,
+        args.out,
+        convergence_out=args.convergence_out,
+        evidence_out=args.evidence_out,
+        seed=args.seed,
+    )
     info = model.unobserved
     print(
         f"model2: case {model.case}, {model.n_runs_} runs, {int(model.counts_actions_.sum())} action and "

@@ -29,6 +29,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--generations", type=int, default=GENERATIONS, help=f"GA generations (default {GENERATIONS})"
     )
+    parser.add_argument(
+        "--method",
+        choices=("ga", "exact"),
+        default="ga",
+        help="ga: the paper's genetic algorithm (default); exact: policy iteration on F_pr's MDP",
+    )
+    parser.add_argument(
+        "--evidence", default=None, help="action-evidence file from 'swarmkit model2 --evidence-out'"
+    )
+    parser.add_argument(
+        "--blind-spot-delta",
+        type=float,
+        default=None,
+        help="pin states whose action evidence (bootstrap upper bound of D_s) is below this (default: none)",
+    )
     parser.add_argument("--log", default=None, help="optional JSON file: F_pr before/after and the logbook")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--out", required=True, help="output policy file (YAML)")
@@ -45,11 +60,15 @@ def run(args: argparse.Namespace) -> int:
         epsilon=args.epsilon,
         population=args.population,
         generations=args.generations,
+        method=args.method,
+        evidence_path=args.evidence,
+        blind_spot_delta=args.blind_spot_delta,
         log_path=args.log,
         progress=not args.no_progress,
     )
+    pinned = f"; blind spots pinned: {result.blind_spots}" if result.blind_spots else ""
     print(
-        f"optimize: case {result.case}, F_pr {result.initial_fitness:.6g} (training policy) -> "
-        f"{result.fitness:.6g}"
+        f"optimize ({result.method}): case {result.case}, F_pr {result.initial_fitness:.6g} (training policy)"
+        f" -> {result.fitness:.6g}{pinned}"
     )
     return 0
