@@ -114,6 +114,15 @@ class DesiredStates:
         return json.dumps(self.to_dict(), indent=2, ensure_ascii=False)
 
 
+def mean_distribution(runs: RunSet | Iterable) -> np.ndarray:
+    """P̄: the mean of P_s(t) over every training sample (the mixture query's reference point)."""
+    x, _, _ = RunSet.of(runs).stacked()
+    if x.shape[0] == 0:
+        raise SwarmkitError("the training set has no samples: no mean distribution")
+    mean = x.astype(np.float64).mean(axis=0)
+    return mean / mean.sum()
+
+
 def observed_states(runs: RunSet | Iterable, n_states: int | None = None) -> np.ndarray:
     """Ids of the states that some robot occupied at some logged instant of the runs (ascending int64)."""
     rs = RunSet.of(runs)
@@ -136,12 +145,30 @@ def _state_labels(case: str | None, n_states: int) -> tuple[str, ...]:
     return tuple(f"s{s}" for s in range(n_states))
 
 
-def _queries(bits: np.ndarray, obs: np.ndarray, n_states: int, query: str) -> np.ndarray:
-    """Network inputs (float32, (n, n_states)) for 0/1 rows over the observed states."""
+QUERIES = ("binary", "fractions", "mixture")
+
+
+def _queries(
+    bits: np.ndarray, obs: np.ndarray, n_states: int, query: str, reference: np.ndarray | None = None
+) -> np.ndarray:
+    """Network inputs (float32, (n, n_states)) for 0/1 rows over the observed states.
+
+    ``mixture``: ``(1 − |B|/n) · P̄ + B/n`` with ``n`` the number of observed states and ``P̄`` the mean
+    training distribution (``reference``): each state of B receives 1/n of the robots, the others stay
+    spread as in training. Every query is a distribution near the training data, and to first order
+    ``F(x_B) − F(P̄) = (1/n) Σ_{s∈B} (∂F/∂P_s − P̄·∇F)``: the sum of each state's effect *relative to the
+    average state*, which the data identify (the raw 0/1 query's zero point is not identified: fractions
+    sum to 1, so a network may move any constant between its biases and its input weights).
+    """
     x = np.zeros((bits.shape[0], n_states), dtype=np.float32)
     x[:, obs] = bits
     if query == "fractions":
         x /= x.sum(axis=1, keepdims=True)
+    elif query == "mixture":
+        if reference is None:  # pragma: no cover - checked by desired_states
+            raise ValueError("the mixture query needs the reference distribution")
+        n = len(obs)
+        x = (1.0 - x.sum(axis=1, keepdims=True) / n) * reference[None, :].astype(np.float32) + x / n
     return x
 
 
@@ -150,7 +177,7 @@ def _predict(model: MicroMacroModel, x: np.ndarray) -> np.ndarray:
 
 
 def _exhaustive(
-    model: MicroMacroModel, obs: np.ndarray, query: str, top: int
+    model: MicroMacroModel, obs: np.ndarray, query: str, top: int, reference: np.ndarray | None
 ) -> tuple[list[tuple[int, float]], int]:
     """All 2^n - 1 non-empty sets; returns the ``top`` best (code, F) pairs, best first, ties by code."""
     n = len(obs)
@@ -161,7 +188,7 @@ def _exhaustive(
     for start in range(1, total + 1, CHUNK):
         codes = np.arange(start, min(start + CHUNK, total + 1), dtype=np.int64)
         bits = ((codes[:, None] >> shifts) & 1).astype(np.float32)
-        f = _predict(model, _queries(bits, obs, model.n_states, query))
+        f = _predict(model, _queries(bits, obs, model.n_states, query, reference))
         codes = np.concatenate([best_codes, codes])
         f = np.concatenate([best_f, f])
         keep = np.lexsort((codes, -f))[:top]
@@ -174,7 +201,13 @@ def _code_states(code: int, obs: np.ndarray) -> tuple[int, ...]:
 
 
 def _ga(
-    model: MicroMacroModel, obs: np.ndarray, query: str, top: int, seed: int, settings: dict[str, float | int]
+    model: MicroMacroModel,
+    obs: np.ndarray,
+    query: str,
+    top: int,
+    seed: int,
+    settings: dict[str, float | int],
+    reference: np.ndarray | None,
 ) -> tuple[list[tuple[tuple[int, ...], float]], int]:
     """DEAP's GA over 0/1 genomes on the observed states (the original's operators), with a hall of fame.
 
@@ -195,7 +228,7 @@ def _ga(
         if todo:
             bits = np.array(todo, dtype=np.float32)
             for key, value in zip(
-                todo, _predict(model, _queries(bits, obs, model.n_states, query)), strict=True
+                todo, _predict(model, _queries(bits, obs, model.n_states, query, reference)), strict=True
             ):
                 cache[key] = float(value)
         for ind in individuals:
@@ -245,6 +278,7 @@ def desired_states(
     top: int = 10,
     query: str = "fractions",
     ga_settings: dict[str, float | int] | None = None,
+    reference: np.ndarray | None = None,
 ) -> DesiredStates:
     """Maximise Model 1 over the non-empty sets of observed states.
 
@@ -256,9 +290,11 @@ def desired_states(
             (exhaustive when at most :data:`EXHAUSTIVE_MAX` states are observed).
         seed: the GA's seed.
         top: how many of the best sets to report.
-        query: ``"fractions"`` (B / sum(B), the training distribution) or ``"binary"`` (raw 0/1, the
-        original).
+        query: ``"fractions"`` (B / sum(B), the training distribution), ``"binary"`` (raw 0/1, the
+            original) or ``"mixture"`` (each state of B gets 1/n of the robots, the rest as ``reference``).
         ga_settings: overrides of :data:`GA_DEFAULTS`.
+        reference: (N,) the mean training distribution P̄ (needed by the mixture query; see
+            :func:`mean_distribution`).
     """
     model._check_fitted()
     n_states = model.n_states
@@ -276,8 +312,14 @@ def desired_states(
         raise SwarmkitError(f"observed_states {obs.tolist()}: ids must lie in 0..{n_states - 1}")
     if method not in ("auto", "exhaustive", "ga"):
         raise SwarmkitError(f"method={method!r}: expected 'auto', 'exhaustive' or 'ga'")
-    if query not in ("fractions", "binary"):
-        raise SwarmkitError(f"query={query!r}: expected 'fractions' or 'binary'")
+    if query not in QUERIES:
+        raise SwarmkitError(f"query={query!r}: expected one of {', '.join(QUERIES)}")
+    if query == "mixture":
+        if reference is None:
+            raise SwarmkitError("the mixture query needs the mean training distribution (reference)")
+        reference = np.asarray(reference, dtype=np.float64)
+        if reference.shape != (n_states,) or not np.isclose(reference.sum(), 1.0) or (reference < 0).any():
+            raise SwarmkitError(f"reference must be a distribution over {n_states} states")
     if not isinstance(top, int) or top < 1:
         raise SwarmkitError(f"top={top!r}: expected an integer >= 1")
     unknown = sorted(set(ga_settings or {}) - set(GA_DEFAULTS))
@@ -295,11 +337,11 @@ def desired_states(
     settings: dict[str, float | int] = {}
     with _torch_settings(model.threads):
         if method == "exhaustive":
-            best, n_eval = _exhaustive(model, obs, query, top)
+            best, n_eval = _exhaustive(model, obs, query, top, reference)
             found = [(_code_states(c, obs), f) for c, f in best]
         else:
             settings = {**GA_DEFAULTS, **(ga_settings or {})}
-            found, n_eval = _ga(model, obs, query, top, seed, settings)
+            found, n_eval = _ga(model, obs, query, top, seed, settings, reference)
     desired, fitness = found[0]
     labels_all = _state_labels(model.case, n_states)
     return DesiredStates(
@@ -338,7 +380,13 @@ def desired_states_step(
     model = MicroMacroModel.load(model_path, case=runs.case)
     check_case(model, runs, what="training dataset")
     result = desired_states(
-        model, observed_states(runs, model.n_states), method=method, seed=seed, top=top, query=query
+        model,
+        observed_states(runs, model.n_states),
+        method=method,
+        seed=seed,
+        top=top,
+        query=query,
+        reference=mean_distribution(runs) if query == "mixture" else None,
     )
     payload = result.to_dict()
     payload["model"] = str(model_path)

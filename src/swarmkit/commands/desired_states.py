@@ -13,7 +13,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--train", required=True, metavar="DIR", help="training dataset (observed states)")
     parser.add_argument("--out", required=True, metavar="JSON", help="output file (desired.json)")
     parser.add_argument("--method", choices=("auto", "exhaustive", "ga"), default="auto")
-    parser.add_argument("--query", choices=("fractions", "binary"), default="fractions")
+    parser.add_argument(
+        "--query",
+        choices=("fractions", "binary", "mixture"),
+        default="fractions",
+        help="how a set B is put to Model 1: B/sum(B), raw 0/1 (the original), or mixed into the mean P_s",
+    )
     parser.add_argument("--seed", type=int, default=0, help="GA seed")
     parser.add_argument("--top", type=int, default=10, help="how many best sets to report")
 
