@@ -1,0 +1,48 @@
+"""``swarmkit reproduction``: the reproduction report, one row per claim of the paper with a verdict."""
+
+from __future__ import annotations
+
+import argparse
+
+NAME = "reproduction"
+HELP = "write the reproduction report (results/reproduction.md): every claim of the paper, ours, a verdict"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--results", default="results", help="results folder (default: results)")
+    parser.add_argument(
+        "--cases", nargs="+", default=None, help="case studies (default: every registered one)"
+    )
+    parser.add_argument("--out", default=None, help="output Markdown (default: RESULTS/reproduction.md)")
+    parser.add_argument("--json-out", default=None, help="optional JSON copy of the rows")
+    parser.add_argument(
+        "--header",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="a line for the report's header, e.g. 'command=snakemake -j2 standalone' (repeatable)",
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from swarmkit.cases import CASES
+    from swarmkit.errors import SwarmkitError
+    from swarmkit.reproduction import VERDICTS, write_report
+
+    header = {}
+    for item in args.header:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SwarmkitError(f"--header {item!r}: expected KEY=VALUE")
+        header[key] = value
+    cases = args.cases or list(CASES)
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        raise SwarmkitError(f"unknown case(s) {', '.join(unknown)}; expected some of {', '.join(CASES)}")
+    out = Path(args.out) if args.out else Path(args.results) / "reproduction.md"
+    rows = write_report(args.results, out, cases=cases, header=header, json_out=args.json_out)
+    counts = ", ".join(f"{sum(r.verdict == v for r in rows)} {v}" for v in VERDICTS)
+    print(f"reproduction: {len(rows)} claims ({counts}) -> {out}")
+    return 0

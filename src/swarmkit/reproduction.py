@@ -1,0 +1,598 @@
+"""The reproduction report: one row per claim of the paper, with the paper's words and numbers, ours, and a
+verdict computed from the numbers.
+
+Why a generated report: a researcher checking the paper wants to know, claim by claim, what was reproduced —
+and the answer must follow from the results on disk, not from prose written once and left to age. Each row is
+built by a small pure function from measured numbers (:func:`build_rows`), so a test can feed it results that
+miss a claim and check the verdict; the file reader (:func:`collect`) only gathers those numbers.
+
+Verdicts: ``reproduced``, ``partly`` (the direction holds but not the size, or most but not all parts),
+``not reproduced``, and ``not run`` (the results needed are absent — e.g. the evolutions after
+``snakemake standalone``). The thresholds are stated in each row's rule and in :data:`RULES`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from swarmkit.errors import SwarmkitError
+
+REPRODUCED, PARTLY, NOT, NOT_RUN = "reproduced", "partly", "not reproduced", "not run"
+VERDICTS = (REPRODUCED, PARTLY, NOT, NOT_RUN)
+
+#: The series names of the benchmark tables (Figs. 7-8).
+RANDOM, PR, PR_PAPER, EVOLVED = "Random", "PR-based", "PR-based (paper's method)", "Simulation-based"
+
+#: How the verdicts are decided (printed under the table).
+RULES = (
+    "a beats b: reproduced if mean(a) > mean(b) with Welch's t > 2; partly if mean(a) > mean(b) only",
+    "a matches b: reproduced if mean(a) ≥ 0.9 · mean(b); partly if ≥ 0.75 · mean(b)",
+    "a reaches x (a number of the paper): reproduced if mean(a) ≥ 0.9 · x; partly if ≥ 0.75 · x",
+    "sets: reproduced if equal; partly if the Jaccard index is ≥ 0.7",
+    "correlation almost maximal: reproduced if ≥ 0.9 on VS1; partly if ≥ 0.7",
+)
+
+#: The paper's numbers and sets (Coppola et al. 2020, sections "Results" and "Model-based analysis").
+PAPER_DESIRED = {
+    "A": (1, 2, 3, 4, 5),
+    "B1": tuple(range(1, 16)),
+    "B2": tuple(range(1, 15)),
+    "C": (12, 13, *range(15, 30)),
+}
+PAPER_TABLE2 = {
+    "A": {"P 1": False, "P 2.1": True, "P 2.2": False},
+    "B1": {"P 1": True, "P 2.1": True, "P 2.2": True},
+    "B2": {"P 1": True, "P 2.1": True, "P 2.2": True},
+    "C": {"P 1": False, "P 2.1": True, "P 2.2": True},
+}
+PAPER_STATIC = {"A": (1, 2, 3, 4), "B1": (), "B2": (), "C": (0, 2, 3, 4, 6, 9, 12)}
+#: "Case studies A and B1 match the policy evolved …; B2 did not match"; C "matches the performance of an
+#: evolved policy". The reference numbers: evolved A ≈ 3.0 and optimised B1 ≈ 2.5 at t = 200 s (section
+#: "Framework implementation with online learning").
+PAPER_PR_MATCHES_EVOLVED = {"A": True, "B1": True, "B2": False, "C": True}
+PAPER_REFERENCE = {"A": ("evolved", 3.0), "B1": ("PR-based", 2.5)}
+#: The lowest bin of Δfood ≥ −1 (case C's state s = floor(3·Δ + 15)): "S_des was only composed of states
+#: where f_g ≥ −1.2069".
+C_LOSS_BOUND_STATE = 12
+
+#: Fidelity rows (docs/fidelity.md) that explain differences, per claim kind.
+FIDELITY = {
+    "fig4": "M2, M3, M14",
+    "sdes": "M8, M10",
+    "table2": "F10, F11, F17, F18",
+    "fig7": "F17, F18, F19",
+    "fig10": "F16",
+    "fig11": "V1–V6",
+    "fig12": "—",
+}
+
+
+@dataclass(frozen=True)
+class Sample:
+    """mean ± std over n values."""
+
+    mean: float
+    std: float
+    n: int
+
+    @classmethod
+    def of(cls, values: Iterable[float]) -> Sample:
+        v = np.asarray(list(values), dtype=np.float64)
+        if v.size == 0:
+            raise ValueError("no values")
+        return cls(float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0, int(v.size))
+
+    def __str__(self) -> str:
+        return f"{self.mean:.3g} ± {self.std:.2g} (n = {self.n})"
+
+
+@dataclass(frozen=True)
+class Row:
+    claim: str  # short id, e.g. "fig7-pr-vs-random"
+    figure: str  # "Fig. 7", "Table 2", …
+    case: str
+    paper: str  # the paper's words and numbers
+    ours: str
+    verdict: str
+    fidelity: str = ""
+
+    def __post_init__(self) -> None:
+        if self.verdict not in VERDICTS:
+            raise ValueError(f"unknown verdict {self.verdict!r}")
+
+
+@dataclass
+class CaseResults:
+    """The numbers of one case that the claims are checked against (None / empty: not available)."""
+
+    correlations: dict[str, Sample] = field(default_factory=dict)  # VS1..VS3 -> per-run Pearson r
+    desired: tuple[int, ...] | None = None
+    table2: dict[str, bool] | None = None
+    table2_text: dict[str, str] = field(default_factory=dict)
+    static: tuple[int, ...] | None = None
+    blind_spots: tuple[int, ...] = ()
+    benchmark: dict[str, Sample] = field(default_factory=dict)  # series -> F_g(T)
+    benchmark_duration: float | None = None
+    pagerank_desired: tuple[float, float] | None = None  # total PR of S_des: training policy, optimised
+    pagerank_other: tuple[float, float] | None = None
+    evolution_early: dict[str, Sample] = field(default_factory=dict)  # variant -> early mean fitness per rep
+    evolution_generations: int | None = None
+    online: dict[str, Sample] = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------------- verdict rules (pure)
+def welch_t(a: Sample, b: Sample) -> float:
+    """Welch's t of mean(a) − mean(b) (inf when both spreads are zero and the means differ)."""
+    se = math.sqrt((a.std**2) / max(a.n, 1) + (b.std**2) / max(b.n, 1))
+    diff = a.mean - b.mean
+    if se == 0:
+        return math.copysign(math.inf, diff) if diff else 0.0
+    return diff / se
+
+
+def beats(a: Sample, b: Sample) -> str:
+    if a.mean > b.mean and welch_t(a, b) > 2.0:
+        return REPRODUCED
+    return PARTLY if a.mean > b.mean else NOT
+
+
+def matches(a: Sample, b: Sample) -> str:
+    ref = abs(b.mean)
+    if a.mean >= b.mean - 0.1 * ref:
+        return REPRODUCED
+    return PARTLY if a.mean >= b.mean - 0.25 * ref else NOT
+
+
+def reaches(a: Sample, target: float) -> str:
+    if a.mean >= 0.9 * target:
+        return REPRODUCED
+    return PARTLY if a.mean >= 0.75 * target else NOT
+
+
+def same_set(ours: Sequence[int], paper: Sequence[int]) -> str:
+    a, b = set(ours), set(paper)
+    if a == b:
+        return REPRODUCED
+    jaccard = len(a & b) / len(a | b) if a | b else 1.0
+    return PARTLY if jaccard >= 0.7 else NOT
+
+
+def ids_text(ids: Iterable[int]) -> str:
+    from swarmkit.verify import format_ids
+
+    ids = list(ids)
+    return format_ids(ids) if ids else "∅"
+
+
+# ---------------------------------------------------------------------- rows
+def build_rows(results: Mapping[str, CaseResults]) -> list[Row]:
+    """Every claim's row for the cases in ``results`` (in its order)."""
+    rows: list[Row] = []
+    for case, r in results.items():
+        rows += _fig4_rows(case, r, results)
+        rows += _desired_rows(case, r)
+        rows += _table2_rows(case, r)
+        rows += _benchmark_rows(case, r)
+        rows += _pagerank_rows(case, r)
+        rows += _evolution_rows(case, r)
+        rows += _online_rows(case, r)
+    return rows
+
+
+def _corr_text(r: CaseResults) -> str:
+    return "; ".join(f"{k} {v}" for k, v in r.correlations.items())
+
+
+def _fig4_rows(case: str, r: CaseResults, everything: Mapping[str, CaseResults]) -> list[Row]:
+    fid = FIDELITY["fig4"]
+    if not r.correlations:
+        return [
+            Row(
+                "fig4-positive",
+                "Fig. 4",
+                case,
+                "a positive correlation for every validation set",
+                "—",
+                NOT_RUN,
+                fid,
+            )
+        ]
+    positive = [v.mean > 0 for v in r.correlations.values()]
+    verdict = REPRODUCED if all(positive) else PARTLY if any(positive) else NOT
+    rows = [
+        Row(
+            "fig4-positive",
+            "Fig. 4",
+            case,
+            '"In all cases, a positive correlation is achieved for the validation sets."',
+            _corr_text(r),
+            verdict,
+            fid,
+        )
+    ]
+    vs1 = r.correlations.get("VS1")
+    if case == "C":
+        others = [
+            v.correlations["VS1"].mean for k, v in everything.items() if k != "C" and "VS1" in v.correlations
+        ]
+        if vs1 is None or not others:
+            verdict, ours = NOT_RUN, "—"
+        else:
+            lowest = min(others)
+            verdict = REPRODUCED if 0 < vs1.mean < lowest else PARTLY if vs1.mean < lowest else NOT
+            ours = f"VS1 {vs1} against ≥ {lowest:.3g} for the aggregation cases"
+        rows.append(
+            Row(
+                "fig4-lower-C",
+                "Fig. 4",
+                case,
+                '"The correlation is lower for case study C" (its temporal component is not modelled)',
+                ours,
+                verdict,
+                fid,
+            )
+        )
+    elif vs1 is not None:
+        verdict = REPRODUCED if vs1.mean >= 0.9 else PARTLY if vs1.mean >= 0.7 else NOT
+        rows.append(
+            Row(
+                "fig4-high",
+                "Fig. 4",
+                case,
+                '"the correlation is almost maximized"',
+                f"VS1 {vs1}",
+                verdict,
+                fid,
+            )
+        )
+    return rows
+
+
+def _desired_rows(case: str, r: CaseResults) -> list[Row]:
+    fid = FIDELITY["sdes"]
+    paper = PAPER_DESIRED.get(case)
+    if paper is None:
+        return []
+    if r.desired is None:
+        return [Row("sdes", "Table 2", case, f"S_des = {ids_text(paper)}", "—", NOT_RUN, fid)]
+    rows = [
+        Row(
+            "sdes",
+            "Table 2",
+            case,
+            f"S_des = {ids_text(paper)}",
+            f"S_des = {ids_text(r.desired)}",
+            same_set(r.desired, paper),
+            fid,
+        )
+    ]
+    if case == "C":
+        low = [s for s in r.desired if s < C_LOSS_BOUND_STATE]
+        rows.append(
+            Row(
+                "sdes-no-loss",
+                "Results, C",
+                case,
+                '"S_des was only composed of states where f_g ≥ −1.2069" (no state with Δfood < −1)',
+                f"states with Δfood < −1 in S_des: {ids_text(low)}",
+                NOT if low else REPRODUCED,
+                fid,
+            )
+        )
+    return rows
+
+
+def _table2_rows(case: str, r: CaseResults) -> list[Row]:
+    fid = FIDELITY["table2"]
+    paper = PAPER_TABLE2.get(case)
+    if paper is None:
+        return []
+    paper_text = (
+        ", ".join(f"{k} {v}" for k, v in paper.items()) + f"; S_static = {ids_text(PAPER_STATIC[case])}"
+    )
+    if r.table2 is None:
+        return [Row("table2", "Table 2", case, paper_text, "—", NOT_RUN, fid)]
+    same = [r.table2.get(k) == v for k, v in paper.items()]
+    verdict = REPRODUCED if all(same) else PARTLY if sum(same) >= 2 else NOT
+    parts = []
+    for k in paper:
+        text = r.table2_text.get(k, "")
+        parts.append(f"{k} {r.table2.get(k)}" + (f" ({text})" if text and text != "-" else ""))
+    ours = "; ".join(parts) + f"; S_static = {ids_text(r.static or ())}"
+    if r.blind_spots:
+        ours += f"; blind spots kept at the training policy: {ids_text(r.blind_spots)}"
+    return [Row("table2", "Table 2", case, paper_text, ours, verdict, fid)]
+
+
+def _benchmark_rows(case: str, r: CaseResults) -> list[Row]:
+    fid = FIDELITY["fig7"]
+    b = r.benchmark
+    rows: list[Row] = []
+    where = f" (F_g at T = {r.benchmark_duration:g} s)" if r.benchmark_duration else ""
+    if PR in b and RANDOM in b:
+        rows.append(
+            Row(
+                "fig7-pr-vs-random",
+                "Figs. 7–8",
+                case,
+                "the PR-based policy outperforms the random baseline",
+                f"PR-based {b[PR]}; random {b[RANDOM]}{where}",
+                beats(b[PR], b[RANDOM]),
+                fid,
+            )
+        )
+    else:
+        rows.append(
+            Row(
+                "fig7-pr-vs-random",
+                "Figs. 7–8",
+                case,
+                "the PR-based policy outperforms the random baseline",
+                "—",
+                NOT_RUN,
+                fid,
+            )
+        )
+    if PR_PAPER in b and PR in b:
+        rows.append(
+            Row(
+                "fig7-paper-method",
+                "Figs. 7–8",
+                case,
+                "(ours) the paper's method: GA, every state optimised",
+                f"paper's method {b[PR_PAPER]}; PR-based {b[PR]}",
+                beats(b[PR_PAPER], b[RANDOM]) if RANDOM in b else NOT_RUN,
+                fid,
+            )
+        )
+    expected = PAPER_PR_MATCHES_EVOLVED.get(case)
+    if expected is not None:
+        words = (
+            "the PR-based policy matches the evolved one"
+            if expected
+            else "the PR-based policy does not match the evolved one (it is greedy)"
+        )
+        if PR in b and EVOLVED in b:
+            verdict = matches(b[PR], b[EVOLVED]) if expected else beats(b[EVOLVED], b[PR])
+            ours = f"PR-based {b[PR]}; evolved {b[EVOLVED]}"
+        else:
+            verdict, ours = NOT_RUN, "no evolved policy" + (f"; PR-based {b[PR]}" if PR in b else "")
+        rows.append(Row("fig7-pr-vs-evolved", "Figs. 7–8", case, words, ours, verdict, fid))
+    ref = PAPER_REFERENCE.get(case)
+    if ref is not None:
+        series = EVOLVED if ref[0] == "evolved" else PR
+        words = f"{ref[0]} policy: F_g ≈ {ref[1]:g} at t = 200 s"
+        if series in b:
+            rows.append(
+                Row(
+                    f"fig8-{ref[0]}-level",
+                    "Fig. 8",
+                    case,
+                    words,
+                    f"{series} {b[series]}{where}",
+                    reaches(b[series], ref[1]),
+                    fid,
+                )
+            )
+            if series == EVOLVED and PR in b:
+                rows.append(
+                    Row(
+                        "fig8-pr-level",
+                        "Fig. 8",
+                        case,
+                        f"PR-based ≈ evolved ≈ {ref[1]:g}",
+                        f"PR-based {b[PR]}{where}",
+                        reaches(b[PR], ref[1]),
+                        fid,
+                    )
+                )
+        elif series == EVOLVED and PR in b:
+            rows.append(
+                Row(
+                    "fig8-pr-level",
+                    "Fig. 8",
+                    case,
+                    f"PR-based ≈ evolved ≈ {ref[1]:g}",
+                    f"PR-based {b[PR]}{where} (no evolved policy)",
+                    reaches(b[PR], ref[1]),
+                    fid,
+                )
+            )
+        else:
+            rows.append(Row(f"fig8-{ref[0]}-level", "Fig. 8", case, words, "—", NOT_RUN, fid))
+    if case == "C":
+        rows.append(
+            Row(
+                "c-benchmark-duration",
+                "Results, C",
+                case,
+                '"evaluated with 100 simulations of 200 s"',
+                f"T = {r.benchmark_duration:g} s, as the original's benchmark files (t500)"
+                if r.benchmark_duration
+                else "—",
+                REPRODUCED if r.benchmark_duration == 200 else (PARTLY if r.benchmark_duration else NOT_RUN),
+                "F19",
+            )
+        )
+    return rows
+
+
+def _pagerank_rows(case: str, r: CaseResults) -> list[Row]:
+    fid = FIDELITY["fig10"]
+    words = (
+        '"the likelihood for states in S_des increases while the likelihood of the other states decreases"'
+    )
+    if r.pagerank_desired is None or r.pagerank_other is None:
+        return [Row("fig10", "Fig. 10", case, words, "—", NOT_RUN, fid)]
+    (d0, d1), (o0, o1) = r.pagerank_desired, r.pagerank_other
+    up, down = d1 > d0, o1 < o0
+    verdict = REPRODUCED if up and down else PARTLY if up else NOT
+    ours = f"PageRank of S_des {d0:.3f} → {d1:.3f}; of the other states {o0:.3f} → {o1:.3f}"
+    return [Row("fig10", "Fig. 10", case, words, ours, verdict, fid)]
+
+
+def _evolution_rows(case: str, r: CaseResults) -> list[Row]:
+    fid = FIDELITY["fig11"]
+    words = "the model-based evolution approaches the optimum more quickly, most in the early stages"
+    e = r.evolution_early
+    if "standard" not in e or "model-based" not in e:
+        return [Row("fig11", "Fig. 11", case, words, "—", NOT_RUN, fid)]
+    ours = (
+        f"mean population fitness, first {r.evolution_generations} generations, per rep: model-based "
+        f"{e['model-based']}; standard {e['standard']}"
+    )
+    return [Row("fig11", "Fig. 11", case, words, ours, beats(e["model-based"], e["standard"]), fid)]
+
+
+def _online_rows(case: str, r: CaseResults) -> list[Row]:
+    if case not in ("A", "B1"):
+        return []
+    words = "online learning: F_g rises as the models fill" + (
+        "; the shared model beats the local one" if case == "A" else ""
+    )
+    if not r.online:
+        return [
+            Row(
+                "fig12",
+                "Fig. 12",
+                case,
+                words,
+                "online learning is not built yet",
+                NOT_RUN,
+                FIDELITY["fig12"],
+            )
+        ]
+    ours = "; ".join(f"{k} {v}" for k, v in r.online.items())
+    return [Row("fig12", "Fig. 12", case, words, ours, PARTLY, FIDELITY["fig12"])]
+
+
+# ---------------------------------------------------------------------- reading results
+def collect(results_dir: str | os.PathLike[str], cases: Sequence[str]) -> dict[str, CaseResults]:
+    """The numbers of each case from a results folder (whatever exists; absent parts stay empty)."""
+    root = Path(results_dir)
+    if not root.is_dir():
+        raise SwarmkitError(f"results folder {root} does not exist")
+    return {case: _collect_case(root / case) for case in cases}
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise SwarmkitError(f"{path} is not readable JSON ({exc})") from None
+
+
+def _collect_case(d: Path) -> CaseResults:
+    import pandas as pd
+
+    r = CaseResults()
+    sidecar = d / "model1" / "model1.json"
+    if sidecar.is_file():
+        for name, m in (_read_json(sidecar).get("metrics") or {}).items():
+            if m.get("n_runs"):
+                r.correlations[name] = Sample(float(m["mean"]), float(m["std"]), int(m["n_runs"]))
+    desired = d / "desired.json"
+    if desired.is_file():
+        r.desired = tuple(int(s) for s in _read_json(desired)["desired"])
+    verification = d / "verification.json"
+    if verification.is_file():
+        v = _read_json(verification)
+        r.table2 = {c["name"]: bool(c["outcome"]) for c in v["conditions"]}
+        r.table2_text = {c["name"]: c.get("text", "") for c in v["conditions"]}
+        r.static = tuple(v.get("static", ()))
+        r.blind_spots = tuple(v.get("blind_spots", ()))
+    from swarmkit.benchmark import final_fitness, read_benchmark
+
+    for path in sorted((d / "benchmark").glob("*.parquet")) if (d / "benchmark").is_dir() else []:
+        table = read_benchmark(path)
+        if table.empty:
+            continue
+        r.benchmark_duration = float(table["time"].max())
+        for series, group in final_fitness(table).groupby("series"):
+            r.benchmark[str(series)] = Sample.of(group["fitness"])
+    analysis = d / "pagerank_analysis.csv"
+    if analysis.is_file():
+        df = pd.read_csv(analysis)
+        des = df["desired"].astype(bool)
+        r.pagerank_desired = (
+            float(df.loc[des, "pagerank_train"].sum()),
+            float(df.loc[des, "pagerank_opt"].sum()),
+        )
+        r.pagerank_other = (
+            float(df.loc[~des, "pagerank_train"].sum()),
+            float(df.loc[~des, "pagerank_opt"].sum()),
+        )
+    logbooks = sorted((d / "evolution").glob("*.csv")) if (d / "evolution").is_dir() else []
+    if logbooks:
+        frames = [pd.read_csv(p) for p in logbooks]
+        df = pd.concat(frames, ignore_index=True)
+        g_max = int(df["generation"].max())
+        early = max(1, g_max // 10)
+        r.evolution_generations = early
+        first = df[df["generation"] <= early]
+        for variant, group in first.groupby("variant"):
+            per_rep = group.groupby("seed")["mean"].mean()
+            r.evolution_early[str(variant)] = Sample.of(per_rep)
+    return r
+
+
+# ---------------------------------------------------------------------- the report
+def render(rows: Sequence[Row], *, header: Mapping[str, Any] | None = None) -> str:
+    """The Markdown report: a summary count, one table per case, the verdict rules."""
+    lines = ["# Reproduction report: Coppola et al. (2020)", ""]
+    for k, v in (header or {}).items():
+        lines.append(f"- {k}: {v}")
+    if header:
+        lines.append("")
+    counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
+    lines += [
+        "Verdicts: "
+        + ", ".join(f"**{n}** {v}" for v, n in counts.items() if n)
+        + f" (of {len(rows)} claims).",
+        "",
+        "Differences are explained by the rows of `docs/fidelity.md` named in the last column; the design "
+        "choices behind the PR-based policy are in `docs/optimisation.md`.",
+        "",
+    ]
+    for case in dict.fromkeys(r.case for r in rows):
+        lines += [
+            f"## Case {case}",
+            "",
+            "| figure | the paper | ours | verdict | fidelity |",
+            "|---|---|---|---|---|",
+        ]
+        for r in rows:
+            if r.case == case:
+                cells = [r.figure, r.paper, r.ours, f"**{r.verdict}**", r.fidelity]
+                lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+        lines.append("")
+    lines += ["## How verdicts are decided", ""] + [f"- {rule}" for rule in RULES] + [""]
+    return "\n".join(lines)
+
+
+def write_report(
+    results_dir: str | os.PathLike[str],
+    out: str | os.PathLike[str],
+    *,
+    cases: Sequence[str],
+    header: Mapping[str, Any] | None = None,
+    json_out: str | os.PathLike[str] | None = None,
+) -> list[Row]:
+    """The ``swarmkit reproduction`` step: read the results, judge every claim, write Markdown (and JSON)."""
+    from swarmkit.model2 import atomic_write_text
+
+    rows = build_rows(collect(results_dir, cases))
+    text = render(rows, header=header)
+    atomic_write_text(out, text)
+    if json_out is not None:
+        payload = [r.__dict__ for r in rows]
+        atomic_write_text(json_out, json.dumps(payload, indent=2, ensure_ascii=False) + "\n")
+    return rows
