@@ -24,12 +24,15 @@ include: "workflow/rules/optimize.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/evolve.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/reproduction.smk"
 
 
 localrules:
     reproduce_paper,
     standalone,
     summary,
+    reproduction_report,
+    reproduction_report_standalone,
 
 
 rule reproduce_paper:
@@ -37,6 +40,7 @@ rule reproduce_paper:
     input:
         all_case_outputs(CASES),
         f"{RESULTS}/index.md",
+        f"{RESULTS}/reproduction.md",
     output:
         touch("reproduce-paper"),
 
@@ -47,3 +51,4 @@ rule standalone:
     Figs. 4-6, 9-10 and Table 2."""
     input:
         [path for case in CASES for path in standalone_outputs(case)],
+        f"{RESULTS}/reproduction_standalone.md",

@@ -36,17 +36,24 @@ model1:
 # Desired states S_des: "auto" = exhaustive when N <= 20, else DEAP GA.
 desired:
   method: auto
-  # How a candidate set B is put to Model 1. "binary": the raw 0/1 vector, as the original did; it yields the
-  # paper's S_des (A: {1..5}, B1: {1..15}). "fractions": B / sum(B), the distribution the model was trained on
-  # (DESIGN.md §4); for a nearly linear model its maximum is the single best state, and the PR-optimised B1/B2
-  # policies then lose to random ones (docs/fidelity.md, M8).
-  query: binary
+  # How a candidate set B is put to Model 1 (docs/optimisation.md). "mixture": each state of B gets 1/n of
+  # the robots, the rest stay spread as in training; it scores the sum of each state's effect relative to the
+  # average state, which the data identify. It gives the paper's S_des for A ({1..5}), B1 and B2 ({1..15})
+  # and no big-loss state for C. "binary": the raw 0/1 vector, as the original (its zero point is not
+  # identified: C's S_des then holds state 1, a big loss). "fractions": B / sum(B); its maximum is the single
+  # best state (docs/fidelity.md, M8).
+  query: mixture
 
-# PageRank policy optimisation (DEAP GA, the original's sizes).
+# PageRank policy optimisation (docs/optimisation.md). The "PR-based (paper's method)" series of Figs. 7-8 is
+# always the GA without pinning, so the difference stays visible.
 optimize:
-  population: 20
+  method: exact        # exact: policy iteration on F_pr's MDP (exact maximum); ga: the paper's GA
+  population: 20       # GA sizes (the original's)
   generations: 500
   epsilon: 0.0         # lower bound on every policy entry (the paper's Remark); 0 = none, as the paper
+  blind_spots:         # states where Model 2 shows no effect of the action keep the training policy
+    pin: true
+    delta: 0.05        # threshold on the bootstrap upper bound of max_k TV(A_k(s,.), pooled row)
 
 # Benchmarks (Figs. 7-8): square20, case.benchmark_robots robots, case duration.
 benchmark:

@@ -18,11 +18,13 @@ model1:
   threads: 1
 desired:
   method: auto
-  query: binary
+  query: mixture
 optimize:
   population: 8
   generations: 10
   epsilon: 0.0
+  method: exact
+  blind_spots: {pin: true, delta: 0.05}
 benchmark:
   runs: 4
   random_policies: 4

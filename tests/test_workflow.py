@@ -89,12 +89,20 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     results = tmp_path / "results"
-    expected = [results / "index.md"]
+    expected = [results / "index.md", results / "reproduction.md"]
     for case in CASES:
         for fig in FIGURES:
             expected += [results / case / "figures" / f"{fig}.png", results / case / "figures" / f"{fig}.pdf"]
         expected += [
-            results / case / name for name in ("verification.md", "verification.json", "policy_pr.yaml")
+            results / case / name
+            for name in (
+                "verification.md",
+                "verification.json",
+                "policy_pr.yaml",
+                "policy_pr_paper.yaml",
+                "model2/action_evidence.json",
+                "benchmark/pr_paper.parquet",
+            )
         ]
     missing = [str(p.relative_to(tmp_path)) for p in expected if not p.is_file() or p.stat().st_size == 0]
     assert not missing, f"missing or empty outputs: {missing}"
@@ -102,3 +110,9 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     for case in CASES:
         assert f"{case}/figures/fig4_learning_curve.png" in index
     assert "| P 1 |" in (results / "A" / "verification.md").read_text()
+    report = (results / "reproduction.md").read_text()
+    assert all(f"## Case {case}" in report for case in CASES)
+    from swarmkit.benchmark import read_benchmark
+
+    series = set(read_benchmark(results / "B1" / "benchmark" / "pr_paper.parquet")["series"])
+    assert series == {"PR-based (paper's method)"}

@@ -24,6 +24,29 @@ rule benchmark_pr:
         " --threads {threads} --no-progress {params.extra} --out {output} 2> {log}"
 
 
+rule benchmark_pr_paper:
+    """The paper's method (GA, no pinning) over `benchmark.runs` fresh runs."""
+    input:
+        rules.optimize_policy_paper.output,
+    output:
+        f"{RESULTS}/{{case}}/benchmark/pr_paper.parquet",
+    log:
+        f"{RESULTS}/{{case}}/logs/benchmark_pr_paper.log",
+    params:
+        runs=config["benchmark"].get("runs", 100),
+        robots=lambda w: case_setting(w.case, "benchmark_robots"),
+        duration=lambda w: case_setting(w.case, "duration"),
+        extra=lambda w: case_params_args(w.case),
+        seed=config["root_seed"],
+    threads: 2
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit benchmark {wildcards.case} --policy {input} --series \"PR-based (paper's method)\""
+        " --runs {params.runs} --robots {params.robots} --duration {params.duration} --seed {params.seed}"
+        " --threads {threads} --no-progress {params.extra} --out {output} 2> {log}"
+
+
 rule benchmark_random:
     """`benchmark.random_policies` random policies, `runs_per_random_policy` runs each."""
     output:

@@ -111,10 +111,12 @@ def standalone_outputs(case):
     """The standalone pipeline of one case (paper Figs. 4-6, 9-10, Table 2, PR and random benchmarks):
     everything but the evolutions."""
     figs = [figure(case, name) for key, name in FIGURES.items() if key not in EVOLUTION_FIGURES]
+    figs += [figure(case, f"{FIGURES[key]}_standalone") for key in ("fig7", "fig8")]
     return figs + [
         f"{RESULTS}/{case}/verification.md",
         f"{RESULTS}/{case}/verification.json",
         f"{RESULTS}/{case}/benchmark/pr.parquet",
+        f"{RESULTS}/{case}/benchmark/pr_paper.parquet",
         f"{RESULTS}/{case}/benchmark/random.parquet",
     ]
 
@@ -139,9 +141,21 @@ def learning_curve_inputs(wildcards):
     return curves
 
 
-def benchmark_inputs(wildcards):
+def standalone_benchmark_inputs(wildcards):
+    """Benchmark tables of the standalone framework: random, PR-based, and the paper's method (GA, no pins)."""
     return [
         f"{RESULTS}/{wildcards.case}/benchmark/random.parquet",
         f"{RESULTS}/{wildcards.case}/benchmark/pr.parquet",
-        f"{RESULTS}/{wildcards.case}/benchmark/evolved.parquet",
+        f"{RESULTS}/{wildcards.case}/benchmark/pr_paper.parquet",
     ]
+
+
+def benchmark_inputs(wildcards):
+    """Every benchmark series of Figs. 7-8, the evolved policy ("Simulation-based") included."""
+    return standalone_benchmark_inputs(wildcards) + [f"{RESULTS}/{wildcards.case}/benchmark/evolved.parquet"]
+
+
+def blind_spot_args(wildcards):
+    """`--blind-spot-delta` for `swarmkit optimize` when blind spots are pinned (config optimize.blind_spots)."""
+    spots = config["optimize"].get("blind_spots", {})
+    return f"--blind-spot-delta {spots.get('delta', 0.05)}" if spots.get("pin", True) else ""

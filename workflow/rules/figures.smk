@@ -76,6 +76,38 @@ rule fig8_benchmark_curves:
         "swarmkit figure benchmark-curves --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
 
+rule fig7_benchmark_box_standalone:
+    """Fig. 7 without the evolutions: random, PR-based and the paper's method (the `standalone` target)."""
+    input:
+        standalone_benchmark_inputs,
+    output:
+        figure_output(f"{FIGURES['fig7']}_standalone"),
+    log:
+        f"{RESULTS}/{{case}}/logs/fig7_standalone.log",
+    params:
+        out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit figure benchmark-box --case {wildcards.case} --out {params.out} {input} 2> {log}"
+
+
+rule fig8_benchmark_curves_standalone:
+    """Fig. 8 without the evolutions: random, PR-based and the paper's method (the `standalone` target)."""
+    input:
+        standalone_benchmark_inputs,
+    output:
+        figure_output(f"{FIGURES['fig8']}_standalone"),
+    log:
+        f"{RESULTS}/{{case}}/logs/fig8_standalone.log",
+    params:
+        out=lambda w, output: output[0][: -len(".png")],
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit figure benchmark-curves --case {wildcards.case} --out {params.out} {input} 2> {log}"
+
+
 rule fig9_pagerank_original:
     input:
         f"{RESULTS}/{{case}}/pagerank_analysis.csv",

@@ -58,7 +58,7 @@ properties:
     additionalProperties: false
     properties:
       method: {enum: [auto, exhaustive, ga], default: auto}
-      query: {enum: [binary, fractions], default: binary}
+      query: {enum: [binary, fractions, mixture], default: mixture}
   optimize:
     type: object
     additionalProperties: false
@@ -66,6 +66,13 @@ properties:
       population: {type: integer, minimum: 2, default: 20}
       generations: {type: integer, minimum: 1, default: 500}
       epsilon: {type: number, minimum: 0, maximum: 0.125, default: 0.0}
+      method: {enum: [ga, exact], default: exact}
+      blind_spots:
+        type: object
+        additionalProperties: false
+        properties:
+          pin: {type: boolean, default: true}
+          delta: {type: number, minimum: 0, maximum: 1, default: 0.05}
   benchmark:
     type: object
     additionalProperties: false

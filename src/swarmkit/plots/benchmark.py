@@ -2,11 +2,13 @@
 
 Input tables (CSV or Parquet):
 
-- box plots: ``series`` ("Random", "PR-based", "Simulation-based"; any may be absent), ``fitness`` (F_g(T));
+- box plots: ``series`` ("Random", "PR-based", "PR-based (paper's method)", "Simulation-based"; any may be
+  absent), ``fitness`` (F_g(T));
 - curves: ``series``, ``run`` (int), ``time`` [s], ``fitness`` (F_g(t)).
 
 The series names are the paper's captions ("PR-based", "Simulation-based"); the original's tick labels were
-"PR" and "Evolved". Other series names are accepted and drawn after these three.
+"PR" and "Evolved". "PR-based (paper's method)" is the paper's GA without pinned blind spots, beside our
+PR-based policy (docs/optimisation.md). Other series names are accepted and drawn after these.
 """
 
 from __future__ import annotations
@@ -19,14 +21,15 @@ import pandas as pd
 
 from swarmkit.plots import _common as c
 
-SERIES_ORDER = ("Random", "PR-based", "Simulation-based")
+SERIES_ORDER = ("Random", "PR-based", "PR-based (paper's method)", "Simulation-based")
 #: PR-based blue and evolved red as the original (Okabe–Ito shades), random grey.
 SERIES_COLOUR = {
     "Random": c.GREY,
     "PR-based": c.OKABE_ITO["blue"],
+    "PR-based (paper's method)": c.OKABE_ITO["sky"],
     "Simulation-based": c.OKABE_ITO["vermillion"],
 }
-_EXTRA = (c.OKABE_ITO["green"], c.OKABE_ITO["purple"], c.OKABE_ITO["orange"], c.OKABE_ITO["sky"])
+_EXTRA = (c.OKABE_ITO["green"], c.OKABE_ITO["purple"], c.OKABE_ITO["orange"], c.OKABE_ITO["yellow"])
 
 
 def _ordered_series(df: pd.DataFrame) -> list[str]:
