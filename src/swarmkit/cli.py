@@ -26,9 +26,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(
-        prog="swarmkit", description="Model-based learning of transparent swarm behaviours."
-    )
+    parser = _Parser(prog="swarmkit", description="Model-based learning of transparent swarm behaviours.")
     parser.add_argument("--version", action="version", version=f"swarmkit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="<step>", required=True)
     for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
