@@ -24,6 +24,7 @@ include: "workflow/rules/optimize.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/evolve.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/inspect.smk"
 
 
 localrules:

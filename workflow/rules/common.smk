@@ -100,7 +100,27 @@ def case_outputs(case):
         f"{RESULTS}/{case}/verification.md",
         f"{RESULTS}/{case}/verification.json",
         f"{RESULTS}/{case}/policy_pr.yaml",
+    ] + inspect_outputs(case)
+
+
+#: The pictures of `swarmkit inspect` (inspect.smk): a PNG and a PDF each, in results/<case>/inspect/.
+INSPECT_PICTURES = ("policy_heatmap", "transition_graph", "counterexamples")
+
+
+def inspect_outputs(case):
+    """The policy and its transition graph as pictures (PNG, PDF) and the graph as DOT."""
+    return [f"{RESULTS}/{case}/inspect/{name}.{ext}" for name in INSPECT_PICTURES for ext in ("png", "pdf")] + [
+        f"{RESULTS}/{case}/inspect/transition_graph.dot"
     ]
+
+
+def inspect_output(name, subcategory):
+    return report(
+        f"{RESULTS}/{{case}}/inspect/{name}.png",
+        caption=f"../report/inspect_{name}.rst",
+        category="{case}",
+        subcategory=f"Inspect: {subcategory}",
+    )
 
 
 #: Figures that need the evolutions (the "Simulation-based" series and Fig. 11).
@@ -116,7 +136,7 @@ def standalone_outputs(case):
         f"{RESULTS}/{case}/verification.json",
         f"{RESULTS}/{case}/benchmark/pr.parquet",
         f"{RESULTS}/{case}/benchmark/random.parquet",
-    ]
+    ] + inspect_outputs(case)
 
 
 def all_case_outputs(cases):

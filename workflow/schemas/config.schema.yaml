@@ -81,6 +81,13 @@ properties:
         type: array
         items: {enum: [png, pdf, svg]}
         default: [png, pdf]
+  inspect:
+    type: object
+    additionalProperties: false
+    description: swarmkit inspect (policy heat map, transition graph); see docs/inspect.md
+    properties:
+      threshold: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.05, description: edges drawn above}
+      layout: {enum: [circular, shell, spring, kamada-kawai], default: circular}
   evolution:
     type: object
     additionalProperties: false

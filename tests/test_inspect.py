@@ -1,0 +1,236 @@
+"""``swarmkit inspect``: the transition graph follows from Model 2's matrices, the DOT file reads back, and the
+command's pictures and errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from swarmkit.cli import main
+from swarmkit.errors import SwarmkitError
+from swarmkit.inspection import (
+    THRESHOLD,
+    edge_probabilities,
+    edge_set,
+    inspect_files,
+    read_dot,
+    to_dot,
+    transition_graph,
+)
+from swarmkit.model2 import TransitionModel, normalize_rows
+from swarmkit.policy import Policy, write_policy
+
+
+def three_state_model() -> tuple[TransitionModel, np.ndarray]:
+    """One action, three states: 0 -move-> 1 -move-> 2; the environment takes 1 to 0 or 2 and 2 to 0.
+
+    α = (1, 1/2, 0); with π = (0.5, 1, 0.2) the row-normalised G is, by hand:
+    row 0: policy 0→1 1.0; row 1: policy 1→2 0.5, environment 1→0 0.25, 1→2 0.25; row 2: environment 2→0 1.0.
+    """
+    c = np.zeros((2, 3, 3), dtype=np.int64)
+    c[0, 0, 1] = 4
+    c[0, 1, 2] = 2
+    c[1, 1, 0] = 1
+    c[1, 1, 2] = 1
+    c[1, 2, 0] = 3
+    return TransitionModel().fit(c), np.array([[0.5], [1.0], [0.2]])
+
+
+def test_graph_nodes_and_edges_follow_from_the_matrices() -> None:
+    model, policy = three_state_model()
+    np.testing.assert_allclose(model.alpha_, [1.0, 0.5, 0.0])
+    g = transition_graph(model, policy, desired=[2], labels=["a", "b", "c"], threshold=0.0)
+    assert sorted(g.nodes) == [0, 1, 2]
+    edges = {(u, v, d["driver"]): d["probability"] for u, v, d in g.edges(data=True)}
+    assert edges == pytest.approx(
+        {
+            (0, 1, "policy"): 1.0,
+            (1, 2, "policy"): 0.5,
+            (1, 0, "environment"): 0.25,
+            (1, 2, "environment"): 0.25,
+            (2, 0, "environment"): 1.0,
+        }
+    )
+    assert [g.nodes[s]["kind"] for s in range(3)] == ["transitional", "transitional", "desired"]
+    assert [g.nodes[s]["label"] for s in range(3)] == ["a", "b", "c"]
+    assert sum(g.nodes[s]["pagerank"] for s in range(3)) == pytest.approx(1.0)
+    # The two parts add up to the row-normalised G (the walk PageRank runs on).
+    pp, pe = edge_probabilities(model, policy)
+    np.testing.assert_allclose(pp + pe, normalize_rows(model.G(policy)))
+    # The threshold drops the weak edges, only them.
+    strong = transition_graph(model, policy, desired=[2], threshold=0.3)
+    assert edge_set(strong) == {(0, 1, "policy"), (1, 2, "policy"), (2, 0, "environment")}
+
+
+def test_static_states_have_no_policy_edges_and_flags_are_kept() -> None:
+    model, policy = three_state_model()
+    g = transition_graph(model, policy, desired=[2], static=[1], blind_spots=[0], threshold=0.0)
+    assert (1, 2, "policy") not in edge_set(g)
+    assert {(1, 0, "environment"), (1, 2, "environment")} <= edge_set(g)
+    out_of_1 = [d["probability"] for _, _, d in g.out_edges(1, data=True)]
+    assert sum(out_of_1) == pytest.approx(1.0)  # renormalised over what is left
+    assert g.nodes[1]["static"] and not g.nodes[0]["static"]
+    assert g.nodes[0]["blind_spot"] and not g.nodes[2]["blind_spot"]
+
+
+def test_unobserved_states_are_nodes_without_edges() -> None:
+    c = np.zeros((2, 4, 4), dtype=np.int64)
+    c[0, 0, 1] = c[1, 1, 0] = 2
+    model = TransitionModel().fit(c)
+    g = transition_graph(model, np.full((4, 1), 0.5), desired=[1], threshold=0.0)
+    assert g.nodes[3]["kind"] == "unobserved" and g.degree(3) == 0 and g.nodes[3]["pagerank"] == 0.0
+
+
+def test_bad_threshold_is_an_error() -> None:
+    model, policy = three_state_model()
+    with pytest.raises(SwarmkitError, match="threshold"):
+        transition_graph(model, policy, desired=[2], threshold=1.5)
+
+
+def test_dot_file_parses_back_with_the_same_edges(tmp_path: Path) -> None:
+    pytest.importorskip("pydot")
+    model, policy = three_state_model()
+    labels = ['a "quoted" state', "Δfood ∈ [-1/3, 0)", "back\\slash; {x}"]
+    g = transition_graph(model, policy, desired=[2], static=[], blind_spots=[1], labels=labels, threshold=0.0)
+    path = tmp_path / "g.dot"
+    path.write_text(to_dot(g, name="case X", comment="a comment"), encoding="utf-8")
+    back = read_dot(path)
+    assert sorted(back.nodes) == [0, 1, 2]
+    assert edge_set(back) == edge_set(g)
+    for u, v, d in back.edges(data=True):
+        assert float(d["probability"].strip('"')) == pytest.approx(
+            g.edges[u, v, d["driver"].strip('"')]["probability"]
+        )
+    assert [
+        back.nodes[s]["state_label"].strip('"').replace('\\"', '"').replace("\\\\", "\\") for s in range(3)
+    ] == labels
+    assert back.nodes[1]["blind_spot"].strip('"') == "true"
+    assert back.nodes[2]["kind"].strip('"') == "desired"
+
+
+# ---------------------------------------------------------------------- the command, on a hand-built case A
+def table2a_files(tmp_path: Path, *, blind: list[int] | None = None) -> dict[str, Path]:
+    """Model 2, policy and desired file of Table 2A's situation (s1..s4 static, s0 misses s3..s5)."""
+    c = np.zeros((2, 8, 8), dtype=np.int64)
+    moves = [(0, 0, 10), (0, 1, 5), (0, 2, 1), (1, 0, 3), (1, 2, 2), (2, 1, 2), (2, 3, 1), (3, 2, 1)]
+    moves += [(3, 4, 1), (4, 3, 1), (4, 5, 1), (5, 4, 1), (5, 3, 1), (5, 0, 1)]
+    env = [(0, 0, 4), (0, 1, 1), (1, 1, 5), (1, 2, 2), (2, 1, 2), (2, 3, 1), (3, 2, 1), (3, 4, 1)]
+    env += [(4, 3, 1), (4, 5, 1), (5, 4, 1)]
+    for i, j, n in moves:
+        c[0, i, j] = n
+    for i, j, n in env:
+        c[1, i, j] = n
+    files = {
+        "model2": tmp_path / "model2.json",
+        "policy": tmp_path / "policy.yaml",
+        "desired": tmp_path / "des.json",
+    }
+    TransitionModel(case="A").fit(c).save(files["model2"])
+    meta = {"blind_spots": blind} if blind is not None else {}
+    write_policy(files["policy"], Policy("A", np.array([[1.0, 0, 0, 0, 0, 1.0, 0.5, 0.5]]).T, meta))
+    files["desired"].write_text(json.dumps({"case": "A", "desired": [1, 2, 3, 4, 5]}))
+    return files
+
+
+def test_inspect_reads_static_counterexamples_and_blind_spots(tmp_path: Path) -> None:
+    f = table2a_files(tmp_path, blind=[6])
+    insp = inspect_files("A", policy_path=f["policy"], model2_path=f["model2"], desired_path=f["desired"])
+    assert insp.static == [1, 2, 3, 4]
+    assert insp.unobserved == [6, 7]
+    assert insp.blind_spots == [6]
+    p1 = next(c for c in insp.conditions if c.name == "P 1")
+    assert (p1.outcome, p1.pairs) == (False, {0: [3, 4, 5]})
+    assert insp.graph.nodes[6]["blind_spot"] and insp.graph.nodes[3]["static"]
+    # The verification JSON, when given, is the source of record (and may add blind spots).
+    vjson = tmp_path / "verification.json"
+    assert main(["verify", "--model2", str(f["model2"]), "--policy", str(f["policy"]), "--desired",
+                 str(f["desired"]), "--out-md", str(tmp_path / "v.md"), "--out-json", str(vjson)]) == 0  # fmt: skip
+    doc = json.loads(vjson.read_text())
+    doc["blind_spots"] = [7]
+    vjson.write_text(json.dumps(doc))
+    insp2 = inspect_files(
+        "A",
+        policy_path=f["policy"],
+        model2_path=f["model2"],
+        desired_path=f["desired"],
+        verification_path=vjson,
+    )
+    assert insp2.blind_spots == [6, 7]
+    assert [(c.name, c.outcome, c.pairs) for c in insp2.conditions] == [
+        (c.name, c.outcome, c.pairs) for c in insp.conditions
+    ]
+
+
+def test_cli_writes_every_picture_and_the_dot_file(tmp_path: Path, capsys) -> None:
+    f = table2a_files(tmp_path)
+    out = tmp_path / "inspect"
+    argv = ["inspect", "A", "--policy", str(f["policy"]), "--model2", str(f["model2"]), "--desired",
+            str(f["desired"]), "--baseline-policy", str(f["policy"]), "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    names = {p.name for p in out.iterdir()}
+    for stem in ("policy_heatmap", "transition_graph", "counterexamples", "pagerank_change"):
+        assert {f"{stem}.png", f"{stem}.pdf"} <= names
+        assert (out / f"{stem}.png").stat().st_size > 10_000
+    assert "transition_graph.dot" in names
+    assert not [n for n in names if n.startswith(".")]  # no temporary files left
+    assert str(out / "transition_graph.dot") in capsys.readouterr().out
+
+
+def run_cli(argv: list[str]) -> int:
+    try:
+        return main(argv)
+    except SystemExit as exc:
+        return int(exc.code)
+
+
+@pytest.mark.parametrize(
+    ("edit", "needle"),
+    [
+        (lambda f, t: {**f, "policy": t / "nope.yaml"}, "nope.yaml"),
+        (lambda f, t: {**f, "model2": t / "nope.json"}, "nope.json"),
+        (lambda f, t: {**f, "desired": t / "nope.json"}, "nope.json"),
+        (lambda f, t: {**f, "case": "B1"}, "case"),  # every file is for case A
+        (lambda f, t: {**f, "case": "Z"}, "Z"),
+        (lambda f, t: {**f, "verification": _write(t / "v.json", {"case": "C", "conditions": []})}, "case"),
+        (lambda f, t: {**f, "verification": _write(t / "v.json", "not json {")}, "v.json"),
+        (lambda f, t: {**f, "baseline": _write(t / "b.yaml", "format: other")}, "b.yaml"),
+        (lambda f, t: {**f, "desired": _write(t / "d.json", {"case": "B1", "desired": [1]})}, "d.json"),
+        (lambda f, t: {**f, "threshold": "2"}, "threshold"),
+        (lambda f, t: {**f, "threshold": "x"}, "threshold"),  # usage error
+    ],
+)
+def test_cli_errors_are_one_line_with_status_2(tmp_path: Path, capsys, edit, needle: str) -> None:
+    f = {k: str(v) for k, v in table2a_files(tmp_path).items()}
+    f = {"case": "A", **f}
+    f = {k: str(v) for k, v in edit(f, tmp_path).items()}
+    out = tmp_path / "out"
+    argv = ["inspect", f["case"], "--policy", f["policy"], "--model2", f["model2"], "--desired", f["desired"],
+            "--out", str(out)]  # fmt: skip
+    for key, opt in (
+        ("verification", "--verification"),
+        ("baseline", "--baseline-policy"),
+        ("threshold", "--threshold"),
+    ):
+        if key in f:
+            argv += [opt, f[key]]
+    assert run_cli(argv) == 2
+    err = capsys.readouterr().err
+    assert len(err.strip().splitlines()) == 1, err
+    assert needle in err
+    assert not out.exists() or not list(out.iterdir())
+
+
+def _write(path: Path, content: object) -> Path:
+    path.write_text(content if isinstance(content, str) else json.dumps(content))
+    return path
+
+
+def test_command_constants_match_the_library() -> None:
+    from swarmkit.commands import inspect as cmd
+    from swarmkit.plots.inspection import LAYOUTS
+
+    assert cmd.THRESHOLD == THRESHOLD
+    assert cmd.LAYOUTS == LAYOUTS
