@@ -1,5 +1,5 @@
-"""``swarmkit inspect``: the transition graph follows from Model 2's matrices, the DOT file reads back, and the
-command's pictures and errors."""
+"""``swarmkit inspect``: the transition graph follows from Model 2's matrices, the DOT file reads back,
+and the command's pictures and errors."""
 
 from __future__ import annotations
 
@@ -90,6 +90,7 @@ def test_bad_threshold_is_an_error() -> None:
         transition_graph(model, policy, desired=[2], threshold=1.5)
 
 
+@pytest.mark.filterwarnings("ignore::DeprecationWarning")  # pydot's use of pyparsing
 def test_dot_file_parses_back_with_the_same_edges(tmp_path: Path) -> None:
     pytest.importorskip("pydot")
     model, policy = three_state_model()
@@ -146,8 +147,9 @@ def test_inspect_reads_static_counterexamples_and_blind_spots(tmp_path: Path) ->
     assert insp.graph.nodes[6]["blind_spot"] and insp.graph.nodes[3]["static"]
     # The verification JSON, when given, is the source of record (and may add blind spots).
     vjson = tmp_path / "verification.json"
-    assert main(["verify", "--model2", str(f["model2"]), "--policy", str(f["policy"]), "--desired",
-                 str(f["desired"]), "--out-md", str(tmp_path / "v.md"), "--out-json", str(vjson)]) == 0  # fmt: skip
+    argv = ["verify", "--model2", str(f["model2"]), "--policy", str(f["policy"]), "--desired",
+            str(f["desired"]), "--out-md", str(tmp_path / "v.md"), "--out-json", str(vjson)]  # fmt: skip
+    assert main(argv) == 0
     doc = json.loads(vjson.read_text())
     doc["blind_spots"] = [7]
     vjson.write_text(json.dumps(doc))
@@ -234,3 +236,24 @@ def test_command_constants_match_the_library() -> None:
 
     assert cmd.THRESHOLD == THRESHOLD
     assert cmd.LAYOUTS == LAYOUTS
+
+
+def test_summary_page_shows_the_pictures_with_captions_and_links(tmp_path: Path) -> None:
+    from swarmkit.plots.summary import render_index
+
+    case = tmp_path / "results" / "A"
+    (case / "inspect").mkdir(parents=True)
+    (case / "figures").mkdir()
+    for name in ("policy_heatmap", "transition_graph", "counterexamples"):
+        for ext in ("png", "pdf"):
+            (case / "inspect" / f"{name}.{ext}").write_bytes(b"x")
+    (case / "inspect" / "transition_graph.dot").write_text("digraph {}")
+    (case / "figures" / "fig10_pagerank_change.png").write_bytes(b"x")
+    text = render_index(tmp_path / "results", tmp_path / "results" / "index.md")
+    assert "### Reading the policy (`swarmkit inspect`)" in text
+    assert "![Transition graph of G under the policy](A/inspect/transition_graph.png)" in text
+    assert "[DOT (Graphviz)](A/inspect/transition_graph.dot)" in text
+    assert "[Fig. 10](A/figures/fig10_pagerank_change.png)" in text
+    assert "area ∝ PageRank" in text  # the caption says how to read it
+    # The inspect pictures are not mistaken for paper figures.
+    assert text.count("inspect/policy_heatmap.png") == 3  # the picture, its file link and the link text

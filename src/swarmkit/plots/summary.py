@@ -94,6 +94,59 @@ def _figures(case_dir: Path) -> list[FoundFigure]:
     return sorted(found, key=lambda f: (f.spec.paper_figure if f.spec else 99, f.path.as_posix()))
 
 
+#: The pictures of ``swarmkit inspect`` (results/<case>/inspect/), with a caption that says how to read each.
+INSPECT_PICTURES: tuple[tuple[str, str, str], ...] = (
+    (
+        "policy_heatmap",
+        "Policy heat map",
+        "One row per local state, one column per action (a single column for one-action cases): the "
+        "probability of the action in that state, dark = 0, yellow = 1. The labels on the right mark "
+        "desired, static, blind-spot and no-information states.",
+    ),
+    (
+        "transition_graph",
+        "Transition graph of G under the policy",
+        "Nodes are local states, area ∝ PageRank of G = αH + (1−α)E; green desired, blue transitional, grey "
+        "no information, octagon = static, purple ring = blind spot. Solid blue edges: transitions the "
+        "robot's own actions cause (α·H); dashed orange: those the environment causes ((1−α)·E); width ∝ "
+        "probability, only those above the threshold.",
+    ),
+    (
+        "counterexamples",
+        "Table 2's counterexamples on the graph",
+        "Red rings: states from which a condition of Table 2 fails (no path to the states ringed black, or "
+        "no environment exit); dotted red arrows: the missing paths; the outcome of each condition is "
+        "written beside the graph.",
+    ),
+)
+
+
+def _inspect_section(case_dir: Path, base: Path) -> list[str]:
+    """The "Reading the policy" subsection: the inspect pictures with captions, the DOT file and Fig. 10."""
+    folder = case_dir / "inspect"
+    found = [(n, t, cap) for n, t, cap in INSPECT_PICTURES if (folder / f"{n}.png").is_file()]
+    if not found:
+        return []
+    sec = ["### Reading the policy (`swarmkit inspect`)", ""]
+    for name, title, caption in found:
+        png = folder / f"{name}.png"
+        sec += [f"#### {title}", "", f"![{title}]({_link(png, base)})", "", caption, ""]
+        files = f"File: [`inspect/{name}.png`]({_link(png, base)})"
+        if png.with_suffix(".pdf").is_file():
+            files += f", [PDF]({_link(png.with_suffix('.pdf'), base)})"
+        if name == "transition_graph" and (folder / "transition_graph.dot").is_file():
+            files += f", [DOT (Graphviz)]({_link(folder / 'transition_graph.dot', base)})"
+        sec += [files, ""]
+    fig10 = sorted(p for p in (case_dir / "figures").glob("*.png") if identify(p) is BY_NUMBER.get(10))
+    if fig10:
+        sec += [
+            f"How the optimised policy moved PageRank away from the random policy, state by state: "
+            f"[Fig. 10]({_link(fig10[0], base)}).",
+            "",
+        ]
+    return sec
+
+
 def render_index(results_dir: str | os.PathLike[str], out_md: str | os.PathLike[str]) -> str:
     """The Markdown text of the summary page (links relative to ``out_md``'s folder)."""
     results = Path(results_dir)
@@ -132,6 +185,7 @@ def render_index(results_dir: str | os.PathLike[str], out_md: str | os.PathLike[
             files += f", [PDF]({_link(pdf, base)})" if pdf.is_file() else ""
             files += f" — `swarmkit figure {f.spec.name}`" if f.spec else ""
             sec += [files, ""]
+        sec += _inspect_section(d, base)
         sec += ["### Verification (Table 2)", ""]
         if verification.is_file():
             sec += [_demote(verification.read_text(encoding="utf-8"), 3)]
