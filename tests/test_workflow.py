@@ -29,6 +29,8 @@ FIGURES = (
     "fig10_pagerank_change",
     "fig11_evolution",
 )
+#: ``swarmkit inspect``'s pictures (PNG and PDF each), in results/<case>/inspect/.
+INSPECT = ("policy_heatmap", "transition_graph", "counterexamples")
 
 
 def snakemake(*args: str, workdir: Path, timeout: float = 600) -> subprocess.CompletedProcess[str]:
@@ -57,6 +59,7 @@ def test_dry_run_builds_the_whole_dag(tmp_path: Path) -> None:
     out = res.stdout + res.stderr
     for rule in ("simulate_shard", "train_model1", "optimize_policy", "verify_policy", "evolve", "summary"):
         assert rule in out
+    assert "inspect_policy" in out
 
 
 @pytest.mark.parametrize(
@@ -96,9 +99,13 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
         expected += [
             results / case / name for name in ("verification.md", "verification.json", "policy_pr.yaml")
         ]
+        for pic in INSPECT:
+            expected += [results / case / "inspect" / f"{pic}.{ext}" for ext in ("png", "pdf")]
+        expected.append(results / case / "inspect" / "transition_graph.dot")
     missing = [str(p.relative_to(tmp_path)) for p in expected if not p.is_file() or p.stat().st_size == 0]
     assert not missing, f"missing or empty outputs: {missing}"
     index = (results / "index.md").read_text()
     for case in CASES:
         assert f"{case}/figures/fig4_learning_curve.png" in index
+        assert f"{case}/inspect/transition_graph.png" in index
     assert "| P 1 |" in (results / "A" / "verification.md").read_text()

@@ -43,7 +43,7 @@ from swarmkit.model2 import TransitionModel, atomic_write_text
 
 #: Default edge threshold: transitions less likely than this (per step of the walk out of a state) are not
 #: drawn. The verification uses 1e-8; a picture with every such edge of a 16-state model is unreadable.
-THRESHOLD = 0.05
+THRESHOLD = 0.02
 DRIVERS = ("policy", "environment")
 KINDS = ("desired", "transitional", "unobserved")
 

@@ -114,6 +114,19 @@ def inspect_outputs(case):
     ]
 
 
+#: Per-case edge thresholds when the config gives none: A's robots rarely leave a state (its transitions are
+#: small), C's environment graph is dense (at 0.02 it has about 450 edges).
+INSPECT_THRESHOLDS = {"A": 0.01, "B1": 0.02, "B2": 0.02, "C": 0.05}
+
+
+def inspect_threshold(case):
+    """The config's `inspect.threshold` (a number for every case, or a mapping case -> number)."""
+    value = config.get("inspect", {}).get("threshold", INSPECT_THRESHOLDS)
+    if isinstance(value, dict):
+        return value.get(case, INSPECT_THRESHOLDS.get(case, 0.02))
+    return value
+
+
 def inspect_output(name, subcategory):
     return report(
         f"{RESULTS}/{{case}}/inspect/{name}.png",

@@ -20,7 +20,7 @@ rule inspect_policy:
         f"{RESULTS}/{{case}}/logs/inspect.log",
     params:
         out=lambda w, output: str(Path(output.dot).parent),
-        threshold=config.get("inspect", {}).get("threshold", 0.05),
+        threshold=lambda w: inspect_threshold(w.case),
         layout=config.get("inspect", {}).get("layout", "circular"),
     conda:
         "../envs/swarmkit.yaml"

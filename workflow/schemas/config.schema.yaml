@@ -86,7 +86,12 @@ properties:
     additionalProperties: false
     description: swarmkit inspect (policy heat map, transition graph); see docs/inspect.md
     properties:
-      threshold: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.05, description: edges drawn above}
+      threshold:
+        description: edges drawn above this probability (a number for every case, or a mapping case -> number)
+        oneOf:
+          - {type: number, minimum: 0, exclusiveMaximum: 1}
+          - {type: object, additionalProperties: {type: number, minimum: 0, exclusiveMaximum: 1}}
+        default: {A: 0.01, B1: 0.02, B2: 0.02, C: 0.05}
       layout: {enum: [circular, shell, spring, kamada-kawai], default: circular}
   evolution:
     type: object

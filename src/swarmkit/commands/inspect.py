@@ -15,7 +15,7 @@ HELP = "draw a policy and its transition graph (heat map, graph of G with Table 
 
 #: swarmkit.inspection.THRESHOLD and swarmkit.plots.inspection.LAYOUTS, repeated so that building the parser
 #: stays light (no networkx, numba or matplotlib); a test keeps them equal.
-THRESHOLD = 0.05
+THRESHOLD = 0.02
 LAYOUTS = ("circular", "shell", "spring", "kamada-kawai")
 
 

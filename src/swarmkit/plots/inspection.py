@@ -86,10 +86,19 @@ def layout_positions(graph: nx.MultiDiGraph, layout: str = "circular") -> dict[i
     raise SwarmkitError(f"unknown graph layout {layout!r}; expected one of {', '.join(LAYOUTS)}")
 
 
+def _node_max(n: int) -> float:
+    """Largest node area [pt²] for ``n`` nodes on the circle: neighbours never overlap (0.9 of their gap)."""
+    side = _graph_figsize(n)[1]
+    pts_per_unit = side * 72 * 0.85 / 3.24  # the axes spans the unit circle plus the label margin
+    gap = 2 * math.sin(math.pi / max(n, 2)) * pts_per_unit
+    return min(NODE_MAX, (0.9 * gap) ** 2)
+
+
 def _node_sizes(insp: Inspection, nodes: list[int]) -> np.ndarray:
     pr = np.array([insp.graph.nodes[s]["pagerank"] for s in nodes])
     top = pr.max() if pr.size and pr.max() > 0 else 1.0
-    return NODE_MIN + (NODE_MAX - NODE_MIN) * pr / top
+    big = _node_max(len(nodes))
+    return NODE_MIN + (big - NODE_MIN) * pr / top
 
 
 def _graph_figsize(n: int) -> tuple[float, float]:
@@ -142,25 +151,69 @@ def _draw_nodes(ax: Any, insp: Inspection, pos: dict[int, np.ndarray], *, faded:
 
 
 def _draw_labels(
-    ax: Any, insp: Inspection, pos: dict[int, np.ndarray], circular: bool, sizes: np.ndarray
+    ax: Any,
+    insp: Inspection,
+    pos: dict[int, np.ndarray],
+    circular: bool,
+    sizes: np.ndarray,
+    extra: dict[int, float] | None = None,
 ) -> None:
-    """State labels just outside each node: radially for the circle, below the node otherwise."""
+    """State labels just outside each node (and its rings): radially for the circle (along the radius when
+    there are more than 16 states, so that neighbours' labels cannot collide), below the node otherwise."""
     g = insp.graph
+    radial = circular and len(sizes) > 16
     for k, s in enumerate(sorted(g.nodes)):
         x, y = pos[s]
-        label = g.nodes[s]["label"]
-        gap = math.sqrt(sizes[k]) / 2 + (12 if g.nodes[s]["blind_spot"] else 5)
+        label = _label(insp, s)
+        ring = math.sqrt(sizes[k] * 1.9 + 250) if g.nodes[s]["blind_spot"] else math.sqrt(sizes[k])
+        gap = max(ring, (extra or {}).get(s, 0.0)) / 2 + 5
         if circular:
             r = math.hypot(x, y) or 1.0
             ux, uy = x / r, y / r
         else:
             ux, uy = 0.0, -1.0
+        if radial:
+            angle = math.degrees(math.atan2(uy, ux))
+            left = ux < -1e-9
+            ax.annotate(
+                label,
+                (x, y),
+                xytext=(gap * ux, gap * uy),
+                textcoords="offset points",
+                ha="right" if left else "left",
+                va="center",
+                rotation=angle + 180 if left else angle,
+                rotation_mode="anchor",
+                fontsize=9,
+                zorder=4,
+            )
+            continue
         ha = "left" if ux > 0.15 else ("right" if ux < -0.15 else "center")
         va = "bottom" if uy > 0.15 else ("top" if uy < -0.15 else "center")
         ax.annotate(
-            label, (x, y), xytext=(gap * ux, gap * uy), textcoords="offset points", ha=ha, va=va,
-            fontsize=9, zorder=4,
+            label,
+            (x, y),
+            xytext=(gap * ux, gap * uy),
+            textcoords="offset points",
+            ha=ha,
+            va=va,
+            fontsize=9,
+            zorder=4,
         )
+
+
+def _self_probability(insp: Inspection, s: int) -> float:
+    """Probability (in the graph, so above the threshold) that a step of the walk stays in ``s``."""
+    g = insp.graph
+    return sum(d["probability"] for _, v, d in g.out_edges(s, data=True) if v == s)
+
+
+def _label(insp: Inspection, s: int) -> str:
+    """A state's label, with "↺ p" when the walk stays in the state with probability p above the threshold
+    (self-transitions are not drawn as edges)."""
+    stay = _self_probability(insp, s)
+    label = insp.graph.nodes[s]["label"]
+    return f"{label}  ↺{stay:.2f}" if stay > 0 else label
 
 
 def _edges(g: nx.MultiDiGraph, driver: str) -> list[tuple[int, int, float]]:
@@ -191,8 +244,8 @@ def _draw_edges(
             node_size=list(sizes),
             width=[0.6 + 4.0 * p for _, _, p in edges] if not faded else 0.8,
             edge_color=colour,
-            style=style,
-            alpha=0.9 if not faded else 0.6,
+            style="solid" if faded else style,
+            alpha=(0.9 if len(edges) <= 60 else 0.6) if not faded else 0.6,
             arrows=True,
             arrowstyle="-|>",
             arrowsize=11,
@@ -271,9 +324,14 @@ def _edge_legend(insp: Inspection, *, faded: bool = False) -> list[Any]:
     ]
 
 
-def _frame(ax: Any, pos: dict[int, np.ndarray], circular: bool) -> None:
+def _frame(ax: Any, pos: dict[int, np.ndarray], circular: bool, insp: Inspection) -> None:
     xy = np.array(list(pos.values()))
     pad = 0.62 if circular else 0.25
+    n = len(pos)
+    if circular and n > 16:  # radial labels: room for the longest one (about 5.4 pt per character at 9 pt)
+        pts_per_unit = _graph_figsize(n)[1] * 72 * 0.85 / 3.24
+        longest = max(len(_label(insp, s)) for s in pos)
+        pad = max(pad, 0.12 + (longest * 5.4 + 20) / pts_per_unit)
     ax.set_xlim(xy[:, 0].min() - pad, xy[:, 0].max() + pad)
     ax.set_ylim(xy[:, 1].min() - pad, xy[:, 1].max() + pad)
     ax.set_aspect("equal")
@@ -368,7 +426,7 @@ def plot_transition_graph(
         sizes = _draw_nodes(ax, insp, pos)
         _draw_edges(ax, insp, pos, sizes)
         _draw_labels(ax, insp, pos, circular, sizes)
-        _frame(ax, pos, circular)
+        _frame(ax, pos, circular, insp)
         top = int(np.argmax(insp.pagerank))
         leg = side.legend(
             handles=_node_legend(insp) + _edge_legend(insp),
@@ -389,7 +447,8 @@ def plot_transition_graph(
             0.0,
             textwrap.fill(
                 f"Edges: row-normalised G = α·H + (1−α)·E, each part drawn where its probability > "
-                f"{insp.threshold:g}; self-transitions are not drawn. i → j and j → i are separate arcs; "
+                f"{insp.threshold:g}; ↺p by a label: the state is kept with probability p (self-transition). "
+                "i\u00a0→\u00a0j and j\u00a0→\u00a0i are separate arcs; "
                 "the arrowhead marks the target.",
                 44,
             ),
@@ -483,8 +542,9 @@ def plot_counterexamples(
                 connectionstyle="arc3,rad=-0.18",
                 min_target_margin=6,
             )
-        _draw_labels(ax, insp, pos, circular, sizes)
-        _frame(ax, pos, circular)
+        rings = {s: math.sqrt(ring[s] * 1.5 + 450) for s in {*sources, *targets}}
+        _draw_labels(ax, insp, pos, circular, sizes, rings)
+        _frame(ax, pos, circular, insp)
         handles = []
         if sources:
             handles.append(
@@ -557,8 +617,10 @@ def _conditions_text(insp: Inspection) -> str:
         head = f"{cond.name}: {'holds' if cond.outcome else 'fails'}"
         if cond.pairs:
             what = "missing paths" if cond.kind == "missing paths" else "no exit in E"
-            body = ", ".join(f"({s}, {format_ids(t)})" for s, t in cond.pairs.items())
-            head += f" — {what}:\n" + textwrap.fill(body, 44, initial_indent="  ", subsequent_indent="  ")
+            items = [f"  ({s}, {format_ids(t)})" for s, t in cond.pairs.items()]
+            if len(items) > 8:
+                items = [*items[:7], f"  … and {len(items) - 7} more (see Table 2)"]
+            head += f" — {what}:\n" + "\n".join(textwrap.fill(i, 46, subsequent_indent="    ") for i in items)
         parts.append(head)
     static = format_ids(insp.static, "s") if insp.static else "∅"
     parts.append(textwrap.fill(f"S_static = {static}", 46))

@@ -107,7 +107,8 @@ INSPECT_PICTURES: tuple[tuple[str, str, str], ...] = (
         "transition_graph",
         "Transition graph of G under the policy",
         "Nodes are local states, area ∝ PageRank of G = αH + (1−α)E; green desired, blue transitional, grey "
-        "no information, octagon = static, purple ring = blind spot. Solid blue edges: transitions the "
+        "no information, octagon = static, purple ring = blind spot; ↺p by a label: the state is kept "
+        "with probability p. Solid blue edges: transitions the "
         "robot's own actions cause (α·H); dashed orange: those the environment causes ((1−α)·E); width ∝ "
         "probability, only those above the threshold.",
     ),
