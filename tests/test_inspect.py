@@ -257,3 +257,19 @@ def test_summary_page_shows_the_pictures_with_captions_and_links(tmp_path: Path)
     assert "area ∝ PageRank" in text  # the caption says how to read it
     # The inspect pictures are not mistaken for paper figures.
     assert text.count("inspect/policy_heatmap.png") == 3  # the picture, its file link and the link text
+
+
+def test_baseline_change_is_fig10s_delta_for_the_random_policy(tmp_path: Path) -> None:
+    from swarmkit.model2 import mean_random_policy
+    from swarmkit.policy import read_policy
+    from swarmkit.verify import pagerank_analysis
+
+    f = table2a_files(tmp_path)
+    base = tmp_path / "random.yaml"
+    write_policy(base, Policy("A", mean_random_policy(8, 1)))
+    insp = inspect_files(
+        "A", policy_path=f["policy"], model2_path=f["model2"], desired_path=f["desired"], baseline_path=base
+    )
+    model = TransitionModel.load(f["model2"])
+    fig10 = pagerank_analysis(model, None, read_policy(f["policy"]), [1, 2, 3, 4, 5])
+    np.testing.assert_allclose(insp.pagerank - insp.pagerank_baseline, fig10.delta, atol=1e-12)
