@@ -100,7 +100,40 @@ def case_outputs(case):
         f"{RESULTS}/{case}/verification.md",
         f"{RESULTS}/{case}/verification.json",
         f"{RESULTS}/{case}/policy_pr.yaml",
+    ] + inspect_outputs(case)
+
+
+#: The pictures of `swarmkit inspect` (inspect.smk): a PNG and a PDF each, in results/<case>/inspect/.
+INSPECT_PICTURES = ("policy_heatmap", "transition_graph", "counterexamples")
+
+
+def inspect_outputs(case):
+    """The policy and its transition graph as pictures (PNG, PDF) and the graph as DOT."""
+    return [f"{RESULTS}/{case}/inspect/{name}.{ext}" for name in INSPECT_PICTURES for ext in ("png", "pdf")] + [
+        f"{RESULTS}/{case}/inspect/transition_graph.dot"
     ]
+
+
+#: Per-case edge thresholds when the config gives none: A's robots rarely leave a state (its transitions are
+#: small), C's environment graph is dense (at 0.02 it has about 450 edges).
+INSPECT_THRESHOLDS = {"A": 0.01, "B1": 0.02, "B2": 0.02, "C": 0.05}
+
+
+def inspect_threshold(case):
+    """The config's `inspect.threshold` (a number for every case, or a mapping case -> number)."""
+    value = config.get("inspect", {}).get("threshold", INSPECT_THRESHOLDS)
+    if isinstance(value, dict):
+        return value.get(case, INSPECT_THRESHOLDS.get(case, 0.02))
+    return value
+
+
+def inspect_output(name, subcategory):
+    return report(
+        f"{RESULTS}/{{case}}/inspect/{name}.png",
+        caption=f"../report/inspect_{name}.rst",
+        category="{case}",
+        subcategory=f"Inspect: {subcategory}",
+    )
 
 
 #: Figures that need the evolutions (the "Simulation-based" series and Fig. 11).
@@ -118,7 +151,7 @@ def standalone_outputs(case):
         f"{RESULTS}/{case}/benchmark/pr.parquet",
         f"{RESULTS}/{case}/benchmark/pr_paper.parquet",
         f"{RESULTS}/{case}/benchmark/random.parquet",
-    ]
+    ] + inspect_outputs(case)
 
 
 def all_case_outputs(cases):
