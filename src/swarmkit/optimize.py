@@ -175,12 +175,11 @@ def optimize_policy(
         )
     # Pinned genes hold the training policy's values, which decode to exactly its rows (0.5 -> 0.5 for one
     # action; a uniform row -> the uniform row, also after the epsilon mix).
-    pin_genes = np.array([s * m + k for s in pinned for k in range(m)], dtype=np.int64)
-    pin_values = initial[pinned].reshape(-1) if pinned else np.empty(0)
+    pins = [(s * m + k, float(initial[s, k])) for s in pinned for k in range(m)]
 
     def evaluate(pop: list[ga.Individual]) -> np.ndarray:
         for ind in pop:
-            for g, v in zip(pin_genes.tolist(), pin_values.tolist(), strict=True):
+            for g, v in pins:
                 ind[g] = v
         fit = ev.genomes(np.array(pop, dtype=np.float64))
         for ind, f in zip(pop, fit, strict=True):
