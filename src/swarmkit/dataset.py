@@ -274,6 +274,7 @@ def simulate_dataset(
     threads: int | None = None,
     progress: bool = True,
     batch_runs: int | None = None,
+    engine: str = "numba",
 ) -> Path:
     """Simulate a dataset (or one shard of it) and write runs/log/transitions.parquet into ``out``.
 
@@ -289,10 +290,14 @@ def simulate_dataset(
         root_seed: the root of every run's seed.
         shard: ``(i, k)``: write only shard i of k (run indices :func:`shard_range`); None: the whole set.
         out: the folder to write (created if needed).
-        threads: numba worker threads for the engine (None: numba's default).
+        threads: numba worker threads for the engine (None: numba's default); with ``engine="pymunk"``
+            the number of worker processes (None: one per CPU).
         progress: a tqdm progress bar over runs on stderr.
         batch_runs: runs per engine call (default :data:`BATCH_RUNS`; bounded memory; never changes the
             result).
+        engine: ``"numba"`` (the batched engine) or ``"pymunk"`` (rigid discs, :mod:`swarmkit.sim.rigid`);
+            recorded in the config (as ``engine``) only when it is not the default, so that numba datasets
+            are the same files as before the choice existed.
 
     Every argument is checked before anything is written; on any error no table file is left in ``out``.
     """
@@ -305,6 +310,9 @@ def simulate_dataset(
     batch_runs = int(batch_runs or BATCH_RUNS)
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
         raise SwarmkitError(f"threads {threads!r}: expected an integer >= 1")
+    from swarmkit.sim import check_engine
+
+    check_engine(engine)
     policy_source = str(policy)
     fixed_policy = None if policy_source == "random" else read_policy(policy, study).matrix
     run_ids = shard_range(n_runs, *shard) if shard is not None else range(n_runs)
@@ -330,12 +338,14 @@ def simulate_dataset(
         "policy": policy_source,
         "root_seed": int(root_seed),
     }
+    if engine != "numba":
+        config["engine"] = engine
     from tqdm import tqdm
 
-    from swarmkit.sim.engine import simulate
+    from swarmkit.sim import simulate
 
     with (
-        _set_threads(threads),
+        _set_threads(threads if engine == "numba" else None),
         _dataset_writers(out_dir, config, shard) as writers,
         tqdm(
             total=len(run_ids),
@@ -356,7 +366,9 @@ def simulate_dataset(
                 root_seed=int(root_seed),
                 arenas=arenas,
             )
-            result = simulate(study, [p.spec for p in planned], duration)
+            result = simulate(
+                study, [p.spec for p in planned], duration, engine=engine, processes=threads
+            )
             tables = result_tables(
                 result,
                 planned,

@@ -25,6 +25,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="root seed (default 0)")
     parser.add_argument("--shard", default=None, metavar="I/K", help="write only shard I (0-based) of K")
     parser.add_argument("--out", required=True, help="output folder")
+    parser.add_argument(
+        "--engine",
+        default="numba",
+        choices=("numba", "pymunk"),
+        help="numba (point robots, the original's physics; default) or pymunk (rigid discs)",
+    )
     add_threads_argument(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
@@ -45,5 +51,6 @@ def run(args: argparse.Namespace) -> int:
         out=args.out,
         threads=args.threads,
         progress=not args.no_progress,
+        engine=args.engine,
     )
     return 0
