@@ -288,6 +288,7 @@ class RigidRun:
             space.add(body, disc)
             bodies.append(body)
         self._space = space
+        self._bodies = bodies
         self._pb = pb
         self._fields_get = pb.BodyFields.BODY_ID | pb.BodyFields.POSITION | pb.BodyFields.VELOCITY
         self._fields_set = pb.BodyFields.VELOCITY
@@ -316,37 +317,60 @@ class RigidRun:
         """Run ``n_steps`` more steps (None: to the end; never past the end)."""
         remaining = self.n_steps - self.step
         todo = remaining if n_steps is None else min(int(n_steps), remaining)
-        pb = self._pb
-        space = self._space
-        F, I, RS = self._F, self._I, self._RS
-        n = self.n
         for _ in range(max(todo, 0)):
             stepno = self.step + 1
-            K.control_step(
-                stepno, self._ctrl, self._oriented, self._params, self._yaw, n, F, I, RS, self._stats,
-                self._counts, self._rng, self._policy, self._walls, self._n_walls, self._gm, self._cptr,
-                self._cidx, self._sbox, self._reach, self._food, self._taken, self._n_food, self._pend,
-                self._wi, self._wf, self._U, self._cell,
-            )
-            command_velocities(n, F, self._U, self._rec_of, self._vel, A_MAX)
-            pb.set_space_bodies(space, self._fields_set, self._set_buf)
-            for _ in range(SUBSTEPS):
-                space.step(K.DT / SUBSTEPS)
-            self._get_buf.clear()
-            pb.get_space_bodies(space, self._fields_get, self._get_buf)
-            rec = np.frombuffer(self._get_buf.float_buf(), dtype=np.float64)
-            self.wall_contacts += read_back(
-                n, F, I, rec, self._rec_of, self._walls, self._n_walls, self._gm, self._cptr, self._cidx,
-                ROBOT_RADIUS + CONTACT_TOL,
-            )
+            self._control(stepno)
+            self._move()
             self.step = stepno
             if self._log and stepno % K.LOG_EVERY == 0:
                 smp = stepno // K.LOG_EVERY - 1
                 if smp < self._n_samples:
                     log_sample(
-                        smp, self._ctrl, self._params, n, F, I, RS, self._parent, self._wi[2],
-                        self._lx, self._ly, self._lh, self._ls, self._lf,
+                        smp, self._ctrl, self._params, self.n, self._F, self._I, self._RS, self._parent,
+                        self._wi[2], self._lx, self._ly, self._lh, self._ls, self._lf,
                     )
+
+    def _control(self, stepno: int) -> None:
+        """Every robot's controller for step ``stepno`` (the numba engine's): commands into ``_U``."""
+        K.control_step(
+            stepno, self._ctrl, self._oriented, self._params, self._yaw, self.n, self._F, self._I, self._RS,
+            self._stats, self._counts, self._rng, self._policy, self._walls, self._n_walls, self._gm,
+            self._cptr, self._cidx, self._sbox, self._reach, self._food, self._taken, self._n_food,
+            self._pend, self._wi, self._wf, self._U, self._cell,
+        )
+
+    def _move(self) -> None:
+        """One 0.05 s step of the physics under the commands in ``_U`` (ux, uy, dpsi per robot)."""
+        pb = self._pb
+        command_velocities(self.n, self._F, self._U, self._rec_of, self._vel, A_MAX)
+        pb.set_space_bodies(self._space, self._fields_set, self._set_buf)
+        for _ in range(SUBSTEPS):
+            self._space.step(K.DT / SUBSTEPS)
+        self._get_buf.clear()
+        pb.get_space_bodies(self._space, self._fields_get, self._get_buf)
+        rec = np.frombuffer(self._get_buf.float_buf(), dtype=np.float64)
+        self.wall_contacts += read_back(
+            self.n, self._F, self._I, rec, self._rec_of, self._walls, self._n_walls, self._gm, self._cptr,
+            self._cidx, ROBOT_RADIUS + CONTACT_TOL,
+        )
+
+    def place(self, x: Any, y: Any, heading: Any = None) -> None:
+        """Put the first len(x) robots at (x, y) at rest (and turn them to ``heading``): for tests."""
+        m = len(x)
+        for i in range(m):
+            self._F[K.F_X, i] = float(x[i])
+            self._F[K.F_Y, i] = float(y[i])
+            self._F[K.F_VX, i] = 0.0
+            self._F[K.F_VY, i] = 0.0
+            if heading is not None:
+                self._F[K.F_PSI, i] = float(heading[i])
+            self._bodies[i].position = (float(x[i]), float(y[i]))
+            self._bodies[i].velocity = (0.0, 0.0)
+
+    def overlaps(self) -> tuple[float, float]:
+        """(largest robot-robot, largest robot-wall) overlap of the discs now [m]; 0 when none."""
+        rr, rw = overlaps(self._F[K.F_X], self._F[K.F_Y], self.n, ROBOT_RADIUS, self._walls, self._n_walls)
+        return float(rr), float(rw)
 
     def positions(self) -> np.ndarray:
         """The robots' current positions, (n, 2)."""
