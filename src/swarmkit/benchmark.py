@@ -52,14 +52,21 @@ def benchmark_policies(
     series: str,
     arena: str = "square20",
     progress: bool = True,
+    engine: str = "numba",
+    processes: int | None = None,
 ) -> pd.DataFrame:
     """Simulate every policy ``runs_per_policy`` times; one row per (run, logged time).
 
     Run ``j`` of the series (policy ``j // runs_per_policy``) uses the seed
-    ``run_seed(root_seed, case, "benchmark/<series>", j)``.
+    ``run_seed(root_seed, case, "benchmark/<series>", j)``, whichever the ``engine`` (``numba`` or
+    ``pymunk``, :func:`swarmkit.sim.simulate`; ``processes`` is the pymunk engine's worker count): a series
+    under both engines starts from the same spawns, so the engines are compared run by run.
     """
+    from swarmkit.sim import check_engine, simulate
     from swarmkit.sim.arenas import make_arena
-    from swarmkit.sim.engine import RunSpec, simulate
+    from swarmkit.sim.engine import RunSpec
+
+    check_engine(engine)
 
     if runs_per_policy < 1:
         raise SwarmkitError(f"runs per policy must be >= 1, got {runs_per_policy}")
@@ -83,7 +90,7 @@ def benchmark_policies(
             specs.append(
                 RunSpec(n_robots=n_robots, policy=policies[j // runs_per_policy], arena=arena_obj, seed=seq)
             )
-        result = simulate(case, specs, duration)
+        result = simulate(case, specs, duration, engine=engine, processes=processes)
         n_samples = result.log_time.size
         idx = np.asarray(indices, dtype=np.int32)
         frames.append(

@@ -22,6 +22,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--duration", type=float, default=None, help="simulated time T [s] (default: case's)")
     parser.add_argument("--arena", default="square20", help="square20 | square10 | random | wall file")
     parser.add_argument("--seed", type=int, default=0, help="root seed")
+    parser.add_argument(
+        "--engine", default="numba", choices=("numba", "pymunk"), help="simulation engine (default numba)"
+    )
     add_threads_argument(parser)
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     parser.add_argument("--out", required=True, help="output Parquet file")
@@ -52,6 +55,8 @@ def run(args: argparse.Namespace) -> int:
         series=series,
         arena=args.arena,
         progress=not args.no_progress,
+        engine=args.engine,
+        processes=args.threads,
     )
     config = {
         "case": case.name,
@@ -65,5 +70,7 @@ def run(args: argparse.Namespace) -> int:
         "seed": args.seed,
         "params": dict(case.params),
     }
+    if args.engine != "numba":
+        config["engine"] = args.engine
     write_benchmark(args.out, table, config=config)
     return 0
