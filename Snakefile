@@ -24,6 +24,7 @@ include: "workflow/rules/optimize.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/evolve.smk"
 include: "workflow/rules/figures.smk"
+include: "workflow/rules/sim2sim.smk"
 
 
 localrules:
@@ -37,6 +38,7 @@ rule reproduce_paper:
     input:
         all_case_outputs(CASES),
         f"{RESULTS}/index.md",
+        [f"{RESULTS}/sim2sim.csv"] if "vs4" in config["datasets"] else [],
     output:
         touch("reproduce-paper"),
 

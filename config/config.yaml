@@ -19,12 +19,15 @@ case_overrides:
   B2: {}
   C: {}
 
-# The four datasets of every case (paper: 500 training runs; VS1-VS3 100 runs each).
+# The datasets of every case (paper: 500 training runs; VS1-VS3 100 runs each). VS4 (not in the paper): the
+# training set's settings under the pymunk engine (rigid discs), for the sim-to-sim products
+# (workflow/rules/sim2sim.smk); leave it out to skip them.
 datasets:
   train: {runs: 500, arena: square20, shards: 4}
   vs1: {runs: 100, arena: square20, shards: 1}
   vs2: {runs: 100, arena: square10, shards: 1}
   vs3: {runs: 100, arena: random, shards: 1}
+  vs4: {runs: 100, arena: square20, shards: 1, engine: pymunk}
 
 # Model 1 (micro-macro network). hidden/lr default to the paper's Table 1 per case.
 model1:

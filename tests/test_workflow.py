@@ -57,6 +57,8 @@ def test_dry_run_builds_the_whole_dag(tmp_path: Path) -> None:
     out = res.stdout + res.stderr
     for rule in ("simulate_shard", "train_model1", "optimize_policy", "verify_policy", "evolve", "summary"):
         assert rule in out
+    for rule in ("simulate_shard_pymunk", "model1_curve_pymunk", "benchmark_pymunk", "sim2sim_case"):
+        assert rule in out  # VS4 and the sim-to-sim products
 
 
 @pytest.mark.parametrize(
@@ -96,9 +98,22 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
         expected += [
             results / case / name for name in ("verification.md", "verification.json", "policy_pr.yaml")
         ]
+        # VS4 (pymunk) and the sim-to-sim products
+        expected += [results / case / "data" / "vs4" / f"{t}.parquet" for t in ("runs", "log", "transitions")]
+        expected += [results / case / "model1" / "curve_vs4.csv", results / case / "sim2sim.csv"]
+        expected += [results / case / "figures" / f"sim2sim_box.{ext}" for ext in ("png", "pdf")]
+        stems = ("pr", "random", "evolved")
+        expected += [results / case / "benchmark" / f"pymunk_{s}.parquet" for s in stems]
+    expected.append(results / "sim2sim.csv")
     missing = [str(p.relative_to(tmp_path)) for p in expected if not p.is_file() or p.stat().st_size == 0]
     assert not missing, f"missing or empty outputs: {missing}"
     index = (results / "index.md").read_text()
     for case in CASES:
         assert f"{case}/figures/fig4_learning_curve.png" in index
     assert "| P 1 |" in (results / "A" / "verification.md").read_text()
+    import pandas as pd
+
+    table = pd.read_csv(results / "sim2sim.csv")
+    assert set(table["case"]) == set(CASES) and set(table["engine"]) == {"numba", "pymunk"}
+    assert set(table["series"]) == {"PR-based", "Random", "Simulation-based"}
+    assert "VS4, pymunk" in set(pd.read_csv(results / "A" / "model1" / "curve_vs4.csv")["set"])

@@ -213,3 +213,18 @@ def write_sim2sim(path: str | os.PathLike[str], table: pd.DataFrame) -> Path:
     with atomic_path(path) as tmp:
         table.to_csv(tmp, index=False, float_format="%.6g")
     return Path(path)
+
+
+def combine_sim2sim(paths: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
+    """Sim-to-sim tables (CSV, :func:`sim2sim_table`'s columns) of several cases, concatenated in order."""
+    frames = []
+    for path in paths:
+        try:
+            df = pd.read_csv(path)
+        except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+            raise SwarmkitError(f"{path}: not a readable sim-to-sim table ({exc})") from None
+        missing = [c for c in SIM2SIM_COLUMNS if c not in df.columns]
+        if missing:
+            raise SwarmkitError(f"{path}: sim-to-sim table lacks column(s) {', '.join(missing)}")
+        frames.append(df[list(SIM2SIM_COLUMNS)])
+    return pd.concat(frames, ignore_index=True)

@@ -30,7 +30,7 @@ if _unknown:
 for _c in config.get("case_overrides", {}):
     if _c not in KNOWN_CASES:
         raise ValueError(f"config key 'case_overrides.{_c}': unknown case; expected one of {', '.join(KNOWN_CASES)}")
-DATASETS = ["train", "vs1", "vs2", "vs3"]
+DATASETS = ["train", "vs1", "vs2", "vs3"] + (["vs4"] if "vs4" in config["datasets"] else [])
 VALIDATION_SETS = ["vs1", "vs2", "vs3"]
 TABLES = ["runs", "log", "transitions"]
 #: Pairs of cases with the same local-state space whose Model 1 is cross-validated (paper Fig. 4).
@@ -94,13 +94,20 @@ FIGURES = {
 }
 
 
+def sim2sim_outputs(case):
+    """The sim-to-sim products of one case (workflow/rules/sim2sim.smk), when VS4 is configured."""
+    if "vs4" not in config["datasets"]:
+        return []
+    return [f"{RESULTS}/{case}/sim2sim.csv", figure(case, "sim2sim_box")]
+
+
 def case_outputs(case):
     """Every product of one case study."""
     return [figure(case, name) for name in FIGURES.values()] + [
         f"{RESULTS}/{case}/verification.md",
         f"{RESULTS}/{case}/verification.json",
         f"{RESULTS}/{case}/policy_pr.yaml",
-    ]
+    ] + sim2sim_outputs(case)
 
 
 #: Figures that need the evolutions (the "Simulation-based" series and Fig. 11).
@@ -136,6 +143,8 @@ def learning_curve_inputs(wildcards):
     curves = [f"{RESULTS}/{wildcards.case}/model1/learning_curve.csv"]
     if cross_case(wildcards.case):
         curves += [f"{RESULTS}/{wildcards.case}/model1/cross_{vs}.csv" for vs in VALIDATION_SETS]
+    if "vs4" in config["datasets"]:  # Model 1 on the pymunk validation set (workflow/rules/sim2sim.smk)
+        curves.append(f"{RESULTS}/{wildcards.case}/model1/curve_vs4.csv")
     return curves
 
 

@@ -14,6 +14,7 @@ $defs:
       runs: {type: integer, minimum: 1, description: number of simulation runs}
       arena: {type: string, minLength: 1, description: "square20 | square10 | random | path to a wall file"}
       shards: {type: integer, minimum: 1, default: 1, description: jobs the dataset is split into}
+      engine: {enum: [numba, pymunk], default: numba, description: "simulation engine (pymunk: rigid discs)"}
   case_override:
     type: object
     additionalProperties: false
@@ -45,6 +46,7 @@ properties:
       vs1: {$ref: "#/$defs/dataset"}
       vs2: {$ref: "#/$defs/dataset"}
       vs3: {$ref: "#/$defs/dataset"}
+      vs4: {$ref: "#/$defs/dataset", description: "sim-to-sim validation set (engine pymunk); optional"}
   model1:
     type: object
     additionalProperties: false

@@ -1,5 +1,6 @@
 """``swarmkit sim2sim``: the sim-to-sim table (CSV) and box plot of one case from benchmark tables of
-both engines (``swarmkit benchmark --engine numba|pymunk``; the engine is read from each file)."""
+both engines (``swarmkit benchmark --engine numba|pymunk``; the engine is read from each file), or with
+``--combine`` the tables of several cases in one CSV."""
 
 from __future__ import annotations
 
@@ -11,17 +12,30 @@ HELP = "sim-to-sim table (CSV) and box plot: the same policies' final fitness un
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("inputs", nargs="+", type=Path, metavar="BENCHMARK", help="benchmark Parquet files")
-    parser.add_argument("--case", required=True, help="case-study name")
+    parser.add_argument(
+        "inputs", nargs="+", type=Path, metavar="FILE", help="benchmark Parquet files (--combine: tables)"
+    )
+    parser.add_argument("--case", default=None, help="case-study name (required unless --combine)")
     parser.add_argument("--out", required=True, type=Path, help="output CSV table")
     parser.add_argument(
         "--figure", type=Path, default=None, help="also draw the box plot here (path without extension)"
     )
+    parser.add_argument(
+        "--combine", action="store_true", help="concatenate sim-to-sim tables (CSV) of several cases"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.sim2sim import sim2sim_table, write_sim2sim
+    from swarmkit.errors import SwarmkitError
+    from swarmkit.sim2sim import combine_sim2sim, sim2sim_table, write_sim2sim
 
+    if args.combine:
+        if args.figure is not None:
+            raise SwarmkitError("sim2sim --combine: --figure applies to one case's benchmark files only")
+        write_sim2sim(args.out, combine_sim2sim(args.inputs))
+        return 0
+    if not args.case:
+        raise SwarmkitError("sim2sim: --case is required (or --combine for tables of several cases)")
     write_sim2sim(args.out, sim2sim_table(args.case, args.inputs))
     if args.figure is not None:
         from swarmkit.plots.sim2sim import plot_sim2sim_box
