@@ -233,3 +233,15 @@ def test_simulate_command_with_pymunk(tmp_path) -> None:
     subprocess.run(cmd[:5] + ["--engine", "numba"] + cmd[7:-1] + [str(numba_out)], check=True)
     config = json.loads(pq.read_schema(numba_out / "runs.parquet").metadata[b"swarmkit.config"])
     assert "engine" not in config  # numba datasets are the files they were before the choice existed
+
+
+def test_bad_run_fails_before_any_worker_starts() -> None:
+    from swarmkit.errors import SwarmkitError
+
+    case = get_case("A")
+    good = _spec("A", 3)
+    bad = RunSpec(n_robots=3, policy=np.ones((8, 2)), arena=SQ20, seed=good.seed)
+    rigid._POOL.pop(7, None)
+    with pytest.raises(SwarmkitError, match=r"run 1: policy has shape \(8, 2\)"):
+        rigid.simulate(case, [good, bad], 5.0, processes=7)
+    assert 7 not in rigid._POOL

@@ -441,7 +441,7 @@ def simulate(
     """Simulate runs under pymunk and return a :class:`swarmkit.sim.engine.BatchResult` (same fields and
     padding as the numba engine's). Runs are spread over ``processes`` worker processes (None: one per
     CPU; 1: in this process); a run's result does not depend on the number."""
-    from swarmkit.sim.engine import STEPS_PER_SECOND, BatchResult
+    from swarmkit.sim.engine import STEPS_PER_SECOND, Batch, BatchResult
 
     runs = list(runs)
     if not runs:
@@ -454,9 +454,9 @@ def simulate(
     if processes == 1 or len(runs) == 1:
         parts = [_simulate_one(job) for job in jobs]
     else:
-        # validate everything here first, so a bad run fails with its message before any worker starts
-        for spec in runs:
-            RigidRun(case, spec, K.DT, log=False)
+        # validate everything here first (the numba Batch checks case, runs and duration), so that a bad run
+        # fails with its message before any worker starts
+        Batch(case, runs, duration, log=False)
         key = (case.name, dict(case.params))
         jobs = [(key, spec, duration, log) for spec in runs]
         parts = list(_pool(int(processes)).map(_simulate_one, jobs, chunksize=1))
@@ -476,10 +476,9 @@ def simulate(
         lh[r, :, :n] = p["log_heading"]
         ls[r, :, :n] = p["log_state"]
         lf[r] = p["log_fitness"]
-    n_steps = int(round(float(duration) * STEPS_PER_SECOND))
     return BatchResult(
         case=case.name,
-        duration=float(duration) if n_steps else 0.0,
+        duration=float(duration),
         n_robots=np.array([p["n"] for p in parts], np.int64),
         fitness=np.array([p["fitness"] for p in parts], np.float64),
         log_time=(np.arange(1, done + 1) * (K.LOG_EVERY / STEPS_PER_SECOND)).astype(np.float64),
