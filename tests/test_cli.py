@@ -8,7 +8,7 @@ from swarmkit.cli import build_parser, main
 
 STEPS = {
     "simulate", "combine", "policy", "animate", "train-model1", "evaluate-model1", "desired-states", "model2",
-    "optimize", "verify", "benchmark", "evolve", "figure", "summary",
+    "optimize", "verify", "benchmark", "evolve", "figure", "summary", "compare-engines", "sim2sim",
 }  # fmt: skip
 
 
