@@ -119,7 +119,8 @@ def test_same_seed_same_run(case_name: str) -> None:
     assert not np.array_equal(other.result()["log_x"], ra["log_x"])
 
 
-def test_results_independent_of_processes() -> None:
+def test_results_independent_of_processes(monkeypatch) -> None:
+    monkeypatch.setattr(rigid, "IN_PROCESS_WORK", 0)  # use the pool even for this small batch
     case = get_case("B2")
     specs = [_spec("B2", n, index=i) for i, n in enumerate([3, 9, 5])]
     one = rigid.simulate(case, specs, 5.0, processes=1)
@@ -235,13 +236,15 @@ def test_simulate_command_with_pymunk(tmp_path) -> None:
     assert "engine" not in config  # numba datasets are the files they were before the choice existed
 
 
-def test_bad_run_fails_before_any_worker_starts() -> None:
+def test_bad_run_fails_before_any_worker_starts(monkeypatch) -> None:
     from swarmkit.errors import SwarmkitError
 
     case = get_case("A")
     good = _spec("A", 3)
     bad = RunSpec(n_robots=3, policy=np.ones((8, 2)), arena=SQ20, seed=good.seed)
     rigid._POOL.pop(7, None)
-    with pytest.raises(SwarmkitError, match=r"run 1: policy has shape \(8, 2\)"):
-        rigid.simulate(case, [good, bad], 5.0, processes=7)
+    for work in (rigid.IN_PROCESS_WORK, 0):  # the in-process path and the pool's path
+        monkeypatch.setattr(rigid, "IN_PROCESS_WORK", work)
+        with pytest.raises(SwarmkitError, match=r"run 1: policy has shape \(8, 2\)"):
+            rigid.simulate(case, [good, bad], 5.0, processes=7)
     assert 7 not in rigid._POOL

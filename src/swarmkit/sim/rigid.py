@@ -68,6 +68,9 @@ CONTACT_TOL = 0.01
 COLLISION_SLOP = 0.001
 ITERATIONS = 10
 SUBSTEPS = 4
+#: Batches of fewer robot-steps than this run in this process whatever ``processes`` says: starting worker
+#: processes (imports, compiled-kernel loading) costs more than ~2 s of simulation. Results are the same.
+IN_PROCESS_WORK = 3e6
 #: The largest overlap (robot-robot or robot-wall) the tests accept [m].
 OVERLAP_TOL = 0.02
 
@@ -440,7 +443,8 @@ def simulate(
 ):
     """Simulate runs under pymunk and return a :class:`swarmkit.sim.engine.BatchResult` (same fields and
     padding as the numba engine's). Runs are spread over ``processes`` worker processes (None: one per
-    CPU; 1: in this process); a run's result does not depend on the number."""
+    CPU; 1, or a batch of fewer than :data:`IN_PROCESS_WORK` robot-steps: in this process); a run's result
+    does not depend on the number."""
     from swarmkit.sim.engine import STEPS_PER_SECOND, Batch, BatchResult
 
     runs = list(runs)
@@ -451,12 +455,16 @@ def simulate(
     if isinstance(processes, bool) or not isinstance(processes, int | np.integer) or processes < 1:
         raise SwarmkitError(f"processes={processes!r}: expected a whole number >= 1")
     jobs = [(case, spec, duration, log) for spec in runs]
-    if processes == 1 or len(runs) == 1:
+    try:
+        work = sum(int(spec.n_robots) for spec in runs) * float(duration) * STEPS_PER_SECOND
+    except (TypeError, ValueError, AttributeError):
+        work = math.inf  # let the validation below name the problem
+    # validate everything first (the numba Batch checks case, runs and duration, naming the run by its index
+    # here), so that a bad run fails with its message before any run or worker starts
+    Batch(case, runs, duration, log=False)
+    if processes == 1 or len(runs) == 1 or work < IN_PROCESS_WORK:
         parts = [_simulate_one(job) for job in jobs]
     else:
-        # validate everything here first (the numba Batch checks case, runs and duration), so that a bad run
-        # fails with its message before any worker starts
-        Batch(case, runs, duration, log=False)
         key = (case.name, dict(case.params))
         jobs = [(key, spec, duration, log) for spec in runs]
         parts = list(_pool(int(processes)).map(_simulate_one, jobs, chunksize=1))
