@@ -68,8 +68,9 @@ CONTACT_TOL = 0.01
 COLLISION_SLOP = 0.001
 ITERATIONS = 10
 SUBSTEPS = 4
-#: Batches of fewer robot-steps than this run in this process whatever ``processes`` says: starting worker
-#: processes (imports, compiled-kernel loading) costs more than ~2 s of simulation. Results are the same.
+#: Batches of fewer robot-steps than this run in this process whatever ``processes`` says, unless the worker
+#: pool is already running: starting worker processes (imports, compiled-kernel loading) costs more than
+#: ~2 s of simulation. Results are the same either way.
 IN_PROCESS_WORK = 3e6
 #: The largest overlap (robot-robot or robot-wall) the tests accept [m].
 OVERLAP_TOL = 0.02
@@ -462,7 +463,7 @@ def simulate(
     # validate everything first (the numba Batch checks case, runs and duration, naming the run by its index
     # here), so that a bad run fails with its message before any run or worker starts
     Batch(case, runs, duration, log=False)
-    if processes == 1 or len(runs) == 1 or work < IN_PROCESS_WORK:
+    if processes == 1 or len(runs) == 1 or (work < IN_PROCESS_WORK and int(processes) not in _POOL):
         parts = [_simulate_one(job) for job in jobs]
     else:
         key = (case.name, dict(case.params))
