@@ -11,7 +11,7 @@ datasets:
   vs1: {runs: 4, arena: square20, shards: 1}
   vs2: {runs: 4, arena: square10, shards: 1}
   vs3: {runs: 4, arena: random, shards: 1}
-  vs4: {runs: 2, arena: square20, shards: 1, engine: pymunk}
+  vs4: {runs: 4, arena: square20, shards: 1, engine: pymunk}
 model1:
   epochs: 1
   batch_size: 16
