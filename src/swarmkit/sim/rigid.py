@@ -29,7 +29,7 @@ Why this control scheme rather than a kinematic control body with pivot/gear joi
 max force), which would change every controller's free-motion response; the original's controllers were
 designed with, and learned on, the 0.5 s velocity lag. Driving the velocity by a bounded force reproduces
 that lag exactly and still lets the physics decide every contact; it also needs one body per robot instead
-of two bodies and two constraints. ``docs/fidelity.md`` (rows P1-P9) lists the differences.
+of two bodies and two constraints. ``docs/fidelity.md`` (rows E1-E10) lists the differences.
 
 Initial state: a run starts exactly as in the numba engine (same spawn positions and headings, same timer
 phases, same food; the RunSpec's ``spawn`` and ``engine`` streams), except that a spawn point whose disc
