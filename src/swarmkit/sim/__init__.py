@@ -1,6 +1,6 @@
 """The simulator: compiled, batched, deterministic (see DESIGN.md §2).
 
-Two engines run the same controllers (:func:`swarmkit.sim.kernels.control_step`):
+Two engines run the same controller code (:func:`swarmkit.sim.kernels.run_steps`):
 
 - ``numba`` (:mod:`swarmkit.sim.engine`): the original's world, point robots, lattice repulsion and the
   wall kill, many runs in lock-step in one compiled call;

@@ -511,247 +511,6 @@ def init_batch(ctrl, params, n_arr, F, I, RS, rng):
         init_run(ctrl, params, n_arr[r], F[r], I[r], RS[r], rng[r])
 
 
-# --- the controllers of one step (shared by both engines) ---------------------------------------
-@nb.njit(**_JIT)
-def control_step(
-    stepno,
-    ctrl,
-    oriented,
-    params,
-    yaw,
-    n,
-    F,
-    I,
-    RS,
-    stats,
-    counts,
-    rng,
-    policy,
-    walls,
-    n_walls,
-    gm,
-    cptr,
-    cidx,
-    sbox,
-    reach,
-    food,
-    taken,
-    n_food,
-    pend,
-    wi,
-    wf,
-    U,
-    cell,
-):
-    """The controllers of all robots of one run for step ``stepno``: sensing, decisions, wall probes and the
-    lattice term, from the positions and headings at the start of the step (``F``).
-
-    Writes each robot's commanded global velocity and heading change of the step to ``U[0:3, i]``
-    (ux, uy, dpsi) and its wall-grid cell list (:func:`cell_range`) to ``cell[0:2, i]``; C's nest change
-    and food grabs of the step are applied at the end (:data:`R_NEST`, ``food``). The physics reads neither,
-    so applying them before the motion is the same as after it. Work arrays: ``wi`` int64 (3, n) = neighbour
-    counts, sector codes, the x-sort order (kept between steps); ``wf`` float64 (4, n) = lattice x, y,
-    cos and sin of the heading; ``pend`` (2, max(n_food, 1)).
-
-    Shared by both engines (the numba engine's :func:`run_steps`, the pymunk engine), so that a case's
-    behaviour is written once. One call per step: array arguments are reference-counted per call, which per
-    robot would cost more than the physics.
-    """
-    X = F[F_X]
-    Y = F[F_Y]
-    PSI = F[F_PSI]
-    REF0 = F[F_REF0]
-    REF1 = F[F_REF1]
-    ST = I[I_ST]
-    TIMER = I[I_TIMER]
-    MOVING = I[I_MOVING]
-    CHOOSE = I[I_CHOOSE]
-    EXPLORE = I[I_EXPLORE]
-    HOLDS = I[I_HOLDS]
-    cnt = wi[0]
-    code = wi[1]
-    order = wi[2]
-    lgx = wf[0]
-    lgy = wf[1]
-    cs = wf[2]
-    sn = wf[3]
-    ns = policy.shape[0]
-    FOODX = food[0]
-    FOODY = food[1]
-    period = int(params[P_PERIOD])
-    speed = params[P_SPEED]
-    straight_after = params[P_STRAIGHT_AFTER]
-    dropout = params[P_FRONT_DROPOUT]
-    nest_r = params[P_NEST_RADIUS]
-    home_gain = params[P_HOME_GAIN]
-    rf2 = params[P_FOOD_RADIUS] * params[P_FOOD_RADIUS]
-    rturn = TURN_PROBE * _SQRT_HALF
-    if oriented:
-        for i in range(n):
-            cs[i] = math.cos(PSI[i])
-            sn[i] = math.sin(PSI[i])
-    if ctrl == CTRL_PFSM:
-        sense_pfsm(X, Y, cs, sn, n, cnt, lgx, lgy, code, order)
-    else:
-        sense_neighbours(X, Y, n, cnt, lgx, lgy, order)
-    nest0 = RS[R_NEST]
-    dn = 0.0
-    ngrab = 0
-    for i in range(n):
-        x = X[i]
-        y = Y[i]
-        c = cs[i]
-        s = sn[i]
-        a0, a1 = cell_range(x, y, gm, cptr)
-        t = TIMER[i]
-        ux = 0.0
-        uy = 0.0
-        dpsi = 0.0
-        if ctrl == CTRL_AGGREGATION:
-            kk = cnt[i]
-            st = kk if kk < ns else ns - 1
-            if st != ST[i] or t == 1:
-                decide_aggregation(i, st, kk >= ns, F, I, params, counts, stats, rng, policy)
-            TIMER[i] = timer_advance(t, period)
-            # wall_avoidance_bounce: probe 1.8 m along v_ref (+x when v_ref = 0: atan2(0, 0) = 0)
-            vx = REF0[i]
-            vy = REF1[i]
-            mag = math.sqrt(vx * vx + vy * vy)
-            if mag > 0.0:
-                ex = BOUNCE_PROBE * vx / mag
-                ey = BOUNCE_PROBE * vy / mag
-            else:
-                ex = BOUNCE_PROBE
-                ey = 0.0
-            hit = False
-            if a0 < 0:
-                hit = hits_wall(x, y, x + ex, y + ey, walls, n_walls)
-            else:  # probe (1.8 m) shorter than the cell list's reach: the list is exact
-                for kw in range(a0, a1):
-                    w = cidx[kw]
-                    if segments_intersect(
-                        x, y, x + ex, y + ey, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
-                    ):
-                        hit = True
-                        break
-            if hit:
-                theta = _TWO_PI * uniform(rng)
-                vx = mag * math.cos(theta)
-                vy = mag * math.sin(theta)
-                REF0[i] = vx
-                REF1[i] = vy
-                MOVING[i] = 0
-            ux = min(max(lgx[i] + vx, -PARTICLE_CLIP), PARTICLE_CLIP)
-            uy = min(max(lgy[i] + vy, -PARTICLE_CLIP), PARTICLE_CLIP)
-        else:
-            lbx = c * lgx[i] + s * lgy[i]
-            if ctrl == CTRL_PFSM:
-                st = pfsm_state(code[i], dropout, rng)
-                if st != ST[i] or t == 1:
-                    decide_pfsm(i, st, F, I, params, yaw, counts, stats, rng, policy)
-                if straight_after >= 0.0 and t > straight_after:
-                    REF1[i] = 0.0
-                TIMER[i] = timer_advance(t, period)
-                v = REF0[i] + lbx
-                w = REF1[i] + (c * lgy[i] - s * lgx[i])
-                MOVING[i] = 1
-            else:
-                r = math.sqrt(x * x + y * y)
-                home_w = 0.0
-                if CHOOSE[i] == 0 or EXPLORE[i] == 0 or HOLDS[i] != 0:
-                    home_w = home_gain * wrap_pi(math.atan2(-y, -x) - PSI[i])
-                if CHOOSE[i] == 0:
-                    REF0[i] = r
-                    REF1[i] = home_w
-                    if r < nest_r:
-                        decide_forage(i, nest0, F, I, params, counts, stats, rng, policy)
-                if EXPLORE[i] != 0:
-                    if t == 1:
-                        REF0[i] = speed
-                        REF1[i] = wrap_pi(params[P_YAW_STD] * normal(rng))
-                        dn -= params[P_EXPLORE_COST]
-                    if HOLDS[i] != 0:
-                        REF0[i] = r
-                        REF1[i] = home_w
-                        if r < nest_r:
-                            dn += 1.0
-                            HOLDS[i] = 0
-                            CHOOSE[i] = 0
-                            t = 1
-                    else:
-                        # branch-free pass first (vectorised; food is rarely in range), then the
-                        # ordered search for the first untaken item in list order
-                        near = 0
-                        for f in range(n_food):
-                            fdx = FOODX[f] - x
-                            fdy = FOODY[f] - y
-                            near += fdx * fdx + fdy * fdy < rf2
-                        if near > 0:
-                            for f in range(n_food):
-                                fdx = FOODX[f] - x
-                                fdy = FOODY[f] - y
-                                if fdx * fdx + fdy * fdy < rf2 and taken[f] != stepno:
-                                    HOLDS[i] = 1
-                                    taken[f] = stepno
-                                    px, py = respawn_food(rng, sbox, walls, n_walls, reach)
-                                    pend[0, f] = px
-                                    pend[1, f] = py
-                                    ngrab += 1
-                                    break
-                else:
-                    REF0[i] = r
-                    REF1[i] = home_w
-                    if t == 1:
-                        CHOOSE[i] = 0
-                    if r < nest_r:
-                        dn -= params[P_REST_COST]
-                TIMER[i] = timer_advance(t, period)
-                v = lbx + REF0[i]
-                w = REF1[i]
-            # wall_avoidance_turn: probes of 2.5 m at psi + 45 deg and psi - 45 deg
-            if a0 < 0 or a1 > a0:
-                lx1 = x + rturn * (c - s)
-                ly1 = y + rturn * (s + c)
-                lx2 = x + rturn * (c + s)
-                ly2 = y + rturn * (s - c)
-                hit = False
-                if a0 < 0:
-                    hit = hits_wall(x, y, lx1, ly1, walls, n_walls) or hits_wall(
-                        x, y, lx2, ly2, walls, n_walls
-                    )
-                else:  # probes (2.5 m) shorter than the cell list's reach: the list is exact
-                    for kw in range(a0, a1):
-                        wk = cidx[kw]
-                        wx0 = walls[wk, 0]
-                        wy0 = walls[wk, 1]
-                        wx1 = walls[wk, 2]
-                        wy1 = walls[wk, 3]
-                        if segments_intersect(x, y, lx1, ly1, wx0, wy0, wx1, wy1) or segments_intersect(
-                            x, y, lx2, ly2, wx0, wy0, wx1, wy1
-                        ):
-                            hit = True
-                            break
-                if hit:
-                    v = 0.0
-                    w = TURN_RATE
-            v = min(max(v, -ORIENTED_CLIP), ORIENTED_CLIP)
-            ux = v * c
-            uy = v * s
-            dpsi = w * DT
-        U[0, i] = ux
-        U[1, i] = uy
-        U[2, i] = dpsi
-        cell[0, i] = a0
-        cell[1, i] = a1
-    if ctrl == CTRL_FORAGE:
-        RS[R_NEST] = nest0 + dn
-        if ngrab > 0:
-            for f in range(n_food):
-                if taken[f] == stepno:
-                    FOODX[f] = pend[0, f]
-                    FOODY[f] = pend[1, f]
-
-
 # --- the step loop --------------------------------------------------------------------------------------
 @nb.njit(**_JIT)
 def run_steps(
@@ -785,71 +544,222 @@ def run_steps(
     lh,
     ls,
     lf,
+    external,
+    U,
 ):
     """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step.
 
-    Per step: :func:`control_step` senses all robots from the positions at the start of the step and runs
-    every controller; then each robot is integrated. The kinematics and the wall kill are written out here
-    rather than in a helper function: numba reference-counts the array arguments of non-trivial calls,
-    which per robot would cost more than the physics (measured ~50 ns per call).
+    Per step: sense all robots from the positions at the start of the step; then, robot by robot, run the
+    controller and (``external=False``, the numba engine) integrate it with the original's kinematics and
+    1 s look-ahead wall kill (original-simulator.md §1.3-1.4). Fusing the two loops is still a synchronous
+    update, because a controller reads only its own robot's state and the sensing results (C's nest level is
+    read as at the start of the step; its changes and food grabs are applied at the end of the step).
+
+    ``external=True`` (the pymunk engine, :mod:`swarmkit.sim.rigid`, one step per call, ``do_log=False``):
+    nothing moves; each robot's commanded global velocity and heading change of the step go to
+    ``U[0:3, i]`` (ux, uy, dpsi) for the other physics to apply. So both engines run this one controller
+    code: a case's behaviour is written once.
+
+    The per-robot code is written out here rather than in helper functions: numba reference-counts array
+    arguments of non-trivial calls, which cost more than the physics (measured ~50 ns per call).
     """
+    wi = np.zeros((3, n), np.int64)  # neighbour counts, sector codes, x-sort order (kept between steps)
+    wi[2] = np.arange(n)
+    wf = np.zeros((4, n))  # lattice x, y; cos and sin of the heading
+    wf[2] = 1.0
+    parent = np.empty(n, np.int64)
+    pend = np.empty((2, max(n_food, 1)))
     X = F[F_X]
     Y = F[F_Y]
     VX = F[F_VX]
     VY = F[F_VY]
     PSI = F[F_PSI]
+    REF0 = F[F_REF0]
+    REF1 = F[F_REF1]
     ST = I[I_ST]
+    TIMER = I[I_TIMER]
     MOVING = I[I_MOVING]
-    wi = np.zeros((3, n), np.int64)
-    wi[2] = np.arange(n)
-    wf = np.zeros((4, n))
-    wf[2] = 1.0
-    U = np.zeros((3, n))
-    cell = np.zeros((2, n), np.int64)
-    parent = np.empty(n, np.int64)
+    CHOOSE = I[I_CHOOSE]
+    EXPLORE = I[I_EXPLORE]
+    HOLDS = I[I_HOLDS]
+    cnt = wi[0]
+    code = wi[1]
     order = wi[2]
-    pend = np.empty((2, max(n_food, 1)))
+    lgx = wf[0]
+    lgy = wf[1]
+    cs = wf[2]
+    sn = wf[3]
+    ns = policy.shape[0]
+    FOODX = food[0]
+    FOODY = food[1]
+    period = int(params[P_PERIOD])
+    speed = params[P_SPEED]
+    straight_after = params[P_STRAIGHT_AFTER]
+    dropout = params[P_FRONT_DROPOUT]
+    nest_r = params[P_NEST_RADIUS]
+    home_gain = params[P_HOME_GAIN]
+    rf2 = params[P_FOOD_RADIUS] * params[P_FOOD_RADIUS]
+    rturn = TURN_PROBE * _SQRT_HALF
     rc2 = gm[G_RCHECK2]
     for k in range(n_do):
         stepno = step0 + k + 1
-        control_step(
-            stepno,
-            ctrl,
-            oriented,
-            params,
-            yaw,
-            n,
-            F,
-            I,
-            RS,
-            stats,
-            counts,
-            rng,
-            policy,
-            walls,
-            n_walls,
-            gm,
-            cptr,
-            cidx,
-            sbox,
-            reach,
-            food,
-            taken,
-            n_food,
-            pend,
-            wi,
-            wf,
-            U,
-            cell,
-        )
+        if oriented:
+            for i in range(n):
+                cs[i] = math.cos(PSI[i])
+                sn[i] = math.sin(PSI[i])
+        if ctrl == CTRL_PFSM:
+            sense_pfsm(X, Y, cs, sn, n, cnt, lgx, lgy, code, order)
+        else:
+            sense_neighbours(X, Y, n, cnt, lgx, lgy, order)
+        nest0 = RS[R_NEST]
+        dn = 0.0
+        ngrab = 0
         for i in range(n):
             x = X[i]
             y = Y[i]
-            a0 = cell[0, i]
-            a1 = cell[1, i]
-            ux = U[0, i]
-            uy = U[1, i]
-            dpsi = U[2, i]
+            c = cs[i]
+            s = sn[i]
+            a0, a1 = cell_range(x, y, gm, cptr)
+            t = TIMER[i]
+            ux = 0.0
+            uy = 0.0
+            dpsi = 0.0
+            if ctrl == CTRL_AGGREGATION:
+                kk = cnt[i]
+                st = kk if kk < ns else ns - 1
+                if st != ST[i] or t == 1:
+                    decide_aggregation(i, st, kk >= ns, F, I, params, counts, stats, rng, policy)
+                TIMER[i] = timer_advance(t, period)
+                # wall_avoidance_bounce: probe 1.8 m along v_ref (+x when v_ref = 0: atan2(0, 0) = 0)
+                vx = REF0[i]
+                vy = REF1[i]
+                mag = math.sqrt(vx * vx + vy * vy)
+                if mag > 0.0:
+                    ex = BOUNCE_PROBE * vx / mag
+                    ey = BOUNCE_PROBE * vy / mag
+                else:
+                    ex = BOUNCE_PROBE
+                    ey = 0.0
+                hit = False
+                if a0 < 0:
+                    hit = hits_wall(x, y, x + ex, y + ey, walls, n_walls)
+                else:  # probe (1.8 m) shorter than the cell list's reach: the list is exact
+                    for kw in range(a0, a1):
+                        w = cidx[kw]
+                        if segments_intersect(
+                            x, y, x + ex, y + ey, walls[w, 0], walls[w, 1], walls[w, 2], walls[w, 3]
+                        ):
+                            hit = True
+                            break
+                if hit:
+                    theta = _TWO_PI * uniform(rng)
+                    vx = mag * math.cos(theta)
+                    vy = mag * math.sin(theta)
+                    REF0[i] = vx
+                    REF1[i] = vy
+                    MOVING[i] = 0
+                ux = min(max(lgx[i] + vx, -PARTICLE_CLIP), PARTICLE_CLIP)
+                uy = min(max(lgy[i] + vy, -PARTICLE_CLIP), PARTICLE_CLIP)
+            else:
+                lbx = c * lgx[i] + s * lgy[i]
+                if ctrl == CTRL_PFSM:
+                    st = pfsm_state(code[i], dropout, rng)
+                    if st != ST[i] or t == 1:
+                        decide_pfsm(i, st, F, I, params, yaw, counts, stats, rng, policy)
+                    if straight_after >= 0.0 and t > straight_after:
+                        REF1[i] = 0.0
+                    TIMER[i] = timer_advance(t, period)
+                    v = REF0[i] + lbx
+                    w = REF1[i] + (c * lgy[i] - s * lgx[i])
+                    MOVING[i] = 1
+                else:
+                    r = math.sqrt(x * x + y * y)
+                    home_w = 0.0
+                    if CHOOSE[i] == 0 or EXPLORE[i] == 0 or HOLDS[i] != 0:
+                        home_w = home_gain * wrap_pi(math.atan2(-y, -x) - PSI[i])
+                    if CHOOSE[i] == 0:
+                        REF0[i] = r
+                        REF1[i] = home_w
+                        if r < nest_r:
+                            decide_forage(i, nest0, F, I, params, counts, stats, rng, policy)
+                    if EXPLORE[i] != 0:
+                        if t == 1:
+                            REF0[i] = speed
+                            REF1[i] = wrap_pi(params[P_YAW_STD] * normal(rng))
+                            dn -= params[P_EXPLORE_COST]
+                        if HOLDS[i] != 0:
+                            REF0[i] = r
+                            REF1[i] = home_w
+                            if r < nest_r:
+                                dn += 1.0
+                                HOLDS[i] = 0
+                                CHOOSE[i] = 0
+                                t = 1
+                        else:
+                            # branch-free pass first (vectorised; food is rarely in range), then the
+                            # ordered search for the first untaken item in list order
+                            near = 0
+                            for f in range(n_food):
+                                fdx = FOODX[f] - x
+                                fdy = FOODY[f] - y
+                                near += fdx * fdx + fdy * fdy < rf2
+                            if near > 0:
+                                for f in range(n_food):
+                                    fdx = FOODX[f] - x
+                                    fdy = FOODY[f] - y
+                                    if fdx * fdx + fdy * fdy < rf2 and taken[f] != stepno:
+                                        HOLDS[i] = 1
+                                        taken[f] = stepno
+                                        px, py = respawn_food(rng, sbox, walls, n_walls, reach)
+                                        pend[0, f] = px
+                                        pend[1, f] = py
+                                        ngrab += 1
+                                        break
+                    else:
+                        REF0[i] = r
+                        REF1[i] = home_w
+                        if t == 1:
+                            CHOOSE[i] = 0
+                        if r < nest_r:
+                            dn -= params[P_REST_COST]
+                    TIMER[i] = timer_advance(t, period)
+                    v = lbx + REF0[i]
+                    w = REF1[i]
+                # wall_avoidance_turn: probes of 2.5 m at psi + 45 deg and psi - 45 deg
+                if a0 < 0 or a1 > a0:
+                    lx1 = x + rturn * (c - s)
+                    ly1 = y + rturn * (s + c)
+                    lx2 = x + rturn * (c + s)
+                    ly2 = y + rturn * (s - c)
+                    hit = False
+                    if a0 < 0:
+                        hit = hits_wall(x, y, lx1, ly1, walls, n_walls) or hits_wall(
+                            x, y, lx2, ly2, walls, n_walls
+                        )
+                    else:  # probes (2.5 m) shorter than the cell list's reach: the list is exact
+                        for kw in range(a0, a1):
+                            wk = cidx[kw]
+                            wx0 = walls[wk, 0]
+                            wy0 = walls[wk, 1]
+                            wx1 = walls[wk, 2]
+                            wy1 = walls[wk, 3]
+                            if segments_intersect(x, y, lx1, ly1, wx0, wy0, wx1, wy1) or segments_intersect(
+                                x, y, lx2, ly2, wx0, wy0, wx1, wy1
+                            ):
+                                hit = True
+                                break
+                    if hit:
+                        v = 0.0
+                        w = TURN_RATE
+                v = min(max(v, -ORIENTED_CLIP), ORIENTED_CLIP)
+                ux = v * c
+                uy = v * s
+                dpsi = w * DT
+            if external:  # another engine integrates the commands (swarmkit.sim.rigid)
+                U[0, i] = ux
+                U[1, i] = uy
+                U[2, i] = dpsi
+                continue
             # kinematics (original-simulator.md §1.3) and the 1 s look-ahead wall kill (§1.4.2)
             vx = VX[i]
             vy = VY[i]
@@ -887,6 +797,13 @@ def run_steps(
                 VX[i] = vxn
                 VY[i] = vyn
                 PSI[i] += dpsi
+        if ctrl == CTRL_FORAGE:
+            RS[R_NEST] = nest0 + dn
+            if ngrab > 0:
+                for f in range(n_food):
+                    if taken[f] == stepno:
+                        FOODX[f] = pend[0, f]
+                        FOODY[f] = pend[1, f]
         if do_log and stepno % LOG_EVERY == 0:
             smp = stepno // LOG_EVERY - 1
             if smp < lx.shape[0]:
@@ -932,6 +849,7 @@ def advance_batch(
     lf,
 ):
     """Advance every run of a batch by ``n_do`` steps; runs are independent, so ``prange`` over runs."""
+    no_u = np.zeros((3, 0))
     for r in nb.prange(n_arr.shape[0]):
         run_steps(
             n_do,
@@ -964,4 +882,6 @@ def advance_batch(
             lh[r],
             ls[r],
             lf[r],
+            False,
+            no_u,
         )

@@ -5,9 +5,9 @@ apart only by the controllers' soft lattice repulsion, and a "kill" that freezes
 of motion would cross a wall (``original-simulator.md`` §1.3-§1.4). This engine keeps everything a robot
 *decides* and replaces what the world *does*:
 
-- the same controllers: every step calls :func:`swarmkit.sim.kernels.control_step`, the function the
-  numba engine calls (sensing ranges and sectors, decisions, timers, wall probes, the lattice term, C's
-  nest and food), so a case's behaviour is written once;
+- the same controllers: every step calls :func:`swarmkit.sim.kernels.run_steps` with ``external=True``,
+  the function the numba engine runs (sensing ranges and sectors, decisions, timers, wall probes, the
+  lattice term, C's nest and food), so a case's behaviour is written once;
 - robots are rigid discs of radius :data:`ROBOT_RADIUS` (0.2 m: the disc the original draws for a robot,
   ``scale`` in its ``conf/parameters.xml``; its physics never used a body), walls static segments;
   contacts (robot-robot and robot-wall) are solved by pymunk (Chipmunk2D) instead of being allowed
@@ -262,15 +262,9 @@ class RigidRun:
             self._F[K.F_X, :n], self._F[K.F_Y, :n], spec.arena, self._walls[:nw],
             run_streams(_fresh(spec.seed))["spawn"],
         )
-        # work arrays of control_step
-        self._wi = np.zeros((3, n), np.int64)
-        self._wi[2] = np.arange(n)
-        self._wf = np.zeros((4, n))
-        self._wf[2] = 1.0
-        self._U = np.zeros((3, n))
-        self._cell = np.zeros((2, n), np.int64)
-        self._pend = np.empty((2, max(self._n_food, 1)))
+        self._U = np.zeros((3, n))  # the controllers' commands of a step: ux, uy, dpsi per robot
         self._parent = np.empty(n, np.int64)
+        self._order = np.arange(n)
         self.wall_contacts = 0
 
         space = pymunk.Space()
@@ -331,16 +325,16 @@ class RigidRun:
                 if smp < self._n_samples:
                     log_sample(
                         smp, self._ctrl, self._params, self.n, self._F, self._I, self._RS, self._parent,
-                        self._wi[2], self._lx, self._ly, self._lh, self._ls, self._lf,
+                        self._order, self._lx, self._ly, self._lh, self._ls, self._lf,
                     )
 
     def _control(self, stepno: int) -> None:
-        """Every robot's controller for step ``stepno`` (the numba engine's): commands into ``_U``."""
-        K.control_step(
-            stepno, self._ctrl, self._oriented, self._params, self._yaw, self.n, self._F, self._I, self._RS,
-            self._stats, self._counts, self._rng, self._policy, self._walls, self._n_walls, self._gm,
-            self._cptr, self._cidx, self._sbox, self._reach, self._food, self._taken, self._n_food,
-            self._pend, self._wi, self._wf, self._U, self._cell,
+        """Every robot's controller for step ``stepno`` (the numba engine's code): commands into ``_U``."""
+        K.run_steps(
+            1, stepno - 1, self._ctrl, self._oriented, self._params, self._yaw, self.n, self._F, self._I,
+            self._RS, self._stats, self._counts, self._rng, self._policy, self._walls, self._n_walls,
+            self._gm, self._cptr, self._cidx, self._sbox, self._reach, self._food, self._taken, self._n_food,
+            False, self._lx, self._ly, self._lh, self._ls, self._lf, True, self._U,
         )
 
     def _move(self) -> None:
