@@ -26,6 +26,7 @@ include: "workflow/rules/evolve.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/inspect.smk"
 include: "workflow/rules/reproduction.smk"
+include: "workflow/rules/sim2sim.smk"
 
 
 localrules:
@@ -42,6 +43,7 @@ rule reproduce_paper:
         all_case_outputs(CASES),
         f"{RESULTS}/index.md",
         f"{RESULTS}/reproduction.md",
+        [f"{RESULTS}/sim2sim.csv"] if "vs4" in config["datasets"] else [],
     output:
         touch("reproduce-paper"),
 

@@ -60,6 +60,8 @@ def test_dry_run_builds_the_whole_dag(tmp_path: Path) -> None:
     for rule in ("simulate_shard", "train_model1", "optimize_policy", "verify_policy", "evolve", "summary"):
         assert rule in out
     assert "inspect_policy" in out
+    for rule in ("simulate_shard_pymunk", "model1_curve_pymunk", "benchmark_pymunk", "sim2sim_case"):
+        assert rule in out  # VS4 and the sim-to-sim products
 
 
 @pytest.mark.parametrize(
@@ -110,6 +112,13 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
         for pic in INSPECT:
             expected += [results / case / "inspect" / f"{pic}.{ext}" for ext in ("png", "pdf")]
         expected.append(results / case / "inspect" / "transition_graph.dot")
+        # VS4 (pymunk) and the sim-to-sim products
+        expected += [results / case / "data" / "vs4" / f"{t}.parquet" for t in ("runs", "log", "transitions")]
+        expected += [results / case / "model1" / "curve_vs4.csv", results / case / "sim2sim.csv"]
+        expected += [results / case / "figures" / f"sim2sim_box.{ext}" for ext in ("png", "pdf")]
+        stems = ("pr", "random", "evolved")
+        expected += [results / case / "benchmark" / f"pymunk_{s}.parquet" for s in stems]
+    expected.append(results / "sim2sim.csv")
     missing = [str(p.relative_to(tmp_path)) for p in expected if not p.is_file() or p.stat().st_size == 0]
     assert not missing, f"missing or empty outputs: {missing}"
     index = (results / "index.md").read_text()
@@ -123,3 +132,9 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
 
     series = set(read_benchmark(results / "B1" / "benchmark" / "pr_paper.parquet")["series"])
     assert series == {"PR-based (paper's method)"}
+    import pandas as pd
+
+    table = pd.read_csv(results / "sim2sim.csv")
+    assert set(table["case"]) == set(CASES) and set(table["engine"]) == {"numba", "pymunk"}
+    assert set(table["series"]) == {"PR-based", "Random", "Simulation-based"}
+    assert "VS4, pymunk" in set(pd.read_csv(results / "A" / "model1" / "curve_vs4.csv")["set"])

@@ -544,15 +544,31 @@ def run_steps(
     lh,
     ls,
     lf,
+    external,
+    U,
 ):
     """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step.
 
     Per step: sense all robots from the positions at the start of the step; then, robot by robot, run the
-    controller and integrate. Fusing the two loops is still a synchronous update, because a controller reads
-    only its own robot's state and the sensing results (C's nest level is read as at the start of the step).
+    controller and (``external=False``, the numba engine) integrate it with the original's kinematics and
+    1 s look-ahead wall kill (original-simulator.md §1.3-1.4). Fusing the two loops is still a synchronous
+    update, because a controller reads only its own robot's state and the sensing results (C's nest level is
+    read as at the start of the step; its changes and food grabs are applied at the end of the step).
+
+    ``external=True`` (the pymunk engine, :mod:`swarmkit.sim.rigid`, one step per call, ``do_log=False``):
+    nothing moves; each robot's commanded global velocity and heading change of the step go to
+    ``U[0:3, i]`` (ux, uy, dpsi) for the other physics to apply. So both engines run this one controller
+    code: a case's behaviour is written once.
+
     The per-robot code is written out here rather than in helper functions: numba reference-counts array
     arguments of non-trivial calls, which cost more than the physics (measured ~50 ns per call).
     """
+    wi = np.zeros((3, n), np.int64)  # neighbour counts, sector codes, x-sort order (kept between steps)
+    wi[2] = np.arange(n)
+    wf = np.zeros((4, n))  # lattice x, y; cos and sin of the heading
+    wf[2] = 1.0
+    parent = np.empty(n, np.int64)
+    pend = np.empty((2, max(n_food, 1)))
     X = F[F_X]
     Y = F[F_Y]
     VX = F[F_VX]
@@ -566,18 +582,16 @@ def run_steps(
     CHOOSE = I[I_CHOOSE]
     EXPLORE = I[I_EXPLORE]
     HOLDS = I[I_HOLDS]
+    cnt = wi[0]
+    code = wi[1]
+    order = wi[2]
+    lgx = wf[0]
+    lgy = wf[1]
+    cs = wf[2]
+    sn = wf[3]
     ns = policy.shape[0]
-    cnt = np.zeros(n, np.int64)
-    code = np.zeros(n, np.int64)
-    lgx = np.zeros(n)
-    lgy = np.zeros(n)
-    cs = np.ones(n)
-    sn = np.zeros(n)
-    parent = np.empty(n, np.int64)
-    order = np.arange(n)
     FOODX = food[0]
     FOODY = food[1]
-    pend = np.empty((2, max(n_food, 1)))
     period = int(params[P_PERIOD])
     speed = params[P_SPEED]
     straight_after = params[P_STRAIGHT_AFTER]
@@ -585,8 +599,8 @@ def run_steps(
     nest_r = params[P_NEST_RADIUS]
     home_gain = params[P_HOME_GAIN]
     rf2 = params[P_FOOD_RADIUS] * params[P_FOOD_RADIUS]
-    rc2 = gm[G_RCHECK2]
     rturn = TURN_PROBE * _SQRT_HALF
+    rc2 = gm[G_RCHECK2]
     for k in range(n_do):
         stepno = step0 + k + 1
         if oriented:
@@ -741,6 +755,11 @@ def run_steps(
                 ux = v * c
                 uy = v * s
                 dpsi = w * DT
+            if external:  # another engine integrates the commands (swarmkit.sim.rigid)
+                U[0, i] = ux
+                U[1, i] = uy
+                U[2, i] = dpsi
+                continue
             # kinematics (original-simulator.md §1.3) and the 1 s look-ahead wall kill (§1.4.2)
             vx = VX[i]
             vy = VY[i]
@@ -830,6 +849,7 @@ def advance_batch(
     lf,
 ):
     """Advance every run of a batch by ``n_do`` steps; runs are independent, so ``prange`` over runs."""
+    no_u = np.zeros((3, 0))
     for r in nb.prange(n_arr.shape[0]):
         run_steps(
             n_do,
@@ -862,4 +882,6 @@ def advance_batch(
             lh[r],
             ls[r],
             lf[r],
+            False,
+            no_u,
         )
