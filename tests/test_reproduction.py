@@ -157,3 +157,16 @@ def test_collect_reads_a_results_folder(tmp_path):
     assert got.benchmark_duration == 1.0
     with pytest.raises(SwarmkitError, match="does not exist"):
         collect(tmp_path / "missing", ["B1"])
+
+
+def test_sim2sim_rows_follow_the_pymunk_numbers():
+    r = CaseResults(
+        correlations={"VS1": s(0.98), "VS4": s(0.97)},
+        sim2sim={("pymunk", rep.PR): s(3.0, 0.4), ("pymunk", rep.RANDOM): s(1.2, 0.2)},
+    )
+    rows = by_claim(build_rows({"A": r}), "A")
+    assert rows["sim2sim"].verdict == rep.REPRODUCED
+    assert rows["vs4-correlation"].verdict == rep.REPRODUCED
+    r.sim2sim[("pymunk", rep.PR)] = s(1.0, 0.4)
+    assert by_claim(build_rows({"A": r}), "A")["sim2sim"].verdict == rep.NOT
+    assert by_claim(build_rows({"A": CaseResults()}), "A")["sim2sim"].verdict == rep.NOT_RUN

@@ -126,6 +126,7 @@ class CaseResults:
     evolution_early: dict[str, Sample] = field(default_factory=dict)  # variant -> early mean fitness per rep
     evolution_generations: int | None = None
     online: dict[str, Sample] = field(default_factory=dict)
+    sim2sim: dict[tuple[str, str], Sample] = field(default_factory=dict)  # (engine, series) -> F_g(T)
 
 
 # ---------------------------------------------------------------------- verdict rules (pure)
@@ -184,6 +185,7 @@ def build_rows(results: Mapping[str, CaseResults]) -> list[Row]:
         rows += _pagerank_rows(case, r)
         rows += _evolution_rows(case, r)
         rows += _online_rows(case, r)
+        rows += _sim2sim_rows(case, r)
     return rows
 
 
@@ -474,6 +476,30 @@ def _online_rows(case: str, r: CaseResults) -> list[Row]:
     return [Row("fig12", "Fig. 12", case, words, ours, PARTLY, FIDELITY["fig12"])]
 
 
+def _sim2sim_rows(case: str, r: CaseResults) -> list[Row]:
+    """Ours, beyond the paper: does the PR-based policy still beat random under the pymunk physics (VS4)?"""
+    words = "(ours) sim-to-sim: under a second physics (pymunk, rigid discs) PR-based still beats random"
+    pr, rnd = r.sim2sim.get(("pymunk", PR)), r.sim2sim.get(("pymunk", RANDOM))
+    rows = []
+    if "VS4" in r.correlations:
+        rows.append(
+            Row(
+                "vs4-correlation",
+                "Fig. 4",
+                case,
+                "(ours) Model 1 on VS4: the training set's settings simulated by pymunk",
+                f"VS4 {r.correlations['VS4']}",
+                REPRODUCED if r.correlations["VS4"].mean > 0 else NOT,
+                "E1–E10",
+            )
+        )
+    if pr is None or rnd is None:
+        return rows + [Row("sim2sim", "sim-to-sim", case, words, "—", NOT_RUN, "E1–E10")]
+    numba = r.sim2sim.get(("numba", PR))
+    ours = f"pymunk: PR-based {pr}; random {rnd}" + (f" (numba PR-based {numba})" if numba else "")
+    return rows + [Row("sim2sim", "sim-to-sim", case, words, ours, beats(pr, rnd), "E1–E10")]
+
+
 # ---------------------------------------------------------------------- reading results
 def collect(results_dir: str | os.PathLike[str], cases: Sequence[str]) -> dict[str, CaseResults]:
     """The numbers of each case from a results folder (whatever exists; absent parts stay empty)."""
@@ -530,6 +556,18 @@ def _collect_case(d: Path) -> CaseResults:
             float(df.loc[~des, "pagerank_train"].sum()),
             float(df.loc[~des, "pagerank_opt"].sum()),
         )
+    sim2sim = d / "sim2sim.csv"
+    if sim2sim.is_file():
+        for row in pd.read_csv(sim2sim).itertuples():
+            r.sim2sim[(str(row.engine), str(row.series))] = Sample(
+                float(row.mean), float(row.std), int(row.n_runs)
+            )
+    curve = d / "model1" / "curve_vs4.csv"
+    if curve.is_file() and "VS4" not in r.correlations:
+        c = pd.read_csv(curve)
+        if {"mean", "std", "n_runs"} <= set(c.columns) and len(c):
+            last = c.iloc[-1]
+            r.correlations["VS4"] = Sample(float(last["mean"]), float(last["std"]), int(last["n_runs"]))
     logbooks = sorted((d / "evolution").glob("*.csv")) if (d / "evolution").is_dir() else []
     if logbooks:
         frames = [pd.read_csv(p) for p in logbooks]
