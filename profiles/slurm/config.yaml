@@ -1,24 +1,52 @@
-# SLURM profile: `snakemake --profile profiles/slurm reproduce-paper`
-# Needs `pip install snakemake-executor-plugin-slurm` (the `cluster` extra: pip install -e ".[cluster]").
+# SLURM profile (README "On a cluster"):
+#
+#   pip install -e ".[cluster]"                    # snakemake-executor-plugin-slurm
+#   snakemake --workflow-profile profiles/slurm reproduce-paper
+#
+# Use it as the *workflow* profile, as above: it then replaces profiles/default (local runs). With
+# `--profile profiles/slurm` Snakemake still loads profiles/default as the workflow profile, and its
+# settings win key by key: its default-resources would replace these (no runtime: jobs without --time).
+# Site settings from your own global profile (`--profile ~/my-site`, partition, account...) combine
+# with this one.
+#
+# Partition and account: the profile names neither, so jobs go where `sbatch` sends them by default: the
+# cluster's default partition and your default account, or SBATCH_PARTITION / SBATCH_ACCOUNT when they
+# are set in your environment (sbatch reads them itself). To name them here instead, add
+# `slurm_partition: ...` and `slurm_account: ...` under default-resources.
 executor: slurm
-jobs: 100                 # concurrent SLURM jobs
+jobs: 100                     # SLURM jobs queued or running at once
+# The most CPUs any one SLURM job asks for: rules' threads and grouped jobs (below) are capped to it, so no
+# job asks for more than a node offers. Every rule uses at most 2 threads; on nodes with more CPUs, raise it
+# (`--cores 16`) to let a group job run several simulation shards side by side.
+cores: 2
 rerun-incomplete: true
-latency-wait: 60
-retries: 1
+keep-going: true              # a failed job does not stop the independent ones; rerun to retry it
+retries: 1                    # a job killed by SLURM (node failure, preemption) is resubmitted once
+latency-wait: 60              # shared file systems can show outputs late
+show-failed-logs: true
+# SLURM's own logs (job stdout/stderr) of failed jobs: results/slurm-logs/rule_<rule>/<wildcards>/<jobid>.log
+# (the rules' logs are in results/<case>/logs/ as in a local run).
+slurm-logdir: results/slurm-logs
+# The executor reads job states with `sacct` (SLURM accounting); it polls after this many seconds and then
+# less often while nothing finishes (up to 180 s).
+slurm-init-seconds-before-status-checks: 40
+# Every job's runtime (minutes, sbatch --time) and memory (MB, sbatch --mem); rules that need more declare
+# it (simulate_shard, combine_dataset, train_model1, evolve) or get it below. threads become
+# --cpus-per-task.
 default-resources:
-  slurm_partition: "compute"     # change to your cluster's partition
-  slurm_account: ""              # set if your cluster needs one
-  runtime: 30                    # minutes
-  mem_mb: 2000
-  cpus_per_task: 1
-# Simulation shards are short: group them so one SLURM job runs several (per-job overhead is seconds on SLURM).
+  runtime: 30
+  mem_mb: 1000
+set-resources:
+  train_model1:
+    runtime: 120
+  evolve:
+    runtime: 240
+  optimize_policy:
+    runtime: 60
+# Simulation shards are short: a group job runs 4 of them (as many side by side as `cores` allows, the
+# rest after), which saves SLURM scheduling rounds. Its request is the widest layer's CPUs and memory and
+# the sum of the layers' runtimes.
 groups:
   simulate_shard: sim
 group-components:
-  sim: 8
-set-resources:
-  train_model1:
-    runtime: 60
-    mem_mb: 4000
-  optimize_policy:
-    runtime: 30
+  sim: 4

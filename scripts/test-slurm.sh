@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# `make test-slurm`: the SLURM profile end to end on a real single-node SLURM cluster on this machine.
+#
+#   1. starts the local cluster (scripts/slurm-local.sh start; as root; installs Debian packages if missing)
+#   2. runs the tiny configuration twice in a scratch directory, from copies of the workflow:
+#        local/  snakemake -j2 reproduce-paper --configfile config/test.yaml
+#        slurm/  snakemake --workflow-profile profiles/slurm reproduce-paper --configfile config/test.yaml
+#   3. checks that the SLURM run left nothing to do, and that both results/ trees hold the same files with
+#      byte-identical datasets, models, policies and reports (scripts/compare-results.py)
+#   4. stops the cluster, unless it was already up before.
+#
+# Environment: SNAKEMAKE (the snakemake to use; default: the one on PATH), SCRATCH (default: a new
+# directory under /tmp, removed on success), STATUS_SECONDS (first status check after submitting, passed to
+# --slurm-init-seconds-before-status-checks; default 5 here, the profile's 40 is for shared clusters).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+REPO=$(pwd)
+SNAKEMAKE=${SNAKEMAKE:-snakemake}
+STATUS_SECONDS=${STATUS_SECONDS:-5}
+die() { echo "test-slurm: error: $*" >&2; exit 1; }
+command -v "$SNAKEMAKE" >/dev/null || die "no $SNAKEMAKE on PATH (run 'make setup' first)"
+"$SNAKEMAKE" --help 2>/dev/null | grep -q -- --slurm-logdir ||
+    die "snakemake-executor-plugin-slurm is not installed (pip install -e '.[cluster]')"
+
+was_up=0
+scripts/slurm-local.sh status >/dev/null 2>&1 && was_up=1
+scripts/slurm-local.sh start
+if [[ $was_up -eq 0 ]]; then trap 'scripts/slurm-local.sh stop' EXIT; fi
+
+if [[ -z ${SCRATCH:-} ]]; then
+    SCRATCH=$(mktemp -d /tmp/swarmkit-test-slurm.XXXXXX)
+    remove_scratch=1
+else
+    remove_scratch=0
+fi
+echo "test-slurm: scratch directory $SCRATCH"
+for run in local slurm; do
+    rm -rf "${SCRATCH:?}/$run"
+    mkdir -p "$SCRATCH/$run"
+    cp -r "$REPO/Snakefile" "$REPO/workflow" "$REPO/config" "$REPO/profiles" "$SCRATCH/$run/"
+done
+
+SECONDS=0
+(cd "$SCRATCH/local" && "$SNAKEMAKE" -j2 reproduce-paper --configfile config/test.yaml --quiet) \
+    >"$SCRATCH/local.log" 2>&1 || { tail -n 50 "$SCRATCH/local.log"; echo "test-slurm: the local run failed (log: $SCRATCH/local.log)" >&2; exit 1; }
+echo "test-slurm: local -j2 run: ${SECONDS} s"
+
+SECONDS=0
+(cd "$SCRATCH/slurm" && "$SNAKEMAKE" --workflow-profile profiles/slurm reproduce-paper --configfile config/test.yaml \
+    --slurm-init-seconds-before-status-checks "$STATUS_SECONDS") \
+    >"$SCRATCH/slurm.log" 2>&1 || { tail -n 80 "$SCRATCH/slurm.log"; echo "test-slurm: the SLURM run failed (log: $SCRATCH/slurm.log)" >&2; exit 1; }
+echo "test-slurm: SLURM run: ${SECONDS} s, $(grep -c 'has been submitted with SLURM jobid' "$SCRATCH/slurm.log") SLURM jobs"
+
+# Nothing may be left to do, and the two runs must agree.
+(cd "$SCRATCH/slurm" && "$SNAKEMAKE" --workflow-profile profiles/slurm -n reproduce-paper --configfile config/test.yaml) \
+    >"$SCRATCH/dryrun.log" 2>&1
+grep -q "Nothing to be done" "$SCRATCH/dryrun.log" ||
+    { cat "$SCRATCH/dryrun.log"; echo "test-slurm: the SLURM run left jobs to do" >&2; exit 1; }
+python3 scripts/compare-results.py "$SCRATCH/local/results" "$SCRATCH/slurm/results"
+if [[ $remove_scratch -eq 1 ]]; then rm -rf "$SCRATCH"; fi
+echo "test-slurm: OK"
