@@ -1,13 +1,15 @@
 # Two entry points for a fresh machine (see README.md):
 #   make reproduce   set up .venv and run the main job (snakemake -j2 reproduce-paper, config/config.yaml)
 #   make test        set up .venv and run the test suite
+#   make test-slurm  the SLURM profile end to end on a local single-node SLURM cluster (root, Debian; README
+#                    "On a cluster")
 VENV ?= .venv
 PY := $(VENV)/bin/python
 # torch first: on the project's machines this pin takes a local CPU build; elsewhere it comes from the registry.
 TORCH_SPEC ?= torch==2.13.0
 JOBS ?= 2
 
-.PHONY: setup test test-all reproduce tiny lint bench clean
+.PHONY: setup test test-all test-slurm reproduce tiny lint bench clean
 
 setup: $(VENV)/.installed
 
@@ -23,6 +25,15 @@ test: setup
 
 test-all: setup
 	$(VENV)/bin/pytest -m ""
+
+$(VENV)/.installed-cluster: $(VENV)/.installed
+	$(PY) -m pip install --quiet -e ".[test,cluster]"
+	touch $@
+
+# Starts scripts/slurm-local.sh (installs Debian's SLURM packages if missing), runs the tiny configuration
+# locally and through profiles/slurm, compares the results, stops the cluster.
+test-slurm: $(VENV)/.installed-cluster
+	PATH=$(abspath $(VENV))/bin:$$PATH SNAKEMAKE=$(abspath $(VENV))/bin/snakemake scripts/test-slurm.sh
 
 reproduce: setup
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) reproduce-paper

@@ -43,10 +43,21 @@ set-resources:
     runtime: 240
   optimize_policy:
     runtime: 60
-# Simulation shards are short: a group job runs 4 of them (as many side by side as `cores` allows, the
-# rest after), which saves SLURM scheduling rounds. Its request is the widest layer's CPUs and memory and
-# the sum of the layers' runtimes.
+# Short jobs are grouped, to save SLURM scheduling rounds and Snakemake's start-up in each job (seconds):
+# a "data" job makes 4 datasets (their simulation shards, then combine_dataset), a "figures" job 8 figures.
+# A group job runs its jobs side by side as far as `cores` allows and the rest after; it asks for the
+# widest layer's CPUs and memory and the sum of the layers' runtimes.
 groups:
-  simulate_shard: sim
+  simulate_shard: data
+  combine_dataset: data
+  fig4_learning_curve: figures
+  fig5_prediction: figures
+  fig6_model_convergence: figures
+  fig7_benchmark_box: figures
+  fig8_benchmark_curves: figures
+  fig9_pagerank_original: figures
+  fig10_pagerank_change: figures
+  fig11_evolution: figures
 group-components:
-  sim: 4
+  data: 4
+  figures: 8
