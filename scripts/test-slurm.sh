@@ -40,22 +40,26 @@ for run in local slurm; do
     cp -r "$REPO/Snakefile" "$REPO/workflow" "$REPO/config" "$REPO/profiles" "$SCRATCH/$run/"
 done
 
+# The two runs go side by side: the SLURM run mostly waits (job start-up, status polls), the local one fills
+# the gaps.
 SECONDS=0
-(cd "$SCRATCH/local" && "$SNAKEMAKE" -j2 reproduce-paper --configfile config/test.yaml --quiet) \
-    >"$SCRATCH/local.log" 2>&1 || { tail -n 50 "$SCRATCH/local.log"; echo "test-slurm: the local run failed (log: $SCRATCH/local.log)" >&2; exit 1; }
-echo "test-slurm: local -j2 run: ${SECONDS} s"
-
-SECONDS=0
+(cd "$SCRATCH/local" && exec "$SNAKEMAKE" -j2 reproduce-paper --configfile config/test.yaml) \
+    >"$SCRATCH/local.log" 2>&1 &
+local_pid=$!
 (cd "$SCRATCH/slurm" && "$SNAKEMAKE" --workflow-profile profiles/slurm reproduce-paper --configfile config/test.yaml \
-    --slurm-init-seconds-before-status-checks "$STATUS_SECONDS") \
-    >"$SCRATCH/slurm.log" 2>&1 || { tail -n 80 "$SCRATCH/slurm.log"; echo "test-slurm: the SLURM run failed (log: $SCRATCH/slurm.log)" >&2; exit 1; }
+    --slurm-init-seconds-before-status-checks "$STATUS_SECONDS") >"$SCRATCH/slurm.log" 2>&1 ||
+    { tail -n 80 "$SCRATCH/slurm.log"; kill "$local_pid" 2>/dev/null; die "the SLURM run failed (log: $SCRATCH/slurm.log)"; }
 echo "test-slurm: SLURM run: ${SECONDS} s, $(grep -c 'has been submitted with SLURM jobid' "$SCRATCH/slurm.log") SLURM jobs"
+local_rc=0
+wait "$local_pid" || local_rc=$?
+[[ $local_rc -eq 0 ]] || { tail -n 50 "$SCRATCH/local.log"; die "the local run failed (log: $SCRATCH/local.log)"; }
+echo "test-slurm: local -j2 run done ($(grep -m1 -o 'Elapsed time: [0-9:.]*' "$SCRATCH/local.log"))"
 
 # Nothing may be left to do, and the two runs must agree.
 (cd "$SCRATCH/slurm" && "$SNAKEMAKE" --workflow-profile profiles/slurm -n reproduce-paper --configfile config/test.yaml) \
     >"$SCRATCH/dryrun.log" 2>&1
 grep -q "Nothing to be done" "$SCRATCH/dryrun.log" ||
-    { cat "$SCRATCH/dryrun.log"; echo "test-slurm: the SLURM run left jobs to do" >&2; exit 1; }
-python3 scripts/compare-results.py "$SCRATCH/local/results" "$SCRATCH/slurm/results"
+    { cat "$SCRATCH/dryrun.log"; die "the SLURM run left jobs to do"; }
+"${PYTHON:-python3}" scripts/compare-results.py "$SCRATCH/local/results" "$SCRATCH/slurm/results"
 if [[ $remove_scratch -eq 1 ]]; then rm -rf "$SCRATCH"; fi
 echo "test-slurm: OK"
