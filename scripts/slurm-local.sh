@@ -70,12 +70,12 @@ wait_for() {  # seconds description command...: poll until the command succeeds
     return 1
 }
 
-write_atomic() {  # path mode: stdin to path, atomically
+write_atomic() {  # path mode: stdin to path, atomically; an identical file is left untouched
     local path=$1 mode=$2 tmp
     tmp=$(mktemp "$path.XXXXXX")
     cat >"$tmp"
     chmod "$mode" "$tmp"
-    mv -f "$tmp" "$path"
+    if cmp -s "$tmp" "$path"; then rm -f "$tmp"; else mv -f "$tmp" "$path"; fi
 }
 
 check_ours() {  # refuse to overwrite a configuration that someone else wrote
