@@ -28,7 +28,9 @@ show-failed-logs: true
 # (the rules' logs are in results/<case>/logs/ as in a local run).
 slurm-logdir: results/slurm-logs
 # The executor reads job states with `sacct` (SLURM accounting); it polls after this many seconds and then
-# less often while nothing finishes (up to 180 s).
+# less often while nothing finishes (up to 180 s). A job cancelled with scancel ("CANCELLED by <uid>" in
+# sacct) is not recognised by plugin 2.8.0 and waited for forever: see README "On a cluster"
+# (--slurm-status-command squeue, or stop, unlock and rerun).
 slurm-init-seconds-before-status-checks: 40
 # Every job's runtime (minutes, sbatch --time) and memory (MB, sbatch --mem); rules that need more declare
 # it (simulate_shard, combine_dataset, train_model1, evolve) or get it below. threads become
