@@ -101,9 +101,13 @@ install_packages() {
         die "missing ${missing[*]} and no apt-get to install them (this script needs Debian or Ubuntu)"
     say "installing Debian packages: ${PACKAGES[*]}"
     export DEBIAN_FRONTEND=noninteractive
-    apt-get update -qq || die "apt-get update failed"
-    apt-get install -y -qq --no-install-recommends "${PACKAGES[@]}" >/dev/null ||
-        die "apt-get install ${PACKAGES[*]} failed"
+    local log
+    log=$(mktemp /tmp/slurm-local-apt.XXXXXX.log)
+    if ! { apt-get update && apt-get install -y --no-install-recommends "${PACKAGES[@]}"; } >"$log" 2>&1; then
+        tail -n 20 "$log" >&2
+        die "installing ${PACKAGES[*]} failed (full output: $log)"
+    fi
+    rm -f "$log"
 }
 
 write_config() {
