@@ -278,7 +278,7 @@ start() {
 
 stop() {
     local name pid i
-    [[ -f $STARTED ]] || { say "nothing to stop (this script started nothing)"; return 0; }
+    if [[ ! -s $STARTED ]]; then say "nothing to stop (no daemon started by this script runs)"; return 0; fi
     for name in slurmd slurmctld slurmdbd mariadbd munged; do
         pid=$(our_pid "$name") || { forget "$name"; continue; }
         kill "$pid" 2>/dev/null || true
