@@ -60,7 +60,7 @@ def test_dry_run_builds_the_whole_dag(tmp_path: Path) -> None:
     for rule in ("simulate_shard", "train_model1", "optimize_policy", "verify_policy", "evolve", "summary"):
         assert rule in out
     assert "inspect_policy" in out
-    for rule in ("simulate_shard_pymunk", "model1_curve_pymunk", "benchmark_pymunk", "sim2sim_case"):
+    for rule in ("model1_curve_pymunk", "benchmark_pymunk", "sim2sim_case"):
         assert rule in out  # VS4 and the sim-to-sim products
 
 

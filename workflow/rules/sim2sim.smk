@@ -14,37 +14,6 @@ if "evolution" in config:
     SIM2SIM_SERIES["evolved"] = "Simulation-based"
 
 
-ruleorder: simulate_shard_pymunk > simulate_shard
-
-
-rule simulate_shard_pymunk:
-    """One shard of a dataset simulated with the pymunk engine (rigid discs), `threads` worker processes."""
-    output:
-        directory(f"{RESULTS}/{{case}}/data/{{dataset}}/shards/{{shard}}"),
-    log:
-        f"{RESULTS}/{{case}}/logs/simulate_{{dataset}}_{{shard}}.log",
-    wildcard_constraints:
-        dataset="|".join(PYMUNK_DATASETS) or "(?!)",
-    params:
-        runs=lambda w: dataset_setting(w.dataset, "runs"),
-        arena=lambda w: dataset_setting(w.dataset, "arena"),
-        k=lambda w: n_shards(w.dataset),
-        duration=lambda w: case_setting(w.case, "duration"),
-        max_robots=lambda w: case_setting(w.case, "train_max_robots"),
-        extra=lambda w: case_params_args(w.case),
-        seed=config["root_seed"],
-    threads: 2
-    resources:
-        mem_mb=2000,
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit simulate {wildcards.case} --engine pymunk --dataset {wildcards.dataset} --runs {params.runs}"
-        " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
-        " --policy random --seed {params.seed} --shard {wildcards.shard}/{params.k}"
-        " --threads {threads} --no-progress {params.extra} --out {output} 2> {log}"
-
-
 rule model1_curve_pymunk:
     """Model 1 (trained on the numba training set) on a pymunk dataset, over its training snapshots: the
     "VS4, pymunk" line of Fig. 4."""

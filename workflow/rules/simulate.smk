@@ -4,7 +4,8 @@
 
 
 rule simulate_shard:
-    """One shard of one dataset of one case: a contiguous block of run indices."""
+    """One shard of one dataset of one case: a contiguous block of run indices, simulated by the dataset's
+    engine (`datasets.<name>.engine`: numba, or pymunk for VS4; with pymunk, threads are worker processes)."""
     output:
         directory(f"{RESULTS}/{{case}}/data/{{dataset}}/shards/{{shard}}"),
     log:
@@ -16,6 +17,7 @@ rule simulate_shard:
         duration=lambda w: case_setting(w.case, "duration"),
         max_robots=lambda w: case_setting(w.case, "train_max_robots"),
         extra=lambda w: case_params_args(w.case),
+        engine=lambda w: dataset_setting(w.dataset, "engine", "numba"),
         seed=config["root_seed"],
     threads: 2
     resources:
@@ -23,7 +25,8 @@ rule simulate_shard:
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit simulate {wildcards.case} --dataset {wildcards.dataset} --runs {params.runs}"
+        "swarmkit simulate {wildcards.case} --engine {params.engine} --dataset {wildcards.dataset}"
+        " --runs {params.runs}"
         " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
         " --policy random --seed {params.seed} --shard {wildcards.shard}/{params.k}"
         " --threads {threads} --no-progress {params.extra} --out {output} 2> {log}"
