@@ -370,46 +370,27 @@ def _benchmark_rows(case: str, r: CaseResults) -> list[Row]:
         rows.append(Row("fig7-pr-vs-evolved", "Figs. 7–8", case, words, ours, verdict, fid))
     ref = PAPER_REFERENCE.get(case)
     if ref is not None:
-        series = EVOLVED if ref[0] == "evolved" else PR
-        words = f"{ref[0]} policy: F_g ≈ {ref[1]:g} at t = 200 s"
+        who, level = ref
+        series = EVOLVED if who == "evolved" else PR
+        words = f"{who} policy: F_g ≈ {level:g} at t = 200 s"
         if series in b:
-            rows.append(
-                Row(
-                    f"fig8-{ref[0]}-level",
-                    "Fig. 8",
-                    case,
-                    words,
-                    f"{series} {b[series]}{where}",
-                    reaches(b[series], ref[1]),
-                    fid,
-                )
-            )
-            if series == EVOLVED and PR in b:
-                rows.append(
-                    Row(
-                        "fig8-pr-level",
-                        "Fig. 8",
-                        case,
-                        f"PR-based ≈ evolved ≈ {ref[1]:g}",
-                        f"PR-based {b[PR]}{where}",
-                        reaches(b[PR], ref[1]),
-                        fid,
-                    )
-                )
-        elif series == EVOLVED and PR in b:
+            ours, verdict = f"{series} {b[series]}{where}", reaches(b[series], level)
+        else:
+            ours, verdict = "—", NOT_RUN
+        rows.append(Row(f"fig8-{who}-level", "Fig. 8", case, words, ours, verdict, fid))
+        if series == EVOLVED and PR in b:  # "PR-based ≈ evolved": the PR policy against the paper's level
+            note = "" if EVOLVED in b else " (no evolved policy)"
             rows.append(
                 Row(
                     "fig8-pr-level",
                     "Fig. 8",
                     case,
-                    f"PR-based ≈ evolved ≈ {ref[1]:g}",
-                    f"PR-based {b[PR]}{where} (no evolved policy)",
-                    reaches(b[PR], ref[1]),
+                    f"PR-based ≈ evolved ≈ {level:g}",
+                    f"PR-based {b[PR]}{where}{note}",
+                    reaches(b[PR], level),
                     fid,
                 )
             )
-        else:
-            rows.append(Row(f"fig8-{ref[0]}-level", "Fig. 8", case, words, "—", NOT_RUN, fid))
     if case == "C":
         rows.append(
             Row(
