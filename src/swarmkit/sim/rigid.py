@@ -2,7 +2,7 @@
 
 The numba engine (:mod:`swarmkit.sim.engine`) is the original's world: point robots that can overlap, kept
 apart only by the controllers' soft lattice repulsion, and a "kill" that freezes a robot whose next second
-of motion would cross a wall (``original-simulator.md`` §1.3-§1.4). This engine keeps everything a robot
+of motion would cross a wall (docs/fidelity.md, rows S1 and E1-E10). This engine keeps everything a robot
 *decides* and replaces what the world *does*:
 
 - the same controllers: every step calls :func:`swarmkit.sim.kernels.run_steps` with ``external=True``,
