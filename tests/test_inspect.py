@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import table2a
 
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
@@ -115,23 +116,14 @@ def test_dot_file_parses_back_with_the_same_edges(tmp_path: Path) -> None:
 # ---------------------------------------------------------------------- the command, on a hand-built case A
 def table2a_files(tmp_path: Path, *, blind: list[int] | None = None) -> dict[str, Path]:
     """Model 2, policy and desired file of Table 2A's situation (s1..s4 static, s0 misses s3..s5)."""
-    c = np.zeros((2, 8, 8), dtype=np.int64)
-    moves = [(0, 0, 10), (0, 1, 5), (0, 2, 1), (1, 0, 3), (1, 2, 2), (2, 1, 2), (2, 3, 1), (3, 2, 1)]
-    moves += [(3, 4, 1), (4, 3, 1), (4, 5, 1), (5, 4, 1), (5, 3, 1), (5, 0, 1)]
-    env = [(0, 0, 4), (0, 1, 1), (1, 1, 5), (1, 2, 2), (2, 1, 2), (2, 3, 1), (3, 2, 1), (3, 4, 1)]
-    env += [(4, 3, 1), (4, 5, 1), (5, 4, 1)]
-    for i, j, n in moves:
-        c[0, i, j] = n
-    for i, j, n in env:
-        c[1, i, j] = n
     files = {
         "model2": tmp_path / "model2.json",
         "policy": tmp_path / "policy.yaml",
         "desired": tmp_path / "des.json",
     }
-    TransitionModel(case="A").fit(c).save(files["model2"])
+    table2a.model().save(files["model2"])
     meta = {"blind_spots": blind} if blind is not None else {}
-    write_policy(files["policy"], Policy("A", np.array([[1.0, 0, 0, 0, 0, 1.0, 0.5, 0.5]]).T, meta))
+    write_policy(files["policy"], Policy("A", table2a.POLICY, meta))
     files["desired"].write_text(json.dumps({"case": "A", "desired": [1, 2, 3, 4, 5]}))
     return files
 

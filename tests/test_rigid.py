@@ -125,8 +125,19 @@ def test_results_independent_of_processes(monkeypatch) -> None:
     specs = [_spec("B2", n, index=i) for i, n in enumerate([3, 9, 5])]
     one = rigid.simulate(case, specs, 5.0, processes=1)
     two = sim_simulate(case, specs, 5.0, engine="pymunk", processes=2)
-    for field in ("n_robots", "fitness", "log_fitness", "log_x", "log_y", "log_heading", "log_state",
-                  "counts", "n_decisions", "n_clamped", "log_time"):
+    for field in (
+        "n_robots",
+        "fitness",
+        "log_fitness",
+        "log_x",
+        "log_y",
+        "log_heading",
+        "log_state",
+        "counts",
+        "n_decisions",
+        "n_clamped",
+        "log_time",
+    ):
         np.testing.assert_array_equal(getattr(one, field), getattr(two, field), err_msg=field)
     # a run's result does not depend on the batch it is in
     alone = rigid.simulate(case, specs[1:2], 5.0, processes=1)
@@ -210,8 +221,15 @@ def test_scene_c_decides_as_numba() -> None:
     y = np.array([0.5, 0.0, 12.0, 0.0])
     psi = np.array([0.0, math.pi, 0.3, 0.0])
     _set_scene(
-        b, run, x, y, psi,
-        I_CHOOSE=[0, 1, 1, 1], I_EXPLORE=[1, 1, 1, 0], I_HOLDS=[0, 1, 0, 0], I_TIMER=[4, 2, 1, 1],
+        b,
+        run,
+        x,
+        y,
+        psi,
+        I_CHOOSE=[0, 1, 1, 1],
+        I_EXPLORE=[1, 1, 1, 0],
+        I_HOLDS=[0, 1, 0, 0],
+        I_TIMER=[4, 2, 1, 1],
     )
     b._RS[0, K.R_NEST] = run._RS[K.R_NEST] = 9.5
     _assert_same_decisions(b, run)
@@ -221,8 +239,26 @@ def test_scene_c_decides_as_numba() -> None:
 # --- the dataset path ------------------------------------------------------------------------------------
 def test_simulate_command_with_pymunk(tmp_path) -> None:
     out = tmp_path / "vs4"
-    cmd = [sys.executable, "-m", "swarmkit", "simulate", "A", "--engine", "pymunk", "--runs", "2",
-           "--duration", "5", "--dataset", "vs4", "--threads", "1", "--no-progress", "--out", str(out)]
+    cmd = [
+        sys.executable,
+        "-m",
+        "swarmkit",
+        "simulate",
+        "A",
+        "--engine",
+        "pymunk",
+        "--runs",
+        "2",
+        "--duration",
+        "5",
+        "--dataset",
+        "vs4",
+        "--threads",
+        "1",
+        "--no-progress",
+        "--out",
+        str(out),
+    ]
     subprocess.run(cmd, check=True, capture_output=True)
     from swarmkit.data import read_dataset
 

@@ -21,8 +21,16 @@ def _bench(path, series: str, finals, engine: str | None):
     rows = []
     for run, f in enumerate(finals):
         for t in (0.5, 1.0):
-            rows.append({"series": series, "policy": 0, "run": run, "n_robots": 5, "time": t,
-                         "fitness": f if t == 1.0 else 0.0})
+            rows.append(
+                {
+                    "series": series,
+                    "policy": 0,
+                    "run": run,
+                    "n_robots": 5,
+                    "time": t,
+                    "fitness": f if t == 1.0 else 0.0,
+                }
+            )
     config = {"engine": engine} if engine else {}
     write_benchmark(path, pd.DataFrame(rows), config=config)
     return path

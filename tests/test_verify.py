@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pandas as pd
 import pytest
+import table2a
 
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
@@ -24,18 +25,8 @@ DES_A = [1, 2, 3, 4, 5]
 
 
 def table2a_model() -> tuple[TransitionModel, np.ndarray]:
-    """Table 2A's situation: s1..s4 static (π = 0), s0 reaches only s1, s2 by moving; s6, s7 unseen."""
-    c = np.zeros((2, 8, 8), dtype=np.int64)
-    moves = [(0, 0, 10), (0, 1, 5), (0, 2, 1), (1, 0, 3), (1, 2, 2), (2, 1, 2), (2, 3, 1), (3, 2, 1)]
-    moves += [(3, 4, 1), (4, 3, 1), (4, 5, 1), (5, 4, 1), (5, 3, 1), (5, 0, 1)]
-    env = [(0, 0, 4), (0, 1, 1), (1, 1, 5), (1, 2, 2), (2, 1, 2), (2, 3, 1), (3, 2, 1), (3, 4, 1)]
-    env += [(4, 3, 1), (4, 5, 1), (5, 4, 1)]
-    for i, j, n in moves:
-        c[0, i, j] = n
-    for i, j, n in env:
-        c[1, i, j] = n
-    policy = np.array([[1.0, 0, 0, 0, 0, 1.0, 0.5, 0.5]]).T
-    return TransitionModel(case="A").fit(c), policy
+    """Table 2A's situation (tests/table2a.py) and its policy."""
+    return table2a.model(), table2a.POLICY.copy()
 
 
 def test_table2a_counterexamples_grouped_by_source():

@@ -255,6 +255,21 @@ def _draw_edges(
         )
 
 
+def _marker(label: str, *, size: float, face: str, edge: str, width: float = 1.0, shape: str = "o") -> Any:
+    """A legend entry that is a node marker (filled disc, ring or octagon)."""
+    return Line2D(
+        [],
+        [],
+        marker=shape,
+        linestyle="",
+        markersize=size,
+        markerfacecolor=face,
+        markeredgecolor=edge,
+        markeredgewidth=width,
+        label=label,
+    )
+
+
 def _node_legend(insp: Inspection) -> list[Any]:
     kinds = [
         k
@@ -262,42 +277,26 @@ def _node_legend(insp: Inspection) -> list[Any]:
         if any(d["kind"] == k for _, d in insp.graph.nodes(data=True))
     ]
     handles = [
-        Line2D(
-            [],
-            [],
-            marker="o",
-            linestyle="",
-            markersize=11,
-            markerfacecolor=FILL[k],
-            markeredgecolor="black" if k != "unobserved" else "#7F7F7F",
-            label=KIND_NAMES[k],
-        )
+        _marker(KIND_NAMES[k], size=11, face=FILL[k], edge="black" if k != "unobserved" else "#7F7F7F")
         for k in kinds
     ]
     handles.append(
-        Line2D(
-            [],
-            [],
-            marker="8",
-            linestyle="",
-            markersize=11,
-            markerfacecolor="white",
-            markeredgecolor=STATIC_COLOUR,
-            markeredgewidth=2.4,
-            label="static (empty row of H)" + ("" if insp.static else " (none)"),
+        _marker(
+            "static (empty row of H)" + ("" if insp.static else " (none)"),
+            size=11,
+            face="white",
+            edge=STATIC_COLOUR,
+            width=2.4,
+            shape="8",
         )
     )
     handles.append(
-        Line2D(
-            [],
-            [],
-            marker="o",
-            linestyle="",
-            markersize=15,
-            markerfacecolor="none",
-            markeredgecolor=BLIND_COLOUR,
-            markeredgewidth=2.2,
-            label="blind spot" + ("" if insp.blind_spots else " (none)"),
+        _marker(
+            "blind spot" + ("" if insp.blind_spots else " (none)"),
+            size=15,
+            face="none",
+            edge=BLIND_COLOUR,
+            width=2.2,
         )
     )
     return handles
@@ -548,31 +547,11 @@ def plot_counterexamples(
         handles = []
         if sources:
             handles.append(
-                Line2D(
-                    [],
-                    [],
-                    marker="o",
-                    linestyle="",
-                    markersize=17,
-                    markerfacecolor="none",
-                    markeredgecolor=STATIC_COLOUR,
-                    markeredgewidth=3,
-                    label="source of a counterexample",
-                )
+                _marker("source of a counterexample", size=17, face="none", edge=STATIC_COLOUR, width=3)
             )
         if targets:
             handles.append(
-                Line2D(
-                    [],
-                    [],
-                    marker="o",
-                    linestyle="",
-                    markersize=17,
-                    markerfacecolor="none",
-                    markeredgecolor="black",
-                    markeredgewidth=1.5,
-                    label="cannot be reached from a source",
-                )
+                _marker("cannot be reached from a source", size=17, face="none", edge="black", width=1.5)
             )
         if drawn:
             handles.append(
