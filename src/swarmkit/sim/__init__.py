@@ -1,4 +1,4 @@
-"""The simulator: compiled, batched, deterministic (see DESIGN.md §2).
+"""The simulator: compiled, batched, deterministic (docs/architecture.md "Engine"; docs/fidelity.md S1-S28).
 
 Two engines run the same controller code (:func:`swarmkit.sim.kernels.run_steps`):
 

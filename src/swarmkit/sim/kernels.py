@@ -551,7 +551,7 @@ def run_steps(
 
     Per step: sense all robots from the positions at the start of the step; then, robot by robot, run the
     controller and (``external=False``, the numba engine) integrate it with the original's kinematics and
-    1 s look-ahead wall kill (original-simulator.md §1.3-1.4). Fusing the two loops is still a synchronous
+    1 s look-ahead wall kill (docs/fidelity.md, the wall rows). Fusing the two loops is still a synchronous
     update, because a controller reads only its own robot's state and the sensing results (C's nest level is
     read as at the start of the step; its changes and food grabs are applied at the end of the step).
 
