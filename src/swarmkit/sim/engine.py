@@ -250,9 +250,22 @@ class Batch:
 
     ``advance(n)`` runs ``n`` more steps of every run; ``set_policy`` changes a run's policy between chunks
     (it takes effect at that run's next decisions). Logs are kept every 10 steps from step 10 (t = 0.5 s).
+
+    The policy is kept per robot, ``(n_runs, max_robots, n_states, n_actions)``: :meth:`set_policy` gives
+    every robot of a run the same one, :meth:`set_robot_policies` one each (online learning, where every
+    robot optimises its own). ``robot_counts=True`` also counts each robot's transitions separately
+    (:meth:`robot_counts`); it changes nothing else (same draws, same results).
     """
 
-    def __init__(self, case: CaseStudy, runs: Sequence[RunSpec], duration: float, *, log: bool = True):
+    def __init__(
+        self,
+        case: CaseStudy,
+        runs: Sequence[RunSpec],
+        duration: float,
+        *,
+        log: bool = True,
+        robot_counts: bool = False,
+    ):
         if case.controller not in _CONTROLLERS:
             raise SwarmkitError(
                 f"case {case.name}: controller {case.controller!r} is not one of {', '.join(_CONTROLLERS)}"
@@ -313,7 +326,11 @@ class Batch:
         self._stats = np.zeros((n_runs, K.NS), np.int64)
         self._counts = np.zeros((n_runs, case.n_actions + 1, case.n_states, case.n_states), np.int64)
         self._rng = np.zeros((n_runs, 4), np.uint64)
-        self._policy = np.zeros((n_runs, case.n_states, case.n_actions))
+        self._policy = np.zeros((n_runs, max_n, case.n_states, case.n_actions))
+        # per-robot counts: 0 robots when off (the kernel then skips them; one compiled version serves both)
+        n_rc = max_n if robot_counts else 0
+        self._robot_counts = bool(robot_counts)
+        self._rcounts = np.zeros((n_runs, n_rc, case.n_actions + 1, case.n_states, case.n_states), np.int64)
         max_walls = max(1, max(len(w) for w in walls_list))
         self._walls = np.zeros((n_runs, max_walls, 4))
         self._n_walls = np.zeros(n_runs, np.int64)
@@ -326,7 +343,7 @@ class Batch:
         run_grids = []
         for r, spec in enumerate(runs):
             where = f"run {r}"
-            self._policy[r] = validate_policy_for_engine(case, spec.policy, where)
+            self._policy[r, :] = validate_policy_for_engine(case, spec.policy, where)
             walls = walls_list[r]
             self._walls[r, : len(walls)] = walls
             self._n_walls[r] = len(walls)
@@ -446,12 +463,31 @@ class Batch:
             self._lh,
             self._ls,
             self._lf,
+            self._rcounts,
         )
 
     def set_policy(self, run: int, policy: np.ndarray) -> None:
-        """Replace run ``run``'s policy; it takes effect at that run's next decisions."""
+        """Replace run ``run``'s policy (every robot's); it takes effect at that run's next decisions."""
         self._check_run(run)
-        self._policy[run] = validate_policy_for_engine(self.case, policy, f"run {run}")
+        self._policy[run, :] = validate_policy_for_engine(self.case, policy, f"run {run}")
+
+    def set_robot_policies(self, run: int, policies: np.ndarray) -> None:
+        """Give each robot of run ``run`` its own policy, ``policies`` (n_robots, n_states, n_actions)."""
+        self._check_run(run)
+        n = int(self._n[run])
+        arr = np.asarray(policies, dtype=np.float64)
+        if arr.ndim != 3 or arr.shape[0] != n:
+            raise SwarmkitError(
+                f"run {run}: robot policies have shape {arr.shape}, expected ({n}, "
+                f"{self.case.n_states}, {self.case.n_actions})"
+            )
+        checked = [validate_policy_for_engine(self.case, p, f"run {run} robot {i}") for i, p in enumerate(arr)]
+        self._policy[run, :n] = checked
+
+    def robot_policies(self, run: int) -> np.ndarray:
+        """Copy of each robot's policy in run ``run``, (n_robots, n_states, n_actions)."""
+        self._check_run(run)
+        return self._policy[run, : int(self._n[run])].copy()
 
     def _check_run(self, run: int) -> None:
         if isinstance(run, bool) or not isinstance(run, int | np.integer) or not 0 <= run < self.n_runs:
@@ -461,6 +497,13 @@ class Batch:
     def counts(self) -> np.ndarray:
         """Transition counts so far, int64 (n_runs, n_actions + 1, n_states, n_states), C[from, to]."""
         return self._counts.copy()
+
+    def robot_counts(self) -> np.ndarray:
+        """Per-robot transition counts, int64 (n_runs, max_robots, n_actions + 1, n_states, n_states); rows
+        of robots beyond a run's swarm size stay 0. Needs ``Batch(..., robot_counts=True)``."""
+        if not self._robot_counts:
+            raise SwarmkitError("per-robot counts are off: create the Batch with robot_counts=True")
+        return self._rcounts.copy()
 
     def fitness(self) -> np.ndarray:
         """F_g of every run now (n / clusters, or the nest level's change)."""

@@ -349,19 +349,23 @@ def seg_hits(px, py, qx, qy, walls, n_walls, gm, cptr, cidx):
 
 # --- decisions (one robot; called only at decision events) ----------------------------------------------
 @nb.njit(**_JIT)
-def decide_aggregation(i, s, clamped, F, I, params, counts, stats, rng, policy):
+def decide_aggregation(i, s, clamped, F, I, params, counts, stats, rng, policy, rcounts):
     """Case A's decision in state ``s`` (original-simulator.md §2 step 3): count the transition from the
     previous decision's state (action 0 if moving, else the environment; a first decision is not counted),
-    then move (with probability policy[s, 0]) or stop."""
-    na = policy.shape[1]
+    then move (with probability policy[i, s, 0], the robot's own policy) or stop. ``rcounts`` (None: off)
+    also counts the transition per robot, ``rcounts[i]``."""
+    na = policy.shape[2]
     if clamped:
         stats[S_NCLAMP] += 1
     s_old = I[I_ST, i]
     I[I_ST, i] = s
     stats[S_NDEC] += 1
     if s_old >= 0:
-        counts[0 if I[I_MOVING, i] != 0 else na, s_old, s] += 1
-    if uniform(rng) < policy[s, 0]:
+        a = 0 if I[I_MOVING, i] != 0 else na
+        counts[a, s_old, s] += 1
+        if rcounts is not None and i < rcounts.shape[0]:
+            rcounts[i, a, s_old, s] += 1
+    if uniform(rng) < policy[i, s, 0]:
         if I[I_MOVING, i] != 0:
             theta = math.atan2(F[F_REF1, i], F[F_REF0, i]) + params[P_HEADING_NOISE] * normal(rng)
         else:
@@ -376,16 +380,20 @@ def decide_aggregation(i, s, clamped, F, I, params, counts, stats, rng, policy):
 
 
 @nb.njit(**_JIT)
-def decide_pfsm(i, s, F, I, params, yaw, counts, stats, rng, policy):
+def decide_pfsm(i, s, F, I, params, yaw, counts, stats, rng, policy, rcounts):
     """B1/B2's decision in state ``s`` (§3 step 3): count the transition under the action in force (the
-    environment if not moving; a first decision is not counted), then draw a new action from row s."""
-    na = policy.shape[1]
+    environment if not moving; a first decision is not counted), then draw a new action from row s of the
+    robot's own policy ``policy[i]``. ``rcounts`` (None: off) also counts it per robot, ``rcounts[i]``."""
+    na = policy.shape[2]
     s_old = I[I_ST, i]
     I[I_ST, i] = s
     stats[S_NDEC] += 1
     if s_old >= 0:
-        counts[I[I_ACTION, i] if I[I_MOVING, i] != 0 else na, s_old, s] += 1
-    a = categorical(rng, policy[s])
+        ac = I[I_ACTION, i] if I[I_MOVING, i] != 0 else na
+        counts[ac, s_old, s] += 1
+        if rcounts is not None and i < rcounts.shape[0]:
+            rcounts[i, ac, s_old, s] += 1
+    a = categorical(rng, policy[i, s])
     I[I_ACTION, i] = a
     w = yaw[a]
     F[F_REF0, i] = params[P_SPEED] * abs(w) if params[P_SPEED_COUPLED] != 0.0 else params[P_SPEED]
@@ -393,21 +401,25 @@ def decide_pfsm(i, s, F, I, params, yaw, counts, stats, rng, policy):
 
 
 @nb.njit(**_JIT)
-def decide_forage(i, nest0, F, I, params, counts, stats, rng, policy):
+def decide_forage(i, nest0, F, I, params, counts, stats, rng, policy, rcounts):
     """C's decision at the nest (§5 step 2): bin the nest's change since the robot's last decision, count
     the transition (action 0 if the previous decision was explore, else the environment; a first decision is
-    not counted), remember the nest level and draw explore ~ Bernoulli(policy[s, 0])."""
-    ns = policy.shape[0]
-    na = policy.shape[1]
+    not counted), remember the nest level and draw explore ~ Bernoulli(policy[i, s, 0]). ``rcounts``
+    (None: off) also counts it per robot."""
+    ns = policy.shape[1]
+    na = policy.shape[2]
     I[I_CHOOSE, i] = 1
     s = forage_bin(nest0 - F[F_SREF, i], params[P_BIN_GAIN], params[P_BIN_OFFSET], ns)
     s_old = I[I_ST, i]
     I[I_ST, i] = s
     stats[S_NDEC] += 1
     if s_old >= 0:
-        counts[0 if I[I_EXPLORE, i] != 0 else na, s_old, s] += 1
+        a = 0 if I[I_EXPLORE, i] != 0 else na
+        counts[a, s_old, s] += 1
+        if rcounts is not None and i < rcounts.shape[0]:
+            rcounts[i, a, s_old, s] += 1
     F[F_SREF, i] = nest0
-    I[I_EXPLORE, i] = 1 if uniform(rng) < policy[s, 0] else 0
+    I[I_EXPLORE, i] = 1 if uniform(rng) < policy[i, s, 0] else 0
 
 
 @nb.njit(**_JIT)
@@ -546,6 +558,7 @@ def run_steps(
     lf,
     external,
     U,
+    rcounts=None,
 ):
     """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step.
 
@@ -562,6 +575,10 @@ def run_steps(
 
     The per-robot code is written out here rather than in helper functions: numba reference-counts array
     arguments of non-trivial calls, which cost more than the physics (measured ~50 ns per call).
+
+    ``policy`` is per robot, (n_robots, n_states, n_actions); ``rcounts`` (optional, (n_robots, n_actions + 1,
+    n_states, n_states); None or 0 robots: off) receives each robot's own transition counts (online learning,
+    :mod:`swarmkit.online`).
     """
     wi = np.zeros((3, n), np.int64)  # neighbour counts, sector codes, x-sort order (kept between steps)
     wi[2] = np.arange(n)
@@ -589,7 +606,7 @@ def run_steps(
     lgy = wf[1]
     cs = wf[2]
     sn = wf[3]
-    ns = policy.shape[0]
+    ns = policy.shape[1]
     FOODX = food[0]
     FOODY = food[1]
     period = int(params[P_PERIOD])
@@ -628,7 +645,7 @@ def run_steps(
                 kk = cnt[i]
                 st = kk if kk < ns else ns - 1
                 if st != ST[i] or t == 1:
-                    decide_aggregation(i, st, kk >= ns, F, I, params, counts, stats, rng, policy)
+                    decide_aggregation(i, st, kk >= ns, F, I, params, counts, stats, rng, policy, rcounts)
                 TIMER[i] = timer_advance(t, period)
                 # wall_avoidance_bounce: probe 1.8 m along v_ref (+x when v_ref = 0: atan2(0, 0) = 0)
                 vx = REF0[i]
@@ -665,7 +682,7 @@ def run_steps(
                 if ctrl == CTRL_PFSM:
                     st = pfsm_state(code[i], dropout, rng)
                     if st != ST[i] or t == 1:
-                        decide_pfsm(i, st, F, I, params, yaw, counts, stats, rng, policy)
+                        decide_pfsm(i, st, F, I, params, yaw, counts, stats, rng, policy, rcounts)
                     if straight_after >= 0.0 and t > straight_after:
                         REF1[i] = 0.0
                     TIMER[i] = timer_advance(t, period)
@@ -681,7 +698,7 @@ def run_steps(
                         REF0[i] = r
                         REF1[i] = home_w
                         if r < nest_r:
-                            decide_forage(i, nest0, F, I, params, counts, stats, rng, policy)
+                            decide_forage(i, nest0, F, I, params, counts, stats, rng, policy, rcounts)
                     if EXPLORE[i] != 0:
                         if t == 1:
                             REF0[i] = speed
@@ -847,8 +864,13 @@ def advance_batch(
     lh,
     ls,
     lf,
+    rcounts,
 ):
-    """Advance every run of a batch by ``n_do`` steps; runs are independent, so ``prange`` over runs."""
+    """Advance every run of a batch by ``n_do`` steps; runs are independent, so ``prange`` over runs.
+
+    ``rcounts`` is (n_runs, max_robots, n_actions + 1, n_states, n_states), per-robot counts, or has 0
+    robots (off).
+    """
     no_u = np.zeros((3, 0))
     for r in nb.prange(n_arr.shape[0]):
         run_steps(
@@ -884,4 +906,5 @@ def advance_batch(
             lf[r],
             False,
             no_u,
+            rcounts[r],
         )
