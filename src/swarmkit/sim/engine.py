@@ -481,7 +481,9 @@ class Batch:
                 f"run {run}: robot policies have shape {arr.shape}, expected ({n}, "
                 f"{self.case.n_states}, {self.case.n_actions})"
             )
-        checked = [validate_policy_for_engine(self.case, p, f"run {run} robot {i}") for i, p in enumerate(arr)]
+        checked = [
+            validate_policy_for_engine(self.case, p, f"run {run} robot {i}") for i, p in enumerate(arr)
+        ]
         self._policy[run, :n] = checked
 
     def robot_policies(self, run: int) -> np.ndarray:
