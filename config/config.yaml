@@ -84,3 +84,19 @@ evolution:
   model1_batch_size: 256
   model1_max_samples: 200000
   threads: 2
+
+# Online learning (Fig. 12, cases A and B1): each robot starts from a blank Model 2 and the initial policy
+# (A: 0.5 per state, B1: uniform rows), counts its transitions and re-optimises its policy for S_des once per
+# decision period with a few Nelder-Mead iterations warm-started from its policy (docs/online.md). Variants:
+# local (one model per robot) and shared (one per swarm). Leave the section out to skip Fig. 12.
+online:
+  cases: [A, B1]
+  runs: 10
+  robots: 30
+  duration: 200.0
+  arena: square20
+  nelder_mead:
+    iterations: 10     # per optimisation (the original's ITER_MAX)
+    xatol: 1.0e-8      # stop earlier when the simplex and its values are this close (scipy's test)
+    fatol: 1.0e-8
+  threads: 2

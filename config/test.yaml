@@ -46,3 +46,12 @@ evolution:
   model1_batch_size: 256
   model1_max_samples: 200000
   threads: 2
+
+online:
+  cases: [A, B1]
+  runs: 2
+  robots: 10
+  duration: 20.0
+  arena: square20
+  nelder_mead: {iterations: 10, xatol: 1.0e-8, fatol: 1.0e-8}
+  threads: 2

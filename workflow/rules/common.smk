@@ -107,7 +107,7 @@ def case_outputs(case):
         f"{RESULTS}/{case}/verification.md",
         f"{RESULTS}/{case}/verification.json",
         f"{RESULTS}/{case}/policy_pr.yaml",
-    ] + inspect_outputs(case) + sim2sim_outputs(case)
+    ] + inspect_outputs(case) + sim2sim_outputs(case) + online_outputs(case)
 
 
 #: The pictures of `swarmkit inspect` (inspect.smk): a PNG and a PDF each, in results/<case>/inspect/.
@@ -201,3 +201,26 @@ def blind_spot_args(wildcards):
     """`--blind-spot-delta` for `swarmkit optimize` when blind spots are pinned (config optimize.blind_spots)."""
     spots = config["optimize"].get("blind_spots", {})
     return f"--blind-spot-delta {spots.get('delta', 0.05)}" if spots.get("pin", True) else ""
+
+
+# --- online learning (workflow/rules/online.smk, paper Fig. 12) ---
+ONLINE = config.get("online")
+ONLINE_CASES = [c for c in ONLINE.get("cases", ["A", "B1"]) if c in CASES] if ONLINE else []
+ONLINE_VARIANTS = ["local", "shared"]
+
+
+wildcard_constraints:
+    variant="|".join(ONLINE_VARIANTS),
+
+
+def online_outputs(case):
+    """Fig. 12 of a case, when online learning is configured for it (added to case_outputs)."""
+    return [figure(case, "fig12_online")] if case in ONLINE_CASES else []
+
+
+def online_references(wildcards):
+    """The benchmark tables whose mean F_g at the end is drawn as a reference line."""
+    refs = [f"{RESULTS}/{wildcards.case}/benchmark/pr.parquet"]
+    if wildcards.case == "A" and config.get("evolution"):
+        refs.append(f"{RESULTS}/A/benchmark/evolved.parquet")
+    return refs

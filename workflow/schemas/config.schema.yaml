@@ -131,3 +131,25 @@ properties:
       model1_batch_size: {type: integer, minimum: 1, default: 256}
       model1_max_samples: {type: integer, minimum: 1, default: 200000, description: Model 1 samples per pass}
       threads: {type: integer, minimum: 1, default: 2}
+  online:
+    type: object
+    additionalProperties: false
+    description: online learning (Fig. 12); leave it out to skip the figure
+    properties:
+      cases:
+        type: array
+        items: {type: string, enum: [A, B1]}
+        default: [A, B1]
+        description: cases with online learning (the paper's A and B1)
+      runs: {type: integer, minimum: 1, default: 10, description: runs per variant}
+      robots: {type: integer, minimum: 1, default: 30}
+      duration: {type: number, exclusiveMinimum: 0, default: 200.0, description: "simulated time per run, s"}
+      arena: {type: string, enum: [square20, square10], default: square20}
+      nelder_mead:
+        type: object
+        additionalProperties: false
+        properties:
+          iterations: {type: integer, minimum: 1, default: 10, description: iterations per optimisation}
+          xatol: {type: number, minimum: 0, default: 1.0e-8}
+          fatol: {type: number, minimum: 0, default: 1.0e-8}
+      threads: {type: integer, minimum: 1, default: 2}

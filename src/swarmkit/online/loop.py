@@ -20,6 +20,7 @@ thread-independent.
 
 from __future__ import annotations
 
+import time as _time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -53,6 +54,7 @@ class OnlineResult:
         opt_time: (P,) times of the optimisation rounds [s]; n_optimised: (R, P) robots whose policy was
             optimised at each round (the others kept theirs: empty model or no desired state yet).
         fpr_before, fpr_after: (R, P) mean F_pr over the optimised robots of a run before/after a round.
+        sim_seconds, opt_seconds: wall time spent simulating and optimising (for the benchmark).
     """
 
     case: str
@@ -66,6 +68,8 @@ class OnlineResult:
     n_optimised: np.ndarray
     fpr_before: np.ndarray
     fpr_after: np.ndarray
+    sim_seconds: float = 0.0
+    opt_seconds: float = 0.0
 
 
 def run_online(
@@ -105,8 +109,12 @@ def run_online(
     n_opt: list[np.ndarray] = []
     f_before: list[np.ndarray] = []
     f_after: list[np.ndarray] = []
+    t_sim = t_opt = 0.0
     while True:
+        t0 = _time.perf_counter()
         batch.advance(period)
+        t1 = _time.perf_counter()
+        t_sim += t1 - t0
         if batch.done:
             break
         if variant == "local":
@@ -134,6 +142,7 @@ def run_online(
             fa = np.repeat(info[:, 2][:, None], n_robots, axis=1)
         for r in range(n_runs):
             batch.set_robot_policies(r, policies[r])
+        t_opt += _time.perf_counter() - t1
         k = per_run.sum(axis=1)
         opt_steps.append(batch.step)
         n_opt.append(k)
@@ -166,4 +175,6 @@ def run_online(
         n_optimised=stack(n_opt, np.int64),
         fpr_before=stack(f_before, np.float64),
         fpr_after=stack(f_after, np.float64),
+        sim_seconds=t_sim,
+        opt_seconds=t_opt,
     )

@@ -1,7 +1,11 @@
 """Figure of online learning: F_g(t) of the runs that learn Model 2 while they run, with a local model per
 robot or one model shared by the swarm (paper Fig. 12; case studies A and B1).
 
-Input table (CSV or Parquet): ``variant`` ("local" | "shared"), ``run`` (int), ``time`` [s], ``fitness``.
+Input tables (CSV or Parquet): the online runs, ``variant`` ("local" | "shared"), ``run`` (int), ``time``
+[s], ``fitness`` (``swarmkit online``); and, optionally, benchmark tables (``series``, ``run``, ``time``,
+``fitness``; ``swarmkit benchmark``) whose mean F_g at the end of the online runs is drawn as a dashed
+reference line per series: the paper's caption compares with the evolved A policy (F_g ~ 3.0 at 200 s) and
+the PR-optimised B1 policy (~ 2.5).
 """
 
 from __future__ import annotations
@@ -10,9 +14,11 @@ import os
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 from matplotlib.collections import LineCollection
 from matplotlib.lines import Line2D
 
+from swarmkit.errors import SwarmkitError
 from swarmkit.plots import _common as c
 
 VARIANTS = ("local", "shared")
@@ -21,11 +27,48 @@ COLOUR = {"local": c.OKABE_ITO["vermillion"], "shared": c.OKABE_ITO["blue"]}
 LABEL = {"local": "Local model", "shared": "Shared model"}
 
 
+#: Reference-line styles, one per benchmark series (cycled).
+_REF_STYLES = (
+    (c.OKABE_ITO["green"], (0, (5, 2))),
+    (c.OKABE_ITO["purple"], (0, (1, 1.5))),
+    ("#000000", (0, (3, 1, 1, 1))),
+)
+
+
+def _split(table: c.Tables) -> tuple[list[c.TableInput], list[c.TableInput]]:
+    """(online tables, benchmark tables): a table with ``series`` and no ``variant`` is a reference."""
+    parts = [table] if isinstance(table, pd.DataFrame | str | os.PathLike) else list(table)
+    online, refs = [], []
+    for p in parts:
+        df = c.as_table(p)
+        (refs if "series" in df.columns and "variant" not in df.columns else online).append(df)
+    return online, refs
+
+
+def _references(refs: list[c.TableInput], t_end: float) -> list[tuple[str, float, float, int]]:
+    """(series, time, mean F_g, runs) per benchmark series, at the logged time nearest to ``t_end``."""
+    if not refs:
+        return []
+    df = c.require(refs, ("run", "time", "fitness"), ("series",), what="online (reference benchmark)")
+    out = []
+    for series, g in df.groupby(df["series"].astype(str), sort=True):
+        times = np.unique(g["time"].to_numpy(float).round(6))
+        t = float(times[np.argmin(np.abs(times - t_end))])
+        at = g[g["time"].to_numpy(float).round(6) == t]
+        out.append((series, t, float(at["fitness"].mean()), int(at["run"].nunique())))
+    return out
+
+
 def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
-    """Every run as a thin grey line (alpha 0.2); per variant the mean over its runs with a ±std band."""
-    df = c.require(table, ("run", "time", "fitness"), ("variant",), what="online")
+    """Every run as a thin grey line (alpha 0.2); per variant the mean over its runs with a ±std band; a
+    dashed line per reference benchmark series (its mean F_g at the online runs' end time)."""
+    online, refs = _split(table)
+    if not online:
+        raise SwarmkitError("online: no online-learning table given (only benchmark tables)")
+    df = c.require(online, ("run", "time", "fitness"), ("variant",), what="online")
     df["variant"] = df["variant"].astype(str)
     c.check_values(df, "variant", VARIANTS)
+    references = _references(refs, float(df["time"].max()))
 
     with c.style():
         fig, ax = c.new_figure()
@@ -46,13 +89,18 @@ def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> l
             line.set_label(f"{LABEL[v]} ({c.fmt_count(d['run'].nunique(), 'run')})")
             handles.append(line)
         handles.append(Line2D([], [], color=c.GREY, linewidth=0.8, alpha=0.6, label="Individual runs"))
+        for k, (series, t_ref, value, n_ref) in enumerate(references):
+            colour, dash = _REF_STYLES[k % len(_REF_STYLES)]
+            line = ax.axhline(value, color=colour, linestyle=dash, linewidth=1.6, zorder=4)
+            line.set_label(f"{series} policy: mean $F_g$ at {t_ref:g} s ({c.fmt_count(n_ref, 'run')})")
+            handles.append(line)
         t = df["time"].to_numpy(float)
-        f = df["fitness"].to_numpy(float)
+        f = np.concatenate([df["fitness"].to_numpy(float), [v for _, _, v, _ in references]])
         ax.set_xlim(*c.span(min(0.0, t.min()), t.max()))
         pad = 0.05 * (f.max() - f.min()) if f.max() > f.min() else 0.1
         ax.set_ylim(f.min() - pad, f.max() + pad)
         ax.set_xlabel("Time [s]")
         ax.set_ylabel("Fitness $F_g(t)$")
         c.set_title(fig, case, "online learning from a blank model (mean ± std)")
-        ax.legend(handles=handles, loc="best")
+        ax.legend(handles=handles, loc="upper left", fontsize="small")
         return c.save(fig, out)
