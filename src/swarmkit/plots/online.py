@@ -71,7 +71,7 @@ def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> l
     references = _references(refs, float(df["time"].max()))
 
     with c.style():
-        fig, ax = c.new_figure()
+        fig, ax = c.new_figure((7.0, 5.4))
         segs = [
             np.column_stack([g["time"].to_numpy(float), g["fitness"].to_numpy(float)])
             for _, g in df.sort_values(["variant", "run", "time"]).groupby(["variant", "run"], sort=True)
@@ -102,5 +102,13 @@ def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> l
         ax.set_xlabel("Time [s]")
         ax.set_ylabel("Fitness $F_g(t)$")
         c.set_title(fig, case, "online learning from a blank model (mean ± std)")
-        ax.legend(handles=handles, loc="upper left", fontsize="small")
+        # below the axes: inside, it hides the reference lines or the bands, whichever case it is
+        ax.legend(
+            handles=handles,
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.14),
+            ncol=2,
+            fontsize="small",
+            frameon=False,
+        )
         return c.save(fig, out)
