@@ -71,7 +71,7 @@ FIDELITY = {
     "fig7": "F17, F18, F19",
     "fig10": "F16",
     "fig11": "V1–V6",
-    "fig12": "—",
+    "fig12": "O1–O10",
 }
 
 
@@ -453,8 +453,19 @@ def _online_rows(case: str, r: CaseResults) -> list[Row]:
                 FIDELITY["fig12"],
             )
         ]
-    ours = "; ".join(f"{k} {v}" for k, v in r.online.items())
-    return [Row("fig12", "Fig. 12", case, words, ours, PARTLY, FIDELITY["fig12"])]
+    o, fid = r.online, FIDELITY["fig12"]
+    variants = [v for v in ("local", "shared") if f"{v} first" in o and f"{v} last" in o]
+    ours = "; ".join(f"{v}: first 50 s {o[v + ' first']}, last 50 s {o[v + ' last']}" for v in variants)
+    rank = {NOT: 0, PARTLY: 1, REPRODUCED: 2}
+    rises = min((beats(o[v + " last"], o[v + " first"]) for v in variants), key=rank.get, default=NOT_RUN)
+    rows = [Row("fig12", "Fig. 12", case, "online learning: F_g rises as the models fill", ours, rises, fid)]
+    if case == "A" and len(variants) == 2:
+        ours = f"last 50 s: shared {o['shared last']}; local {o['local last']}"
+        verdict = beats(o["shared last"], o["local last"])
+        rows.append(
+            Row("fig12-shared", "Fig. 12", case, "the shared model beats the local one", ours, verdict, fid)
+        )
+    return rows
 
 
 def _sim2sim_rows(case: str, r: CaseResults) -> list[Row]:
@@ -549,6 +560,9 @@ def _collect_case(d: Path) -> CaseResults:
         if {"mean", "std", "n_runs"} <= set(c.columns) and len(c):
             last = c.iloc[-1]
             r.correlations["VS4"] = Sample(float(last["mean"]), float(last["std"]), int(last["n_runs"]))
+    from swarmkit.steps.online import claim_values
+
+    r.online = {k: Sample.of(v) for k, v in claim_values(d).items() if len(v)}
     logbooks = sorted((d / "evolution").glob("*.csv")) if (d / "evolution").is_dir() else []
     if logbooks:
         frames = [pd.read_csv(p) for p in logbooks]

@@ -164,3 +164,23 @@ def write_npz(path: str | os.PathLike[str], result: Any, meta: dict[str, Any]) -
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         np.savez_compressed(fh, **arrays)
     return Path(path)
+
+
+def claim_values(case_dir: str | os.PathLike[str], window: float = 50.0) -> dict[str, np.ndarray]:
+    """Per variant found in ``<case_dir>/online/``: each run's mean F_g over the first and the last
+    ``window`` seconds, as ``{"<variant> first": values, "<variant> last": values}`` (the paper's claim that
+    F_g rises as the models fill; read by the reproduction report)."""
+    out: dict[str, np.ndarray] = {}
+    for variant in ("local", "shared"):
+        path = Path(case_dir) / "online" / f"{variant}.parquet"
+        if not path.is_file():
+            continue
+        df = read_table(path)
+        if df.empty:
+            continue
+        t = df["time"].to_numpy(float)
+        first = df[t <= window].groupby("run")["fitness"].mean()
+        last = df[t > t.max() - window].groupby("run")["fitness"].mean()
+        out[f"{variant} first"] = first.to_numpy()
+        out[f"{variant} last"] = last.to_numpy()
+    return out
