@@ -277,3 +277,23 @@ def test_figure_with_reference_lines(tmp_path):
     paths = plot_online([*frames, ref], case="A", out=tmp_path / "fig12")
     assert [p.suffix for p in paths] == [".png", ".pdf"]
     assert all(p.stat().st_size > 0 for p in paths)
+
+
+def test_reproduction_report_judges_the_online_claims(tmp_path):
+    import pandas as pd
+
+    from swarmkit.reproduction import build_rows, collect
+    from swarmkit.steps.online import write_table
+
+    t = np.arange(1, 401) * 0.5
+    for variant, slope in (("local", 0.002), ("shared", 0.01)):
+        rows = [
+            {"case": "A", "variant": variant, "run": r, "time": x, "fitness": 1.0 + slope * x + 0.01 * r}
+            for r in range(4)
+            for x in t
+        ]
+        write_table(tmp_path / "A" / "online" / f"{variant}.parquet", pd.DataFrame(rows), {})
+    got = {r.claim: r for r in build_rows(collect(tmp_path, ["A"])) if r.claim.startswith("fig12")}
+    assert got["fig12"].verdict == "reproduced"
+    assert got["fig12-shared"].verdict == "reproduced"
+    assert "last 50 s" in got["fig12"].ours
