@@ -119,6 +119,13 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
         stems = ("pr", "random", "evolved")
         expected += [results / case / "benchmark" / f"pymunk_{s}.parquet" for s in stems]
     expected.append(results / "sim2sim.csv")
+    for case in ("A", "B1"):  # online learning (Fig. 12)
+        expected += [results / case / "figures" / f"fig12_online.{ext}" for ext in ("png", "pdf")]
+        expected += [
+            results / case / "online" / f"{v}.{ext}"
+            for v in ("local", "shared")
+            for ext in ("parquet", "npz")
+        ]
     missing = [str(p.relative_to(tmp_path)) for p in expected if not p.is_file() or p.stat().st_size == 0]
     assert not missing, f"missing or empty outputs: {missing}"
     index = (results / "index.md").read_text()
