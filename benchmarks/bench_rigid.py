@@ -57,7 +57,7 @@ def one_run(case_name: str, repeat: int) -> tuple[float, float, float]:
 
 
 def vs4(n_runs: int) -> dict[str, float]:
-    from swarmkit.dataset import simulate_dataset
+    from swarmkit.steps.simulate import simulate_dataset
 
     times = {}
     with tempfile.TemporaryDirectory() as tmp:

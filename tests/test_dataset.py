@@ -12,16 +12,10 @@ from swarmkit import seeding
 from swarmkit.cases import get_case
 from swarmkit.data import io, read_dataset
 from swarmkit.data.samples import count_arrays, state_fractions
-from swarmkit.dataset import (
-    combine_datasets,
-    parse_robots,
-    parse_shard,
-    result_tables,
-    shard_range,
-    simulate_dataset,
-)
+from swarmkit.dataset import parse_robots, parse_shard, result_tables, shard_range
 from swarmkit.errors import SwarmkitError
 from swarmkit.policy import Policy, write_policy
+from swarmkit.steps.simulate import combine_datasets, simulate_dataset
 
 FILES = ("runs.parquet", "log.parquet", "transitions.parquet")
 SMALL = {"n_runs": 10, "robots": (1, 6), "duration": 3.0, "root_seed": 11, "progress": False}

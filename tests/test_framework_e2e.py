@@ -9,9 +9,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from swarmkit.benchmark import final_fitness, read_benchmark, write_benchmark
+from swarmkit.benchmark import final_fitness
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
+from swarmkit.steps.benchmark import read_benchmark, write_benchmark
 
 
 def run(*argv: str) -> None:

@@ -10,9 +10,9 @@ import pandas as pd
 import pytest
 
 from swarmkit import reproduction as rep
-from swarmkit.benchmark import write_benchmark
 from swarmkit.errors import SwarmkitError
 from swarmkit.reproduction import CaseResults, Sample, build_rows, collect, render
+from swarmkit.steps.benchmark import write_benchmark
 
 
 def s(mean, std=0.1, n=100):

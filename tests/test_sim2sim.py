@@ -6,7 +6,6 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from swarmkit.benchmark import write_benchmark
 from swarmkit.errors import SwarmkitError
 from swarmkit.sim2sim import (
     SIM2SIM_COLUMNS,
@@ -15,6 +14,7 @@ from swarmkit.sim2sim import (
     sim2sim_table,
     write_sim2sim,
 )
+from swarmkit.steps.benchmark import write_benchmark
 
 
 def _bench(path, series: str, finals, engine: str | None):

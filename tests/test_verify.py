@@ -238,14 +238,16 @@ def _write_dataset(folder, case: str, counts: np.ndarray) -> None:
     write_table(folder / "transitions.parquet", "transitions", trans, config=config)
 
 
-def test_cli_defaults_match_library():
+def test_step_defaults_match_library():
+    """The core's keyword defaults (for library callers) equal the steps' Settings (CLI, workflow)."""
     from swarmkit import optimize
     from swarmkit import verify as v
-    from swarmkit.commands import optimize as opt_cmd
-    from swarmkit.commands import verify as ver_cmd
+    from swarmkit.steps import optimize as opt_step
+    from swarmkit.steps import verify as ver_step
 
-    assert (opt_cmd.POPULATION, opt_cmd.GENERATIONS) == (optimize.POPULATION, optimize.GENERATIONS)
-    assert (ver_cmd.STATIC_TOL, ver_cmd.EDGE_TOL) == (v.STATIC_TOL, v.EDGE_TOL)
+    opt, ver = opt_step.Settings(), ver_step.Settings()
+    assert (opt.population, opt.generations) == (optimize.POPULATION, optimize.GENERATIONS)
+    assert (ver.static_tol, ver.edge_tol) == (v.STATIC_TOL, v.EDGE_TOL)
 
 
 def test_cli_model2_optimize_verify_end_to_end(tmp_path, capsys):

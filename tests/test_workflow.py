@@ -128,7 +128,7 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     assert "| P 1 |" in (results / "A" / "verification.md").read_text()
     report = (results / "reproduction.md").read_text()
     assert all(f"## Case {case}" in report for case in CASES)
-    from swarmkit.benchmark import read_benchmark
+    from swarmkit.steps.benchmark import read_benchmark
 
     series = set(read_benchmark(results / "B1" / "benchmark" / "pr_paper.parquet")["series"])
     assert series == {"PR-based (paper's method)"}

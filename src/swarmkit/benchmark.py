@@ -8,20 +8,15 @@ and a series' runs do not depend on how many other series exist.
 
 from __future__ import annotations
 
-import json
-import os
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pyarrow as pa
-import pyarrow.parquet as pq
 from tqdm.auto import tqdm
 
 from swarmkit import seeding
 from swarmkit.cases.base import CaseStudy
-from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
 
 #: Schema of a benchmark table: one row per (run, logged time).
@@ -117,37 +112,6 @@ def random_policies(case: CaseStudy, n: int, root_seed: int) -> list[np.ndarray]
         seq = seeding.run_seed(root_seed, case.name, "benchmark/random-policies", j)
         out.append(case.random_policy(seeding.rng(seeding.run_streams(seq)["policy"])))
     return out
-
-
-def write_benchmark(path: str | os.PathLike[str], table: pd.DataFrame, *, config: dict | None = None) -> Path:
-    """Write a benchmark table atomically (schema checked)."""
-    try:
-        tbl = pa.Table.from_pandas(table, schema=BENCHMARK_SCHEMA, preserve_index=False)
-    except (pa.ArrowInvalid, pa.ArrowTypeError, KeyError) as exc:
-        raise SwarmkitError(f"benchmark table does not fit its schema: {exc}") from None
-    meta = dict(tbl.schema.metadata or {})
-    meta[b"swarmkit.config"] = json.dumps(config or {}, sort_keys=True).encode()
-    tbl = tbl.replace_schema_metadata(meta)
-    with atomic_path(path) as tmp:
-        pq.write_table(tbl, tmp, compression="zstd")
-    return Path(path)
-
-
-def read_benchmark(path: str | os.PathLike[str]) -> pd.DataFrame:
-    """Read a benchmark table, checking that it is one."""
-    path = Path(path)
-    if not path.is_file():
-        raise SwarmkitError(f"{path}: no such benchmark file")
-    try:
-        schema = pq.read_schema(path)
-    except (pa.ArrowInvalid, OSError) as exc:
-        raise SwarmkitError(f"{path}: not a Parquet file ({exc})") from None
-    if (schema.metadata or {}).get(b"swarmkit.table") != b"benchmark":
-        raise SwarmkitError(f"{path}: not a swarmkit benchmark table")
-    missing = [f.name for f in BENCHMARK_SCHEMA if f.name not in schema.names]
-    if missing:
-        raise SwarmkitError(f"{path}: benchmark table lacks column(s) {', '.join(missing)}")
-    return pq.read_table(path).to_pandas()
 
 
 def final_fitness(table: pd.DataFrame) -> pd.DataFrame:

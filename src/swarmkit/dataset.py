@@ -5,7 +5,7 @@ A dataset (``train``, ``vs1``...) of one case is ``n_runs`` runs. Everything ran
 U{lo..hi}), its random policy (stream ``policy``, :meth:`CaseStudy.random_policy`), its arena (stream
 ``arena``; a new random arena per run for ``"random"``), and, inside the engine, its spawn and its dynamics.
 So a run's result does not depend on batching or sharding, and a dataset simulated as k shards and combined
-(:func:`combine_datasets`) is byte-identical to one simulated by a single job.
+(:func:`swarmkit.steps.simulate.combine_datasets`) is byte-identical to one simulated by a single job.
 
 Runs are simulated a batch at a time (memory stays bounded) and streamed into the tables
 (:class:`swarmkit.data.TableWriter`); the three files are moved into place only when all are complete.
@@ -15,19 +15,17 @@ from __future__ import annotations
 
 import contextlib
 import math
-import os
 import re
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
 
 from swarmkit import seeding
-from swarmkit.cases import CaseStudy, get_case
-from swarmkit.data.io import TABLE_FILES, TableWriter, atomic_path, conform, iter_table, table_info
+from swarmkit.cases import CaseStudy
+from swarmkit.data.io import conform
 from swarmkit.errors import SwarmkitError
 
 #: Runs simulated per engine call: bounds the memory of the padded (runs x samples x robots) log arrays.
@@ -225,22 +223,6 @@ def result_tables(
     }
 
 
-@contextlib.contextmanager
-def _dataset_writers(
-    out: Path, config: Mapping[str, Any], shard: tuple[int, int] | None
-) -> Iterator[dict[str, TableWriter]]:
-    """Writers of the three tables on temporary files; all three are moved into place only on success."""
-    with contextlib.ExitStack() as stack:
-        # Temporary paths first, writers second: on exit every writer is closed (footer written) before
-        # the first file is moved into place, so a failure while finishing leaves no table behind.
-        tmps = {name: stack.enter_context(atomic_path(out / fname)) for name, fname in TABLE_FILES.items()}
-        writers = {
-            name: stack.enter_context(TableWriter(tmp, name, config=config, shard=shard))
-            for name, tmp in tmps.items()
-        }
-        yield writers
-
-
 def _set_threads(threads: int | None) -> contextlib.AbstractContextManager[None]:
     """Limit numba's worker threads for the engine's prange loops (restored afterwards)."""
     if threads is None:
@@ -259,204 +241,12 @@ def _set_threads(threads: int | None) -> contextlib.AbstractContextManager[None]
     return limit()
 
 
-def simulate_dataset(
-    case: str | CaseStudy,
-    *,
-    dataset: str,
-    n_runs: int = 500,
-    robots: tuple[int, int] | None = None,
-    arena: str = "square20",
-    duration: float | None = None,
-    policy: str | os.PathLike[str] = "random",
-    root_seed: int = 0,
-    shard: tuple[int, int] | None = None,
-    out: str | os.PathLike[str],
-    threads: int | None = None,
-    progress: bool = True,
-    batch_runs: int | None = None,
-    engine: str = "numba",
-) -> Path:
-    """Simulate a dataset (or one shard of it) and write runs/log/transitions.parquet into ``out``.
-
-    Args:
-        case: a case name or a CaseStudy (its ``params`` are recorded in the config).
-        dataset: the dataset's name (part of every run's seed).
-        n_runs: runs in the whole dataset (also when writing one shard).
-        robots: swarm sizes U{lo..hi}; default 1..case.train_max_robots.
-        arena: ``square20``, ``square10``, ``random`` (a new arena per run) or a wall file.
-        duration: simulated time T [s]; default case.duration.
-        policy: ``"random"`` (a random policy per run, as the original's data generation) or a policy file
-            used by every run.
-        root_seed: the root of every run's seed.
-        shard: ``(i, k)``: write only shard i of k (run indices :func:`shard_range`); None: the whole set.
-        out: the folder to write (created if needed).
-        threads: numba worker threads for the engine (None: numba's default); with ``engine="pymunk"``
-            the number of worker processes (None: one per CPU).
-        progress: a tqdm progress bar over runs on stderr.
-        batch_runs: runs per engine call (default :data:`BATCH_RUNS`; bounded memory; never changes the
-            result).
-        engine: ``"numba"`` (the batched engine) or ``"pymunk"`` (rigid discs, :mod:`swarmkit.sim.rigid`);
-            recorded in the config (as ``engine``) only when it is not the default, so that numba datasets
-            are the same files as before the choice existed.
-
-    Every argument is checked before anything is written; on any error no table file is left in ``out``.
-    """
-    from swarmkit.policy import read_policy
-
-    study = get_case(case) if isinstance(case, str) else case
-    duration = float(study.duration if duration is None else duration)
-    lo, hi = (1, study.train_max_robots) if robots is None else (int(robots[0]), int(robots[1]))
-    _validate(study, dataset, n_runs, (lo, hi), duration, root_seed, shard)
-    batch_runs = int(batch_runs or BATCH_RUNS)
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
-        raise SwarmkitError(f"threads {threads!r}: expected an integer >= 1")
-    from swarmkit.sim import check_engine
-
-    check_engine(engine)
-    policy_source = str(policy)
-    fixed_policy = None if policy_source == "random" else read_policy(policy, study).matrix
-    run_ids = shard_range(n_runs, *shard) if shard is not None else range(n_runs)
-    arenas = _ArenaSource(str(arena))
-    # Build (and so validate) the arena of the first run now, before any file is created.
-    first = run_ids[0] if len(run_ids) else 0
-    arenas.get(
-        seeding.rng(seeding.run_streams(seeding.run_seed(root_seed, study.name, dataset, first))["arena"])
-    )
-    out_dir = Path(out)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise SwarmkitError(
-            f"output {out_dir}: exists and is not a folder; expected a folder for the dataset"
-        )
-    config = {
-        "case": study.name,
-        "params": dict(study.params),
-        "dataset": dataset,
-        "n_runs": int(n_runs),
-        "robots": [lo, hi],
-        "arena": str(arena),
-        "duration": duration,
-        "policy": policy_source,
-        "root_seed": int(root_seed),
-    }
-    if engine != "numba":
-        config["engine"] = engine
-    from tqdm import tqdm
-
-    from swarmkit.sim import simulate
-
-    with (
-        _set_threads(threads if engine == "numba" else None),
-        _dataset_writers(out_dir, config, shard) as writers,
-        tqdm(
-            total=len(run_ids),
-            desc=f"{study.name}/{dataset}",
-            unit="run",
-            disable=not progress,
-        ) as bar,
-    ):
-        for start in range(0, len(run_ids), batch_runs):
-            ids = run_ids[start : start + batch_runs]
-            planned = plan_runs(
-                study,
-                dataset=dataset,
-                run_ids=ids,
-                robots=(lo, hi),
-                arena=str(arena),
-                policy=fixed_policy,
-                root_seed=int(root_seed),
-                arenas=arenas,
-            )
-            result = simulate(
-                study, [p.spec for p in planned], duration, engine=engine, processes=threads
-            )
-            tables = result_tables(
-                result,
-                planned,
-                case=study.name,
-                dataset=dataset,
-                root_seed=int(root_seed),
-                policy_source=policy_source,
-                duration=duration,
-            )
-            for name, tbl in tables.items():
-                writers[name].write(tbl)
-            bar.update(len(ids))
-    return out_dir
-
-
-def combine_datasets(out: str | os.PathLike[str], shard_folders: Sequence[str | os.PathLike[str]]) -> Path:
-    """Concatenate the shards of one dataset into ``out``: byte-identical to a single job's dataset.
-
-    Checks that every folder is a shard of the same dataset (same producing config and shard count), that no
-    shard is given twice and that together they cover every run index exactly once. Streams row groups, so
-    memory stays bounded.
-    """
-    if not shard_folders:
-        raise SwarmkitError("combine: no shard folders given; expected the folders of every shard")
-    shards: list[tuple[Path, dict[str, Any], tuple[int, int]]] = []
-    for folder in map(Path, shard_folders):
-        if not folder.is_dir():
-            raise SwarmkitError(f"{folder}: no such shard folder")
-        per_table = {name: table_info(folder / fname, name) for name, fname in TABLE_FILES.items()}
-        runs = per_table["runs"]
-        for info in per_table.values():
-            if info.config != runs.config or info.shard != runs.shard:
-                raise SwarmkitError(f"{info.path}: written by a different job than {runs.path}")
-        if runs.shard is None:
-            raise SwarmkitError(f"{folder}: holds a whole dataset, not a shard (no swarmkit.shard metadata)")
-        shards.append((folder, runs.config, runs.shard))
-    first_folder, config, (_, count) = shards[0]
-    by_index: dict[int, Path] = {}
-    for folder, cfg, (i, k) in shards:
-        if cfg != config:
-            raise SwarmkitError(
-                f"{folder}: a shard of a different dataset than {first_folder} (its swarmkit.config differs)"
-            )
-        if k != count:
-            raise SwarmkitError(f"{folder}: shard of {k} shards; {first_folder} is one of {count}")
-        if i in by_index:
-            raise SwarmkitError(f"{folder}: shard {i}/{count} given twice (also {by_index[i]})")
-        by_index[i] = folder
-    missing = sorted(set(range(count)) - set(by_index))
-    if missing:
-        raise SwarmkitError(
-            f"combine: shard(s) {', '.join(f'{i}/{count}' for i in missing)} missing; expected all {count}"
-        )
-    if not isinstance(config.get("n_runs"), int):
-        raise SwarmkitError(
-            f"{first_folder}: its swarmkit.config has no n_runs; expected shards from 'simulate'"
-        )
-    n_runs = config["n_runs"]
-    ordered = [by_index[i] for i in range(count)]
-    blocks = [shard_range(n_runs, i, count) for i in range(count)]
-    for i, folder in enumerate(ordered):
-        ids = [t.column("run_id").to_numpy() for t in iter_table(folder / TABLE_FILES["runs"], "runs")]
-        got = np.concatenate(ids) if ids else np.zeros(0, dtype=np.int32)
-        if not np.array_equal(got, np.arange(blocks[i].start, blocks[i].stop)):
-            raise SwarmkitError(
-                f"{folder}: its runs table does not hold exactly run ids "
-                f"{blocks[i].start}..{blocks[i].stop - 1}, shard {i}/{count} of {n_runs} runs"
-            )
-    out_dir = Path(out)
-    with _dataset_writers(out_dir, config, None) as writers:
-        for name, fname in TABLE_FILES.items():
-            for i, folder in enumerate(ordered):
-                for tbl in iter_table(folder / fname, name):
-                    ids = tbl.column("run_id").to_numpy()
-                    if len(ids) and (ids.min() < blocks[i].start or ids.max() >= blocks[i].stop):
-                        raise SwarmkitError(f"{folder / fname}: run ids outside shard {i}/{count}'s runs")
-                    writers[name].write(tbl)
-    return out_dir
-
-
 __all__ = [
     "BATCH_RUNS",
     "PlannedRun",
-    "combine_datasets",
     "parse_robots",
     "parse_shard",
     "plan_runs",
     "result_tables",
     "shard_range",
-    "simulate_dataset",
 ]

@@ -23,7 +23,6 @@ returned (the original returned the best of the final population).
 from __future__ import annotations
 
 import json
-import os
 import random
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -32,15 +31,11 @@ from typing import Any
 import numpy as np
 import torch
 
-from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
 from swarmkit.model1 import (
     MicroMacroModel,
     RunSet,
     _torch_settings,
-    check_case,
-    load_runs,
-    read_sidecar,
 )
 
 #: Largest number of observed states searched exhaustively by ``method="auto"``.
@@ -360,49 +355,11 @@ def desired_states(
     )
 
 
-def desired_states_step(
-    model_path: str | os.PathLike,
-    train_dir: str | os.PathLike,
-    out: str | os.PathLike,
-    *,
-    method: str = "auto",
-    seed: int = 0,
-    top: int = 10,
-    query: str = "fractions",
-) -> DesiredStates:
-    """The ``desired-states`` step: S_des of a saved model over the states observed in its training data.
-
-    The model and the dataset must be of the same case. ``out`` (JSON) is written atomically, only after the
-    search succeeded.
-    """
-    meta = read_sidecar(model_path)
-    runs = load_runs(train_dir)
-    model = MicroMacroModel.load(model_path, case=runs.case)
-    check_case(model, runs, what="training dataset")
-    result = desired_states(
-        model,
-        observed_states(runs, model.n_states),
-        method=method,
-        seed=seed,
-        top=top,
-        query=query,
-        reference=mean_distribution(runs) if query == "mixture" else None,
-    )
-    payload = result.to_dict()
-    payload["model"] = str(model_path)
-    payload["training_data"] = {"path": str(train_dir), "runs_hash": runs.runs_hash, "n_runs": runs.n_runs}
-    trained_on = (meta.get("training_data") or {}).get("runs_hash")
-    payload["model_trained_on_this_data"] = trained_on == runs.runs_hash
-    with atomic_path(out) as tmp:
-        tmp.write_text(json.dumps(payload, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
-    return result
-
-
 __all__ = [
     "EXHAUSTIVE_MAX",
     "GA_DEFAULTS",
     "DesiredStates",
     "desired_states",
-    "desired_states_step",
+    "mean_distribution",
     "observed_states",
 ]

@@ -31,7 +31,6 @@ users of :mod:`random` (not thread-safe: do not run two optimisations in threads
 from __future__ import annotations
 
 import math
-import os
 import random
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
@@ -238,87 +237,3 @@ def optimize_policy(
     if not math.isclose(best_fit, hof_fit, rel_tol=1e-9, abs_tol=1e-12):  # pragma: no cover - invariant
         raise RuntimeError(f"decoded best policy has F_pr {best_fit}, its genome had {hof_fit}")
     return OptimizationResult(policy=best, fitness=best_fit, logbook=[dict(r) for r in logbook], **common)
-
-
-def optimize_files(
-    model_path: str | os.PathLike[str],
-    desired_path: str | os.PathLike[str],
-    out: str | os.PathLike[str],
-    *,
-    seed: int,
-    epsilon: float = 0.0,
-    population: int = POPULATION,
-    generations: int = GENERATIONS,
-    method: str = "ga",
-    evidence_path: str | os.PathLike[str] | None = None,
-    blind_spot_delta: float | None = None,
-    log_path: str | os.PathLike[str] | None = None,
-    progress: bool = True,
-) -> OptimizationResult:
-    """The ``swarmkit optimize`` step: Model 2 file + desired-state file → optimised policy file.
-
-    With ``evidence_path`` (written by ``swarmkit model2 --evidence-out``) and ``blind_spot_delta``, the
-    blind-spot states are pinned to the training policy (:mod:`swarmkit.blindspots`). Everything is read
-    and validated, and the optimisation finished, before anything is written; the policy (and the optional
-    JSON log with F_pr and the logbook) are written atomically.
-    """
-    import json
-
-    from swarmkit.model2 import atomic_write_text
-    from swarmkit.pagerank import read_desired
-    from swarmkit.policy import Policy, write_policy
-
-    model = TransitionModel.load(model_path)
-    if model.case is None:
-        raise SwarmkitError(f"model file {model_path} names no case; rebuild it with 'swarmkit model2'")
-    desired = read_desired(desired_path, model.case)
-    pinned: list[int] = []
-    if blind_spot_delta is not None:
-        if evidence_path is None:
-            raise SwarmkitError("a blind-spot threshold needs the action-evidence file (--evidence)")
-        from swarmkit.blindspots import ActionEvidence
-
-        evidence = ActionEvidence.load(evidence_path, model.case)
-        if evidence.effect.shape != (model.n_states_,):
-            raise SwarmkitError(
-                f"action-evidence file {evidence_path} has {evidence.effect.size} states; the model has "
-                f"{model.n_states_}"
-            )
-        pinned = evidence.blind_spots(blind_spot_delta)
-    result = optimize_policy(
-        model,
-        desired,
-        seed=seed,
-        population=population,
-        generations=generations,
-        epsilon=epsilon,
-        method=method,
-        pinned=pinned,
-        progress=progress,
-    )
-    policy = Policy(
-        model.case,
-        result.policy,
-        {
-            "source": "pagerank-optimised",
-            "method": method,
-            "model2": os.fspath(model_path),
-            "desired": [int(s) for s in desired],
-            "seed": int(seed),
-            "epsilon": float(epsilon),
-            "population": population,
-            "generations": generations,
-            "unobserved": result.unobserved,
-            "blind_spots": result.blind_spots,
-            "blind_spot_delta": blind_spot_delta,
-            "exact_caveats": result.caveats,
-            "fpr_initial": result.initial_fitness,
-            "fpr_best": result.fitness,
-        },
-    )
-    if log_path is not None:
-        text = json.dumps(result.summary(), indent=2) + "\n"
-    write_policy(out, policy)
-    if log_path is not None:
-        atomic_write_text(log_path, text)
-    return result

@@ -516,7 +516,8 @@ def _collect_case(d: Path) -> CaseResults:
         r.table2_text = {c["name"]: c.get("text", "") for c in v["conditions"]}
         r.static = tuple(v.get("static", ()))
         r.blind_spots = tuple(v.get("blind_spots", ()))
-    from swarmkit.benchmark import final_fitness, read_benchmark
+    from swarmkit.benchmark import final_fitness
+    from swarmkit.steps.benchmark import read_benchmark
 
     for path in sorted((d / "benchmark").glob("*.parquet")) if (d / "benchmark").is_dir() else []:
         table = read_benchmark(path)

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import json
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -538,48 +538,3 @@ def _labels(case: str | None, n: int) -> list[str]:
     if study is not None and study.n_states == n:
         return list(study.state_labels)
     return [str(s) for s in range(n)]
-
-
-# ---------------------------------------------------------------------- pipeline step
-def verify_files(
-    model_path: str | os.PathLike[str],
-    policy_path: str | os.PathLike[str],
-    desired_path: str | os.PathLike[str],
-    out_md: str | os.PathLike[str],
-    out_json: str | os.PathLike[str],
-    *,
-    out_pagerank: str | os.PathLike[str] | None = None,
-    static_tol: float = STATIC_TOL,
-    edge_tol: float = EDGE_TOL,
-    metadata: Mapping[str, Any] | None = None,
-) -> VerificationReport:
-    """The ``swarmkit verify`` step: Model 2 + policy + desired states → Table 2 (Markdown and JSON).
-
-    All inputs are read and cross-checked (one case throughout) before anything is written; every output
-    is written atomically. With ``out_pagerank``, the Figs. 9-10 analysis is written as well (CSV, or
-    JSON/Parquet by extension; see :meth:`PageRankAnalysis.write`).
-    """
-    from swarmkit.pagerank import read_desired
-    from swarmkit.policy import read_policy
-
-    model = TransitionModel.load(model_path)
-    if model.case is None:
-        raise SwarmkitError(f"model file {model_path} names no case; rebuild it with 'swarmkit model2'")
-    policy = read_policy(policy_path, case=model.case)
-    desired = read_desired(desired_path, model.case)
-    report = verify(model, policy, desired, model.case, static_tol=static_tol, edge_tol=edge_tol)
-    report.metadata.update(
-        {
-            "model2": os.fspath(model_path),
-            "policy": os.fspath(policy_path),
-            "desired": os.fspath(desired_path),
-        }
-    )
-    report.metadata.update(dict(metadata or {}))
-    analysis = pagerank_analysis(model, None, policy, desired) if out_pagerank is not None else None
-    md, js = report.to_markdown(), report.to_json()
-    atomic_write_text(out_md, md)
-    atomic_write_text(out_json, js)
-    if analysis is not None and out_pagerank is not None:
-        analysis.write(out_pagerank)
-    return report

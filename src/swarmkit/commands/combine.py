@@ -14,7 +14,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.dataset import combine_datasets
+    from swarmkit.steps import simulate as step
 
-    combine_datasets(args.out, args.shards)
+    step.run_combine(args.shards, step.Outputs(folder=args.out))
     return 0

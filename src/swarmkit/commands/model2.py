@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.steps.model2 import Settings
+
 NAME = "model2"
 HELP = "build Model 2 (transition model) from a dataset's transition counts"
 
@@ -16,24 +19,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="optional Fig. 6 table (Parquet, or CSV by extension): estimate after i runs minus final",
     )
-
     parser.add_argument(
         "--evidence-out",
         default=None,
         help="optional action-evidence file (JSON): per-state effect of the action, for blind spots",
     )
-    parser.add_argument("--seed", type=int, default=0, help="root seed of the evidence bootstrap (default 0)")
+    add_settings_arguments(parser, Settings)
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.model2 import build_model2
+    from swarmkit.steps import model2 as step
 
-    model = build_model2(
-        args.dataset,
-        args.out,
-        convergence_out=args.convergence_out,
-        evidence_out=args.evidence_out,
-        seed=args.seed,
+    model = step.run(
+        settings_from_args(Settings, args),
+        step.Inputs(dataset=args.dataset),
+        step.Outputs(model=args.out, convergence=args.convergence_out, evidence=args.evidence_out),
     )
     info = model.unobserved
     print(

@@ -4,14 +4,11 @@ from __future__ import annotations
 
 import argparse
 
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.steps.verify import Settings
+
 NAME = "verify"
 HELP = "verify a policy on Model 2: static states, Propositions 1 and 2 (Table 2, Markdown and JSON)"
-
-
-#: Defaults of swarmkit.verify (STATIC_TOL, EDGE_TOL), repeated so that building the parser does not import
-#: networkx and numba (every CLI call builds every sub-command's parser); a test keeps them equal.
-STATIC_TOL = 1e-3
-EDGE_TOL = 1e-8
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,29 +26,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="optional PageRank analysis table of Figs. 9-10 (CSV; JSON or Parquet by extension)",
     )
-    parser.add_argument(
-        "--static-tol",
-        type=float,
-        default=STATIC_TOL,
-        help=f"S_static: raw row sum of H_pi <= this ({STATIC_TOL:g})",
-    )
-    parser.add_argument(
-        "--edge-tol", type=float, default=EDGE_TOL, help=f"graph edge threshold ({EDGE_TOL:g})"
-    )
+    add_settings_arguments(parser, Settings)
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.verify import verify_files
+    from swarmkit.steps import verify as step
 
-    report = verify_files(
-        args.model2,
-        args.policy,
-        args.desired,
-        args.out_md,
-        args.out_json,
-        out_pagerank=args.pagerank_out,
-        static_tol=args.static_tol,
-        edge_tol=args.edge_tol,
+    report = step.run(
+        settings_from_args(Settings, args),
+        step.Inputs(model2=args.model2, policy=args.policy, desired=args.desired),
+        step.Outputs(md=args.out_md, json=args.out_json, pagerank=args.pagerank_out),
     )
     outcomes = ", ".join(f"{c.name} {c.outcome}" for c in report.conditions)
     print(f"verify: case {report.case}, {outcomes}; deadlock: {report.deadlock}")

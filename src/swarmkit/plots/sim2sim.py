@@ -27,8 +27,9 @@ def plot_sim2sim_box(
     import pandas as pd
     from matplotlib.patches import Patch
 
-    from swarmkit.benchmark import final_fitness, read_benchmark
+    from swarmkit.benchmark import final_fitness
     from swarmkit.sim2sim import benchmark_engine
+    from swarmkit.steps.benchmark import read_benchmark
 
     frames = []
     for path in files:

@@ -259,7 +259,10 @@ class RigidRun:
         self._lf = b._lf[0]
         self._n_samples = n_samples
         self.spawn_redrawn = _resolve_spawn_overlaps(
-            self._F[K.F_X, :n], self._F[K.F_Y, :n], spec.arena, self._walls[:nw],
+            self._F[K.F_X, :n],
+            self._F[K.F_Y, :n],
+            spec.arena,
+            self._walls[:nw],
             run_streams(_fresh(spec.seed))["spawn"],
         )
         self._U = np.zeros((3, n))  # the controllers' commands of a step: ux, uy, dpsi per robot
@@ -324,17 +327,57 @@ class RigidRun:
                 smp = stepno // K.LOG_EVERY - 1
                 if smp < self._n_samples:
                     log_sample(
-                        smp, self._ctrl, self._params, self.n, self._F, self._I, self._RS, self._parent,
-                        self._order, self._lx, self._ly, self._lh, self._ls, self._lf,
+                        smp,
+                        self._ctrl,
+                        self._params,
+                        self.n,
+                        self._F,
+                        self._I,
+                        self._RS,
+                        self._parent,
+                        self._order,
+                        self._lx,
+                        self._ly,
+                        self._lh,
+                        self._ls,
+                        self._lf,
                     )
 
     def _control(self, stepno: int) -> None:
         """Every robot's controller for step ``stepno`` (the numba engine's code): commands into ``_U``."""
         K.run_steps(
-            1, stepno - 1, self._ctrl, self._oriented, self._params, self._yaw, self.n, self._F, self._I,
-            self._RS, self._stats, self._counts, self._rng, self._policy, self._walls, self._n_walls,
-            self._gm, self._cptr, self._cidx, self._sbox, self._reach, self._food, self._taken, self._n_food,
-            False, self._lx, self._ly, self._lh, self._ls, self._lf, True, self._U,
+            1,
+            stepno - 1,
+            self._ctrl,
+            self._oriented,
+            self._params,
+            self._yaw,
+            self.n,
+            self._F,
+            self._I,
+            self._RS,
+            self._stats,
+            self._counts,
+            self._rng,
+            self._policy,
+            self._walls,
+            self._n_walls,
+            self._gm,
+            self._cptr,
+            self._cidx,
+            self._sbox,
+            self._reach,
+            self._food,
+            self._taken,
+            self._n_food,
+            False,
+            self._lx,
+            self._ly,
+            self._lh,
+            self._ls,
+            self._lf,
+            True,
+            self._U,
         )
 
     def _move(self) -> None:
@@ -348,8 +391,17 @@ class RigidRun:
         pb.get_space_bodies(self._space, self._fields_get, self._get_buf)
         rec = np.frombuffer(self._get_buf.float_buf(), dtype=np.float64)
         self.wall_contacts += read_back(
-            self.n, self._F, self._I, rec, self._rec_of, self._walls, self._n_walls, self._gm, self._cptr,
-            self._cidx, ROBOT_RADIUS + CONTACT_TOL,
+            self.n,
+            self._F,
+            self._I,
+            rec,
+            self._rec_of,
+            self._walls,
+            self._n_walls,
+            self._gm,
+            self._cptr,
+            self._cidx,
+            ROBOT_RADIUS + CONTACT_TOL,
         )
 
     def place(self, x: Any, y: Any, heading: Any = None) -> None:

@@ -1,0 +1,151 @@
+"""The ``benchmark`` step (paper Figs. 7-8): a policy file (or random policies) simulated over fresh runs,
+F_g(t) of every run written as one Parquet table, and the table read back for the figures and reports.
+
+The runs are simulated by :func:`swarmkit.benchmark.benchmark_policies` (policies in, a table out); this
+module reads the policy file and writes the table with the settings that produced it in its metadata.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from swarmkit.steps.base import setting
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from swarmkit.cases import CaseStudy
+
+Path_ = str | os.PathLike[str]
+
+
+@dataclass(frozen=True)
+class Settings:
+    series: str | None = setting(None, "series name in the table (None: Random, or Policy for a file)")
+    runs: int = setting(100, "runs per policy", config="benchmark.runs")
+    random_policies: int = setting(
+        100, "number of random policies with --policy random", config="benchmark.random_policies"
+    )
+    robots: int | None = setting(None, "swarm size", config="case_overrides.{case}.benchmark_robots")
+    duration: float | None = setting(None, "simulated time T [s]", config="case_overrides.{case}.duration")
+    arena: str = setting("square20", "square20 | square10 | random | wall file")
+    seed: int = setting(0, "root seed", config="root_seed")
+    engine: str = setting("numba", "simulation engine", choices=("numba", "pymunk"))
+    progress: bool = setting(True, "a progress bar on stderr")
+
+
+@dataclass(frozen=True)
+class RandomSeries:
+    """``benchmark.runs_per_random_policy`` of the workflow: the random series' ``--runs``."""
+
+    runs_per_random_policy: int = setting(
+        1, "runs of each random policy", config="benchmark.runs_per_random_policy", cli=False
+    )
+
+
+@dataclass(frozen=True)
+class Inputs:
+    #: The case study, with its controller-parameter overrides applied.
+    case: CaseStudy
+    #: A policy file, or ``"random"`` for ``random_policies`` random policies.
+    policy: Path_
+
+
+@dataclass(frozen=True)
+class Outputs:
+    #: The benchmark table (Parquet).
+    table: Path_
+
+
+def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | None = None) -> Path:
+    """Benchmark the policy (or the random policies) and write the table atomically."""
+    from swarmkit.benchmark import benchmark_policies, random_policies
+
+    s, case = settings, inputs.case
+    if str(inputs.policy) == "random":
+        policies = random_policies(case, s.random_policies, s.seed)
+        series = s.series or "Random"
+    else:
+        from swarmkit.policy import read_policy
+
+        policies = [read_policy(inputs.policy, case=case.name).matrix]
+        series = s.series or "Policy"
+    robots = s.robots if s.robots is not None else case.benchmark_robots
+    duration = s.duration if s.duration is not None else case.duration
+    table = benchmark_policies(
+        case,
+        policies,
+        runs_per_policy=s.runs,
+        n_robots=robots,
+        duration=duration,
+        root_seed=s.seed,
+        series=series,
+        arena=s.arena,
+        progress=s.progress,
+        engine=s.engine,
+        processes=threads,
+    )
+    config = {
+        "case": case.name,
+        "policy": str(inputs.policy),
+        "series": series,
+        "runs_per_policy": s.runs,
+        "n_policies": len(policies),
+        "robots": robots,
+        "duration": duration,
+        "arena": s.arena,
+        "seed": s.seed,
+        "params": dict(case.params),
+    }
+    if s.engine != "numba":
+        config["engine"] = s.engine
+    return write_benchmark(outputs.table, table, config=config)
+
+
+def write_benchmark(path: Path_, table: pd.DataFrame, *, config: dict | None = None) -> Path:
+    """Write a benchmark table atomically (schema checked)."""
+    import json
+
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from swarmkit.benchmark import BENCHMARK_SCHEMA
+    from swarmkit.data.io import atomic_path
+    from swarmkit.errors import SwarmkitError
+
+    try:
+        tbl = pa.Table.from_pandas(table, schema=BENCHMARK_SCHEMA, preserve_index=False)
+    except (pa.ArrowInvalid, pa.ArrowTypeError, KeyError) as exc:
+        raise SwarmkitError(f"benchmark table does not fit its schema: {exc}") from None
+    meta = dict(tbl.schema.metadata or {})
+    meta[b"swarmkit.config"] = json.dumps(config or {}, sort_keys=True).encode()
+    tbl = tbl.replace_schema_metadata(meta)
+    with atomic_path(path) as tmp:
+        pq.write_table(tbl, tmp, compression="zstd")
+    return Path(path)
+
+
+def read_benchmark(path: Path_) -> pd.DataFrame:
+    """Read a benchmark table, checking that it is one."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from swarmkit.benchmark import BENCHMARK_SCHEMA
+    from swarmkit.errors import SwarmkitError
+
+    path = Path(path)
+    if not path.is_file():
+        raise SwarmkitError(f"{path}: no such benchmark file")
+    try:
+        schema = pq.read_schema(path)
+    except (pa.ArrowInvalid, OSError) as exc:
+        raise SwarmkitError(f"{path}: not a Parquet file ({exc})") from None
+    if (schema.metadata or {}).get(b"swarmkit.table") != b"benchmark":
+        raise SwarmkitError(f"{path}: not a swarmkit benchmark table")
+    missing = [f.name for f in BENCHMARK_SCHEMA if f.name not in schema.names]
+    if missing:
+        raise SwarmkitError(f"{path}: benchmark table lacks column(s) {', '.join(missing)}")
+    return pq.read_table(path).to_pandas()

@@ -1,0 +1,82 @@
+"""The ``desired-states`` step (paper Sec. 4.1): S_des, the set of observed local states that Model 1 rates
+best, from a saved Model 1 and its training dataset (docs/optimisation.md)."""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from swarmkit.steps.base import setting
+
+if TYPE_CHECKING:
+    from swarmkit.desired import DesiredStates
+
+Path_ = str | os.PathLike[str]
+
+
+@dataclass(frozen=True)
+class Settings:
+    method: str = setting(
+        "auto",
+        "exhaustive (every set), ga (DEAP, the original's settings) or auto (exhaustive up to 20 states)",
+        config="desired.method",
+        choices=("auto", "exhaustive", "ga"),
+    )
+    query: str = setting(
+        "fractions",
+        "how a set B is put to Model 1: B/sum(B), raw 0/1 (the original), or mixed into the mean P_s",
+        config="desired.query",
+        choices=("fractions", "binary", "mixture"),
+    )
+    seed: int = setting(0, "root seed (the GA's seed)", config="root_seed")
+    top: int = setting(10, "how many best sets to report")
+
+
+@dataclass(frozen=True)
+class Inputs:
+    #: Model 1's weights (model1.pt, with its JSON sidecar beside it).
+    model: Path_
+    #: The training dataset folder (its observed states and mean distribution).
+    train: Path_
+
+
+@dataclass(frozen=True)
+class Outputs:
+    #: desired.json.
+    desired: Path_
+
+
+def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
+    """S_des of a saved model over the states observed in its training data.
+
+    The model and the dataset must be of the same case. The JSON output is written atomically, only after the
+    search succeeded; it records whether the model was trained on this very dataset (runs hash).
+    """
+    import json
+
+    from swarmkit.data.io import atomic_path
+    from swarmkit.desired import desired_states, mean_distribution, observed_states
+    from swarmkit.model1 import MicroMacroModel, check_case, load_runs, read_sidecar
+
+    meta = read_sidecar(inputs.model)
+    runs = load_runs(inputs.train)
+    model = MicroMacroModel.load(inputs.model, case=runs.case)
+    check_case(model, runs, what="training dataset")
+    result = desired_states(
+        model,
+        observed_states(runs, model.n_states),
+        method=settings.method,
+        seed=settings.seed,
+        top=settings.top,
+        query=settings.query,
+        reference=mean_distribution(runs) if settings.query == "mixture" else None,
+    )
+    payload = result.to_dict()
+    payload["model"] = str(inputs.model)
+    payload["training_data"] = {"path": str(inputs.train), "runs_hash": runs.runs_hash, "n_runs": runs.n_runs}
+    trained_on = (meta.get("training_data") or {}).get("runs_hash")
+    payload["model_trained_on_this_data"] = trained_on == runs.runs_hash
+    with atomic_path(outputs.desired) as tmp:
+        tmp.write_text(json.dumps(payload, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
+    return result

@@ -1,0 +1,317 @@
+"""The ``simulate`` and ``combine`` steps: a dataset (or one shard of it) of simulated runs written as three
+Parquet tables (runs, log, transitions), and the shards of a dataset concatenated into one.
+
+A run's result depends only on ``(root_seed, case, dataset, run index)`` (:mod:`swarmkit.seeding`), so a
+dataset simulated as k shards and combined is byte-identical to one simulated by a single job. The runs are
+planned and turned into table rows by :mod:`swarmkit.dataset` (arrays in, tables out); this module owns the
+files: it checks the output folder, streams the batches into :class:`swarmkit.data.TableWriter` on temporary
+files and moves the three tables into place only when all are complete.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from swarmkit.steps.base import setting
+
+if TYPE_CHECKING:
+    from swarmkit.cases import CaseStudy
+    from swarmkit.data.io import TableWriter
+
+Path_ = str | os.PathLike[str]
+
+
+@dataclass(frozen=True)
+class Settings:
+    dataset: str = setting("train", "dataset name, part of every run's seed")
+    runs: int = setting(500, "runs in the whole dataset", config="datasets.{dataset}.runs")
+    robots: str | None = setting(None, "swarm size N, or a range LO-HI drawn uniformly (None: 1-<case max>)")
+    duration: float | None = setting(None, "simulated time T [s]", config="case_overrides.{case}.duration")
+    arena: str = setting(
+        "square20", "square20 | square10 | random | wall file", config="datasets.{dataset}.arena"
+    )
+    policy: str = setting("random", "'random' (one per run) or a policy file")
+    seed: int = setting(0, "root seed", config="root_seed")
+    shard: str | None = setting(None, "write only shard I (0-based) of K", metavar="I/K")
+    engine: str = setting(
+        "numba",
+        "numba (point robots, the original's physics) or pymunk (rigid discs)",
+        config="datasets.{dataset}.engine",
+        choices=("numba", "pymunk"),
+    )
+    progress: bool = setting(True, "a progress bar on stderr")
+
+
+@dataclass(frozen=True)
+class Sharding:
+    """``datasets.<name>.shards`` of the workflow: jobs a dataset is split into (never changes the bytes)."""
+
+    shards: int = setting(1, "jobs the dataset is split into", config="datasets.{dataset}.shards", cli=False)
+
+
+@dataclass(frozen=True)
+class Inputs:
+    #: The case study, with its controller-parameter overrides applied.
+    case: CaseStudy
+
+
+@dataclass(frozen=True)
+class Outputs:
+    #: The dataset (or shard) folder.
+    folder: Path_
+
+
+def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | None = None) -> Path:
+    """Simulate the dataset (or the shard) of ``settings`` into ``outputs.folder``."""
+    from swarmkit.dataset import parse_robots, parse_shard
+
+    s = settings
+    return simulate_dataset(
+        inputs.case,
+        dataset=s.dataset,
+        n_runs=s.runs,
+        robots=parse_robots(s.robots) if s.robots is not None else None,
+        arena=s.arena,
+        duration=s.duration,
+        policy=s.policy,
+        root_seed=s.seed,
+        shard=parse_shard(s.shard) if s.shard is not None else None,
+        out=outputs.folder,
+        threads=threads,
+        progress=s.progress,
+        engine=s.engine,
+    )
+
+
+def run_combine(shards: Sequence[Path_], outputs: Outputs) -> Path:
+    """The ``combine`` step: the shard folders (any order) of one dataset -> one dataset folder."""
+    return combine_datasets(outputs.folder, shards)
+
+
+@contextlib.contextmanager
+def _dataset_writers(
+    out: Path, config: Mapping[str, Any], shard: tuple[int, int] | None
+) -> Iterator[dict[str, TableWriter]]:
+    """Writers of the three tables on temporary files; all three are moved into place only on success."""
+    from swarmkit.data.io import TABLE_FILES, TableWriter, atomic_path
+
+    with contextlib.ExitStack() as stack:
+        # Temporary paths first, writers second: on exit every writer is closed (footer written) before
+        # the first file is moved into place, so a failure while finishing leaves no table behind.
+        tmps = {name: stack.enter_context(atomic_path(out / fname)) for name, fname in TABLE_FILES.items()}
+        writers = {
+            name: stack.enter_context(TableWriter(tmp, name, config=config, shard=shard))
+            for name, tmp in tmps.items()
+        }
+        yield writers
+
+
+def simulate_dataset(
+    case: str | CaseStudy,
+    *,
+    dataset: str,
+    n_runs: int = 500,
+    robots: tuple[int, int] | None = None,
+    arena: str = "square20",
+    duration: float | None = None,
+    policy: str | os.PathLike[str] = "random",
+    root_seed: int = 0,
+    shard: tuple[int, int] | None = None,
+    out: str | os.PathLike[str],
+    threads: int | None = None,
+    progress: bool = True,
+    batch_runs: int | None = None,
+    engine: str = "numba",
+) -> Path:
+    """Simulate a dataset (or one shard of it) and write runs/log/transitions.parquet into ``out``.
+
+    Args:
+        case: a case name or a CaseStudy (its ``params`` are recorded in the config).
+        dataset: the dataset's name (part of every run's seed).
+        n_runs: runs in the whole dataset (also when writing one shard).
+        robots: swarm sizes U{lo..hi}; default 1..case.train_max_robots.
+        arena: ``square20``, ``square10``, ``random`` (a new arena per run) or a wall file.
+        duration: simulated time T [s]; default case.duration.
+        policy: ``"random"`` (a random policy per run, as the original's data generation) or a policy file
+            used by every run.
+        root_seed: the root of every run's seed.
+        shard: ``(i, k)``: write only shard i of k (run indices :func:`shard_range`); None: the whole set.
+        out: the folder to write (created if needed).
+        threads: numba worker threads for the engine (None: numba's default); with ``engine="pymunk"``
+            the number of worker processes (None: one per CPU).
+        progress: a tqdm progress bar over runs on stderr.
+        batch_runs: runs per engine call (default :data:`BATCH_RUNS`; bounded memory; never changes the
+            result).
+        engine: ``"numba"`` (the batched engine) or ``"pymunk"`` (rigid discs, :mod:`swarmkit.sim.rigid`);
+            recorded in the config (as ``engine``) only when it is not the default, so that numba datasets
+            are the same files as before the choice existed.
+
+    Every argument is checked before anything is written; on any error no table file is left in ``out``.
+    """
+    from swarmkit import seeding
+    from swarmkit.cases import get_case
+    from swarmkit.dataset import (
+        BATCH_RUNS,
+        _ArenaSource,
+        _set_threads,
+        _validate,
+        plan_runs,
+        result_tables,
+        shard_range,
+    )
+    from swarmkit.errors import SwarmkitError
+    from swarmkit.policy import read_policy
+
+    study = get_case(case) if isinstance(case, str) else case
+    duration = float(study.duration if duration is None else duration)
+    lo, hi = (1, study.train_max_robots) if robots is None else (int(robots[0]), int(robots[1]))
+    _validate(study, dataset, n_runs, (lo, hi), duration, root_seed, shard)
+    batch_runs = int(batch_runs or BATCH_RUNS)
+    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int) or threads < 1):
+        raise SwarmkitError(f"threads {threads!r}: expected an integer >= 1")
+    from swarmkit.sim import check_engine
+
+    check_engine(engine)
+    policy_source = str(policy)
+    fixed_policy = None if policy_source == "random" else read_policy(policy, study).matrix
+    run_ids = shard_range(n_runs, *shard) if shard is not None else range(n_runs)
+    arenas = _ArenaSource(str(arena))
+    # Build (and so validate) the arena of the first run now, before any file is created.
+    first = run_ids[0] if len(run_ids) else 0
+    arenas.get(
+        seeding.rng(seeding.run_streams(seeding.run_seed(root_seed, study.name, dataset, first))["arena"])
+    )
+    out_dir = Path(out)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise SwarmkitError(
+            f"output {out_dir}: exists and is not a folder; expected a folder for the dataset"
+        )
+    config = {
+        "case": study.name,
+        "params": dict(study.params),
+        "dataset": dataset,
+        "n_runs": int(n_runs),
+        "robots": [lo, hi],
+        "arena": str(arena),
+        "duration": duration,
+        "policy": policy_source,
+        "root_seed": int(root_seed),
+    }
+    if engine != "numba":
+        config["engine"] = engine
+    from tqdm import tqdm
+
+    from swarmkit.sim import simulate
+
+    with (
+        _set_threads(threads if engine == "numba" else None),
+        _dataset_writers(out_dir, config, shard) as writers,
+        tqdm(
+            total=len(run_ids),
+            desc=f"{study.name}/{dataset}",
+            unit="run",
+            disable=not progress,
+        ) as bar,
+    ):
+        for start in range(0, len(run_ids), batch_runs):
+            ids = run_ids[start : start + batch_runs]
+            planned = plan_runs(
+                study,
+                dataset=dataset,
+                run_ids=ids,
+                robots=(lo, hi),
+                arena=str(arena),
+                policy=fixed_policy,
+                root_seed=int(root_seed),
+                arenas=arenas,
+            )
+            result = simulate(study, [p.spec for p in planned], duration, engine=engine, processes=threads)
+            tables = result_tables(
+                result,
+                planned,
+                case=study.name,
+                dataset=dataset,
+                root_seed=int(root_seed),
+                policy_source=policy_source,
+                duration=duration,
+            )
+            for name, tbl in tables.items():
+                writers[name].write(tbl)
+            bar.update(len(ids))
+    return out_dir
+
+
+def combine_datasets(out: str | os.PathLike[str], shard_folders: Sequence[str | os.PathLike[str]]) -> Path:
+    """Concatenate the shards of one dataset into ``out``: byte-identical to a single job's dataset.
+
+    Checks that every folder is a shard of the same dataset (same producing config and shard count), that no
+    shard is given twice and that together they cover every run index exactly once. Streams row groups, so
+    memory stays bounded.
+    """
+    import numpy as np
+
+    from swarmkit.data.io import TABLE_FILES, iter_table, table_info
+    from swarmkit.dataset import shard_range
+    from swarmkit.errors import SwarmkitError
+
+    if not shard_folders:
+        raise SwarmkitError("combine: no shard folders given; expected the folders of every shard")
+    shards: list[tuple[Path, dict[str, Any], tuple[int, int]]] = []
+    for folder in map(Path, shard_folders):
+        if not folder.is_dir():
+            raise SwarmkitError(f"{folder}: no such shard folder")
+        per_table = {name: table_info(folder / fname, name) for name, fname in TABLE_FILES.items()}
+        runs = per_table["runs"]
+        for info in per_table.values():
+            if info.config != runs.config or info.shard != runs.shard:
+                raise SwarmkitError(f"{info.path}: written by a different job than {runs.path}")
+        if runs.shard is None:
+            raise SwarmkitError(f"{folder}: holds a whole dataset, not a shard (no swarmkit.shard metadata)")
+        shards.append((folder, runs.config, runs.shard))
+    first_folder, config, (_, count) = shards[0]
+    by_index: dict[int, Path] = {}
+    for folder, cfg, (i, k) in shards:
+        if cfg != config:
+            raise SwarmkitError(
+                f"{folder}: a shard of a different dataset than {first_folder} (its swarmkit.config differs)"
+            )
+        if k != count:
+            raise SwarmkitError(f"{folder}: shard of {k} shards; {first_folder} is one of {count}")
+        if i in by_index:
+            raise SwarmkitError(f"{folder}: shard {i}/{count} given twice (also {by_index[i]})")
+        by_index[i] = folder
+    missing = sorted(set(range(count)) - set(by_index))
+    if missing:
+        raise SwarmkitError(
+            f"combine: shard(s) {', '.join(f'{i}/{count}' for i in missing)} missing; expected all {count}"
+        )
+    if not isinstance(config.get("n_runs"), int):
+        raise SwarmkitError(
+            f"{first_folder}: its swarmkit.config has no n_runs; expected shards from 'simulate'"
+        )
+    n_runs = config["n_runs"]
+    ordered = [by_index[i] for i in range(count)]
+    blocks = [shard_range(n_runs, i, count) for i in range(count)]
+    for i, folder in enumerate(ordered):
+        ids = [t.column("run_id").to_numpy() for t in iter_table(folder / TABLE_FILES["runs"], "runs")]
+        got = np.concatenate(ids) if ids else np.zeros(0, dtype=np.int32)
+        if not np.array_equal(got, np.arange(blocks[i].start, blocks[i].stop)):
+            raise SwarmkitError(
+                f"{folder}: its runs table does not hold exactly run ids "
+                f"{blocks[i].start}..{blocks[i].stop - 1}, shard {i}/{count} of {n_runs} runs"
+            )
+    out_dir = Path(out)
+    with _dataset_writers(out_dir, config, None) as writers:
+        for name, fname in TABLE_FILES.items():
+            for i, folder in enumerate(ordered):
+                for tbl in iter_table(folder / fname, name):
+                    ids = tbl.column("run_id").to_numpy()
+                    if len(ids) and (ids.min() < blocks[i].start or ids.max() >= blocks[i].stop):
+                        raise SwarmkitError(f"{folder / fname}: run ids outside shard {i}/{count}'s runs")
+                    writers[name].write(tbl)
+    return out_dir
