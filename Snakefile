@@ -1,4 +1,5 @@
-# swarmkit workflow: every figure (4-12) and Table 2 of Coppola et al. (2020), per case study.
+# swarmkit workflow: the figures of Coppola et al. (2020) that swarmkit.plots.registry lists and the workflow
+# draws (Figs. 4-11; Fig. 12, online learning, has no producer yet) and Table 2, per case study.
 #
 #   snakemake -j2 reproduce-paper            everything, paper scale (config/config.yaml)
 #   snakemake -j2 case_B2                    one case study
@@ -6,7 +7,9 @@
 #   snakemake -j2 standalone                 everything but the evolutions (minutes, not hours)
 #   snakemake -j2 reproduce-paper --configfile config/test.yaml    the tiny CI configuration
 #
-# Rules are thin: each calls one `swarmkit <step>` command. See README.md and docs/workflow.md.
+# Rules are thin: each calls one `swarmkit <step>` command, and each rule file mirrors one module of
+# swarmkit.steps (its Settings hold the defaults that workflow/schemas/config.schema.yaml repeats, tested equal).
+# See README.md, docs/design.md (module layout, how to add a figure / a case / a step) and docs/architecture.md.
 
 from snakemake.utils import min_version
 
@@ -19,14 +22,16 @@ configfile: "config/config.yaml"
 include: "workflow/rules/common.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/model1.smk"
+include: "workflow/rules/desired.smk"
 include: "workflow/rules/model2.smk"
 include: "workflow/rules/optimize.smk"
-include: "workflow/rules/benchmark.smk"
+include: "workflow/rules/verify.smk"
 include: "workflow/rules/evolve.smk"
+include: "workflow/rules/benchmark.smk"
+include: "workflow/rules/sim2sim.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/inspect.smk"
 include: "workflow/rules/reproduction.smk"
-include: "workflow/rules/sim2sim.smk"
 
 
 localrules:
@@ -41,9 +46,9 @@ rule reproduce_paper:
     """The main job: every figure and report of every configured case, and the summary page."""
     input:
         all_case_outputs(CASES),
-        f"{RESULTS}/index.md",
-        f"{RESULTS}/reproduction.md",
-        [f"{RESULTS}/sim2sim.csv"] if "vs4" in config["datasets"] else [],
+        rules.summary.output[0],
+        rules.reproduction_report.output[0],
+        rules.sim2sim_all.output[0] if "vs4" in config["datasets"] else [],
     output:
         touch("reproduce-paper"),
 
@@ -54,4 +59,4 @@ rule standalone:
     Figs. 4-6, 9-10 and Table 2."""
     input:
         [path for case in CASES for path in standalone_outputs(case)],
-        f"{RESULTS}/reproduction_standalone.md",
+        rules.reproduction_report_standalone.output[0],

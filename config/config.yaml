@@ -64,10 +64,6 @@ benchmark:
   random_policies: 100      # random policies
   runs_per_random_policy: 1
 
-# Figures: file formats written for every figure.
-figures:
-  formats: [png, pdf]
-
 # Standard and model-based hybrid evolution (Fig. 11; the standard run rep 0 gives the evolved benchmark of
 # Figs. 7-8). Paper scale: population 100, 5 reruns of U{10..19} robots per individual, T = case duration.
 evolution:
@@ -80,7 +76,7 @@ evolution:
   arena: square20
   pr_population: 20          # the hybrid's PageRank GA (the original's sizes)
   pr_generations: 500
-  model1_lr: 1.0e-3          # the hybrid's persistent Model 1 (see src/swarmkit/evolve.py)
+  model1_lr: 1.0e-3          # the hybrid's persistent Model 1 (docs/design.md)
   model1_batch_size: 256
   model1_max_samples: 200000
   threads: 2

@@ -30,8 +30,6 @@ benchmark:
   runs: 4
   random_policies: 4
   runs_per_random_policy: 1
-figures:
-  formats: [png, pdf]
 evolution:
   standard_reps: 1
   model_based_reps: 1

@@ -1,4 +1,10 @@
-# Helpers shared by the rules: configuration validation, per-case settings, output paths.
+# Helpers shared by the rules: configuration validation and start-up checks, per-case settings, output paths.
+#
+# Settings: every value a rule passes to a `swarmkit` command is read with `lookup(dpath=..., within=config)`
+# after `validate(..., set_default=True)` has filled the schema's defaults; each schema default equals the
+# default of its `swarmkit.steps.<step>.Settings` field (tests/test_settings.py), the one home of a default.
+# What a case module holds (duration, swarm sizes, controller parameters) comes from the case module unless
+# `case_overrides` names it.
 
 import os
 import sys
@@ -7,8 +13,15 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from swarmkit.cases import CASES as KNOWN_CASES
+from swarmkit.errors import SwarmkitError
+from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 
-validate(config, schema="../schemas/config.schema.yaml")
+#: Whether the config has an `evolution` section of its own (validation adds an empty one with defaults): the
+#: sim-to-sim products include the evolved series only then (workflow/rules/sim2sim.smk).
+EVOLUTION_CONFIGURED = "evolution" in config
+
+validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+
 
 envvars:
     "PATH",
@@ -27,25 +40,52 @@ if _unknown:
     raise ValueError(
         f"config key 'cases': unknown case(s) {', '.join(_unknown)}; expected some of {', '.join(KNOWN_CASES)}"
     )
-for _c in config.get("case_overrides", {}):
+# Controller-parameter names are checked against the case modules here, at start-up, before any job runs.
+for _c, _override in config["case_overrides"].items():
     if _c not in KNOWN_CASES:
         raise ValueError(f"config key 'case_overrides.{_c}': unknown case; expected one of {', '.join(KNOWN_CASES)}")
+    try:
+        KNOWN_CASES[_c].with_params(**_override.get("params", {}))
+    except SwarmkitError as _err:
+        raise ValueError(f"config key 'case_overrides.{_c}.params': {_err}") from None
+
+
+def per_case(path, case):
+    """A setting that is one value for every case or a mapping case -> value (`evolution.generations`)."""
+    value = lookup(dpath=path, within=config)
+    return value[case] if isinstance(value, dict) else value
+
+
+# A per-case mapping must name every configured case (no fallback value: that would be a second default).
+for _path in ("inspect/threshold", "evolution/generations"):
+    _value = lookup(dpath=_path, within=config)
+    _missing = [c for c in CASES if isinstance(_value, dict) and c not in _value]
+    _key = ".".join(_path.split("/"))
+    if _missing:
+        raise ValueError(
+            f"config key '{_key}': no value for case(s) {', '.join(_missing)}; "
+            "give one number for every case or a mapping that names every configured case"
+        )
+
 DATASETS = ["train", "vs1", "vs2", "vs3"] + (["vs4"] if "vs4" in config["datasets"] else [])
 VALIDATION_SETS = ["vs1", "vs2", "vs3"]
 TABLES = ["runs", "log", "transitions"]
 #: Pairs of cases with the same local-state space whose Model 1 is cross-validated (paper Fig. 4).
 CROSS_PAIRS = {"B1": "B2", "B2": "B1"}
+ROOT_SEED = config["root_seed"]
 
 
 wildcard_constraints:
     case="|".join(KNOWN_CASES),
     dataset="|".join(DATASETS),
     shard=r"\d+",
+    variant="standard|model-based",  # evolve.smk
+    rep=r"\d+",
 
 
 def case_setting(case, key):
     """A case's setting: the config's override, else the case module's default."""
-    override = config.get("case_overrides", {}).get(case, {})
+    override = config["case_overrides"].get(case, {})
     if key in override:
         return override[key]
     return getattr(KNOWN_CASES[case], key)
@@ -53,16 +93,12 @@ def case_setting(case, key):
 
 def case_params_args(case):
     """`--param name=value` arguments for the case's controller-parameter overrides."""
-    params = config.get("case_overrides", {}).get(case, {}).get("params", {})
+    params = config["case_overrides"].get(case, {}).get("params", {})
     return " ".join(f"--param {k}={v}" for k, v in sorted(params.items()))
 
 
-def dataset_setting(dataset, key, default=None):
-    return config["datasets"][dataset].get(key, default)
-
-
 def n_shards(dataset):
-    return int(dataset_setting(dataset, "shards", 1))
+    return int(lookup(dpath=f"datasets/{dataset}/shards", within=config))
 
 
 def dataset_dir(case, dataset):
@@ -78,20 +114,26 @@ def cross_case(case):
     return other if other in CASES else None
 
 
-def figure(case, name):
-    return f"{RESULTS}/{case}/figures/{name}.png"
+def figure(case, name, ext="png"):
+    return f"{RESULTS}/{case}/figures/{name}.{ext}"
 
 
-FIGURES = {
-    "fig4": "fig4_learning_curve",
-    "fig5": "fig5_prediction",
-    "fig6": "fig6_model_convergence",
-    "fig7": "fig7_benchmark_box",
-    "fig8": "fig8_benchmark_curves",
-    "fig9": "fig9_pagerank_original",
-    "fig10": "fig10_pagerank_change",
-    "fig11": "fig11_evolution",
-}
+#: Figures that need the evolutions (the "Simulation-based" series and Fig. 11); Figs. 7-8 also have a
+#: `_standalone` variant without it.
+EVOLUTION_FIGURES = ("benchmark-box", "benchmark-curves", "evolution")
+STANDALONE_VARIANTS = ("benchmark-box", "benchmark-curves")
+
+
+def case_figures(case):
+    """The registry's figures of one case that the workflow draws (workflow/rules/figures.smk)."""
+    from swarmkit.plots.registry import expected_for
+
+    return [spec for spec in expected_for(case) if spec.name in FIGURE_INPUTS]
+
+
+def figure_files(case, spec, variant=""):
+    """A figure's PNG and PDF."""
+    return [figure(case, f"{spec.stem}{variant}", ext) for ext in ("png", "pdf")]
 
 
 def sim2sim_outputs(case):
@@ -103,11 +145,16 @@ def sim2sim_outputs(case):
 
 def case_outputs(case):
     """Every product of one case study."""
-    return [figure(case, name) for name in FIGURES.values()] + [
-        f"{RESULTS}/{case}/verification.md",
-        f"{RESULTS}/{case}/verification.json",
-        f"{RESULTS}/{case}/policy_pr.yaml",
-    ] + inspect_outputs(case) + sim2sim_outputs(case)
+    return (
+        [path for spec in case_figures(case) for path in figure_files(case, spec)]
+        + [
+            f"{RESULTS}/{case}/verification.md",
+            f"{RESULTS}/{case}/verification.json",
+            f"{RESULTS}/{case}/policy_pr.yaml",
+        ]
+        + inspect_outputs(case)
+        + sim2sim_outputs(case)
+    )
 
 
 #: The pictures of `swarmkit inspect` (inspect.smk): a PNG and a PDF each, in results/<case>/inspect/.
@@ -121,19 +168,6 @@ def inspect_outputs(case):
     ]
 
 
-#: Per-case edge thresholds when the config gives none: A's robots rarely leave a state (its transitions are
-#: small), C's environment graph is dense (at 0.02 it has about 450 edges).
-INSPECT_THRESHOLDS = {"A": 0.01, "B1": 0.02, "B2": 0.02, "C": 0.05}
-
-
-def inspect_threshold(case):
-    """The config's `inspect.threshold` (a number for every case, or a mapping case -> number)."""
-    value = config.get("inspect", {}).get("threshold", INSPECT_THRESHOLDS)
-    if isinstance(value, dict):
-        return value.get(case, INSPECT_THRESHOLDS.get(case, 0.02))
-    return value
-
-
 def inspect_output(name, subcategory):
     return report(
         f"{RESULTS}/{{case}}/inspect/{name}.png",
@@ -143,15 +177,11 @@ def inspect_output(name, subcategory):
     )
 
 
-#: Figures that need the evolutions (the "Simulation-based" series and Fig. 11).
-EVOLUTION_FIGURES = ("fig7", "fig8", "fig11")
-
-
 def standalone_outputs(case):
     """The standalone pipeline of one case (paper Figs. 4-6, 9-10, Table 2, PR and random benchmarks):
     everything but the evolutions."""
-    figs = [figure(case, name) for key, name in FIGURES.items() if key not in EVOLUTION_FIGURES]
-    figs += [figure(case, f"{FIGURES[key]}_standalone") for key in ("fig7", "fig8")]
+    figs = [p for spec in case_figures(case) if spec.name not in EVOLUTION_FIGURES for p in figure_files(case, spec)]
+    figs += [p for spec in case_figures(case) if spec.name in STANDALONE_VARIANTS for p in figure_files(case, spec, "_standalone")]
     return figs + [
         f"{RESULTS}/{case}/verification.md",
         f"{RESULTS}/{case}/verification.json",
@@ -165,39 +195,74 @@ def all_case_outputs(cases):
     return [path for case in cases for path in case_outputs(case)]
 
 
-def figure_output(name):
-    return report(
-        f"{RESULTS}/{{case}}/figures/{name}.png",
-        caption=f"../report/{name.split('_')[0]}.rst",
-        category="{case}",
-        subcategory=name.split("_")[0].replace("fig", "Figure "),
-    )
-
-
-def learning_curve_inputs(wildcards):
-    curves = [f"{RESULTS}/{wildcards.case}/model1/learning_curve.csv"]
-    if cross_case(wildcards.case):
-        curves += [f"{RESULTS}/{wildcards.case}/model1/cross_{vs}.csv" for vs in VALIDATION_SETS]
-    if "vs4" in config["datasets"]:  # Model 1 on the pymunk validation set (workflow/rules/sim2sim.smk)
-        curves.append(f"{RESULTS}/{wildcards.case}/model1/curve_vs4.csv")
-    return curves
-
-
-def standalone_benchmark_inputs(wildcards):
-    """Benchmark tables of the standalone framework: random, PR-based, and the paper's method (GA, no pins)."""
-    return [
-        f"{RESULTS}/{wildcards.case}/benchmark/random.parquet",
-        f"{RESULTS}/{wildcards.case}/benchmark/pr.parquet",
-        f"{RESULTS}/{wildcards.case}/benchmark/pr_paper.parquet",
-    ]
-
-
-def benchmark_inputs(wildcards):
-    """Every benchmark series of Figs. 7-8, the evolved policy ("Simulation-based") included."""
-    return standalone_benchmark_inputs(wildcards) + [f"{RESULTS}/{wildcards.case}/benchmark/evolved.parquet"]
+# ---------------------------------------------------------------- rule helpers (by rule file)
+# They refer to `rules.<name>.output` when called, i.e. after every rule file is included.
 
 
 def blind_spot_args(wildcards):
     """`--blind-spot-delta` for `swarmkit optimize` when blind spots are pinned (config optimize.blind_spots)."""
-    spots = config["optimize"].get("blind_spots", {})
-    return f"--blind-spot-delta {spots.get('delta', 0.05)}" if spots.get("pin", True) else ""
+    spots = lookup(dpath="optimize/blind_spots", within=config)
+    return f"--blind-spot-delta {spots['delta']}" if spots["pin"] else ""
+
+
+#: `swarmkit evolve` options taken as they are from the config's `evolution` section.
+EVOLUTION_FLAGS = {
+    "--population": "population",
+    "--reruns": "reruns",
+    "--arena": "arena",
+    "--pr-population": "pr_population",
+    "--pr-generations": "pr_generations",
+    "--model1-lr": "model1_lr",
+    "--model1-batch-size": "model1_batch_size",
+    "--model1-max-samples": "model1_max_samples",
+}
+
+
+def evolve_args(wildcards):
+    """The settings of one evolution as `swarmkit evolve` options."""
+    args = [f"{flag} {lookup(dpath=f'evolution/{key}', within=config)}" for flag, key in EVOLUTION_FLAGS.items()]
+    robots = "-".join(str(int(n)) for n in lookup(dpath="evolution/robots", within=config))
+    args += [
+        f"--generations {per_case('evolution/generations', wildcards.case)}",
+        f"--robots {robots}",
+        f"--duration {case_setting(wildcards.case, 'duration')}",
+        f"--seed {ROOT_SEED}",
+        case_params_args(wildcards.case),
+    ]
+    return " ".join(a for a in args if a)
+
+
+def evolution_logbooks(wildcards):
+    """Every evolution's logbook of one case (Fig. 11)."""
+    reps = {"standard": "standard_reps", "model-based": "model_based_reps"}
+    n = {variant: lookup(dpath=f"evolution/{key}", within=config) for variant, key in reps.items()}
+    return [
+        logbook
+        for variant in reps
+        for logbook in expand(rules.evolve.output.logbook, case=wildcards.case, variant=variant, rep=range(n[variant]))
+    ]
+
+
+def benchmark_case_args(wildcards):
+    """The case's swarm size, duration, root seed and controller parameters as `swarmkit benchmark` options."""
+    return (
+        f"--robots {case_setting(wildcards.case, 'benchmark_robots')}"
+        f" --duration {case_setting(wildcards.case, 'duration')} --seed {ROOT_SEED}"
+    ) + (f" {case_params_args(wildcards.case)}" if case_params_args(wildcards.case) else "")
+
+
+def learning_curve_inputs(wildcards):
+    curves = expand(rules.train_model1.output.curve, case=wildcards.case)
+    if cross_case(wildcards.case):
+        curves += expand(rules.cross_case_curve.output[0], case=wildcards.case, vs=VALIDATION_SETS)
+    if "vs4" in config["datasets"]:  # Model 1 on the pymunk validation set (workflow/rules/sim2sim.smk)
+        curves += expand(rules.model1_curve_pymunk.output[0], case=wildcards.case, dataset="vs4")
+    return curves
+
+
+def benchmark_inputs(wildcards):
+    """Random, PR-based, the paper's method (GA, no pins) and, but for `_standalone`, the evolved policy."""
+    tables = [rules.benchmark_random.output[0], rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0]]
+    if wildcards.suffix != "_standalone":
+        tables.append(rules.benchmark_evolved.output[0])
+    return expand(tables, case=wildcards.case)

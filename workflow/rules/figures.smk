@@ -1,141 +1,50 @@
-# Figures (PNG + PDF) per case, the summary page, and the per-case and per-figure targets.
+# Figures (PNG + PDF) per case, driven by the plot registry (swarmkit.plots.registry: the only list of figures),
+# the summary page, and the per-case and per-figure targets.
+#
+# One rule draws every figure: results/<case>/figures/<stem><suffix>.{png,pdf}, <stem> the registry entry's
+# (fig4_learning_curve ...), <suffix> "" or "_standalone" (Figs. 7-8 without the evolved series, for the
+# `standalone` target). FIGURE_INPUTS says which tables each figure is drawn from; a registry entry without
+# inputs here (Fig. 12 until its producer exists) is not drawn by the workflow.
 
 
-rule fig4_learning_curve:
+#: The input tables of each figure of the registry (by name), as a function of the wildcards.
+FIGURE_INPUTS = {
+    "learning-curve": learning_curve_inputs,
+    "prediction": lambda w: expand(rules.evaluate_model1.output[0], case=w.case),
+    "model-convergence": lambda w: expand(rules.model2.output.convergence, case=w.case),
+    "benchmark-box": benchmark_inputs,
+    "benchmark-curves": benchmark_inputs,
+    "pagerank-original": lambda w: expand(rules.verify_policy.output.pagerank, case=w.case),
+    "pagerank-change": lambda w: expand(rules.verify_policy.output.pagerank, case=w.case),
+    "evolution": evolution_logbooks,
+}
+_BY_STEM = {spec.stem: spec for spec in FIGURE_REGISTRY.values() if spec.name in FIGURE_INPUTS}
+
+
+rule figure:
+    """One figure of the registry for one case (`swarmkit figure <name>`), PNG and PDF."""
     input:
-        learning_curve_inputs,
+        lambda w: FIGURE_INPUTS[_BY_STEM[w.stem].name](w),
     output:
-        figure_output(FIGURES["fig4"]),
+        report(
+            multiext(f"{RESULTS}/{{case}}/figures/{{stem}}{{suffix}}", ".png", ".pdf"),
+            caption="../report/figure.rst",
+            category="{case}",
+            subcategory="{stem}",
+        ),
     log:
-        f"{RESULTS}/{{case}}/logs/fig4.log",
+        f"{RESULTS}/{{case}}/logs/{{stem}}{{suffix}}.log",
+    wildcard_constraints:
+        stem="|".join(_BY_STEM),
+        suffix="|_standalone",
     params:
+        name=lambda w: _BY_STEM[w.stem].name,
+        caption=lambda w: _BY_STEM[w.stem].report,
         out=lambda w, output: output[0][: -len(".png")],
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit figure learning-curve --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig5_prediction:
-    input:
-        f"{RESULTS}/{{case}}/model1/prediction_vs1.csv",
-    output:
-        figure_output(FIGURES["fig5"]),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig5.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure prediction --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig6_model_convergence:
-    input:
-        f"{RESULTS}/{{case}}/model2/convergence.parquet",
-    output:
-        figure_output(FIGURES["fig6"]),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig6.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure model-convergence --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig7_benchmark_box:
-    input:
-        benchmark_inputs,
-    output:
-        figure_output(FIGURES["fig7"]),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig7.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure benchmark-box --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig8_benchmark_curves:
-    input:
-        benchmark_inputs,
-    output:
-        figure_output(FIGURES["fig8"]),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig8.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure benchmark-curves --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig7_benchmark_box_standalone:
-    """Fig. 7 without the evolutions: random, PR-based and the paper's method (the `standalone` target)."""
-    input:
-        standalone_benchmark_inputs,
-    output:
-        figure_output(f"{FIGURES['fig7']}_standalone"),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig7_standalone.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure benchmark-box --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig8_benchmark_curves_standalone:
-    """Fig. 8 without the evolutions: random, PR-based and the paper's method (the `standalone` target)."""
-    input:
-        standalone_benchmark_inputs,
-    output:
-        figure_output(f"{FIGURES['fig8']}_standalone"),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig8_standalone.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure benchmark-curves --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig9_pagerank_original:
-    input:
-        f"{RESULTS}/{{case}}/pagerank_analysis.csv",
-    output:
-        figure_output(FIGURES["fig9"]),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig9.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure pagerank-original --case {wildcards.case} --out {params.out} {input} 2> {log}"
-
-
-rule fig10_pagerank_change:
-    input:
-        f"{RESULTS}/{{case}}/pagerank_analysis.csv",
-    output:
-        figure_output(FIGURES["fig10"]),
-    log:
-        f"{RESULTS}/{{case}}/logs/fig10.log",
-    params:
-        out=lambda w, output: output[0][: -len(".png")],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit figure pagerank-change --case {wildcards.case} --out {params.out} {input} 2> {log}"
+        "swarmkit figure {params.name} --case {wildcards.case} --out {params.out} {input} 2> {log}"
 
 
 rule summary:
@@ -164,16 +73,11 @@ for _case in KNOWN_CASES:
             case_outputs(_case),
 
 
-# One target per figure type, over every configured case: `snakemake -j2 fig7`, `snakemake -j2 table2`.
-for _key, _name in FIGURES.items():
+# One target per figure of the registry, over every configured case: `snakemake -j2 fig7`.
+for _spec in _BY_STEM.values():
 
     rule:
         name:
-            _key
+            f"fig{_spec.paper_figure}"
         input:
-            [figure(c, _name) for c in CASES],
-
-
-rule table2:
-    input:
-        [f"{RESULTS}/{c}/verification.md" for c in CASES],
+            [p for c in CASES if _spec in case_figures(c) for p in figure_files(c, _spec)],

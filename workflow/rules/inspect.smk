@@ -1,15 +1,15 @@
-# Transparent behaviours (issue 14): the optimised policy and its transition graph as pictures, per case.
-# `swarmkit inspect` reads the same files as `swarmkit verify` plus its JSON report (static states, Table 2's
-# counterexamples, blind spots); how to read the pictures: docs/inspect.md.
+# Transparent behaviours (swarmkit.steps.inspect): the optimised policy and its transition graph as
+# pictures, per case. `swarmkit inspect` reads the same files as `swarmkit verify` plus its JSON report (static
+# states, Table 2's counterexamples, blind spots); how to read the pictures: docs/inspect.md.
 
 
 rule inspect_policy:
     """Policy heat map, transition graph of G under the policy (PNG, PDF, DOT) and Table 2 on that graph."""
     input:
-        model2=f"{RESULTS}/{{case}}/model2/model2.json",
-        policy=f"{RESULTS}/{{case}}/policy_pr.yaml",
-        desired=f"{RESULTS}/{{case}}/desired.json",
-        verification=f"{RESULTS}/{{case}}/verification.json",
+        model2=rules.model2.output.model,
+        policy=rules.optimize_policy.output[0],
+        desired=rules.desired_states.output[0],
+        verification=rules.verify_policy.output.json,
     output:
         heatmap=inspect_output("policy_heatmap", "Policy heat map"),
         graph=inspect_output("transition_graph", "Transition graph"),
@@ -20,8 +20,8 @@ rule inspect_policy:
         f"{RESULTS}/{{case}}/logs/inspect.log",
     params:
         out=lambda w, output: str(Path(output.dot).parent),
-        threshold=lambda w: inspect_threshold(w.case),
-        layout=config.get("inspect", {}).get("layout", "circular"),
+        threshold=lambda w: per_case("inspect/threshold", w.case),
+        layout=lookup(dpath="inspect/layout", within=config),
     conda:
         "../envs/swarmkit.yaml"
     shell:

@@ -1,4 +1,5 @@
-# Model 1 (micro-macro network): training with its learning curve on VS1-VS3, cross-case curves, and S_des.
+# Model 1 (micro-macro network; swarmkit.steps.model1): training with its learning curve on VS1-VS3, its
+# prediction on VS1 (Fig. 5) and the cross-case curves (Fig. 4).
 
 
 rule train_model1:
@@ -15,11 +16,11 @@ rule train_model1:
     params:
         train=lambda w: dataset_dir(w.case, "train"),
         validate=lambda w: " ".join(dataset_dir(w.case, vs) for vs in VALIDATION_SETS),
-        epochs=config["model1"].get("epochs", 1),
-        batch=config["model1"].get("batch_size", 32),
-        every=config["model1"].get("record_every", 10),
-        seed=config["root_seed"],
-    threads: config["model1"].get("threads", 2)
+        epochs=lookup(dpath="model1/epochs", within=config),
+        batch=lookup(dpath="model1/batch_size", within=config),
+        every=lookup(dpath="model1/record_every", within=config),
+        seed=lookup(dpath="root_seed", within=config),
+    threads: lookup(dpath="model1/threads", within=config)
     resources:
         mem_mb=4000,
     conda:
@@ -33,7 +34,7 @@ rule train_model1:
 rule evaluate_model1:
     """Model 1 on one validation set: per-run correlations and one run's prediction (Fig. 5)."""
     input:
-        model=f"{RESULTS}/{{case}}/model1/model1.pt",
+        model=rules.train_model1.output.model,
         data=lambda w: dataset_tables(w.case, "vs1"),
     output:
         f"{RESULTS}/{{case}}/model1/prediction_vs1.csv",
@@ -47,33 +48,11 @@ rule evaluate_model1:
         "swarmkit evaluate-model1 --model {input.model} --data {params.data} --prediction-out {output} 2> {log}"
 
 
-rule desired_states:
-    """S_des: the binary set of local states that maximises Model 1."""
-    input:
-        model=f"{RESULTS}/{{case}}/model1/model1.pt",
-        train=lambda w: dataset_tables(w.case, "train"),
-    output:
-        f"{RESULTS}/{{case}}/desired.json",
-    log:
-        f"{RESULTS}/{{case}}/logs/desired_states.log",
-    params:
-        train=lambda w: dataset_dir(w.case, "train"),
-        method=config["desired"].get("method", "auto"),
-        query=config["desired"].get("query", "binary"),
-        seed=config["root_seed"],
-    conda:
-        "../envs/swarmkit.yaml"
-    shell:
-        "swarmkit desired-states --model {input.model} --train {params.train} --method {params.method}"
-        " --query {params.query}"
-        " --seed {params.seed} --out {output} 2> {log}"
-
-
 rule cross_case_curve:
     """The partner case's Model 1 (same local states: B1 <-> B2) on this case's validation set, over its
     training snapshots: the dashed lines of Fig. 4."""
     input:
-        model=lambda w: f"{RESULTS}/{cross_case(w.case)}/model1/model1.pt",
+        model=lambda w: expand(rules.train_model1.output.model, case=cross_case(w.case)),
         data=lambda w: dataset_tables(w.case, w.vs),
     output:
         f"{RESULTS}/{{case}}/model1/cross_{{vs}}.csv",

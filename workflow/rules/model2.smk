@@ -1,4 +1,4 @@
-# Model 2 (transition model) and its convergence over training runs (Fig. 6).
+# Model 2 (transition model; swarmkit.steps.model2) and its convergence over training runs (Fig. 6).
 
 
 rule model2:
@@ -14,7 +14,7 @@ rule model2:
         f"{RESULTS}/{{case}}/logs/model2.log",
     params:
         data=lambda w: dataset_dir(w.case, "train"),
-        seed=config["root_seed"],
+        seed=lookup(dpath="root_seed", within=config),
     conda:
         "../envs/swarmkit.yaml"
     shell:

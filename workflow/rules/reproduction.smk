@@ -1,4 +1,5 @@
-# The reproduction report: every claim of the paper, ours beside it, and a verdict computed from the numbers.
+# The reproduction report (swarmkit.steps.reproduction): every claim of the paper, ours beside it, and a
+# verdict computed from the numbers.
 
 
 rule reproduction_report:
@@ -16,7 +17,7 @@ rule reproduction_report:
     params:
         results=lambda w, output: str(Path(output[0]).parent),
         cases=" ".join(CASES),
-        seed=config["root_seed"],
+        seed=lookup(dpath="root_seed", within=config),
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -39,7 +40,7 @@ rule reproduction_report_standalone:
     params:
         results=lambda w, output: str(Path(output[0]).parent),
         cases=" ".join(CASES),
-        seed=config["root_seed"],
+        seed=lookup(dpath="root_seed", within=config),
     conda:
         "../envs/swarmkit.yaml"
     shell:

@@ -1,4 +1,5 @@
-# Sim-to-sim (a second physics for the same controllers): VS4 and the benchmarks under the pymunk engine.
+# Sim-to-sim (swarmkit.steps.sim2sim): a second physics for the same controllers. VS4 and the benchmarks
+# under the pymunk engine.
 #
 # VS4 (`datasets.vs4`, `engine: pymunk`): the training set's settings (square20, random policies, U{1..max}
 # robots, the case's T) simulated with rigid discs; Model 1's correlation on it is one more line of Fig. 4.
@@ -7,18 +8,24 @@
 # case, one for all cases (results/sim2sim.csv) and a box-plot figure per case.
 
 #: Datasets simulated with the pymunk engine (config `datasets.<name>.engine: pymunk`).
-PYMUNK_DATASETS = [d for d, s in config["datasets"].items() if s.get("engine", "numba") == "pymunk"]
+PYMUNK_DATASETS = [d for d in config["datasets"] if lookup(dpath=f"datasets/{d}/engine", within=config) == "pymunk"]
 #: Series benchmarked under both engines: file stem (benchmark/<stem>.parquet) -> series name.
 SIM2SIM_SERIES = {"pr": "PR-based", "random": "Random"}
-if "evolution" in config:
+if EVOLUTION_CONFIGURED:
     SIM2SIM_SERIES["evolved"] = "Simulation-based"
+#: The numba benchmark of each series (workflow/rules/benchmark.smk).
+NUMBA_SERIES = {
+    "pr": rules.benchmark_pr.output[0],
+    "random": rules.benchmark_random.output[0],
+    "evolved": rules.benchmark_evolved.output[0],
+}
 
 
 rule model1_curve_pymunk:
     """Model 1 (trained on the numba training set) on a pymunk dataset, over its training snapshots: the
     "VS4, pymunk" line of Fig. 4."""
     input:
-        model=f"{RESULTS}/{{case}}/model1/model1.pt",
+        model=rules.train_model1.output.model,
         data=lambda w: dataset_tables(w.case, w.dataset),
     output:
         f"{RESULTS}/{{case}}/model1/curve_{{dataset}}.csv",
@@ -40,8 +47,8 @@ rule benchmark_pymunk:
     """A benchmark series (PR-based, random, evolved) rerun under pymunk, with the numba series' seeds."""
     input:
         lambda w: {
-            "pr": [f"{RESULTS}/{w.case}/policy_pr.yaml"],
-            "evolved": [f"{RESULTS}/{w.case}/evolution/standard_0.yaml"],
+            "pr": expand(rules.optimize_policy.output[0], case=w.case),
+            "evolved": expand(rules.evolve.output.policy, case=w.case, variant="standard", rep=0),
         }.get(w.series, []),
     output:
         f"{RESULTS}/{{case}}/benchmark/pymunk_{{series}}.parquet",
@@ -52,31 +59,25 @@ rule benchmark_pymunk:
     params:
         policy=lambda w, input: input[0] if input else "random",
         name=lambda w: SIM2SIM_SERIES[w.series],
-        runs=lambda w: (
-            config["benchmark"].get("runs_per_random_policy", 1)
-            if w.series == "random"
-            else config["benchmark"].get("runs", 100)
+        runs=lambda w: lookup(
+            dpath="benchmark/runs_per_random_policy" if w.series == "random" else "benchmark/runs", within=config
         ),
-        policies=config["benchmark"].get("random_policies", 100),
-        robots=lambda w: case_setting(w.case, "benchmark_robots"),
-        duration=lambda w: case_setting(w.case, "duration"),
-        extra=lambda w: case_params_args(w.case),
-        seed=config["root_seed"],
+        policies=lookup(dpath="benchmark/random_policies", within=config),
+        case=benchmark_case_args,
     threads: 2
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit benchmark {wildcards.case} --engine pymunk --policy {params.policy} --series '{params.name}'"
         " --runs {params.runs} --random-policies {params.policies}"
-        " --robots {params.robots} --duration {params.duration} --seed {params.seed}"
-        " --threads {threads} --no-progress {params.extra} --out {output} 2> {log}"
+        " {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
 
 
 rule sim2sim_case:
     """The sim-to-sim table and box plot of one case: every series under numba and under pymunk."""
     input:
-        lambda w: [f"{RESULTS}/{w.case}/benchmark/{s}.parquet" for s in SIM2SIM_SERIES]
-        + [f"{RESULTS}/{w.case}/benchmark/pymunk_{s}.parquet" for s in SIM2SIM_SERIES],
+        lambda w: [expand(NUMBA_SERIES[s], case=w.case)[0] for s in SIM2SIM_SERIES]
+        + expand(rules.benchmark_pymunk.output[0], case=w.case, series=list(SIM2SIM_SERIES)),
     output:
         table=f"{RESULTS}/{{case}}/sim2sim.csv",
         png=f"{RESULTS}/{{case}}/figures/sim2sim_box.png",
@@ -94,7 +95,7 @@ rule sim2sim_case:
 rule sim2sim_all:
     """The sim-to-sim tables of every configured case in one CSV (same columns, cases in config order)."""
     input:
-        [f"{RESULTS}/{case}/sim2sim.csv" for case in CASES],
+        expand(rules.sim2sim_case.output.table, case=CASES),
     output:
         f"{RESULTS}/sim2sim.csv",
     log:
@@ -108,6 +109,6 @@ rule sim2sim_all:
 rule sim2sim:
     """Every sim-to-sim product: `snakemake -j2 sim2sim`."""
     input:
-        f"{RESULTS}/sim2sim.csv",
-        [f"{RESULTS}/{case}/figures/sim2sim_box.png" for case in CASES],
-        [f"{RESULTS}/{case}/model1/curve_{vs}.csv" for case in CASES for vs in PYMUNK_DATASETS],
+        rules.sim2sim_all.output[0],
+        expand(rules.sim2sim_case.output.png, case=CASES),
+        expand(rules.model1_curve_pymunk.output[0], case=CASES, dataset=PYMUNK_DATASETS),

@@ -1,6 +1,6 @@
-# Simulation datasets: each dataset is split into shards (independent jobs of many runs), then combined.
-# A run's result depends only on (root_seed, case, dataset, run index), so the combined dataset is
-# byte-identical whatever the number of shards.
+# Simulation datasets (swarmkit.steps.simulate): each dataset is split into shards (independent jobs of many
+# runs), then combined. A run's result depends only on (root_seed, case, dataset, run index), so the combined
+# dataset is byte-identical whatever the number of shards.
 
 
 rule simulate_shard:
@@ -11,14 +11,14 @@ rule simulate_shard:
     log:
         f"{RESULTS}/{{case}}/logs/simulate_{{dataset}}_{{shard}}.log",
     params:
-        runs=lambda w: dataset_setting(w.dataset, "runs"),
-        arena=lambda w: dataset_setting(w.dataset, "arena"),
+        runs=lookup(dpath="datasets/{dataset}/runs", within=config),
+        arena=lookup(dpath="datasets/{dataset}/arena", within=config),
+        engine=lookup(dpath="datasets/{dataset}/engine", within=config),
         k=lambda w: n_shards(w.dataset),
         duration=lambda w: case_setting(w.case, "duration"),
         max_robots=lambda w: case_setting(w.case, "train_max_robots"),
         extra=lambda w: case_params_args(w.case),
-        engine=lambda w: dataset_setting(w.dataset, "engine", "numba"),
-        seed=config["root_seed"],
+        seed=lookup(dpath="root_seed", within=config),
     threads: 2
     resources:
         mem_mb=2000,
@@ -36,7 +36,7 @@ rule combine_dataset:
     """The shards of a dataset, concatenated into one dataset (runs, log, transitions)."""
     input:
         lambda w: expand(
-            f"{RESULTS}/{{case}}/data/{{dataset}}/shards/{{shard}}",
+            rules.simulate_shard.output[0],
             case=w.case,
             dataset=w.dataset,
             shard=range(n_shards(w.dataset)),
@@ -46,7 +46,7 @@ rule combine_dataset:
     log:
         f"{RESULTS}/{{case}}/logs/combine_{{dataset}}.log",
     params:
-        out=lambda w: dataset_dir(w.case, w.dataset),
+        out=lambda w, output: str(Path(output[0]).parent),
     resources:
         mem_mb=2000,
     conda:

@@ -1,6 +1,9 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 title: swarmkit workflow configuration
-description: Validated at start-up by the Snakefile; unknown keys are rejected everywhere.
+description: >-
+  Validated at start-up by the Snakefile (workflow/rules/common.smk), which fills these defaults; unknown keys
+  are rejected everywhere. Every default here equals the default of its swarmkit.steps.<step>.Settings field
+  (tests/test_settings.py).
 type: object
 additionalProperties: false
 required: [root_seed, cases, datasets, model1, desired, optimize, benchmark]
@@ -24,6 +27,7 @@ $defs:
       benchmark_robots: {type: integer, minimum: 1}
       params:
         type: object
+        description: controller parameters; their names are checked against the case module at start-up
         additionalProperties: {type: number}
 
 properties:
@@ -51,16 +55,16 @@ properties:
     type: object
     additionalProperties: false
     properties:
-      epochs: {type: integer, minimum: 1, default: 1}
+      epochs: {type: integer, minimum: 1, default: 10}
       batch_size: {type: integer, minimum: 1, default: 32}
       record_every: {type: integer, minimum: 1, default: 10}
-      threads: {type: integer, minimum: 1, default: 2}
+      threads: {type: integer, minimum: 1, default: 1}
   desired:
     type: object
     additionalProperties: false
     properties:
       method: {enum: [auto, exhaustive, ga], default: auto}
-      query: {enum: [binary, fractions, mixture], default: mixture}
+      query: {enum: [binary, fractions, mixture], default: fractions}
   optimize:
     type: object
     additionalProperties: false
@@ -68,7 +72,7 @@ properties:
       population: {type: integer, minimum: 2, default: 20}
       generations: {type: integer, minimum: 1, default: 500}
       epsilon: {type: number, minimum: 0, maximum: 0.125, default: 0.0}
-      method: {enum: [ga, exact], default: exact}
+      method: {enum: [ga, exact], default: ga}
       blind_spots:
         type: object
         additionalProperties: false
@@ -82,16 +86,9 @@ properties:
       runs: {type: integer, minimum: 1, default: 100}
       random_policies: {type: integer, minimum: 1, default: 100}
       runs_per_random_policy: {type: integer, minimum: 1, default: 1}
-  figures:
-    type: object
-    additionalProperties: false
-    properties:
-      formats:
-        type: array
-        items: {enum: [png, pdf, svg]}
-        default: [png, pdf]
   inspect:
     type: object
+    default: {}
     additionalProperties: false
     description: swarmkit inspect (policy heat map, transition graph); see docs/inspect.md
     properties:
@@ -104,6 +101,7 @@ properties:
       layout: {enum: [circular, shell, spring, kamada-kawai], default: circular}
   evolution:
     type: object
+    default: {}
     additionalProperties: false
     description: standard and model-based hybrid evolution (Fig. 11) and the evolved benchmark
     properties:

@@ -13,16 +13,11 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
+from swarmkit.plots import registry as _registry
+
 _WHERE = {
-    "plot_learning_curve": "model1",
-    "plot_prediction": "model1",
-    "plot_model_convergence": "model2",
-    "plot_benchmark_box": "benchmark",
-    "plot_benchmark_curves": "benchmark",
-    "plot_pagerank_original": "pagerank",
-    "plot_pagerank_change": "pagerank",
-    "plot_evolution": "evolution",
-    "plot_online": "online",
+    # The plotting functions: derived from the registry (one entry per figure is the only list of figures).
+    **{spec.target.split(":")[1]: spec.target.split(":")[0] for spec in _registry.FIGURES.values()},
     "write_index": "summary",
     "FIGURES": "registry",
     "FigureSpec": "registry",

@@ -1,0 +1,23 @@
+# S_des (swarmkit.steps.desired): the set of observed local states that maximises Model 1 (paper Sec. 4.1).
+
+
+rule desired_states:
+    """S_des: the set of observed local states that maximises Model 1."""
+    input:
+        model=rules.train_model1.output.model,
+        train=lambda w: dataset_tables(w.case, "train"),
+    output:
+        f"{RESULTS}/{{case}}/desired.json",
+    log:
+        f"{RESULTS}/{{case}}/logs/desired_states.log",
+    params:
+        train=lambda w: dataset_dir(w.case, "train"),
+        method=lookup(dpath="desired/method", within=config),
+        query=lookup(dpath="desired/query", within=config),
+        seed=lookup(dpath="root_seed", within=config),
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit desired-states --model {input.model} --train {params.train} --method {params.method}"
+        " --query {params.query}"
+        " --seed {params.seed} --out {output} 2> {log}"
