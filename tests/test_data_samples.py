@@ -7,6 +7,7 @@ import time
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import transitions_table
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -105,12 +106,8 @@ def test_fractions_are_fast_enough():
     assert elapsed < 1.0, f"state_fractions took {elapsed:.2f} s"
 
 
-def _transitions(rows: list[tuple[int, int, int, int, int]]) -> pd.DataFrame:
-    return pd.DataFrame(rows, columns=["run_id", "from_state", "to_state", "action", "count"])
-
-
 def test_count_arrays_layout():
-    tr = _transitions([(0, 1, 2, 0, 3), (0, 2, 1, -1, 4), (5, 0, 0, 1, 7), (5, 0, 0, 1, 1)])
+    tr = transitions_table([(0, 1, 2, 0, 3), (0, 2, 1, -1, 4), (5, 0, 0, 1, 7), (5, 0, 0, 1, 1)])
     c = count_arrays(tr, 3, 2, run_ids=[5, 0, 9])
     assert c.shape == (3, 3, 3, 3) and c.dtype == np.int64
     assert c[1, 0, 1, 2] == 3  # run 0, action 0, C[from=1, to=2]
@@ -125,13 +122,13 @@ def test_count_arrays_layout():
 
 def test_count_arrays_errors():
     with pytest.raises(SwarmkitError, match="to_state 3 out of range"):
-        count_arrays(_transitions([(0, 0, 3, 0, 1)]), 3, 1)
+        count_arrays(transitions_table([(0, 0, 3, 0, 1)]), 3, 1)
     with pytest.raises(SwarmkitError, match="action 1 out of range"):
-        count_arrays(_transitions([(0, 0, 0, 1, 1)]), 3, 1)
+        count_arrays(transitions_table([(0, 0, 0, 1, 1)]), 3, 1)
     with pytest.raises(SwarmkitError, match="run id 4 is not among"):
-        count_arrays(_transitions([(4, 0, 0, 0, 1)]), 3, 1, run_ids=[0, 1])
+        count_arrays(transitions_table([(4, 0, 0, 0, 1)]), 3, 1, run_ids=[0, 1])
     with pytest.raises(SwarmkitError, match="negative count"):
-        count_arrays(_transitions([(0, 0, 0, 0, -1)]), 3, 1)
+        count_arrays(transitions_table([(0, 0, 0, 0, -1)]), 3, 1)
 
 
 @settings(max_examples=60, deadline=None)
@@ -156,7 +153,7 @@ def test_count_arrays_errors():
 def test_count_arrays_conserve_counts(args):
     n_states, n_actions, rows = args
     rows = [(r, f, t, min(a, n_actions - 1), c) for r, f, t, a, c in rows]
-    tr = _transitions(rows)
+    tr = transitions_table(rows)
     c = count_arrays(tr, n_states, n_actions, run_ids=7)
     assert c.sum() == sum(r[4] for r in rows)
     for run in range(7):

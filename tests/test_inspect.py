@@ -16,13 +16,13 @@ from swarmkit.inspection import (
     THRESHOLD,
     edge_probabilities,
     edge_set,
-    inspect_files,
     read_dot,
     to_dot,
     transition_graph,
 )
 from swarmkit.model2 import TransitionModel, normalize_rows
 from swarmkit.policy import Policy, write_policy
+from swarmkit.steps.inspect import inspect_files
 
 
 def three_state_model() -> tuple[TransitionModel, np.ndarray]:
@@ -222,12 +222,12 @@ def _write(path: Path, content: object) -> Path:
     return path
 
 
-def test_command_constants_match_the_library() -> None:
-    from swarmkit.commands import inspect as cmd
+def test_step_settings_match_the_library() -> None:
     from swarmkit.plots.inspection import LAYOUTS
+    from swarmkit.steps import inspect as step
 
-    assert cmd.THRESHOLD == THRESHOLD
-    assert cmd.LAYOUTS == LAYOUTS
+    assert step.Settings().threshold == THRESHOLD
+    assert step.LAYOUTS == LAYOUTS
 
 
 def test_summary_page_shows_the_pictures_with_captions_and_links(tmp_path: Path) -> None:

@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import table2a
+from conftest import counts_dataset
 
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
@@ -188,56 +189,6 @@ def _case(n_states: int, n_actions: int):
 
 
 # ---------------------------------------------------------------------- CLI steps, end to end
-def _write_dataset(folder, case: str, counts: np.ndarray) -> None:
-    """A minimal dataset (runs, log, transitions) whose transitions are ``counts`` (n_runs, M+1, N, N)."""
-    from swarmkit.cases import get_case
-    from swarmkit.data.io import write_table
-
-    study = get_case(case)
-    n_runs, m1 = counts.shape[:2]
-    config = {"case": case, "dataset": "train"}
-    runs = pd.DataFrame(
-        {
-            "run_id": np.arange(n_runs, dtype=np.int32),
-            "case": case,
-            "dataset": "train",
-            "root_seed": 0,
-            "n_robots": 3,
-            "arena": "square20",
-            "duration": 10.0,
-            "policy_source": "random",
-            "policy": [list(np.full(study.n_states * study.n_actions, 0.5)) for _ in range(n_runs)],
-            "fitness": 1.0,
-        }
-    )
-    log = pd.DataFrame(
-        {
-            "run_id": np.arange(n_runs, dtype=np.int32),
-            "time": 0.5,
-            "robot": 0,
-            "x": 0.0,
-            "y": 0.0,
-            "heading": 0.0,
-            "state": 0,
-            "fitness": 1.0,
-        }
-    )
-    r, a, i, j = np.nonzero(counts)
-    trans = pd.DataFrame(
-        {
-            "run_id": r.astype(np.int32),
-            "from_state": i.astype(np.int16),
-            "to_state": j.astype(np.int16),
-            "action": np.where(a == m1 - 1, -1, a).astype(np.int8),
-            "count": counts[r, a, i, j].astype(np.int32),
-        }
-    )
-    folder.mkdir(parents=True, exist_ok=True)
-    write_table(folder / "runs.parquet", "runs", runs, config=config)
-    write_table(folder / "log.parquet", "log", log, config=config)
-    write_table(folder / "transitions.parquet", "transitions", trans, config=config)
-
-
 def test_step_defaults_match_library():
     """The core's keyword defaults (for library callers) equal the steps' Settings (CLI, workflow)."""
     from swarmkit import optimize
@@ -253,7 +204,7 @@ def test_step_defaults_match_library():
 def test_cli_model2_optimize_verify_end_to_end(tmp_path, capsys):
     model, _ = table2a_model()
     per_run = np.stack([np.stack([model.counts_actions_[0], model.counts_env_])] * 3)
-    _write_dataset(tmp_path / "train", "A", per_run)
+    counts_dataset(tmp_path / "train", "A", per_run)
     m2 = tmp_path / "model2.json"
     conv = tmp_path / "convergence.parquet"
     argv = ["model2", "--dataset", str(tmp_path / "train"), "--out", str(m2), "--convergence-out", str(conv)]

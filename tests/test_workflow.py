@@ -6,6 +6,7 @@ The end-to-end test runs ``snakemake -j2 reproduce-paper --configfile config/tes
 
 from __future__ import annotations
 
+import re
 import shutil
 import subprocess
 import sys
@@ -14,21 +15,17 @@ from pathlib import Path
 import pytest
 import yaml
 
+from swarmkit.plots.registry import FIGURES as REGISTRY
+
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent)) or shutil.which("snakemake")
 pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")
 
 CASES = ("A", "B1", "B2", "C")
-FIGURES = (
-    "fig4_learning_curve",
-    "fig5_prediction",
-    "fig6_model_convergence",
-    "fig7_benchmark_box",
-    "fig8_benchmark_curves",
-    "fig9_pagerank_original",
-    "fig10_pagerank_change",
-    "fig11_evolution",
-)
+#: Registry figures without a producer in the workflow yet (Fig. 12, online learning: issue 9 adds it).
+NOT_DRAWN = {"online"}
+#: The figure stems every case gets, from the plot registry (the only list of figures).
+FIGURES = tuple(spec.stem for spec in REGISTRY.values() if spec.name not in NOT_DRAWN)
 #: ``swarmkit inspect``'s pictures (PNG and PDF each), in results/<case>/inspect/.
 INSPECT = ("policy_heatmap", "transition_graph", "counterexamples")
 
@@ -80,6 +77,34 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, edit, ne
     res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, timeout=120)
     assert res.returncode != 0
     assert needle in res.stdout + res.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_workflow_figure_list_is_the_registrys(tmp_path: Path) -> None:
+    """The figure jobs of a dry run are exactly the registry's figures of each case (PDFs declared)."""
+    from swarmkit.plots.registry import expected_for
+
+    res = snakemake(
+        "-n", "-p", "reproduce-paper", "--configfile", str(ROOT / "config/test.yaml"), workdir=tmp_path
+    )
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    for case in CASES:
+        want = {spec.stem for spec in expected_for(case) if spec.name not in NOT_DRAWN}
+        got = set(re.findall(rf"results/{case}/figures/(fig\d+_[a-z_]+?)\.pdf", out))
+        assert got == want, (case, got ^ want)
+
+
+def test_mistyped_case_parameter_fails_at_start_up(tmp_path: Path) -> None:
+    """A controller-parameter name the case module does not know fails before any job runs, naming it."""
+    config = yaml.safe_load((ROOT / "config/test.yaml").read_text())
+    config["case_overrides"]["B1"]["params"] = {"decison_period": 41}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump(config))
+    res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, timeout=120)
+    assert res.returncode != 0
+    err = res.stdout + res.stderr
+    assert "case_overrides.B1.params" in err and "decison_period" in err
     assert not (tmp_path / "results").exists()
 
 

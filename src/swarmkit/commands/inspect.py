@@ -10,13 +10,11 @@ from __future__ import annotations
 
 import argparse
 
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.steps.inspect import Settings
+
 NAME = "inspect"
 HELP = "draw a policy and its transition graph (heat map, graph of G with Table 2's counterexamples, DOT)"
-
-#: swarmkit.inspection.THRESHOLD and swarmkit.plots.inspection.LAYOUTS, repeated so that building the parser
-#: stays light (no networkx, numba or matplotlib); a test keeps them equal.
-THRESHOLD = 0.02
-LAYOUTS = ("circular", "shell", "spring", "kamada-kawai")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -37,29 +35,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="a second policy (e.g. a random one): also draw the PageRank change baseline -> policy",
     )
     parser.add_argument("--out", required=True, help="output folder")
-    parser.add_argument(
-        "--threshold",
-        type=float,
-        default=THRESHOLD,
-        help=f"draw transitions more likely than this ({THRESHOLD:g})",
-    )
-    parser.add_argument(
-        "--layout", choices=LAYOUTS, default="circular", help="node layout (networkx; default circular)"
-    )
+    add_settings_arguments(parser, Settings)
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.inspection import inspect_files, write_inspection
+    from swarmkit.steps import inspect as step
 
-    insp = inspect_files(
-        args.case,
-        policy_path=args.policy,
-        model2_path=args.model2,
-        desired_path=args.desired,
-        verification_path=args.verification,
-        baseline_path=args.baseline_policy,
-        threshold=args.threshold,
+    inputs = step.Inputs(
+        case=args.case,
+        policy=args.policy,
+        model2=args.model2,
+        desired=args.desired,
+        verification=args.verification,
+        baseline=args.baseline_policy,
     )
-    for path in write_inspection(insp, args.out, layout=args.layout):
+    for path in step.run(settings_from_args(Settings, args), inputs, step.Outputs(folder=args.out)):
         print(path)
     return 0
