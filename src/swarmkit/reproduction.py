@@ -596,23 +596,3 @@ def render(rows: Sequence[Row], *, header: Mapping[str, Any] | None = None) -> s
         lines.append("")
     lines += ["## How verdicts are decided", ""] + [f"- {rule}" for rule in RULES] + [""]
     return "\n".join(lines)
-
-
-def write_report(
-    results_dir: str | os.PathLike[str],
-    out: str | os.PathLike[str],
-    *,
-    cases: Sequence[str],
-    header: Mapping[str, Any] | None = None,
-    json_out: str | os.PathLike[str] | None = None,
-) -> list[Row]:
-    """The ``swarmkit reproduction`` step: read the results, judge every claim, write Markdown (and JSON)."""
-    from swarmkit.model2 import atomic_write_text
-
-    rows = build_rows(collect(results_dir, cases))
-    text = render(rows, header=header)
-    atomic_write_text(out, text)
-    if json_out is not None:
-        payload = [r.__dict__ for r in rows]
-        atomic_write_text(json_out, json.dumps(payload, indent=2, ensure_ascii=False) + "\n")
-    return rows

@@ -16,7 +16,6 @@ from __future__ import annotations
 import json
 import os
 from collections.abc import Sequence
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -205,27 +204,3 @@ def sim2sim_table(case: str, files: Sequence[str | os.PathLike[str]]) -> pd.Data
                 )
             rows.append(row)
     return pd.DataFrame(rows).reindex(columns=list(SIM2SIM_COLUMNS))
-
-
-def write_sim2sim(path: str | os.PathLike[str], table: pd.DataFrame) -> Path:
-    """Write a sim-to-sim table as CSV, atomically."""
-    from swarmkit.data.io import atomic_path
-
-    with atomic_path(path) as tmp:
-        table.to_csv(tmp, index=False, float_format="%.6g")
-    return Path(path)
-
-
-def combine_sim2sim(paths: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
-    """Sim-to-sim tables (CSV, :func:`sim2sim_table`'s columns) of several cases, concatenated in order."""
-    frames = []
-    for path in paths:
-        try:
-            df = pd.read_csv(path)
-        except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
-            raise SwarmkitError(f"{path}: not a readable sim-to-sim table ({exc})") from None
-        missing = [c for c in SIM2SIM_COLUMNS if c not in df.columns]
-        if missing:
-            raise SwarmkitError(f"{path}: sim-to-sim table lacks column(s) {', '.join(missing)}")
-        frames.append(df[list(SIM2SIM_COLUMNS)])
-    return pd.concat(frames, ignore_index=True)

@@ -11,7 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from swarmkit.errors import SwarmkitError
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.steps.figures import Settings
 
 NAME = "figure"
 HELP = "Draw one of the paper's figures (PNG and PDF) from result tables (CSV or Parquet)."
@@ -36,17 +37,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", required=True, type=Path, help="output path without extension (.png and .pdf are written)"
     )
-    parser.add_argument("--run-id", type=int, default=None, help="prediction only: the run to draw")
+    add_settings_arguments(parser, Settings)
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.plots.registry import FIGURES
+    from swarmkit.steps import figures as step
 
-    spec = FIGURES[args.name]
-    if args.run_id is not None and args.name != "prediction":
-        raise SwarmkitError(f"figure {args.name}: --run-id applies to the prediction figure only")
-    data = args.inputs[0] if len(args.inputs) == 1 else args.inputs
-    kw = {"run_id": args.run_id} if args.run_id is not None else {}
-    for path in spec.function(data, case=args.case, out=args.out, **kw):
+    inputs = step.Inputs(name=args.name, case=args.case, tables=args.inputs)
+    for path in step.run(settings_from_args(Settings, args), inputs, step.Outputs(stem=args.out)):
         print(path)
     return 0

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.steps.policy import Settings
+
 NAME = "policy"
 HELP = "inspect policy files (show: a labelled table of the probabilities)"
 
@@ -13,12 +16,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     show = sub.add_parser("show", help="print a policy as a table: states as rows, actions as columns")
     show.add_argument("file", help="policy file (YAML, docs/formats.md)")
     show.add_argument("--case", default=None, help="fail unless the policy is for this case")
-    show.add_argument("--decimals", type=int, default=3, help="decimals shown (default 3)")
+    add_settings_arguments(show, Settings)
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.policy import format_policy, read_policy
+    from swarmkit.steps import policy as step
 
-    policy = read_policy(args.file, case=args.case)
-    print(format_policy(policy, decimals=args.decimals))
+    print(step.run(settings_from_args(Settings, args), args.file, case=args.case))
     return 0

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import argparse
 
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.steps.reproduction import Settings
+
 NAME = "reproduction"
 HELP = "write the reproduction report (results/reproduction.md): every claim of the paper, ours, a verdict"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--results", default="results", help="results folder (default: results)")
-    parser.add_argument(
-        "--cases", nargs="+", default=None, help="case studies (default: every registered one)"
-    )
+    add_settings_arguments(parser, Settings)
     parser.add_argument("--out", default=None, help="output Markdown (default: RESULTS/reproduction.md)")
     parser.add_argument("--json-out", default=None, help="optional JSON copy of the rows")
     parser.add_argument(
@@ -27,9 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from swarmkit.cases import CASES
     from swarmkit.errors import SwarmkitError
-    from swarmkit.reproduction import VERDICTS, write_report
+    from swarmkit.reproduction import VERDICTS
+    from swarmkit.steps import reproduction as step
 
     header = {}
     for item in args.header:
@@ -37,12 +38,10 @@ def run(args: argparse.Namespace) -> int:
         if not sep or not key:
             raise SwarmkitError(f"--header {item!r}: expected KEY=VALUE")
         header[key] = value
-    cases = args.cases or list(CASES)
-    unknown = [c for c in cases if c not in CASES]
-    if unknown:
-        raise SwarmkitError(f"unknown case(s) {', '.join(unknown)}; expected some of {', '.join(CASES)}")
     out = Path(args.out) if args.out else Path(args.results) / "reproduction.md"
-    rows = write_report(args.results, out, cases=cases, header=header, json_out=args.json_out)
+    rows = step.run(
+        settings_from_args(Settings, args), args.results, out, header=header, json_out=args.json_out
+    )
     counts = ", ".join(f"{sum(r.verdict == v for r in rows)} {v}" for v in VERDICTS)
     print(f"reproduction: {len(rows)} claims ({counts}) -> {out}")
     return 0

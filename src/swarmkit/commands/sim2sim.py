@@ -27,19 +27,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from swarmkit.errors import SwarmkitError
-    from swarmkit.sim2sim import combine_sim2sim, sim2sim_table, write_sim2sim
+    from swarmkit.steps import sim2sim as step
 
     if args.combine:
         if args.figure is not None:
             raise SwarmkitError("sim2sim --combine: --figure applies to one case's benchmark files only")
-        write_sim2sim(args.out, combine_sim2sim(args.inputs))
+        step.run_combine(args.inputs, args.out)
         return 0
     if not args.case:
         raise SwarmkitError("sim2sim: --case is required (or --combine for tables of several cases)")
-    write_sim2sim(args.out, sim2sim_table(args.case, args.inputs))
-    if args.figure is not None:
-        from swarmkit.plots.sim2sim import plot_sim2sim_box
-
-        for path in plot_sim2sim_box(args.inputs, case=args.case, out=args.figure):
-            print(path)
+    for path in step.run_case(args.case, args.inputs, args.out, args.figure)[1:]:
+        print(path)
     return 0

@@ -14,10 +14,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from pathlib import Path
+    from swarmkit.steps.figures import run_summary
 
-    from swarmkit.plots.summary import write_index
-
-    out = Path(args.out) if args.out else Path(args.results) / "index.md"
-    write_index(Path(args.results), out)
+    run_summary(args.results, args.out)
     return 0

@@ -98,7 +98,9 @@ def add_settings_arguments(
         tp, many = _base_type(hints[f.name])
         default = f.default
         shown = "the case's" if default is None else (" ".join(map(str, default)) if many else default)
-        help_text = f"{meta['help']} (default: {shown})"
+        # A None default that does not mean "the case's" says what it means in its help ("(None: ...)").
+        explained = default is None and "(None:" in meta["help"]
+        help_text = meta["help"] if explained else f"{meta['help']} (default: {shown})"
         kwargs: dict[str, Any] = {"dest": f.name, "default": None, "help": help_text}
         if meta["metavar"]:
             kwargs["metavar"] = meta["metavar"]

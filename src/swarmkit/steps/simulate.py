@@ -37,7 +37,9 @@ class Settings:
     )
     policy: str = setting("random", "'random' (one per run) or a policy file")
     seed: int = setting(0, "root seed", config="root_seed")
-    shard: str | None = setting(None, "write only shard I (0-based) of K", metavar="I/K")
+    shard: str | None = setting(
+        None, "write only shard I (0-based) of K (None: the whole dataset)", metavar="I/K"
+    )
     engine: str = setting(
         "numba",
         "numba (point robots, the original's physics) or pymunk (rigid discs)",

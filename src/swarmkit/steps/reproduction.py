@@ -1,0 +1,64 @@
+"""The ``reproduction`` step: results/reproduction.md, every claim of the paper with ours beside it and a
+verdict computed from the numbers (docs/reproduction.md). The claims and verdicts are
+:mod:`swarmkit.reproduction`'s; this module writes the report."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from swarmkit.steps.base import setting
+
+if TYPE_CHECKING:
+    from swarmkit.reproduction import Row
+
+Path_ = str | os.PathLike[str]
+
+
+@dataclass(frozen=True)
+class Settings:
+    cases: tuple[str, ...] | None = setting(None, "case studies (None: every registered one)")
+
+
+def run(
+    settings: Settings,
+    results: Path_,
+    out: Path_,
+    *,
+    header: Mapping[str, Any] | None = None,
+    json_out: Path_ | None = None,
+) -> list[Row]:
+    """The report of ``settings.cases`` (checked against the registered cases) from the results folder."""
+    from swarmkit.cases import CASES
+    from swarmkit.errors import SwarmkitError
+
+    cases = list(settings.cases or CASES)
+    unknown = [c for c in cases if c not in CASES]
+    if unknown:
+        raise SwarmkitError(f"unknown case(s) {', '.join(unknown)}; expected some of {', '.join(CASES)}")
+    return write_report(results, out, cases=cases, header=header, json_out=json_out)
+
+
+def write_report(
+    results_dir: Path_,
+    out: Path_,
+    *,
+    cases: Sequence[str],
+    header: Mapping[str, Any] | None = None,
+    json_out: Path_ | None = None,
+) -> list[Row]:
+    """Read the results, judge every claim, write Markdown (and JSON) atomically; the rows."""
+    import json
+
+    from swarmkit.model2 import atomic_write_text
+    from swarmkit.reproduction import build_rows, collect, render
+
+    rows = build_rows(collect(results_dir, cases))
+    text = render(rows, header=header)
+    atomic_write_text(out, text)
+    if json_out is not None:
+        payload = [r.__dict__ for r in rows]
+        atomic_write_text(json_out, json.dumps(payload, indent=2, ensure_ascii=False) + "\n")
+    return rows
