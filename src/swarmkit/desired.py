@@ -44,7 +44,7 @@ EXHAUSTIVE_MAX = 20
 #: Rows per forward pass of the exhaustive search.
 CHUNK = 1 << 16
 
-#: The original's GA settings (original-pipeline.md §2.5).
+#: The original's GA settings (docs/design.md, "S_des, the original's GA").
 GA_DEFAULTS: dict[str, float | int] = {
     "population": 100,
     "generations": 500,

@@ -7,7 +7,7 @@ policy ``π`` it predicts ``H_π`` (what the robot's own actions do) and the "Go
 ``G_π = diag(α) H_π + diag(1 − α) Ê`` that the PageRank optimiser (:mod:`swarmkit.pagerank`,
 :mod:`swarmkit.optimize`) and the verification (:mod:`swarmkit.verify`) work on.
 
-Everything here follows what the original pipeline did (``original-pipeline.md`` §3, §4.1):
+Everything here follows what the original pipeline did (docs/design.md, "Model 2" and "PageRank fitness"):
 
 * counts are summed over runs (no discount);
 * ``Â_k`` and ``Ê`` are row-normalised counts; all-zero rows stay zero (nothing is smoothed in);

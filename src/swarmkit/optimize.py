@@ -1,7 +1,7 @@
 """Model-based policy optimisation: a genetic algorithm that maximises F_pr (paper section
 "Model-based policy optimization").
 
-The GA is the original's (``original-pipeline.md`` §4.3), built from DEAP's operators:
+The GA is the original's (docs/design.md, "The policy GA"), built from DEAP's operators:
 
 * genome: the policy, flat and row-major (gene ``s·M + k`` is ``π(s, a_k)``), genes i.i.d. U[0, 1);
 * population 20, 500 generations;
@@ -9,7 +9,7 @@ The GA is the original's (``original-pipeline.md`` §4.3), built from DEAP's ope
   ``mutPolynomialBounded(eta=0.1, low=0, up=1, indpb=0.1)`` with probability 0.2;
 * every offspring re-evaluated, the whole population replaced (no elitism).
 
-Two things are added, as DESIGN.md §4 asks: a **hall of fame**, so the best policy ever evaluated is returned
+Two things are added, as docs/design.md ("What we fix in the pipeline") says: a **hall of fame**, so the best policy ever evaluated is returned
 (the original returned the best of the final population, which without elitism can be worse than one seen
 earlier), and the optional lower bound **ε** of the paper's Remark (every policy entry ≥ ε; 0 = off, as in
 the paper's experiments). States that never occur in the training counts are not optimised: their rows of
@@ -44,7 +44,7 @@ from swarmkit.errors import SwarmkitError
 from swarmkit.model2 import TransitionModel, mean_random_policy
 from swarmkit.pagerank import FprEvaluator, check_epsilon
 
-#: The original's GA settings (original-pipeline.md §4.3).
+#: The original's GA settings (docs/design.md, "The policy GA").
 POPULATION = 20
 GENERATIONS = 500
 METHODS = ("ga", "exact")

@@ -1,8 +1,8 @@
 """Model-based analysis and verification (paper section "Model-based analysis and verification", Table 2).
 
 From Model 2 and a policy π this module checks, with networkx graphs of ``H_π`` and ``Ê``, the paper's local
-conditions for deadlocks and livelocks, **as the paper defines them** (DESIGN.md §4; each difference from
-the original's shortcuts, ``original-pipeline.md`` §6 and §12 item 24, is a row of docs/fidelity.md):
+conditions for deadlocks and livelocks, **as the paper defines them** (docs/design.md, "The original
+pipeline"; each difference from the original's shortcuts is a row of docs/fidelity.md):
 
 * ``S_static`` = the states whose row of ``H_π`` is empty (eq. (ostatic)); "empty" means a raw row sum
   ``Σ_k π(s, k)·[Â_k(s, ·) ≠ 0]`` ≤ ``static_tol`` (read before the row normalisation of ``H_π``, which would
@@ -495,7 +495,7 @@ def pagerank_analysis(
     ``policy_train=None`` takes the mean random policy (0.5 per entry for one action, uniform rows for
     several): what the training data's random policies amount to on average. Everything uses the same
     ``G = diag(α) H_π + diag(1 − α) Ê`` as the optimiser. (The original's figure instead used
-    count-dominated ``G0/G1`` built from raw counts, ``original-pipeline.md`` §6.5.)
+    count-dominated ``G0/G1`` built from raw counts, docs/design.md, "Verification".)
     """
     model._require_fit()
     n, m = model.n_states_, model.n_actions_
