@@ -37,7 +37,7 @@ def transitions_from_counts(counts: np.ndarray) -> pd.DataFrame:
     )
 
 
-def write_dataset(
+def write_tables(
     folder: Path,
     *,
     runs: Any,
@@ -89,4 +89,4 @@ def counts_dataset(folder: Path, case: str, counts: np.ndarray) -> Path:
     )
     config = {"case": case, "dataset": "train"}
     transitions = transitions_from_counts(counts)
-    return write_dataset(folder, runs=runs, log=log, transitions=transitions, config=config)
+    return write_tables(folder, runs=runs, log=log, transitions=transitions, config=config)

@@ -8,7 +8,7 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
-from conftest import write_dataset
+from conftest import write_tables
 
 from swarmkit.data import io, schemas
 from swarmkit.data.io import (
@@ -67,7 +67,7 @@ def _transitions(n_runs: int = 3) -> dict:
 def _write_dataset(folder, n_runs: int = 3, config: dict | None = None) -> None:
     config = config if config is not None else {"case": "A", "n_runs": n_runs}
     tables = {"runs": _runs(n_runs), "log": _log(n_runs), "transitions": _transitions(n_runs)}
-    write_dataset(folder, **tables, config=config)
+    write_tables(folder, **tables, config=config)
 
 
 def test_schemas_have_units_compact_types_and_metadata():
