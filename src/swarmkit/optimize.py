@@ -9,7 +9,8 @@ The GA is the original's (docs/design.md, "The policy GA"), built from DEAP's op
   ``mutPolynomialBounded(eta=0.1, low=0, up=1, indpb=0.1)`` with probability 0.2;
 * every offspring re-evaluated, the whole population replaced (no elitism).
 
-Two things are added, as docs/design.md ("What we fix in the pipeline") says: a **hall of fame**, so the best policy ever evaluated is returned
+Two things are added (docs/design.md, "What we fix in the pipeline"): a **hall of fame**, so the best
+policy ever evaluated is returned
 (the original returned the best of the final population, which without elitism can be worse than one seen
 earlier), and the optional lower bound **ε** of the paper's Remark (every policy entry ≥ ε; 0 = off, as in
 the paper's experiments). States that never occur in the training counts are not optimised: their rows of
