@@ -4,11 +4,12 @@
 to be in a desired local state than in an average one, under the model ``G_π`` of :mod:`swarmkit.model2`.
 Because PageRank sums to 1 this is ``N · mean_{s∈S_des} PR_π(s)``.
 
-PageRank is computed exactly as the original (docs/design.md, "PageRank fitness"): row-normalise ``G``
-(zero rows stay zero), start from the uniform vector, iterate ``π ← π G`` until ``‖Δ‖₂ < tol`` (1e-8) or ``max_iter``
-(5000) iterations, then divide by the sum. There is no damping and no teleportation, so mass that reaches a
-zero row leaks away and only the final normalisation compensates it. The kernels are compiled with numba: the
-optimiser calls them ~10⁴ times per optimisation, and networkx (kept for verification) is ~25x slower.
+PageRank is computed exactly as the original (docs/design.md, "PageRank fitness"): row-normalise ``G`` (zero
+rows stay zero), start from the uniform vector, iterate ``π ← π G`` until ``‖Δ‖₂ < tol`` (1e-8) or
+``max_iter`` (5000) iterations, then divide by the sum. There is no damping and no teleportation, so mass that
+reaches a zero row leaks away and only the final normalisation compensates it. The kernels are compiled with
+numba: the optimiser calls them ~10⁴ times per optimisation, and networkx (kept for verification) is ~25x
+slower.
 
 States that never occur in the counts ("no information") are left out: PageRank and F_pr are computed over
 the observed states only (N in the formula is their number; desired states without information are dropped
