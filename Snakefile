@@ -29,8 +29,8 @@ include: "workflow/rules/verify.smk"
 include: "workflow/rules/evolve.smk"
 include: "workflow/rules/benchmark.smk"
 include: "workflow/rules/sim2sim.smk"
-include: "workflow/rules/figures.smk"
 include: "workflow/rules/inspect.smk"
+include: "workflow/rules/figures.smk"
 include: "workflow/rules/reproduction.smk"
 
 

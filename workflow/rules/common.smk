@@ -114,10 +114,6 @@ def cross_case(case):
     return other if other in CASES else None
 
 
-def figure(case, name, ext="png"):
-    return f"{RESULTS}/{case}/figures/{name}.{ext}"
-
-
 #: Figures that need the evolutions (the "Simulation-based" series and Fig. 11); Figs. 7-8 also have a
 #: `_standalone` variant without it.
 EVOLUTION_FIGURES = ("benchmark-box", "benchmark-curves", "evolution")
@@ -131,27 +127,30 @@ def case_figures(case):
     return [spec for spec in expected_for(case) if spec.name in FIGURE_INPUTS]
 
 
-def figure_files(case, spec, variant=""):
-    """A figure's PNG and PDF."""
-    return [figure(case, f"{spec.stem}{variant}", ext) for ext in ("png", "pdf")]
+# The products of a case, by rule outputs. These are called when the targets are built (figures.smk,
+# reproduction.smk, the Snakefile), after the rules they name are defined.
+
+
+def figure_files(case, spec, suffix=""):
+    """A figure's PNG and PDF (the figure rule of figures.smk)."""
+    return expand(rules.figure.output, case=case, stem=spec.stem, suffix=suffix)
 
 
 def sim2sim_outputs(case):
     """The sim-to-sim products of one case (workflow/rules/sim2sim.smk), when VS4 is configured."""
     if "vs4" not in config["datasets"]:
         return []
-    return [f"{RESULTS}/{case}/sim2sim.csv", figure(case, "sim2sim_box")]
+    return expand([rules.sim2sim_case.output.table, rules.sim2sim_case.output.png], case=case)
 
 
 def case_outputs(case):
     """Every product of one case study."""
     return (
         [path for spec in case_figures(case) for path in figure_files(case, spec)]
-        + [
-            f"{RESULTS}/{case}/verification.md",
-            f"{RESULTS}/{case}/verification.json",
-            f"{RESULTS}/{case}/policy_pr.yaml",
-        ]
+        + expand(
+            [rules.verify_policy.output.md, rules.verify_policy.output.json, rules.optimize_policy.output[0]],
+            case=case,
+        )
         + inspect_outputs(case)
         + sim2sim_outputs(case)
     )
@@ -162,10 +161,8 @@ INSPECT_PICTURES = ("policy_heatmap", "transition_graph", "counterexamples")
 
 
 def inspect_outputs(case):
-    """The policy and its transition graph as pictures (PNG, PDF) and the graph as DOT."""
-    return [f"{RESULTS}/{case}/inspect/{name}.{ext}" for name in INSPECT_PICTURES for ext in ("png", "pdf")] + [
-        f"{RESULTS}/{case}/inspect/transition_graph.dot"
-    ]
+    """The policy and its transition graph as pictures (PNG, PDF) and the graph as DOT (inspect.smk)."""
+    return expand(list(rules.inspect_policy.output), case=case)
 
 
 def inspect_output(name, subcategory):
@@ -182,13 +179,9 @@ def standalone_outputs(case):
     everything but the evolutions."""
     figs = [p for spec in case_figures(case) if spec.name not in EVOLUTION_FIGURES for p in figure_files(case, spec)]
     figs += [p for spec in case_figures(case) if spec.name in STANDALONE_VARIANTS for p in figure_files(case, spec, "_standalone")]
-    return figs + [
-        f"{RESULTS}/{case}/verification.md",
-        f"{RESULTS}/{case}/verification.json",
-        f"{RESULTS}/{case}/benchmark/pr.parquet",
-        f"{RESULTS}/{case}/benchmark/pr_paper.parquet",
-        f"{RESULTS}/{case}/benchmark/random.parquet",
-    ] + inspect_outputs(case)
+    tables = [rules.verify_policy.output.md, rules.verify_policy.output.json]
+    tables += [rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0], rules.benchmark_random.output[0]]
+    return figs + expand(tables, case=case) + inspect_outputs(case)
 
 
 def all_case_outputs(cases):
