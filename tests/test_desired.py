@@ -11,6 +11,7 @@ import pytest
 import torch
 from test_model1 import PLANTED, count_runs, fast_model, planted_runs, write_dataset
 
+from swarmkit import seeding
 from swarmkit.cli import main
 from swarmkit.desired import DesiredStates, desired_states, observed_states
 from swarmkit.errors import SwarmkitError
@@ -156,6 +157,8 @@ def test_cli_desired_states(tmp_path, planted_model, capsys):
     data = json.loads(out.read_text())
     assert data["case"] == "A" and data["desired"] == list(PLANTED)
     assert data["unobserved"] == [6, 7] and data["model_trained_on_this_data"] is False
+    # The GA's seed is the step's own stream of the root seed (0 here), not the root seed itself.
+    assert data["seed"] == seeding.int_seed(seeding.step_seed(0, "A", "desired")) != 0
     assert "S_des = [1, 3, 4]" in capsys.readouterr().out
     before = out.read_text()
 

@@ -273,3 +273,23 @@ def test_cli_model2_optimize_verify_end_to_end(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert msg in err and len(err.splitlines()) == 1, err
     assert {f: f.read_bytes() for f in (pol, md, js)} == before
+
+
+def test_optimize_step_seeds_the_ga_from_the_case_stream(tmp_path):
+    """The GA's seed is step_seed(root, case, "optimize"): each case gets its own, the root is recorded."""
+    from swarmkit import seeding
+    from swarmkit.policy import read_policy
+    from swarmkit.steps import optimize as step
+
+    model, _ = table2a_model()
+    m2 = tmp_path / "model2.json"
+    model.save(m2)
+    des = tmp_path / "desired.json"
+    des.write_text(json.dumps({"case": "A", "desired": [1, 2, 3, 4, 5]}))
+    out = tmp_path / "policy.yaml"
+    settings = step.Settings(seed=7, generations=2, population=4, progress=False)
+    result = step.run(settings, step.Inputs(model2=m2, desired=des), step.Outputs(policy=out))
+    expected = seeding.int_seed(seeding.step_seed(7, "A", "optimize"))
+    assert result.seed == expected != seeding.int_seed(seeding.step_seed(7, "B1", "optimize"))
+    meta = read_policy(out, case="A").metadata
+    assert meta["seed"] == 7 and meta["ga_seed"] == expected

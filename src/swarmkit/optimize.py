@@ -110,7 +110,9 @@ class OptimizationResult:
 
 def _seed_int(seed: int | np.random.SeedSequence) -> int:
     if isinstance(seed, np.random.SeedSequence):
-        return int.from_bytes(seed.generate_state(4, dtype=np.uint64).tobytes(), "little")
+        from swarmkit.seeding import int_seed
+
+        return int_seed(seed)
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or int(seed) < 0:
         raise SwarmkitError(f"seed {seed!r} must be a non-negative integer")
     return int(seed)

@@ -40,6 +40,12 @@ def step_seed(root_seed: int, case: str, step: str, *extra: int) -> np.random.Se
     return np.random.SeedSequence(root_seed, spawn_key=(stable_id(case), stable_id(step), *map(int, extra)))
 
 
+def int_seed(seq: np.random.SeedSequence) -> int:
+    """A non-negative integer seed drawn from a seed sequence, for libraries that take an int (DEAP's
+    ``random.seed``): 256 bits of the sequence's state, so distinct sequences give distinct seeds."""
+    return int.from_bytes(seq.generate_state(4, dtype=np.uint64).tobytes(), "little")
+
+
 def run_streams(seq: np.random.SeedSequence) -> dict[str, np.random.SeedSequence]:
     """The named child streams of a run's seed sequence (see :data:`STREAMS`)."""
     return dict(zip(STREAMS, seq.spawn(len(STREAMS)), strict=True))

@@ -17,7 +17,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--desired", required=True, help="desired-state file (JSON with 'case' and 'desired')"
     )
     # The seed stays a required option, as before: a policy file records it.
-    parser.add_argument("--seed", type=int, required=True, help="root seed of the genetic algorithm")
+    parser.add_argument(
+        "--seed", type=int, required=True, help="root seed (the GA's: step_seed(root, case, 'optimize'))"
+    )
     add_settings_arguments(parser, Settings, skip=("seed",))
     parser.add_argument(
         "--evidence", default=None, help="action-evidence file from 'swarmkit model2 --evidence-out'"

@@ -29,7 +29,9 @@ class Settings:
         config="desired.query",
         choices=("fractions", "binary", "mixture"),
     )
-    seed: int = setting(0, "root seed (the GA's seed)", config="root_seed")
+    seed: int = setting(
+        0, "root seed (the GA's seed is seeding.step_seed(root, case, 'desired'))", config="root_seed"
+    )
     top: int = setting(10, "how many best sets to report")
 
 
@@ -63,11 +65,14 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
     runs = load_runs(inputs.train)
     model = MicroMacroModel.load(inputs.model, case=runs.case)
     check_case(model, runs, what="training dataset")
+    from swarmkit.seeding import int_seed, step_seed
+
     result = desired_states(
         model,
         observed_states(runs, model.n_states),
         method=settings.method,
-        seed=settings.seed,
+        # The GA's own stream: every case gets another seed from the one root seed.
+        seed=int_seed(step_seed(settings.seed, runs.case, "desired")),
         top=settings.top,
         query=settings.query,
         reference=mean_distribution(runs) if settings.query == "mixture" else None,

@@ -21,7 +21,9 @@ Path_ = str | os.PathLike[str]
 
 @dataclass(frozen=True)
 class Settings:
-    seed: int = setting(0, "root seed of the genetic algorithm", config="root_seed")
+    seed: int = setting(
+        0, "root seed (the GA's seed is seeding.step_seed(root, case, 'optimize'))", config="root_seed"
+    )
     epsilon: float = setting(
         0.0, "lower bound on every policy entry (the paper's Remark; 0: none)", config="optimize.epsilon"
     )
@@ -101,10 +103,13 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> OptimizationRes
                 f"{model.n_states_}"
             )
         pinned = evidence.blind_spots(s.blind_spot_delta)
+    from swarmkit.seeding import step_seed
+
     result = optimize_policy(
         model,
         desired,
-        seed=s.seed,
+        # The GA's own stream: every case (and every step) gets another seed from the one root seed.
+        seed=step_seed(s.seed, model.case, "optimize"),
         population=s.population,
         generations=s.generations,
         epsilon=s.epsilon,
@@ -121,6 +126,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> OptimizationRes
             "model2": os.fspath(inputs.model2),
             "desired": [int(d) for d in desired],
             "seed": int(s.seed),
+            "ga_seed": result.seed,
             "epsilon": float(s.epsilon),
             "population": s.population,
             "generations": s.generations,
