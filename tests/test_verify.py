@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 import table2a
+from conftest import counts_dataset
 
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
@@ -188,70 +189,22 @@ def _case(n_states: int, n_actions: int):
 
 
 # ---------------------------------------------------------------------- CLI steps, end to end
-def _write_dataset(folder, case: str, counts: np.ndarray) -> None:
-    """A minimal dataset (runs, log, transitions) whose transitions are ``counts`` (n_runs, M+1, N, N)."""
-    from swarmkit.cases import get_case
-    from swarmkit.data.io import write_table
-
-    study = get_case(case)
-    n_runs, m1 = counts.shape[:2]
-    config = {"case": case, "dataset": "train"}
-    runs = pd.DataFrame(
-        {
-            "run_id": np.arange(n_runs, dtype=np.int32),
-            "case": case,
-            "dataset": "train",
-            "root_seed": 0,
-            "n_robots": 3,
-            "arena": "square20",
-            "duration": 10.0,
-            "policy_source": "random",
-            "policy": [list(np.full(study.n_states * study.n_actions, 0.5)) for _ in range(n_runs)],
-            "fitness": 1.0,
-        }
-    )
-    log = pd.DataFrame(
-        {
-            "run_id": np.arange(n_runs, dtype=np.int32),
-            "time": 0.5,
-            "robot": 0,
-            "x": 0.0,
-            "y": 0.0,
-            "heading": 0.0,
-            "state": 0,
-            "fitness": 1.0,
-        }
-    )
-    r, a, i, j = np.nonzero(counts)
-    trans = pd.DataFrame(
-        {
-            "run_id": r.astype(np.int32),
-            "from_state": i.astype(np.int16),
-            "to_state": j.astype(np.int16),
-            "action": np.where(a == m1 - 1, -1, a).astype(np.int8),
-            "count": counts[r, a, i, j].astype(np.int32),
-        }
-    )
-    folder.mkdir(parents=True, exist_ok=True)
-    write_table(folder / "runs.parquet", "runs", runs, config=config)
-    write_table(folder / "log.parquet", "log", log, config=config)
-    write_table(folder / "transitions.parquet", "transitions", trans, config=config)
-
-
-def test_cli_defaults_match_library():
+def test_step_defaults_match_library():
+    """The core's keyword defaults (for library callers) equal the steps' Settings (CLI, workflow)."""
     from swarmkit import optimize
     from swarmkit import verify as v
-    from swarmkit.commands import optimize as opt_cmd
-    from swarmkit.commands import verify as ver_cmd
+    from swarmkit.steps import optimize as opt_step
+    from swarmkit.steps import verify as ver_step
 
-    assert (opt_cmd.POPULATION, opt_cmd.GENERATIONS) == (optimize.POPULATION, optimize.GENERATIONS)
-    assert (ver_cmd.STATIC_TOL, ver_cmd.EDGE_TOL) == (v.STATIC_TOL, v.EDGE_TOL)
+    opt, ver = opt_step.Settings(), ver_step.Settings()
+    assert (opt.population, opt.generations) == (optimize.POPULATION, optimize.GENERATIONS)
+    assert (ver.static_tol, ver.edge_tol) == (v.STATIC_TOL, v.EDGE_TOL)
 
 
 def test_cli_model2_optimize_verify_end_to_end(tmp_path, capsys):
     model, _ = table2a_model()
     per_run = np.stack([np.stack([model.counts_actions_[0], model.counts_env_])] * 3)
-    _write_dataset(tmp_path / "train", "A", per_run)
+    counts_dataset(tmp_path / "train", "A", per_run)
     m2 = tmp_path / "model2.json"
     conv = tmp_path / "convergence.parquet"
     argv = ["model2", "--dataset", str(tmp_path / "train"), "--out", str(m2), "--convergence-out", str(conv)]
@@ -320,3 +273,23 @@ def test_cli_model2_optimize_verify_end_to_end(tmp_path, capsys):
         err = capsys.readouterr().err.strip()
         assert msg in err and len(err.splitlines()) == 1, err
     assert {f: f.read_bytes() for f in (pol, md, js)} == before
+
+
+def test_optimize_step_seeds_the_ga_from_the_case_stream(tmp_path):
+    """The GA's seed is step_seed(root, case, "optimize"): each case gets its own, the root is recorded."""
+    from swarmkit import seeding
+    from swarmkit.policy import read_policy
+    from swarmkit.steps import optimize as step
+
+    model, _ = table2a_model()
+    m2 = tmp_path / "model2.json"
+    model.save(m2)
+    des = tmp_path / "desired.json"
+    des.write_text(json.dumps({"case": "A", "desired": [1, 2, 3, 4, 5]}))
+    out = tmp_path / "policy.yaml"
+    settings = step.Settings(seed=7, generations=2, population=4, progress=False)
+    result = step.run(settings, step.Inputs(model2=m2, desired=des), step.Outputs(policy=out))
+    expected = seeding.int_seed(seeding.step_seed(7, "A", "optimize"))
+    assert result.seed == expected != seeding.int_seed(seeding.step_seed(7, "B1", "optimize"))
+    meta = read_policy(out, case="A").metadata
+    assert meta["seed"] == 7 and meta["ga_seed"] == expected

@@ -7,7 +7,7 @@ policy ``π`` it predicts ``H_π`` (what the robot's own actions do) and the "Go
 ``G_π = diag(α) H_π + diag(1 − α) Ê`` that the PageRank optimiser (:mod:`swarmkit.pagerank`,
 :mod:`swarmkit.optimize`) and the verification (:mod:`swarmkit.verify`) work on.
 
-Everything here follows what the original pipeline did (``original-pipeline.md`` §3, §4.1):
+Everything here follows what the original pipeline did (docs/design.md, "Model 2" and "PageRank fitness"):
 
 * counts are summed over runs (no discount);
 * ``Â_k`` and ``Ê`` are row-normalised counts; all-zero rows stay zero (nothing is smoothed in);
@@ -436,48 +436,3 @@ def convergence(counts: np.ndarray, action: int | None = None, *, environment: b
     entries = idx.copy()
     entries[:, 0] = labels[idx[:, 0]]
     return Convergence(runs=np.arange(1, c.shape[0] + 1), diff=diff, entries=entries)
-
-
-# ---------------------------------------------------------------------- pipeline step
-def build_model2(
-    dataset: str | os.PathLike[str],
-    out: str | os.PathLike[str],
-    *,
-    convergence_out: str | os.PathLike[str] | None = None,
-    evidence_out: str | os.PathLike[str] | None = None,
-    seed: int = 0,
-) -> TransitionModel:
-    """The ``swarmkit model2`` step: sum a dataset's transition counts into Model 2 and save it.
-
-    With ``convergence_out`` the Fig. 6 table (:meth:`Convergence.to_frame`, all actions) is written too,
-    as Parquet (or CSV when the name ends in ``.csv``); with ``evidence_out`` the per-state action evidence
-    that finds blind-spot states (:mod:`swarmkit.blindspots`; its bootstrap is seeded from ``seed``, the
-    root seed, and the case). Everything is computed before anything is written.
-    """
-    from swarmkit.cases import get_case
-    from swarmkit.data import atomic_path, read_dataset
-    from swarmkit.data.samples import count_arrays
-
-    ds = read_dataset(dataset)
-    case = get_case(ds.case)
-    counts = count_arrays(ds.transitions, case.n_states, case.n_actions, run_ids=ds.run_ids)
-    if counts.shape[0] == 0 or counts.sum() == 0:
-        raise SwarmkitError(f"dataset {dataset} has no transitions to build Model 2 from")
-    model = TransitionModel(case=case.name).fit(counts)
-    table = convergence(counts).to_frame() if convergence_out is not None else None
-    evidence = None
-    if evidence_out is not None:
-        from swarmkit.blindspots import action_evidence
-        from swarmkit.seeding import step_seed
-
-        evidence = action_evidence(counts, seed=step_seed(seed, case.name, "model2/evidence"), case=case.name)
-    model.save(out)
-    if evidence is not None and evidence_out is not None:
-        evidence.save(evidence_out)
-    if table is not None and convergence_out is not None:
-        with atomic_path(convergence_out) as tmp:
-            if str(convergence_out).endswith(".csv"):
-                table.to_csv(tmp, index=False)
-            else:
-                table.to_parquet(tmp, index=False)
-    return model
