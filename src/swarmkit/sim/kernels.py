@@ -166,7 +166,7 @@ def sector_code(f: float, l: float) -> int:
     return 0
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def pfsm_state(code: int, dropout: float, rng: np.ndarray) -> int:
     """The B1/B2 state (0..15) from sensed sector bits.
 
@@ -199,7 +199,7 @@ def timer_advance(t: int, period: int) -> int:
 
 
 # --- sensing --------------------------------------------------------------------------------------------
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def sort_by_x(x, n, order):
     """Sort ``order[:n]`` (a permutation of 0..n-1) by (x, index), in place.
 
@@ -217,7 +217,7 @@ def sort_by_x(x, n, order):
         order[q + 1] = j
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def sense_neighbours(x, y, n, cnt, lgx, lgy, order):
     """Neighbour counts and global-frame lattice vectors L of robots 0..n-1.
 
@@ -262,7 +262,7 @@ def sense_neighbours(x, y, n, cnt, lgx, lgy, order):
             lgy[i] *= f
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
     """As :func:`sense_neighbours`, plus each robot's sector bits (``code``, see :func:`sector_code`).
 
@@ -311,7 +311,7 @@ def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
 
 
 # --- walls ----------------------------------------------------------------------------------------------
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def cell_range(px, py, gm, cptr):
     """(start, end) of the wall list of the grid cell holding p, or (-1, -1) when p is outside the grid.
 
@@ -421,6 +421,94 @@ def respawn_food(rng, sbox, walls, n_walls, reach):
         if in_free_space(x, y, walls, n_walls, reach):
             break
     return x, y
+
+
+# --- food grid (C) --------------------------------------------------------------------------------------
+FOOD_GRID_MAX = 64  # cells per side at most (the cell grows beyond the pick-up radius in huge boxes)
+
+
+@nb.njit(inline="always", **_JIT)
+def food_cell(px, py, fg):
+    """(ix, iy) of point p in the food grid ``fg`` = (x0, y0, 1/h, nx, ny), unclipped."""
+    return int(math.floor((px - fg[0]) * fg[2])), int(math.floor((py - fg[1]) * fg[2]))
+
+
+@nb.njit(inline="always", **_JIT)
+def food_insert(f, px, py, fg, head, nxt, fcell):
+    """Put food item ``f`` at p into its grid cell's list (clipped to the grid: items never lie outside)."""
+    ix, iy = food_cell(px, py, fg)
+    nx = int(fg[3])
+    ix = min(max(ix, 0), nx - 1)
+    iy = min(max(iy, 0), int(fg[4]) - 1)
+    c = iy * nx + ix
+    fcell[f] = c
+    nxt[f] = head[c]
+    head[c] = f
+
+
+@nb.njit(inline="always", **_JIT)
+def food_grid_build(fx, fy, n_food, sbox, rf, fg, head, nxt, fcell):
+    """A uniform grid over the food items and the spawn box (where respawned items land), cells a little
+    larger than the pick-up radius ``rf``: an item within ``rf`` of a robot lies in the robot's cell or one
+    of its 8 neighbours, so :func:`food_first` looks at those only (an exact restriction).
+
+    Why: C's explorers test every item every step (100 items), which measured about half of C's step cost.
+    ``head`` has FOOD_GRID_MAX**2 entries; ``nxt``/``fcell`` one per item.
+    """
+    x0 = sbox[0]
+    x1 = sbox[1]
+    y0 = sbox[2]
+    y1 = sbox[3]
+    for f in range(n_food):
+        x0 = min(x0, fx[f])
+        x1 = max(x1, fx[f])
+        y0 = min(y0, fy[f])
+        y1 = max(y1, fy[f])
+    # 1e-9 margin: a pair closer than rf stays within one cell even after rounding of the cell indices
+    h = max(rf * (1.0 + 1e-9), (x1 - x0) / (FOOD_GRID_MAX - 1), (y1 - y0) / (FOOD_GRID_MAX - 1), 1e-9)
+    fg[0] = x0
+    fg[1] = y0
+    fg[2] = 1.0 / h
+    fg[3] = min(int((x1 - x0) / h) + 1, FOOD_GRID_MAX)
+    fg[4] = min(int((y1 - y0) / h) + 1, FOOD_GRID_MAX)
+    for c in range(int(fg[3]) * int(fg[4])):
+        head[c] = -1
+    for f in range(n_food - 1, -1, -1):
+        food_insert(f, fx[f], fy[f], fg, head, nxt, fcell)
+
+
+@nb.njit(inline="always", **_JIT)
+def food_move(f, px, py, fg, head, nxt, fcell):
+    """Move item ``f`` to p: unlink it from its cell's list, insert it in the new cell's."""
+    c = fcell[f]
+    if head[c] == f:
+        head[c] = nxt[f]
+    else:
+        g = head[c]
+        while nxt[g] != f:
+            g = nxt[g]
+        nxt[g] = nxt[f]
+    food_insert(f, px, py, fg, head, nxt, fcell)
+
+
+@nb.njit(inline="always", **_JIT)
+def food_first(x, y, fx, fy, rf2, taken, stepno, fg, head, nxt):
+    """The lowest-indexed item within the pick-up range (d^2 < rf2) not taken this step, or -1: the same
+    item as a scan of the whole list in index order, testing the 3 x 3 cells around the robot only."""
+    ix, iy = food_cell(x, y, fg)
+    nx = int(fg[3])
+    best = -1
+    for cy in range(max(iy - 1, 0), min(iy + 1, int(fg[4]) - 1) + 1):
+        for cx in range(max(ix - 1, 0), min(ix + 1, nx - 1) + 1):
+            f = head[cy * nx + cx]
+            while f >= 0:
+                if best < 0 or f < best:
+                    fdx = fx[f] - x
+                    fdy = fy[f] - y
+                    if fdx * fdx + fdy * fdy < rf2 and taken[f] != stepno:
+                        best = f
+                f = nxt[f]
+    return best
 
 
 # --- fitness --------------------------------------------------------------------------------------------
@@ -547,7 +635,9 @@ def run_steps(
     external,
     U,
 ):
-    """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step.
+    """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step
+    (F_g into ``lf`` while it has room; the robots into ``lx``..``ls`` only while they have room, so
+    zero-length robot logs give the engine's fitness-only mode).
 
     Per step: sense all robots from the positions at the start of the step; then, robot by robot, run the
     controller and (``external=False``, the numba engine) integrate it with the original's kinematics and
@@ -601,6 +691,12 @@ def run_steps(
     rf2 = params[P_FOOD_RADIUS] * params[P_FOOD_RADIUS]
     rturn = TURN_PROBE * _SQRT_HALF
     rc2 = gm[G_RCHECK2]
+    fg = np.zeros(5)
+    fhead = np.empty(FOOD_GRID_MAX * FOOD_GRID_MAX if n_food > 0 else 0, np.int64)
+    fnext = np.empty(max(n_food, 1), np.int64)
+    fcell = np.empty(max(n_food, 1), np.int64)
+    if n_food > 0:
+        food_grid_build(FOODX, FOODY, n_food, sbox, params[P_FOOD_RADIUS], fg, fhead, fnext, fcell)
     for k in range(n_do):
         stepno = step0 + k + 1
         if oriented:
@@ -696,25 +792,14 @@ def run_steps(
                                 CHOOSE[i] = 0
                                 t = 1
                         else:
-                            # branch-free pass first (vectorised; food is rarely in range), then the
-                            # ordered search for the first untaken item in list order
-                            near = 0
-                            for f in range(n_food):
-                                fdx = FOODX[f] - x
-                                fdy = FOODY[f] - y
-                                near += fdx * fdx + fdy * fdy < rf2
-                            if near > 0:
-                                for f in range(n_food):
-                                    fdx = FOODX[f] - x
-                                    fdy = FOODY[f] - y
-                                    if fdx * fdx + fdy * fdy < rf2 and taken[f] != stepno:
-                                        HOLDS[i] = 1
-                                        taken[f] = stepno
-                                        px, py = respawn_food(rng, sbox, walls, n_walls, reach)
-                                        pend[0, f] = px
-                                        pend[1, f] = py
-                                        ngrab += 1
-                                        break
+                            f = food_first(x, y, FOODX, FOODY, rf2, taken, stepno, fg, fhead, fnext)
+                            if f >= 0:
+                                HOLDS[i] = 1
+                                taken[f] = stepno
+                                px, py = respawn_food(rng, sbox, walls, n_walls, reach)
+                                pend[0, f] = px
+                                pend[1, f] = py
+                                ngrab += 1
                     else:
                         REF0[i] = r
                         REF1[i] = home_w
@@ -804,14 +889,16 @@ def run_steps(
                     if taken[f] == stepno:
                         FOODX[f] = pend[0, f]
                         FOODY[f] = pend[1, f]
+                        food_move(f, FOODX[f], FOODY[f], fg, fhead, fnext, fcell)
         if do_log and stepno % LOG_EVERY == 0:
             smp = stepno // LOG_EVERY - 1
-            if smp < lx.shape[0]:
-                for i in range(n):
-                    lx[smp, i] = X[i]
-                    ly[smp, i] = Y[i]
-                    lh[smp, i] = wrap_pi(PSI[i])
-                    ls[smp, i] = ST[i]
+            if smp < lf.shape[0]:
+                if smp < lx.shape[0]:  # per-robot log (empty in the fitness-only mode)
+                    for i in range(n):
+                        lx[smp, i] = X[i]
+                        ly[smp, i] = Y[i]
+                        lh[smp, i] = wrap_pi(PSI[i])
+                        ls[smp, i] = ST[i]
                 lf[smp] = run_fitness(ctrl, params, n, F, RS, parent, order)
 
 
