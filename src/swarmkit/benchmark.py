@@ -65,6 +65,7 @@ def benchmark_policies(
     from swarmkit.sim import check_engine, simulate
     from swarmkit.sim.arenas import make_arena
     from swarmkit.sim.engine import RunSpec
+    from swarmkit.sim.fitness import simulate_fitness
 
     check_engine(engine)
 
@@ -90,7 +91,10 @@ def benchmark_policies(
             specs.append(
                 RunSpec(n_robots=n_robots, policy=policies[j // runs_per_policy], arena=arena_obj, seed=seq)
             )
-        result = simulate(case, specs, duration, engine=engine, processes=processes)
+        if engine == "numba":  # F_g(t) only: no per-robot log (the same values, less time and memory)
+            result = simulate_fitness(case, specs, duration, fitness_log=True)
+        else:
+            result = simulate(case, specs, duration, engine=engine, processes=processes)
         n_samples = result.log_time.size
         idx = np.asarray(indices, dtype=np.int32)
         frames.append(

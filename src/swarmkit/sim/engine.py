@@ -250,9 +250,20 @@ class Batch:
 
     ``advance(n)`` runs ``n`` more steps of every run; ``set_policy`` changes a run's policy between chunks
     (it takes effect at that run's next decisions). Logs are kept every 10 steps from step 10 (t = 0.5 s).
+
+    ``log=False`` keeps no per-robot log (the fitness-only mode: evolution and benchmarks read final values
+    only); ``fitness_log=True`` then still records F_g(t) at the log times. Neither changes a run's result.
     """
 
-    def __init__(self, case: CaseStudy, runs: Sequence[RunSpec], duration: float, *, log: bool = True):
+    def __init__(
+        self,
+        case: CaseStudy,
+        runs: Sequence[RunSpec],
+        duration: float,
+        *,
+        log: bool = True,
+        fitness_log: bool = False,
+    ):
         if case.controller not in _CONTROLLERS:
             raise SwarmkitError(
                 f"case {case.name}: controller {case.controller!r} is not one of {', '.join(_CONTROLLERS)}"
@@ -288,6 +299,7 @@ class Batch:
         self._params = _pack_params(case)
         self._yaw = np.asarray(YAW_RATES if case.controller == "pfsm" else [0.0], dtype=np.float64)
         self._log = bool(log)
+        self._fitness_log = bool(log or fitness_log)
 
         n_runs = len(runs)
         n_arr = np.zeros(n_runs, np.int64)
@@ -377,9 +389,9 @@ class Batch:
             self._cptr[r, : len(ptr)] = ptr
             self._cidx[r, : len(idx)] = idx
 
-        n_samples = n_steps // K.LOG_EVERY if self._log else 0
+        n_samples = n_steps // K.LOG_EVERY if self._fitness_log else 0
         self._n_samples = n_samples
-        shape = (n_runs, n_samples, max_n)
+        shape = (n_runs, n_samples if self._log else 0, max_n)  # empty: the kernel skips the robot log
         self._lx = np.full(shape, np.nan, np.float32)
         self._ly = np.full(shape, np.nan, np.float32)
         self._lh = np.full(shape, np.nan, np.float32)
@@ -440,7 +452,7 @@ class Batch:
             self._food,
             self._taken,
             self._n_food,
-            self._log,
+            self._fitness_log,
             self._lx,
             self._ly,
             self._lh,
@@ -467,6 +479,11 @@ class Batch:
         out = np.zeros(self.n_runs)
         K.batch_fitness(self._ctrl, self._params, self._n, self._F, self._RS, out)
         return out
+
+    @property
+    def n_robots(self) -> np.ndarray:
+        """Swarm size of every run."""
+        return self._n.copy()
 
     @property
     def n_decisions(self) -> np.ndarray:
@@ -500,15 +517,30 @@ class Batch:
             snap["holds_food"] = self._I[run, K.I_HOLDS, :n].astype(bool)
         return snap
 
+    def _done_samples(self) -> int:
+        return min(self.step // K.LOG_EVERY, self._n_samples)
+
+    def fitness_log(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(log times, F_g at those times per run) so far, or None when the batch records no F_g(t)."""
+        if not self._fitness_log:
+            return None
+        done = self._done_samples()
+        return self._log_time(done), self._lf[:, :done].copy()
+
+    @staticmethod
+    def _log_time(done: int) -> np.ndarray:
+        return (np.arange(1, done + 1) * (K.LOG_EVERY / STEPS_PER_SECOND)).astype(np.float64)
+
     def result(self) -> BatchResult:
-        """The batch's results so far (log samples up to the current step)."""
-        done = min(self.step // K.LOG_EVERY, self._n_samples)
+        """The batch's results so far (log samples up to the current step; robot logs empty if
+        ``log=False``)."""
+        done = self._done_samples()
         return BatchResult(
             case=self.case.name,
             duration=self.step / STEPS_PER_SECOND if not self.done else self.duration,
             n_robots=self._n.copy(),
             fitness=self.fitness(),
-            log_time=(np.arange(1, done + 1) * (K.LOG_EVERY / STEPS_PER_SECOND)).astype(np.float64),
+            log_time=self._log_time(done),
             log_fitness=self._lf[:, :done].copy(),
             log_x=self._lx[:, :done].copy(),
             log_y=self._ly[:, :done].copy(),
