@@ -1,6 +1,15 @@
 """Benchmark of the batched engine (swarmkit.sim.engine): throughput per case and JIT compile time.
 
-Run: ``python benchmarks/bench_sim.py`` (options: ``--runs``, ``--repeat``, ``--skip-compile``).
+Run: ``python benchmarks/bench_sim.py`` (options: ``--runs``, ``--repeat``, ``--skip-compile``,
+``--baseline REF``, ``--evo-only``).
+
+Evolution conditions (B-evo, the figure the evolution's wall time depends on): the fitness-only path
+(:func:`swarmkit.sim.fitness.simulate_fitness`, i.e. ``Batch(..., log=False)``), one thread, swarm sizes
+U{10..19} drawn per run, random policies, T = the case's duration (A/B 200 s, C 500 s), square20; robot-steps
+per CPU-second of the child process that runs it (``time.process_time``), best of ``--repeat``, with the ratio
+to the issue's targets (A >= 4e7, B1/B2 >= 2.5e7, C >= 2e7). ``--baseline REF`` also measures the code of git
+revision REF (``git archive`` of its ``src/`` into a temporary folder, its own numba cache) in alternating
+child processes, so both figures see the same machine load, and prints the speed-up.
 
 Throughput: one thread (``numba.set_num_threads(1)``), 30 robots, 200 s simulated, logging on, random
 policies as the training data uses, arena square20, several runs per batch so the figure is steady. The
@@ -26,6 +35,106 @@ import tempfile
 import time
 
 TARGETS = {"A": 2e7, "B1": 1e7, "B2": 1e7, "C": 1e7}
+EVO_TARGETS = {"A": 4e7, "B1": 2.5e7, "B2": 2.5e7, "C": 2e7}
+EVO_ROBOTS = (10, 19)
+
+_EVO_CHILD = """
+import json, sys, time
+import numba
+import numpy as np
+numba.set_num_threads(1)
+from swarmkit.cases import get_case
+from swarmkit.seeding import rng, run_seed, run_streams
+from swarmkit.sim.arenas import square
+from swarmkit.sim.engine import Batch, RunSpec
+n_runs, lo, hi = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+out = {}
+for name in sys.argv[4].split(","):
+    case = get_case(name)
+    arena = square(20.0, "square20")
+    runs = []
+    for i in range(n_runs):
+        streams = run_streams(run_seed(2024, name, "bench-evo", i))
+        n = int(rng(streams["swarm_size"]).integers(lo, hi + 1))
+        pol = np.asarray(case.random_policy(rng(streams["policy"])))
+        runs.append(RunSpec(n, pol, arena, run_seed(2024, name, "bench-evo", i)))
+    Batch(case, runs[:1], 1.0, log=False).advance()  # compiled kernels loaded outside the timing
+    batch = Batch(case, runs, case.duration, log=False)
+    c0 = time.process_time()
+    batch.advance()
+    cpu = time.process_time() - c0
+    work = sum(r.n_robots for r in runs) * batch.n_steps
+    out[name] = [work / cpu, float(np.mean(batch.fitness()))]
+print(json.dumps(out))
+"""
+
+
+def _baseline_src(ref: str) -> str:
+    """``src/`` of git revision ``ref`` in a temporary folder (reused per commit: its numba cache too)."""
+    import tarfile
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    sha = subprocess.run(
+        ["git", "rev-parse", ref], cwd=root, capture_output=True, text=True, check=True
+    ).stdout.strip()
+    dest = os.path.join(tempfile.gettempdir(), f"swarmkit-baseline-{sha[:12]}")
+    if not os.path.isdir(os.path.join(dest, "src")):
+        tmp = dest + f".part{os.getpid()}"
+        os.makedirs(tmp, exist_ok=True)
+        archive = subprocess.run(["git", "archive", sha, "src"], cwd=root, capture_output=True, check=True)
+        with tarfile.open(fileobj=__import__("io").BytesIO(archive.stdout)) as tar:
+            tar.extractall(tmp, filter="data")
+        os.replace(tmp, dest)
+    return os.path.join(dest, "src")
+
+
+def evo_throughput(cases: str, n_runs: int, src: str | None = None) -> dict[str, tuple[float, float]]:
+    """{case: (robot-steps per CPU-second, mean F_g)} under evolution conditions, in a child process
+    (``src``: put that source tree first on the path, for a baseline)."""
+    import json
+
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
+    argv = [sys.executable, "-c", _EVO_CHILD, str(n_runs), *map(str, EVO_ROBOTS), cases]
+    proc = subprocess.run(argv, env=env, capture_output=True, text=True, check=True)
+    return {k: (v[0], v[1]) for k, v in json.loads(proc.stdout.splitlines()[-1]).items()}
+
+
+def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> None:
+    """Print B-evo lines: best of ``repeat`` child runs, alternating with the baseline's if asked."""
+    base_src = _baseline_src(baseline) if baseline else None
+    best: dict[str, float] = {}
+    best_base: dict[str, float] = {}
+    fit: dict[str, tuple[float, float]] = {}
+    for _ in range(repeat):
+        if base_src is not None:
+            for k, (v, f) in evo_throughput(cases, n_runs, base_src).items():
+                best_base[k] = max(best_base.get(k, 0.0), v)
+                fit[k] = (f, fit.get(k, (f, f))[1])
+        for k, (v, f) in evo_throughput(cases, n_runs).items():
+            best[k] = max(best.get(k, 0.0), v)
+            fit[k] = (fit.get(k, (f, f))[0], f)
+    lo, hi = EVO_ROBOTS
+    print(
+        f"engine throughput, evolution conditions: fitness-only, 1 thread, U{{{lo}..{hi}}} robots, "
+        f"T = case duration, square20, {n_runs} runs per batch, per CPU-second, best of {repeat}"
+    )
+    for name in cases.split(","):
+        v = best[name]
+        target = EVO_TARGETS[name]
+        line = (
+            f"B-evo {name:>2}: {v:.3g} robot-steps/s/core (target >= {target:.1e}, ratio {v / target:.2f}, "
+            f"{'met' if v >= target else 'NOT met'})"
+        )
+        if base_src is not None:
+            b = best_base[name]
+            same = "same" if fit[name][0] == fit[name][1] else "DIFFERENT"
+            line += (
+                f"; baseline {baseline} {b:.3g} (ratio {b / target:.2f}); speed-up x{v / b:.2f}; "
+                f"mean F_g {same} ({fit[name][1]:.6g})"
+            )
+        print(line)
 
 
 def _specs(case_name: str, n_runs: int, n_robots: int):
@@ -137,11 +246,19 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3, help="timed repetitions, best kept (default 3)")
     parser.add_argument("--skip-compile", action="store_true", help="skip the JIT compile-time measurement")
     parser.add_argument("--cases", default="A,B1,B2,C", help="comma-separated cases (default all)")
+    parser.add_argument("--evo-runs", type=int, default=32, help="runs per batch, evolution conditions")
+    parser.add_argument(
+        "--baseline", metavar="REF", help="also measure git revision REF (evolution conditions)"
+    )
+    parser.add_argument("--evo-only", action="store_true", help="only the evolution-conditions figures")
     parser.add_argument(
         "--skip-e2e", action="store_true", help="skip the end-to-end `swarmkit simulate` timing"
     )
     args = parser.parse_args()
 
+    report_evo(args.cases, args.evo_runs, args.repeat, args.baseline)
+    if args.evo_only:
+        return 0
     import numba
 
     numba.set_num_threads(1)
