@@ -1,0 +1,379 @@
+"""Where the time of ``snakemake -j2 reproduce-paper`` goes: unit costs measured here, scaled to paper size.
+
+Run: ``python benchmarks/bench_reproduce.py`` (options: ``--configfile``, ``--cases``, ``--generations``).
+Its own run time is a few minutes: every stage is measured on a small sample and scaled.
+
+1. The DAG: ``snakemake -n -F reproduce-paper`` with the config (default ``config/config.yaml``, paper scale)
+   lists every job with its rule, wildcards, inputs, outputs and threads; a job depends on the jobs whose
+   outputs its inputs are (or lie under).
+2. Unit costs, per case, by the real code path (the ``swarmkit`` commands in child processes, where a job's
+   start-up matters; the evolution through :func:`swarmkit.evolve.step`, as ``bench_evolve.py`` does):
+
+   - ``simulate_shard`` (numba): a dataset of 1 run (x + r: start-up and a run) and two shards of a
+     ``SAMPLE_RUNS``-run dataset of the training set's distribution (2 x + SAMPLE_RUNS r); a job = x + r + the
+     rest of its runs at r (VS1-VS3 at the training set's per-run cost: an approximation, VS2's denser
+     arena and VS3's random walls differ a little);
+   - ``simulate_shard`` (pymunk, VS4) and ``benchmark_pymunk``: 4 runs (VS4: of the mean training swarm
+     size) over T/2 and over T, one worker process; the difference x 2 / 4 is a run's cost (start-up cancels);
+   - ``combine_dataset``: combining the two sample shards, less a start-up, scaled by runs;
+   - ``train_model1``: ``swarmkit train-model1`` trained on 1 run and on SAMPLE_RUNS / 8 runs (one curve
+     point each, the sample dataset x 3 as validation sets), and on the latter with two curve points: per
+     training run and per curve point x validation run, scaled to the config's;
+   - ``evolve``: one standard and one model-based generation (population 100 x 5 runs, U{10..19} robots)
+     after the initial one; a job = initial + generations x generation;
+   - numba benchmarks (PR, paper's method, random, evolved): ``swarmkit benchmark`` of 1 and of SAMPLE_RUNS
+     random policies (1 run each, the benchmark swarm size): start-up and per-run cost, scaled by runs;
+   - every other job (figures, Model 2, S_des, optimisation, verification, reports): a start-up only (a
+     child process importing the plotting, torch and data modules). Their compute is NOT measured: the
+     projection says how many such jobs it has and what it assumed.
+3. The projection: list scheduling of the DAG's jobs on 2 cores (``-j2``), a job taking min(threads, 2)
+   cores, ready jobs started longest-remaining-path first; printed with the breakdown per rule.
+
+Two projections are printed: CPU-based (a job's wall time = its measured CPU seconds / its threads: what an
+idle machine gives if its threads scale; optimistic for jobs with serial parts, as the hybrid's Model 1 and
+GA) and wall-based (the wall clock as measured here: pessimistic on a machine shared with other jobs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import heapq
+import os
+import re
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+SAMPLE_RUNS = 64  # runs of a sample dataset / benchmark (cheap: the per-run cost must beat start-up noise)
+CORES = 2
+
+
+# ------------------------------------------------------------------------------------------------ the DAG
+@dataclass
+class Job:
+    rule: str
+    wildcards: dict[str, str]
+    inputs: list[str]
+    outputs: list[str]
+    threads: int
+    jobid: int
+    deps: set[int] = field(default_factory=set)
+    seconds: float = 0.0
+    measured: bool = True
+
+
+def dag_jobs(configfile: str) -> list[Job]:
+    """Every job of ``reproduce-paper`` (forced: from an empty results/), from snakemake's dry run."""
+    cmd = [os.path.join(os.path.dirname(sys.executable), "snakemake"), "-n", "-F", "reproduce-paper"]
+    cmd += ["--cores", str(CORES), "--configfile", configfile]
+    text = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True).stdout
+    jobs: list[Job] = []
+    cur: dict[str, str] | None = None
+    for line in text.splitlines() + ["rule end:"]:
+        m = re.match(r"^(?:local)?rule (\w+):$", line)
+        if m or line.startswith("Job stats") or line.startswith("["):
+            if cur is not None and "jobid" in cur:
+                wild = dict(kv.split("=", 1) for kv in cur.get("wildcards", "").split(", ") if "=" in kv)
+                jobs.append(
+                    Job(
+                        rule=cur["rule"],
+                        wildcards=wild,
+                        inputs=[p for p in cur.get("input", "").split(", ") if p],
+                        outputs=[p for p in cur.get("output", "").split(", ") if p],
+                        threads=int(cur.get("threads", "1")),
+                        jobid=int(cur["jobid"]),
+                    )
+                )
+            cur = {"rule": m.group(1)} if m else None
+            continue
+        if cur is not None:
+            m = re.match(r"^\s+(\w+): (.*)$", line)
+            if m:
+                cur[m.group(1)] = m.group(2)
+    producer = {o: j.jobid for j in jobs for o in j.outputs}
+    dirs = sorted(producer, key=len, reverse=True)
+    for j in jobs:
+        for p in j.inputs:
+            if p in producer:
+                j.deps.add(producer[p])
+            else:
+                for o in dirs:
+                    if p.startswith(o + "/"):
+                        j.deps.add(producer[o])
+                        break
+    return jobs
+
+
+def schedule(jobs: list[Job], cores: int = CORES) -> float:
+    """Makespan of list scheduling on ``cores`` cores: a job takes min(threads, cores) cores; ready jobs
+    start longest remaining path first (snakemake's own order differs; this is the projection's)."""
+    by_id = {j.jobid: j for j in jobs}
+    children: dict[int, list[int]] = collections.defaultdict(list)
+    for j in jobs:
+        for d in j.deps:
+            children[d].append(j.jobid)
+    rank: dict[int, float] = {}
+
+    def tail(i: int) -> float:
+        if i not in rank:
+            rank[i] = by_id[i].seconds + max((tail(c) for c in children[i]), default=0.0)
+        return rank[i]
+
+    sys.setrecursionlimit(10000)
+    waiting = {j.jobid: len(j.deps) for j in jobs}
+    ready = [i for i, n in waiting.items() if n == 0]
+    running: list[tuple[float, int]] = []
+    free = cores
+    now = 0.0
+    while ready or running:
+        for i in sorted(ready, key=lambda i: -tail(i)):  # start whatever fits, longest path first
+            need = min(by_id[i].threads, cores)
+            if need <= free:
+                ready.remove(i)
+                free -= need
+                heapq.heappush(running, (now + by_id[i].seconds, i))
+        now, i = heapq.heappop(running)
+        free += min(by_id[i].threads, cores)
+        for c in children[i]:
+            waiting[c] -= 1
+            if waiting[c] == 0:
+                ready.append(c)
+    return now
+
+
+# ------------------------------------------------------------------------------------------ measurements
+@dataclass
+class Cost:
+    """Wall and CPU seconds of one measurement."""
+
+    wall: float
+    cpu: float
+
+    def scaled(self, k: float) -> Cost:
+        return Cost(self.wall * k, self.cpu * k)
+
+    def __add__(self, other: Cost) -> Cost:
+        return Cost(self.wall + other.wall, self.cpu + other.cpu)
+
+    def __sub__(self, other: Cost) -> Cost:
+        return Cost(max(self.wall - other.wall, 0.0), max(self.cpu - other.cpu, 0.0))
+
+
+def child(args: list[str]) -> Cost:
+    """Wall and CPU (user + sys, of the child and its children) of ``python -m swarmkit <args>``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "swarmkit", *args], cwd=ROOT, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"swarmkit {' '.join(args)} failed:\n{proc.stderr[-2000:]}")
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return Cost(wall, cpu)
+
+
+LIGHT_IMPORTS = (
+    "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, pandas, pyarrow.parquet, torch; "
+    "import swarmkit.plots, swarmkit.model1, swarmkit.model2, swarmkit.cli"
+)
+
+
+def python_child(code: str) -> Cost:
+    """Wall and CPU of ``python -c code`` (a light job's start-up: its imports)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, check=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return Cost(wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
+
+
+def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> dict[str, object]:
+    """Unit costs of one case (see the module docstring); returns a dict of Costs and per-run Costs."""
+    sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
+    from bench_evolve import generation_times
+
+    from swarmkit.cases import get_case
+
+    case = get_case(case_name)
+    dur = case.duration
+    out: dict[str, object] = {}
+    robots = ["--robots", f"1-{case.train_max_robots}"]
+    sim = ["simulate", case_name, "--seed", "1", "--no-progress", *robots]
+    one = child([*sim, "--runs", "1", "--threads", "2", "--out", f"{tmp}/{case_name}-one"])
+    shards = [f"{tmp}/{case_name}-train{k}" for k in range(2)]
+    many = Cost(0.0, 0.0)
+    for k in range(2):  # 2 shards of SAMPLE_RUNS / 2 runs: (x + r) for one run, 2 x + SAMPLE_RUNS r for both
+        many += child(
+            [*sim, "--runs", str(SAMPLE_RUNS), "--shard", f"{k}/2", "--threads", "2", "--out", shards[k]]
+        )
+    out["sim_one"] = one
+    out["sim_per_run"] = (many - one.scaled(2)).scaled(1.0 / (SAMPLE_RUNS - 2))
+    comb = child(["combine", "--out", f"{tmp}/{case_name}-data", *shards])
+    out["combine_one"] = one  # start-up of a command, with the numba imports
+    out["combine_per_run"] = (comb - one).scaled(1.0 / SAMPLE_RUNS)
+    # pymunk: 4 runs of the mean training size over T/2 and over T; the difference is 4 runs' second half
+    mean_n = str((1 + case.train_max_robots + 1) // 2)
+    rig = ["simulate", case_name, "--seed", "1", "--no-progress", "--robots", mean_n, "--engine", "pymunk"]
+    rig += ["--dataset", "vs4", "--threads", "1", "--runs", "4"]
+    r1 = child([*rig, "--duration", str(dur / 2), "--out", f"{tmp}/{case_name}-rig1"])
+    r2 = child([*rig, "--duration", str(dur), "--out", f"{tmp}/{case_name}-rig2"])
+    out["pymunk_per_run"] = (r2 - r1).scaled(2.0 / 4)
+    data = f"{tmp}/{case_name}-data"
+    val = ["--validate", data, data, data, "--names", "V1", "V2", "V3", "--seed", "1", "--threads", "1"]
+    train = ["train-model1", *val, "--epochs", str(config["model1"].get("epochs", 1))]
+    n = SAMPLE_RUNS // 8  # training runs of the larger sample (the network's cost per run is not small)
+    data_n = f"{tmp}/{case_name}-data-n"
+    child([*sim, "--runs", str(n), "--threads", "2", "--out", data_n])
+    t_a = child([*train, "--train", f"{tmp}/{case_name}-one", "--record-every", "1", "--out", f"{tmp}/a.pt"])
+    t_b = child([*train, "--train", data_n, "--record-every", str(n), "--out", f"{tmp}/b.pt"])
+    t_c = child([*train, "--train", data_n, "--record-every", str(n // 2), "--out", f"{tmp}/c.pt"])
+    out["model1_train_per_run"] = (t_b - t_a).scaled(1.0 / (n - 1))
+    out["model1_point_per_val_run"] = (t_c - t_b).scaled(1.0 / (3 * SAMPLE_RUNS))
+    bench = ["benchmark", case_name, "--policy", "random", "--series", "Random", "--runs", "1", "--seed", "1"]
+    bench += ["--robots", str(case.benchmark_robots), "--no-progress"]
+    b1 = child([*bench, "--random-policies", "1", "--threads", "2", "--out", f"{tmp}/{case_name}-b1.parquet"])
+    bn = ["--random-policies", str(SAMPLE_RUNS), "--threads", "2", "--out", f"{tmp}/{case_name}-bn.parquet"]
+    out["bench_one"] = b1
+    out["bench_per_run"] = (child([*bench, *bn]) - b1).scaled(1.0 / (SAMPLE_RUNS - 1))
+    rb = ["--random-policies", "4", "--engine", "pymunk", "--threads", "1"]
+    rb1 = child([*bench, *rb, "--duration", str(dur / 2), "--out", f"{tmp}/{case_name}-rb1.parquet"])
+    rb2 = child([*bench, *rb, "--duration", str(dur), "--out", f"{tmp}/{case_name}-rb2.parquet"])
+    out["bench_pymunk_per_run"] = (rb2 - rb1).scaled(2.0 / 4)
+    for variant in ("standard", "model-based"):
+        g = generation_times(case_name, variant, generations, 2, 1)
+        out[f"gen_{variant}"] = Cost(g["wall"], g["cpu_per_thread"] * 2)
+        out[f"init_{variant}"] = Cost(g["init_wall"], g["init_wall"] * 2)
+    return out
+
+
+# ---------------------------------------------------------------------------------------------- costing
+def _workers(one_process: Cost, threads: int) -> Cost:
+    """A cost measured with one pymunk worker, spread over the job's worker processes (CPU unchanged)."""
+    return Cost(one_process.wall / min(threads, CORES), one_process.cpu)
+
+
+def job_cost(job: Job, units: dict, light: Cost, config: dict) -> tuple[Cost, bool]:
+    """(Cost of one job, whether it is measured rather than a start-up-only assumption)."""
+    c = job.wildcards.get("case")
+    u = units.get(c) if c else None
+    ds = config["datasets"]
+    if u is None:
+        return light, False
+    if job.rule == "simulate_shard":
+        d = ds[job.wildcards["dataset"]]
+        runs = d["runs"] / d.get("shards", 1)
+        if d.get("engine", "numba") == "pymunk":
+            return u["sim_one"] + _workers(u["pymunk_per_run"].scaled(runs), job.threads), True
+        return u["sim_one"] + u["sim_per_run"].scaled(runs - 1), True
+    if job.rule == "combine_dataset":
+        return u["combine_one"] + u["combine_per_run"].scaled(ds[job.wildcards["dataset"]]["runs"]), True
+    if job.rule == "train_model1":
+        m = config["model1"]
+        n_train = ds["train"]["runs"]
+        val = sum(ds[v]["runs"] for v in ("vs1", "vs2", "vs3") if v in ds)
+        points = n_train / m.get("record_every", 10)
+        return (
+            u["sim_one"]
+            + u["model1_train_per_run"].scaled(n_train)
+            + u["model1_point_per_val_run"].scaled(points * val),
+            True,
+        )
+    if job.rule == "evolve":
+        ev = config["evolution"]
+        variant = job.wildcards["variant"]
+        gens = ev["generations"][c] if isinstance(ev["generations"], dict) else ev["generations"]
+        return u[f"init_{variant}"] + u[f"gen_{variant}"].scaled(gens), True
+    b = config["benchmark"]
+    if job.rule in ("benchmark_pr", "benchmark_pr_paper", "benchmark_evolved"):
+        return u["bench_one"] + u["bench_per_run"].scaled(b.get("runs", 100) - 1), True
+    if job.rule == "benchmark_random":
+        runs = b.get("random_policies", 100) * b.get("runs_per_random_policy", 1)
+        return u["bench_one"] + u["bench_per_run"].scaled(runs - 1), True
+    if job.rule == "benchmark_pymunk":
+        series = job.wildcards.get("series", "")
+        runs = (
+            b.get("random_policies", 100) * b.get("runs_per_random_policy", 1)
+            if series == "random"
+            else b.get("runs", 100)
+        )
+        return u["bench_one"] + _workers(u["bench_pymunk_per_run"].scaled(runs), job.threads), True
+    return light, False
+
+
+def main() -> int:
+    import yaml
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--configfile", default=os.path.join(ROOT, "config", "config.yaml"))
+    p.add_argument("--cases", default=None, help="cases to measure (default: the config's)")
+    p.add_argument("--generations", type=int, default=1, help="evolution generations measured per variant")
+    args = p.parse_args()
+    with open(args.configfile) as fh:
+        config = yaml.safe_load(fh)
+    cases = args.cases.split(",") if args.cases else list(config["cases"])
+    t_start = time.perf_counter()
+    jobs = dag_jobs(args.configfile)
+    print(f"DAG of reproduce-paper ({os.path.relpath(args.configfile, ROOT)}): {len(jobs)} jobs")
+    light = python_child(LIGHT_IMPORTS)
+    units = {}
+    with tempfile.TemporaryDirectory(prefix="swarmkit-bench-reproduce-") as tmp:
+        for c in cases:  # warm the numba cache (compiling is a once-per-machine cost, not a job's)
+            for engine in ("numba", "pymunk"):
+                child(
+                    ["simulate", c, "--runs", "1", "--duration", "1", "--engine", engine, "--out", f"{tmp}/w"]
+                )
+        for c in cases:
+            t0 = time.perf_counter()
+            units[c] = measure_case(c, config, tmp, args.generations)
+            print(f"  measured case {c} in {time.perf_counter() - t0:.0f} s", flush=True)
+    for c, u in units.items():
+        line = ", ".join(f"{k} {v.cpu:.3g}/{v.wall:.3g}" for k, v in u.items() if not k.startswith("combine"))
+        print(f"unit costs {c} [CPU s/wall s]: {line}")
+    costs = {}
+    unmeasured = collections.Counter()
+    for j in jobs:
+        cost, measured = job_cost(j, units, light, config)
+        costs[j.jobid] = cost
+        if not measured:
+            unmeasured[j.rule] += 1
+    results = {}
+    for clock in ("cpu", "wall"):
+        for j in jobs:  # cpu: CPU seconds / threads (an idle machine); wall: as measured here
+            cost = costs[j.jobid]
+            j.seconds = cost.cpu / min(j.threads, CORES) if clock == "cpu" else cost.wall
+        core_s = collections.Counter()
+        for j in jobs:
+            core_s[j.rule] += j.seconds * min(j.threads, CORES)
+        results[clock] = (schedule(jobs), sum(core_s.values()), core_s)
+    n_rule = collections.Counter(j.rule for j in jobs)
+    print("breakdown per rule: core-minutes (CPU-based / wall-based) and share of the CPU-based total")
+    total = results["cpu"][1]
+    for rule, cs in sorted(results["cpu"][2].items(), key=lambda kv: -kv[1]):
+        flag = "" if rule not in unmeasured else "  (start-up only: compute not measured)"
+        print(
+            f"  {rule:24s} {n_rule[rule]:3d} jobs {cs / 60:7.1f} / {results['wall'][2][rule] / 60:7.1f} "
+            f"core-min {100 * cs / total:5.1f} %{flag}"
+        )
+    for clock, label in (("cpu", "CPU-based (idle machine)"), ("wall", "wall-based (as measured here)")):
+        makespan, core_total, _ = results[clock]
+        print(
+            f"P-reproduce {clock}: projected `snakemake -j{CORES} reproduce-paper` {makespan / 60:.1f} min, "
+            f"{label} (target <= 60 min, ratio {makespan / 3600:.2f}); bound core-seconds/{CORES} "
+            f"{core_total / CORES / 60:.1f} min"
+        )
+    print(
+        f"{sum(unmeasured.values())} jobs at a start-up cost only ({light.cpu:.1f} CPU s / "
+        f"{light.wall:.1f} s wall each: importing the plotting, torch and data modules); this benchmark took "
+        f"{time.perf_counter() - t_start:.0f} s"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
