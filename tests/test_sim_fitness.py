@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from swarmkit.cases import get_case
+from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import run_seed, run_streams
 from swarmkit.sim import kernels as K
 from swarmkit.sim.arenas import make_arena, square
@@ -146,3 +147,69 @@ def test_square_arena_runs_find_food():
     runs = [RunSpec(15, pol, square(20.0), run_seed(1, "C", "food", i)) for i in range(2)]
     res = simulate_fitness(case, runs, 200.0)
     assert np.all(res.fitness > 0.0)
+
+
+# --- the optional heading rotation (trig_resync > 1): bits change, the statistics do not -------------------
+@pytest.mark.parametrize("name", ["B1", "B2", "C"])
+def test_heading_rotation_keeps_the_fitness_distribution(name):
+    """trig_resync=20 (cos/sin of the headings rotated between exact recomputations) against the exact path,
+    same 300 runs of 200 s (C 300 s): rounding-level differences in cos/sin flip a decision in few runs
+    (measured: under 1 % of B's runs end with a different F_g(T), 14 % of C's, whose nest level couples every
+    robot's decisions), and the F_g(T) distribution does not move
+    (mean within 4 standard errors; two-sample Kolmogorov-Smirnov distance below its 0.1 % critical value,
+    1.95 sqrt(2 / n))."""
+    case = get_case(name)
+    duration = 300.0 if name == "C" else 200.0
+    runs = specs(name, [10 + (i % 10) for i in range(300)])
+    a = simulate_fitness(case, runs, duration).fitness
+    b = simulate_fitness(case, runs, duration, trig_resync=20).fitness
+    assert np.mean(a != b) < (0.3 if name == "C" else 0.05)
+    se = np.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+    assert abs(a.mean() - b.mean()) < 4 * se
+    grid = np.union1d(a, b)
+    cdf_a = np.searchsorted(np.sort(a), grid, "right")
+    cdf_b = np.searchsorted(np.sort(b), grid, "right")
+    assert np.max(np.abs(cdf_a - cdf_b)) / a.size < 1.95 * np.sqrt(2.0 / a.size)
+
+
+def test_heading_rotation_is_used():
+    """The option changes bits somewhere (else the test above would compare a path with itself): over long
+    runs some F_g(t) curves differ."""
+    case = get_case("B1")
+    runs = specs("B1", [15] * 40)
+    a = simulate_fitness(case, runs, 400.0, fitness_log=True).log_fitness
+    b = simulate_fitness(case, runs, 400.0, fitness_log=True, trig_resync=20).log_fitness
+    assert not np.array_equal(a, b)
+
+
+def test_heading_rotation_is_independent_of_chunking_and_threads():
+    case = get_case("B2")
+    runs = specs("B2", [12, 19, 10])
+    whole = simulate_fitness(case, runs, 30.0, counts=True, trig_resync=20)
+    chunked = Batch(case, runs, 30.0, log=False, trig_resync=20)
+    while not chunked.done:
+        chunked.advance(7)
+    part = fitness_result(chunked, counts=True)
+    threads = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        single = simulate_fitness(case, runs, 30.0, counts=True, trig_resync=20)
+    finally:
+        numba.set_num_threads(threads)
+    for other in (part, single):
+        np.testing.assert_array_equal(other.fitness, whole.fitness)
+        np.testing.assert_array_equal(other.counts, whole.counts)
+
+
+def test_heading_rotation_is_accurate():
+    gen = np.random.default_rng(3)
+    psi = gen.uniform(-np.pi, np.pi, 10000)  # small |psi|: psi + d itself rounds to ~4e-16
+    d = gen.uniform(-K.TRIG_SMALL, K.TRIG_SMALL, 10000)
+    for p, dd in zip(psi, d, strict=True):
+        c, s = K.rotate(np.cos(p), np.sin(p), dd)
+        assert abs(c - np.cos(p + dd)) < 2e-15 and abs(s - np.sin(p + dd)) < 2e-15
+
+
+def test_trig_resync_must_be_a_whole_number():
+    with pytest.raises(SwarmkitError, match="trig_resync"):
+        Batch(get_case("B1"), specs("B1", [3]), 1.0, trig_resync=0)

@@ -132,6 +132,7 @@ def _pack_params(case: CaseStudy) -> np.ndarray:
     packed = np.zeros(K.N_PARAMS)
     packed[K.P_RANDOM_PHASE] = 1.0  # B and C always draw a random initial timer phase
     packed[K.P_STRAIGHT_AFTER] = -1.0
+    packed[K.P_TRIG_RESYNC] = 1.0  # exact cos/sin of the headings every step (Batch's trig_resync)
     for key, (idx, default) in keys.items():
         if key in case.params:
             value = float(case.params[key])
@@ -253,6 +254,9 @@ class Batch:
 
     ``log=False`` keeps no per-robot log (the fitness-only mode: evolution and benchmarks read final values
     only); ``fitness_log=True`` then still records F_g(t) at the log times. Neither changes a run's result.
+    ``trig_resync`` > 1 (B, C) rotates the headings' cos and sin between exact recomputations every that many
+    steps (:func:`swarmkit.sim.kernels.rotate`): faster, not bit-identical to the default 1 (same statistics;
+    tests/test_sim_fitness.py), still deterministic and independent of chunking and threads.
     """
 
     def __init__(
@@ -263,6 +267,7 @@ class Batch:
         *,
         log: bool = True,
         fitness_log: bool = False,
+        trig_resync: int = 1,
     ):
         if case.controller not in _CONTROLLERS:
             raise SwarmkitError(
@@ -297,6 +302,9 @@ class Batch:
         self._ctrl = ctrl
         self._oriented = agent == "oriented"
         self._params = _pack_params(case)
+        if isinstance(trig_resync, bool) or not isinstance(trig_resync, int | np.integer) or trig_resync < 1:
+            raise SwarmkitError(f"trig_resync={trig_resync!r} must be a whole number of steps >= 1")
+        self._params[K.P_TRIG_RESYNC] = float(trig_resync)
         self._yaw = np.asarray(YAW_RATES if case.controller == "pfsm" else [0.0], dtype=np.float64)
         self._log = bool(log)
         self._fitness_log = bool(log or fitness_log)

@@ -59,9 +59,11 @@ def simulate_fitness(
     *,
     fitness_log: bool = False,
     counts: bool = False,
+    trig_resync: int = 1,
 ) -> FitnessResult:
     """Run a whole batch to the end without per-robot logs: F_g(T) per run, and on request F_g(t)
-    (``fitness_log``) and the transition counts (``counts``)."""
-    batch = Batch(case, runs, duration, log=False, fitness_log=fitness_log)
+    (``fitness_log``) and the transition counts (``counts``). ``trig_resync``: see
+    :class:`swarmkit.sim.engine.Batch` (1, the default, keeps results bit-identical to the full log's)."""
+    batch = Batch(case, runs, duration, log=False, fitness_log=fitness_log, trig_resync=trig_resync)
     batch.advance()
     return fitness_result(batch, counts=counts)

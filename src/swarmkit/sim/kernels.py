@@ -74,7 +74,8 @@ P_YAW_STD = 14
 P_HOME_GAIN = 15
 P_BIN_GAIN = 16
 P_BIN_OFFSET = 17
-N_PARAMS = 18
+P_TRIG_RESYNC = 18  # engine option: exact cos/sin of headings every this many steps (1: every step)
+N_PARAMS = 19
 
 # --- state layout ---------------------------------------------------------------------------------------
 F_X = 0
@@ -85,7 +86,9 @@ F_PSI = 4
 F_REF0 = 5  # A: v_ref x [m/s]; B, C: forward reference v_ref [m/s]
 F_REF1 = 6  # A: v_ref y [m/s]; B, C: yaw-rate reference omega_ref [rad/s]
 F_SREF = 7  # C: nest level at the robot's last decision
-NF = 8
+F_COS = 8  # B, C: cos of the heading (sensing and controller), kept between chunks
+F_SIN = 9  # B, C: sin of the heading
+NF = 10
 
 I_ST = 0  # state of the latest decision (C: bin of the last nest decision); -1 before the first
 I_TIMER = 1  # T, cycling 1..Tlim+1
@@ -423,6 +426,23 @@ def respawn_food(rng, sbox, walls, n_walls, reach):
     return x, y
 
 
+# --- headings' cos and sin -----------------------------------------------------------------------------
+TRIG_SMALL = 0.05  # rad: heading steps below this rotate (cos, sin) by a Taylor series instead of cos/sin
+
+
+@nb.njit(inline="always", **_JIT)
+def rotate(c, s, d):
+    """(cos, sin) of psi + d from those of psi, for |d| < TRIG_SMALL: Taylor series of cos d and sin d to
+    d^8 and d^9 (truncation below 3e-20), then a rotation. Why: cos and sin of every heading every step
+    measured about a quarter of B's step cost; this is a few multiplications. It is not bit-identical to
+    cos(psi + d): the engine uses it only when asked (``trig_resync`` > 1) and recomputes exactly every
+    ``trig_resync`` steps, so the drift stays at rounding level (~1e-15)."""
+    d2 = d * d
+    cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))))
+    sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
+    return c * cd - s * sd, s * cd + c * sd
+
+
 # --- food grid (C) --------------------------------------------------------------------------------------
 FOOD_GRID_MAX = 64  # cells per side at most (the cell grows beyond the pick-up radius in huge boxes)
 
@@ -677,8 +697,9 @@ def run_steps(
     order = wi[2]
     lgx = wf[0]
     lgy = wf[1]
-    cs = wf[2]
-    sn = wf[3]
+    cs = F[F_COS]
+    sn = F[F_SIN]
+    resync = int(params[P_TRIG_RESYNC])
     ns = policy.shape[0]
     FOODX = food[0]
     FOODY = food[1]
@@ -699,7 +720,7 @@ def run_steps(
         food_grid_build(FOODX, FOODY, n_food, sbox, params[P_FOOD_RADIUS], fg, fhead, fnext, fcell)
     for k in range(n_do):
         stepno = step0 + k + 1
-        if oriented:
+        if oriented and (resync <= 1 or external or (stepno - 1) % resync == 0):
             for i in range(n):
                 cs[i] = math.cos(PSI[i])
                 sn[i] = math.sin(PSI[i])
@@ -882,6 +903,12 @@ def run_steps(
                 VX[i] = vxn
                 VY[i] = vyn
                 PSI[i] += dpsi
+                if resync > 1 and dpsi != 0.0:  # next step's cos/sin (exact ones at resync steps)
+                    if abs(dpsi) < TRIG_SMALL:
+                        cs[i], sn[i] = rotate(c, s, dpsi)
+                    else:
+                        cs[i] = math.cos(PSI[i])
+                        sn[i] = math.sin(PSI[i])
         if ctrl == CTRL_FORAGE:
             RS[R_NEST] = nest0 + dn
             if ngrab > 0:
