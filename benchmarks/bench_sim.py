@@ -3,6 +3,8 @@
 Run: ``python benchmarks/bench_sim.py`` (options: ``--runs``, ``--repeat``, ``--skip-compile``,
 ``--baseline REF``, ``--evo-only``).
 
+B-evo also shows the engine's optional heading rotation (``trig_resync=20``, bits-changing, off by default).
+
 Evolution conditions (B-evo, the figure the evolution's wall time depends on): the fitness-only path
 (:func:`swarmkit.sim.fitness.simulate_fitness`, i.e. ``Batch(..., log=False)``), one thread, swarm sizes
 U{10..19} drawn per run, random policies, T = the case's duration (A/B 200 s, C 500 s), square20; robot-steps
@@ -37,9 +39,10 @@ import time
 TARGETS = {"A": 2e7, "B1": 1e7, "B2": 1e7, "C": 1e7}
 EVO_TARGETS = {"A": 4e7, "B1": 2.5e7, "B2": 2.5e7, "C": 2e7}
 EVO_ROBOTS = (10, 19)
+TRIG_RESYNC = 20  # the engine's optional heading rotation, exact cos/sin every 20 steps (1 s)
 
 _EVO_CHILD = """
-import json, sys, time
+import inspect, json, sys, time
 import numba
 import numpy as np
 numba.set_num_threads(1)
@@ -47,7 +50,10 @@ from swarmkit.cases import get_case
 from swarmkit.seeding import rng, run_seed, run_streams
 from swarmkit.sim.arenas import square
 from swarmkit.sim.engine import Batch, RunSpec
-n_runs, lo, hi = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3])
+n_runs, lo, hi, resync = int(sys.argv[1]), int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[5])
+kw = {"trig_resync": resync} if resync > 1 else {}  # older revisions have no such option
+if kw and "trig_resync" not in inspect.signature(Batch).parameters:
+    print(json.dumps({})); sys.exit(0)
 out = {}
 for name in sys.argv[4].split(","):
     case = get_case(name)
@@ -58,8 +64,8 @@ for name in sys.argv[4].split(","):
         n = int(rng(streams["swarm_size"]).integers(lo, hi + 1))
         pol = np.asarray(case.random_policy(rng(streams["policy"])))
         runs.append(RunSpec(n, pol, arena, run_seed(2024, name, "bench-evo", i)))
-    Batch(case, runs[:1], 1.0, log=False).advance()  # compiled kernels loaded outside the timing
-    batch = Batch(case, runs, case.duration, log=False)
+    Batch(case, runs[:1], 1.0, log=False, **kw).advance()  # compiled kernels loaded outside the timing
+    batch = Batch(case, runs, case.duration, log=False, **kw)
     c0 = time.process_time()
     batch.advance()
     cpu = time.process_time() - c0
@@ -88,15 +94,18 @@ def _baseline_src(ref: str) -> str:
     return os.path.join(dest, "src")
 
 
-def evo_throughput(cases: str, n_runs: int, src: str | None = None) -> dict[str, tuple[float, float]]:
+def evo_throughput(
+    cases: str, n_runs: int, src: str | None = None, resync: int = 1
+) -> dict[str, tuple[float, float]]:
     """{case: (robot-steps per CPU-second, mean F_g)} under evolution conditions, in a child process
-    (``src``: put that source tree first on the path, for a baseline)."""
+    (``src``: put that source tree first on the path, for a baseline; ``resync`` > 1: the engine's
+    ``trig_resync`` option, bits-changing)."""
     import json
 
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
-    argv = [sys.executable, "-c", _EVO_CHILD, str(n_runs), *map(str, EVO_ROBOTS), cases]
+    argv = [sys.executable, "-c", _EVO_CHILD, str(n_runs), *map(str, EVO_ROBOTS), cases, str(resync)]
     proc = subprocess.run(argv, env=env, capture_output=True, text=True, check=True)
     return {k: (v[0], v[1]) for k, v in json.loads(proc.stdout.splitlines()[-1]).items()}
 
@@ -106,8 +115,11 @@ def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> No
     base_src = _baseline_src(baseline) if baseline else None
     best: dict[str, float] = {}
     best_base: dict[str, float] = {}
+    best_rot: dict[str, float] = {}
     fit: dict[str, tuple[float, float]] = {}
     for _ in range(repeat):
+        for k, (v, _f) in evo_throughput(cases, n_runs, resync=TRIG_RESYNC).items():
+            best_rot[k] = max(best_rot.get(k, 0.0), v)
         if base_src is not None:
             for k, (v, f) in evo_throughput(cases, n_runs, base_src).items():
                 best_base[k] = max(best_base.get(k, 0.0), v)
@@ -135,6 +147,15 @@ def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> No
                 f"mean F_g {same} ({fit[name][1]:.6g})"
             )
         print(line)
+    for name in cases.split(","):
+        if name in best_rot and name not in ("A",):  # A has no headings: the option changes nothing there
+            v = best_rot[name]
+            target = EVO_TARGETS[name]
+            print(
+                f"B-evo {name:>2} with trig_resync={TRIG_RESYNC} (bits change, statistics do not): {v:.3g} "
+                f"robot-steps/s/core (ratio {v / target:.2f}, {'met' if v >= target else 'NOT met'}); "
+                f"x{v / best[name]:.2f} over the exact path"
+            )
 
 
 def _specs(case_name: str, n_runs: int, n_robots: int):
