@@ -267,7 +267,7 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3, help="timed repetitions, best kept (default 3)")
     parser.add_argument("--skip-compile", action="store_true", help="skip the JIT compile-time measurement")
     parser.add_argument("--cases", default="A,B1,B2,C", help="comma-separated cases (default all)")
-    parser.add_argument("--evo-runs", type=int, default=32, help="runs per batch, evolution conditions")
+    parser.add_argument("--evo-runs", type=int, default=128, help="runs per batch, evolution conditions")
     parser.add_argument(
         "--baseline", metavar="REF", help="also measure git revision REF (evolution conditions)"
     )
