@@ -20,7 +20,8 @@ Its own run time is a few minutes: every stage is measured on a small sample and
      point each, the sample dataset x 3 as validation sets), and on the latter with two curve points: per
      training run and per curve point x validation run, scaled to the config's;
    - ``evolve``: one standard and one model-based generation (population 100 x 5 runs, U{10..19} robots)
-     after the initial one; a job = initial + generations x generation;
+     after the initial one (``bench_evolve.generation_times``); a job = initial + generations x generation
+     (the initial evaluation's CPU time is taken as 2 x its wall time: that function reports its wall only);
    - numba benchmarks (PR, paper's method, random, evolved): ``swarmkit benchmark`` of 1 and of SAMPLE_RUNS
      random policies (1 run each, the benchmark swarm size): start-up and per-run cost, scaled by runs;
    - every other job (figures, Model 2, S_des, optimisation, verification, reports): a start-up only (a
