@@ -132,6 +132,7 @@ def _pack_params(case: CaseStudy) -> np.ndarray:
     packed = np.zeros(K.N_PARAMS)
     packed[K.P_RANDOM_PHASE] = 1.0  # B and C always draw a random initial timer phase
     packed[K.P_STRAIGHT_AFTER] = -1.0
+    packed[K.P_TRIG_RESYNC] = 1.0  # exact cos/sin of the headings every step (Batch's trig_resync)
     for key, (idx, default) in keys.items():
         if key in case.params:
             value = float(case.params[key])
@@ -255,6 +256,12 @@ class Batch:
     every robot of a run the same one, :meth:`set_robot_policies` one each (online learning, where every
     robot optimises its own). ``robot_counts=True`` also counts each robot's transitions separately
     (:meth:`robot_counts`); it changes nothing else (same draws, same results).
+
+    ``log=False`` keeps no per-robot log (the fitness-only mode: evolution and benchmarks read final values
+    only); ``fitness_log=True`` then still records F_g(t) at the log times. Neither changes a run's result.
+    ``trig_resync`` > 1 (B, C) rotates the headings' cos and sin between exact recomputations every that many
+    steps (:func:`swarmkit.sim.kernels.rotate`): faster, not bit-identical to the default 1 (same statistics;
+    tests/test_sim_fitness.py), still deterministic and independent of chunking and threads.
     """
 
     def __init__(
@@ -265,6 +272,8 @@ class Batch:
         *,
         log: bool = True,
         robot_counts: bool = False,
+        fitness_log: bool = False,
+        trig_resync: int = 1,
     ):
         if case.controller not in _CONTROLLERS:
             raise SwarmkitError(
@@ -299,8 +308,12 @@ class Batch:
         self._ctrl = ctrl
         self._oriented = agent == "oriented"
         self._params = _pack_params(case)
+        if isinstance(trig_resync, bool) or not isinstance(trig_resync, int | np.integer) or trig_resync < 1:
+            raise SwarmkitError(f"trig_resync={trig_resync!r} must be a whole number of steps >= 1")
+        self._params[K.P_TRIG_RESYNC] = float(trig_resync)
         self._yaw = np.asarray(YAW_RATES if case.controller == "pfsm" else [0.0], dtype=np.float64)
         self._log = bool(log)
+        self._fitness_log = bool(log or fitness_log)
 
         n_runs = len(runs)
         n_arr = np.zeros(n_runs, np.int64)
@@ -394,9 +407,9 @@ class Batch:
             self._cptr[r, : len(ptr)] = ptr
             self._cidx[r, : len(idx)] = idx
 
-        n_samples = n_steps // K.LOG_EVERY if self._log else 0
+        n_samples = n_steps // K.LOG_EVERY if self._fitness_log else 0
         self._n_samples = n_samples
-        shape = (n_runs, n_samples, max_n)
+        shape = (n_runs, n_samples if self._log else 0, max_n)  # empty: the kernel skips the robot log
         self._lx = np.full(shape, np.nan, np.float32)
         self._ly = np.full(shape, np.nan, np.float32)
         self._lh = np.full(shape, np.nan, np.float32)
@@ -457,7 +470,7 @@ class Batch:
             self._food,
             self._taken,
             self._n_food,
-            self._log,
+            self._fitness_log,
             self._lx,
             self._ly,
             self._lh,
@@ -514,6 +527,11 @@ class Batch:
         return out
 
     @property
+    def n_robots(self) -> np.ndarray:
+        """Swarm size of every run."""
+        return self._n.copy()
+
+    @property
     def n_decisions(self) -> np.ndarray:
         """Decisions taken so far per run (each robot's first one included)."""
         return self._stats[:, K.S_NDEC].copy()
@@ -545,15 +563,30 @@ class Batch:
             snap["holds_food"] = self._I[run, K.I_HOLDS, :n].astype(bool)
         return snap
 
+    def _done_samples(self) -> int:
+        return min(self.step // K.LOG_EVERY, self._n_samples)
+
+    def fitness_log(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """(log times, F_g at those times per run) so far, or None when the batch records no F_g(t)."""
+        if not self._fitness_log:
+            return None
+        done = self._done_samples()
+        return self._log_time(done), self._lf[:, :done].copy()
+
+    @staticmethod
+    def _log_time(done: int) -> np.ndarray:
+        return (np.arange(1, done + 1) * (K.LOG_EVERY / STEPS_PER_SECOND)).astype(np.float64)
+
     def result(self) -> BatchResult:
-        """The batch's results so far (log samples up to the current step)."""
-        done = min(self.step // K.LOG_EVERY, self._n_samples)
+        """The batch's results so far (log samples up to the current step; robot logs empty if
+        ``log=False``)."""
+        done = self._done_samples()
         return BatchResult(
             case=self.case.name,
             duration=self.step / STEPS_PER_SECOND if not self.done else self.duration,
             n_robots=self._n.copy(),
             fitness=self.fitness(),
-            log_time=(np.arange(1, done + 1) * (K.LOG_EVERY / STEPS_PER_SECOND)).astype(np.float64),
+            log_time=self._log_time(done),
             log_fitness=self._lf[:, :done].copy(),
             log_x=self._lx[:, :done].copy(),
             log_y=self._ly[:, :done].copy(),

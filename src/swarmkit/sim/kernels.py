@@ -74,7 +74,8 @@ P_YAW_STD = 14
 P_HOME_GAIN = 15
 P_BIN_GAIN = 16
 P_BIN_OFFSET = 17
-N_PARAMS = 18
+P_TRIG_RESYNC = 18  # engine option: exact cos/sin of headings every this many steps (1: every step)
+N_PARAMS = 19
 
 # --- state layout ---------------------------------------------------------------------------------------
 F_X = 0
@@ -85,7 +86,9 @@ F_PSI = 4
 F_REF0 = 5  # A: v_ref x [m/s]; B, C: forward reference v_ref [m/s]
 F_REF1 = 6  # A: v_ref y [m/s]; B, C: yaw-rate reference omega_ref [rad/s]
 F_SREF = 7  # C: nest level at the robot's last decision
-NF = 8
+F_COS = 8  # B, C: cos of the heading (sensing and controller), kept between chunks
+F_SIN = 9  # B, C: sin of the heading
+NF = 10
 
 I_ST = 0  # state of the latest decision (C: bin of the last nest decision); -1 before the first
 I_TIMER = 1  # T, cycling 1..Tlim+1
@@ -166,7 +169,7 @@ def sector_code(f: float, l: float) -> int:
     return 0
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def pfsm_state(code: int, dropout: float, rng: np.ndarray) -> int:
     """The B1/B2 state (0..15) from sensed sector bits.
 
@@ -199,7 +202,7 @@ def timer_advance(t: int, period: int) -> int:
 
 
 # --- sensing --------------------------------------------------------------------------------------------
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def sort_by_x(x, n, order):
     """Sort ``order[:n]`` (a permutation of 0..n-1) by (x, index), in place.
 
@@ -217,7 +220,7 @@ def sort_by_x(x, n, order):
         order[q + 1] = j
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def sense_neighbours(x, y, n, cnt, lgx, lgy, order):
     """Neighbour counts and global-frame lattice vectors L of robots 0..n-1.
 
@@ -262,7 +265,7 @@ def sense_neighbours(x, y, n, cnt, lgx, lgy, order):
             lgy[i] *= f
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
     """As :func:`sense_neighbours`, plus each robot's sector bits (``code``, see :func:`sector_code`).
 
@@ -311,7 +314,7 @@ def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
 
 
 # --- walls ----------------------------------------------------------------------------------------------
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def cell_range(px, py, gm, cptr):
     """(start, end) of the wall list of the grid cell holding p, or (-1, -1) when p is outside the grid.
 
@@ -433,6 +436,111 @@ def respawn_food(rng, sbox, walls, n_walls, reach):
         if in_free_space(x, y, walls, n_walls, reach):
             break
     return x, y
+
+
+# --- headings' cos and sin -----------------------------------------------------------------------------
+TRIG_SMALL = 0.05  # rad: heading steps below this rotate (cos, sin) by a Taylor series instead of cos/sin
+
+
+@nb.njit(inline="always", **_JIT)
+def rotate(c, s, d):
+    """(cos, sin) of psi + d from those of psi, for |d| < TRIG_SMALL: Taylor series of cos d and sin d to
+    d^8 and d^9 (truncation below 3e-20), then a rotation. Why: cos and sin of every heading every step
+    measured about a quarter of B's step cost; this is a few multiplications. It is not bit-identical to
+    cos(psi + d): the engine uses it only when asked (``trig_resync`` > 1) and recomputes exactly every
+    ``trig_resync`` steps, so the drift stays at rounding level (~1e-15)."""
+    d2 = d * d
+    cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))))
+    sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
+    return c * cd - s * sd, s * cd + c * sd
+
+
+# --- food grid (C) --------------------------------------------------------------------------------------
+FOOD_GRID_MAX = 64  # cells per side at most (the cell grows beyond the pick-up radius in huge boxes)
+
+
+@nb.njit(inline="always", **_JIT)
+def food_cell(px, py, fg):
+    """(ix, iy) of point p in the food grid ``fg`` = (x0, y0, 1/h, nx, ny), unclipped."""
+    return int(math.floor((px - fg[0]) * fg[2])), int(math.floor((py - fg[1]) * fg[2]))
+
+
+@nb.njit(inline="always", **_JIT)
+def food_insert(f, px, py, fg, head, nxt, fcell):
+    """Put food item ``f`` at p into its grid cell's list (clipped to the grid: items never lie outside)."""
+    ix, iy = food_cell(px, py, fg)
+    nx = int(fg[3])
+    ix = min(max(ix, 0), nx - 1)
+    iy = min(max(iy, 0), int(fg[4]) - 1)
+    c = iy * nx + ix
+    fcell[f] = c
+    nxt[f] = head[c]
+    head[c] = f
+
+
+@nb.njit(inline="always", **_JIT)
+def food_grid_build(fx, fy, n_food, sbox, rf, fg, head, nxt, fcell):
+    """A uniform grid over the food items and the spawn box (where respawned items land), cells a little
+    larger than the pick-up radius ``rf``: an item within ``rf`` of a robot lies in the robot's cell or one
+    of its 8 neighbours, so :func:`food_first` looks at those only (an exact restriction).
+
+    Why: C's explorers test every item every step (100 items), which measured about half of C's step cost.
+    ``head`` has FOOD_GRID_MAX**2 entries; ``nxt``/``fcell`` one per item.
+    """
+    x0 = sbox[0]
+    x1 = sbox[1]
+    y0 = sbox[2]
+    y1 = sbox[3]
+    for f in range(n_food):
+        x0 = min(x0, fx[f])
+        x1 = max(x1, fx[f])
+        y0 = min(y0, fy[f])
+        y1 = max(y1, fy[f])
+    # 1e-9 margin: a pair closer than rf stays within one cell even after rounding of the cell indices
+    h = max(rf * (1.0 + 1e-9), (x1 - x0) / (FOOD_GRID_MAX - 1), (y1 - y0) / (FOOD_GRID_MAX - 1), 1e-9)
+    fg[0] = x0
+    fg[1] = y0
+    fg[2] = 1.0 / h
+    fg[3] = min(int((x1 - x0) / h) + 1, FOOD_GRID_MAX)
+    fg[4] = min(int((y1 - y0) / h) + 1, FOOD_GRID_MAX)
+    for c in range(int(fg[3]) * int(fg[4])):
+        head[c] = -1
+    for f in range(n_food - 1, -1, -1):
+        food_insert(f, fx[f], fy[f], fg, head, nxt, fcell)
+
+
+@nb.njit(inline="always", **_JIT)
+def food_move(f, px, py, fg, head, nxt, fcell):
+    """Move item ``f`` to p: unlink it from its cell's list, insert it in the new cell's."""
+    c = fcell[f]
+    if head[c] == f:
+        head[c] = nxt[f]
+    else:
+        g = head[c]
+        while nxt[g] != f:
+            g = nxt[g]
+        nxt[g] = nxt[f]
+    food_insert(f, px, py, fg, head, nxt, fcell)
+
+
+@nb.njit(inline="always", **_JIT)
+def food_first(x, y, fx, fy, rf2, taken, stepno, fg, head, nxt):
+    """The lowest-indexed item within the pick-up range (d^2 < rf2) not taken this step, or -1: the same
+    item as a scan of the whole list in index order, testing the 3 x 3 cells around the robot only."""
+    ix, iy = food_cell(x, y, fg)
+    nx = int(fg[3])
+    best = -1
+    for cy in range(max(iy - 1, 0), min(iy + 1, int(fg[4]) - 1) + 1):
+        for cx in range(max(ix - 1, 0), min(ix + 1, nx - 1) + 1):
+            f = head[cy * nx + cx]
+            while f >= 0:
+                if best < 0 or f < best:
+                    fdx = fx[f] - x
+                    fdy = fy[f] - y
+                    if fdx * fdx + fdy * fdy < rf2 and taken[f] != stepno:
+                        best = f
+                f = nxt[f]
+    return best
 
 
 # --- fitness --------------------------------------------------------------------------------------------
@@ -560,7 +668,9 @@ def run_steps(
     U,
     rcounts=None,
 ):
-    """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step.
+    """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step
+    (F_g into ``lf`` while it has room; the robots into ``lx``..``ls`` only while they have room, so
+    zero-length robot logs give the engine's fitness-only mode).
 
     Per step: sense all robots from the positions at the start of the step; then, robot by robot, run the
     controller and (``external=False``, the numba engine) integrate it with the original's kinematics and
@@ -604,8 +714,9 @@ def run_steps(
     order = wi[2]
     lgx = wf[0]
     lgy = wf[1]
-    cs = wf[2]
-    sn = wf[3]
+    cs = F[F_COS]
+    sn = F[F_SIN]
+    resync = int(params[P_TRIG_RESYNC])
     ns = policy.shape[1]
     FOODX = food[0]
     FOODY = food[1]
@@ -618,9 +729,15 @@ def run_steps(
     rf2 = params[P_FOOD_RADIUS] * params[P_FOOD_RADIUS]
     rturn = TURN_PROBE * _SQRT_HALF
     rc2 = gm[G_RCHECK2]
+    fg = np.zeros(5)
+    fhead = np.empty(FOOD_GRID_MAX * FOOD_GRID_MAX if n_food > 0 else 0, np.int64)
+    fnext = np.empty(max(n_food, 1), np.int64)
+    fcell = np.empty(max(n_food, 1), np.int64)
+    if n_food > 0:
+        food_grid_build(FOODX, FOODY, n_food, sbox, params[P_FOOD_RADIUS], fg, fhead, fnext, fcell)
     for k in range(n_do):
         stepno = step0 + k + 1
-        if oriented:
+        if oriented and (resync <= 1 or external or (stepno - 1) % resync == 0):
             for i in range(n):
                 cs[i] = math.cos(PSI[i])
                 sn[i] = math.sin(PSI[i])
@@ -713,25 +830,14 @@ def run_steps(
                                 CHOOSE[i] = 0
                                 t = 1
                         else:
-                            # branch-free pass first (vectorised; food is rarely in range), then the
-                            # ordered search for the first untaken item in list order
-                            near = 0
-                            for f in range(n_food):
-                                fdx = FOODX[f] - x
-                                fdy = FOODY[f] - y
-                                near += fdx * fdx + fdy * fdy < rf2
-                            if near > 0:
-                                for f in range(n_food):
-                                    fdx = FOODX[f] - x
-                                    fdy = FOODY[f] - y
-                                    if fdx * fdx + fdy * fdy < rf2 and taken[f] != stepno:
-                                        HOLDS[i] = 1
-                                        taken[f] = stepno
-                                        px, py = respawn_food(rng, sbox, walls, n_walls, reach)
-                                        pend[0, f] = px
-                                        pend[1, f] = py
-                                        ngrab += 1
-                                        break
+                            f = food_first(x, y, FOODX, FOODY, rf2, taken, stepno, fg, fhead, fnext)
+                            if f >= 0:
+                                HOLDS[i] = 1
+                                taken[f] = stepno
+                                px, py = respawn_food(rng, sbox, walls, n_walls, reach)
+                                pend[0, f] = px
+                                pend[1, f] = py
+                                ngrab += 1
                     else:
                         REF0[i] = r
                         REF1[i] = home_w
@@ -814,6 +920,12 @@ def run_steps(
                 VX[i] = vxn
                 VY[i] = vyn
                 PSI[i] += dpsi
+                if resync > 1 and dpsi != 0.0:  # next step's cos/sin (exact ones at resync steps)
+                    if abs(dpsi) < TRIG_SMALL:
+                        cs[i], sn[i] = rotate(c, s, dpsi)
+                    else:
+                        cs[i] = math.cos(PSI[i])
+                        sn[i] = math.sin(PSI[i])
         if ctrl == CTRL_FORAGE:
             RS[R_NEST] = nest0 + dn
             if ngrab > 0:
@@ -821,14 +933,16 @@ def run_steps(
                     if taken[f] == stepno:
                         FOODX[f] = pend[0, f]
                         FOODY[f] = pend[1, f]
+                        food_move(f, FOODX[f], FOODY[f], fg, fhead, fnext, fcell)
         if do_log and stepno % LOG_EVERY == 0:
             smp = stepno // LOG_EVERY - 1
-            if smp < lx.shape[0]:
-                for i in range(n):
-                    lx[smp, i] = X[i]
-                    ly[smp, i] = Y[i]
-                    lh[smp, i] = wrap_pi(PSI[i])
-                    ls[smp, i] = ST[i]
+            if smp < lf.shape[0]:
+                if smp < lx.shape[0]:  # per-robot log (empty in the fitness-only mode)
+                    for i in range(n):
+                        lx[smp, i] = X[i]
+                        ly[smp, i] = Y[i]
+                        lh[smp, i] = wrap_pi(PSI[i])
+                        ls[smp, i] = ST[i]
                 lf[smp] = run_fitness(ctrl, params, n, F, RS, parent, order)
 
 
