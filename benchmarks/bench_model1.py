@@ -30,7 +30,7 @@ TARGET_SDES_S = 2.0
 
 def synthetic_runs(n_runs: int, n_states: int, n_samples: int, seed: int, name: str):
     """Runs shaped like the training data: P_s from 1..30 robots, F_g rising with occupied non-zero states."""
-    from swarmkit.model1 import RunSet
+    from swarmkit.data.runs import RunSet
 
     rng = np.random.default_rng(seed)
     runs = []
@@ -54,7 +54,7 @@ def synthetic_runs(n_runs: int, n_states: int, n_samples: int, seed: int, name: 
 
 
 def load_sets(args):
-    from swarmkit.model1 import load_runs
+    from swarmkit.data.runs import load_runs
 
     if args.data:
         train = load_runs(f"{args.data}/train", name="train")

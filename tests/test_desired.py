@@ -12,9 +12,10 @@ import torch
 from test_model1 import PLANTED, count_runs, fast_model, planted_runs, write_dataset
 
 from swarmkit.cli import main
+from swarmkit.data.runs import RunSet
 from swarmkit.desired import DesiredStates, desired_states, observed_states
 from swarmkit.errors import SwarmkitError
-from swarmkit.model1 import MicroMacroModel, RunSet
+from swarmkit.model1 import MicroMacroModel
 
 OBSERVED = (0, 1, 2, 3, 4, 5)  # states 6 and 7 never occur in the training data
 

@@ -12,18 +12,18 @@ import pytest
 import torch
 
 from swarmkit.cli import main
+from swarmkit.data.io import hash_table
+from swarmkit.data.runs import RunSet
 from swarmkit.errors import SwarmkitError
+from swarmkit.mlp import MLP
 from swarmkit.model1 import (
     CURVE_COLUMNS,
-    MLP,
     MicroMacroModel,
-    RunSet,
     evaluate,
-    hash_table,
     pearson_per_run,
     sample_prediction,
-    sidecar_path,
 )
+from swarmkit.model1_files import sidecar_path
 
 PLANTED = (1, 3, 4)
 

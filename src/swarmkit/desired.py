@@ -33,15 +33,11 @@ import numpy as np
 import torch
 
 from swarmkit.data.io import atomic_path
+from swarmkit.data.runs import RunSet, load_runs
 from swarmkit.errors import SwarmkitError
-from swarmkit.model1 import (
-    MicroMacroModel,
-    RunSet,
-    _torch_settings,
-    check_case,
-    load_runs,
-    read_sidecar,
-)
+from swarmkit.mlp import torch_settings as _torch_settings
+from swarmkit.model1 import MicroMacroModel, check_case
+from swarmkit.model1_files import read_sidecar
 
 #: Largest number of observed states searched exhaustively by ``method="auto"``.
 EXHAUSTIVE_MAX = 20

@@ -20,21 +20,18 @@ Choices that differ from the original code (each a row of ``docs/fidelity.md``):
 * runs whose true F_g is constant are left out of the correlation and counted (the original counted them as a
   perfect 1.0).
 
-Persistence: a torch ``state_dict`` (tensors only, loaded with ``weights_only=True``) plus a JSON sidecar with
-everything needed to rebuild and to judge the model (architecture, hyper-parameters, target scaling, identity
-of the training data, metrics, learning curve). No pickles.
+Layout: the network is :mod:`swarmkit.mlp`, the files :mod:`swarmkit.model1_files`, Model 1's view of a
+dataset :mod:`swarmkit.data.runs`, the pipeline steps :mod:`swarmkit.steps.model1`.
+:meth:`MicroMacroModel.partial_fit` trains the live network further on new runs (the hybrid evolution's use);
+:meth:`MicroMacroModel.fit` is ``partial_fit`` once per training run.
 """
 
 from __future__ import annotations
 
-import contextlib
-import hashlib
-import io
-import json
 import math
 import os
 import time
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -44,277 +41,13 @@ import pandas as pd
 import torch
 from torch import nn
 
-from swarmkit.data.io import atomic_path
+from swarmkit.data.runs import RunSet, _as_run
 from swarmkit.data.samples import RunSamples
 from swarmkit.errors import SwarmkitError
-
-#: Format tag and version of the JSON sidecar; bump the version when its meaning changes.
-SIDECAR_FORMAT = "swarmkit.model1"
-SIDECAR_VERSION = 1
+from swarmkit.mlp import MLP, adam_kwargs, torch_settings
 
 #: Columns of :attr:`MicroMacroModel.learning_curve_` (and of the curve CSV files).
 CURVE_COLUMNS = ("runs_seen", "set", "mean", "std", "n_runs", "n_constant_excluded")
-
-
-# ------------------------------------------------------------------------------------------------------------
-# Data: the Model 1 view of a dataset
-# ------------------------------------------------------------------------------------------------------------
-
-
-def run_length(run: RunSamples) -> int:
-    """Number of logged instants of a run."""
-    return int(run.F_g.shape[0])
-
-
-def is_constant(run: RunSamples) -> bool:
-    """True when F_g never changes in the run: its Pearson correlation is then undefined."""
-    return run_length(run) < 2 or bool(np.all(run.F_g == run.F_g[0]))
-
-
-@dataclass(frozen=True, eq=False)
-class RunSet:
-    """The runs of one dataset (training set or validation set), in run order, with the dataset's identity.
-
-    Attributes:
-        name: short name used in learning curves and reports (``"train"``, ``"vs1"``, ``"VS 2 (B2)"``...).
-        runs: the runs, in the dataset's run order (the order training streams them).
-        case: the case study that produced the data (``None`` for synthetic data).
-        path: the dataset folder, if it came from one.
-        runs_hash: SHA-256 of the dataset's runs table, or of the arrays for data built in memory; identifies
-            the training data in a model's sidecar.
-    """
-
-    name: str
-    runs: tuple[RunSamples, ...]
-    case: str | None = None
-    path: str | None = None
-    runs_hash: str = ""
-
-    def __post_init__(self) -> None:
-        runs = tuple(_as_run(r) for r in self.runs)
-        object.__setattr__(self, "runs", runs)
-        if runs:
-            widths = {r.P_s.shape[1] for r in runs}
-            if len(widths) != 1:
-                raise SwarmkitError(
-                    f"dataset {self.path or self.name}: runs disagree on the number of states "
-                    f"({sorted(widths)})"
-                )
-        if not self.runs_hash:
-            object.__setattr__(self, "runs_hash", _hash_runs(runs))
-
-    @classmethod
-    def of(
-        cls, runs: RunSet | Iterable[RunSamples | tuple], name: str = "runs", case: str | None = None
-    ) -> RunSet:
-        """A RunSet from a RunSet (returned as is) or from runs / ``(run_id, times, P_s, F_g)`` tuples."""
-        if isinstance(runs, RunSet):
-            return runs
-        return cls(name=name, runs=tuple(runs), case=case)
-
-    @property
-    def n_runs(self) -> int:
-        return len(self.runs)
-
-    @property
-    def n_samples(self) -> int:
-        return sum(run_length(r) for r in self.runs)
-
-    @property
-    def n_states(self) -> int:
-        if not self.runs:
-            raise SwarmkitError(f"dataset {self.path or self.name}: has no runs")
-        return int(self.runs[0].P_s.shape[1])
-
-    def identity(self) -> dict[str, Any]:
-        """What a model's sidecar records about its training data."""
-        return {
-            "name": self.name,
-            "path": self.path,
-            "case": self.case,
-            "n_runs": self.n_runs,
-            "n_samples": self.n_samples,
-            "runs_hash": self.runs_hash,
-        }
-
-    def stacked(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """All samples stacked: P_s (n, N) float32, F_g (n,) float64, and run start offsets (n_runs + 1,)."""
-        lengths = np.array([run_length(r) for r in self.runs], dtype=np.int64)
-        offsets = np.concatenate([[0], np.cumsum(lengths)])
-        if not self.runs:
-            return np.zeros((0, 0), np.float32), np.zeros(0), offsets
-        x = np.concatenate([r.P_s for r in self.runs]).astype(np.float32)
-        y = np.concatenate([r.F_g for r in self.runs])
-        return x, y, offsets
-
-
-def _as_run(r: RunSamples | tuple | Any) -> RunSamples:
-    """A run as the data layer's :class:`~swarmkit.data.samples.RunSamples` (float64, shapes checked)."""
-    if isinstance(r, tuple) and len(r) == 4:
-        run_id, times, p_s, f_g = r
-    elif all(hasattr(r, a) for a in ("run_id", "times", "P_s", "F_g")):
-        run_id, times, p_s, f_g = r.run_id, r.times, r.P_s, r.F_g
-    else:
-        raise SwarmkitError(f"expected a run as (run_id, times, P_s, F_g), got {type(r).__name__}")
-    times = np.asarray(times, dtype=np.float64).reshape(-1)
-    p_s = np.asarray(p_s, dtype=np.float64)
-    f_g = np.asarray(f_g, dtype=np.float64).reshape(-1)
-    if p_s.ndim != 2 or p_s.shape[0] != f_g.shape[0] or times.shape[0] != f_g.shape[0]:
-        raise SwarmkitError(
-            f"run {run_id}: expected times (n,), P_s (n, n_states) and F_g (n,) of one length n, "
-            f"got shapes {times.shape}, {p_s.shape}, {f_g.shape}"
-        )
-    return RunSamples(int(run_id), times, p_s, f_g)
-
-
-def _hash_runs(runs: Sequence[RunSamples]) -> str:
-    h = hashlib.sha256(b"swarmkit.model1.runs.v1")
-    for r in runs:
-        h.update(np.int64(r.run_id).tobytes())
-        for a in (r.times, r.P_s, r.F_g):
-            h.update(np.ascontiguousarray(a, dtype=np.float64).tobytes())
-    return h.hexdigest()
-
-
-def hash_table(df: pd.DataFrame) -> str:
-    """SHA-256 of a table's column names, dtypes and values, independent of pandas' row index.
-
-    List-valued columns (the runs table's ``policy``) are hashed element by element, so two datasets with the
-    same runs hash equal and any changed run (seed, swarm size, policy, fitness...) changes the hash.
-    """
-    h = hashlib.sha256(b"swarmkit.table.v1")
-    for name in df.columns:
-        col = df[name]
-        h.update(str(name).encode())
-        h.update(str(col.dtype).encode())
-        if pd.api.types.is_numeric_dtype(col.dtype) or pd.api.types.is_bool_dtype(col.dtype):
-            h.update(np.ascontiguousarray(col.to_numpy()).tobytes())
-        else:
-            for v in col.tolist():
-                if isinstance(v, np.ndarray | list | tuple):
-                    h.update(np.ascontiguousarray(np.asarray(v, dtype=np.float64)).tobytes())
-                else:
-                    h.update(repr(v).encode())
-                h.update(b"\x00")
-    return h.hexdigest()
-
-
-def load_runs(folder: str | os.PathLike, *, name: str | None = None, case: str | None = None) -> RunSet:
-    """Read a dataset folder and turn it into Model 1's view (state fractions and fitness per run).
-
-    Args:
-        folder: a dataset folder of :mod:`swarmkit.data` (``runs.parquet``, ``log.parquet``...).
-        name: the set's name in learning curves; default: the runs table's ``dataset`` value, else the folder
-            name.
-        case: if given, the case study the data must come from (a clear error otherwise).
-
-    Raises:
-        SwarmkitError: unreadable dataset, a dataset of another case, or a dataset without usable samples.
-    """
-    from swarmkit.cases import get_case
-    from swarmkit.data import read_dataset
-    from swarmkit.data.samples import state_fractions
-
-    folder = Path(folder)
-    ds = read_dataset(folder)
-    ds_case = str(ds.case)
-    if case is not None and ds_case != case:
-        raise SwarmkitError(f"dataset {folder}: holds case {ds_case!r} runs, expected case {case!r}")
-    n_states = get_case(ds_case).n_states
-    if len(ds.runs) == 0:
-        raise SwarmkitError(f"dataset {folder}: has no runs; expected at least one run")
-    runs = tuple(r for r in _iter_fractions(state_fractions(ds.log, n_states)) if len(r[3]) > 0)
-    if not runs:
-        raise SwarmkitError(
-            f"dataset {folder}: no logged sample has a robot with a state; nothing to learn from"
-        )
-    if name is None:
-        values = ds.runs["dataset"].unique() if "dataset" in ds.runs else []
-        name = str(values[0]) if len(values) == 1 else folder.name
-    return RunSet(name=name, runs=runs, case=ds_case, path=str(folder), runs_hash=hash_table(ds.runs))
-
-
-def _iter_fractions(result: Any) -> Iterator[Any]:
-    """Runs of ``state_fractions``'s answer: an iterable of per-run tuples/records, or a mapping by run id."""
-    if isinstance(result, Mapping):
-        for run_id in sorted(result):
-            value = result[run_id]
-            yield (run_id, *value) if isinstance(value, tuple) else value
-    else:
-        yield from result
-
-
-# ------------------------------------------------------------------------------------------------------------
-# The network
-# ------------------------------------------------------------------------------------------------------------
-
-
-class MLP(nn.Module):
-    """ReLU MLP: Linear(N, H), then ``layers`` Linear(H, H), each followed by ReLU, then Linear(H, 1).
-
-    This is the original's depth (``fc_in`` + three applications of ``fc_mid`` + ``fc_out``). With
-    ``tied=True`` the H x H layers share one weight matrix, exactly as the original did; by default each has
-    its own, as the paper describes.
-    """
-
-    def __init__(self, n_inputs: int, hidden: int, layers: int, tied: bool = False) -> None:
-        super().__init__()
-        self.fc_in = nn.Linear(n_inputs, hidden)
-        self.tied = tied
-        self.layers = layers
-        self.mid = nn.ModuleList([nn.Linear(hidden, hidden) for _ in range(1 if tied else layers)])
-        self.fc_out = nn.Linear(hidden, 1)
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        x = torch.relu(self.fc_in(x))
-        for i in range(self.layers):
-            x = torch.relu(self.mid[0 if self.tied else i](x))
-        return self.fc_out(x).squeeze(-1)
-
-    def _linears(self) -> list[nn.Linear]:
-        """The Linear layers in the order the forward pass applies them (a tied layer appears repeatedly)."""
-        mids = [self.mid[0 if self.tied else i] for i in range(self.layers)]
-        return [self.fc_in, *mids, self.fc_out]
-
-    def mse_grad_(self, x: torch.Tensor, y: torch.Tensor) -> None:
-        """Set every parameter's ``.grad`` to the gradient of the mean squared error on (x, y).
-
-        The same gradient as ``mse_loss(self(x), y).backward()`` (the tests check it against autograd),
-        written out for this one architecture: on these tiny networks the autograd engine's fixed cost per
-        step is larger than the arithmetic, and training takes tens of thousands of steps.
-        """
-        with torch.no_grad():
-            linears = self._linears()
-            acts = [x]
-            h = x
-            for lin in linears[:-1]:
-                h = torch.addmm(lin.bias, h, lin.weight.t()).clamp_(min=0.0)
-                acts.append(h)
-            out = torch.addmm(self.fc_out.bias, h, self.fc_out.weight.t())
-            g = (out.squeeze(1) - y).mul_(2.0 / x.shape[0]).unsqueeze(1)  # dL/d(out), (B, 1)
-            for lin in {id(m): m for m in linears}.values():
-                lin.weight.grad = torch.zeros_like(lin.weight)
-                lin.bias.grad = torch.zeros_like(lin.bias)
-            for k in range(len(linears) - 1, -1, -1):
-                lin = linears[k]
-                lin.weight.grad.addmm_(g.t(), acts[k])
-                lin.bias.grad.add_(g.sum(0))
-                if k > 0:
-                    g = torch.mm(g, lin.weight).mul_(acts[k] > 0)
-
-
-@contextlib.contextmanager
-def _torch_settings(threads: int, deterministic: bool = True) -> Iterator[None]:
-    """Set torch's thread count and deterministic mode for a block, then restore the caller's settings."""
-    old_threads = torch.get_num_threads()
-    old_det = torch.are_deterministic_algorithms_enabled()
-    torch.set_num_threads(max(1, int(threads)))
-    torch.use_deterministic_algorithms(deterministic)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(old_threads)
-        torch.use_deterministic_algorithms(old_det)
 
 
 def pearson_per_run(pred: np.ndarray, true: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -357,6 +90,26 @@ def _summary(r: np.ndarray, constant: np.ndarray) -> dict[str, float | int]:
         "n_runs": int(used.size),
         "n_constant_excluded": int(constant.sum()),
     }
+
+
+def _sample_pairs(runs: Any) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``(P_s, F_g)`` of every non-empty run of a RunSet, of runs, or of ``(P_s, F_g)`` pairs."""
+    if isinstance(runs, RunSet):
+        items: Iterable[Any] = runs.runs
+    elif isinstance(runs, RunSamples):
+        items = [runs]
+    else:
+        items = runs
+    out = []
+    for r in items:
+        if isinstance(r, tuple) and len(r) == 2:
+            p, f = r
+        else:
+            run = _as_run(r)
+            p, f = run.P_s, run.F_g
+        if len(f):
+            out.append((np.asarray(p), np.asarray(f, dtype=np.float64)))
+    return out
 
 
 @dataclass
@@ -512,23 +265,16 @@ class MicroMacroModel:
         vsets = self._prepare_validation(validation_sets)
 
         t0 = time.perf_counter()
-        with _torch_settings(self.threads):
-            net = self._build()
+        with torch_settings(self.threads):
+            for attr in ("opt_", "gen_"):  # fit starts afresh; partial_fit continues what fit left
+                self.__dict__.pop(attr, None)
             _, y_all, _ = train.stacked()
-            if self.target_scaling == "standardize":
-                mean, std = float(y_all.mean()), float(y_all.std())
-                std = std if std > 0 else 1.0
-            else:
-                mean, std = 0.0, 1.0
-            self.net_, self.target_mean_, self.target_std_ = net, mean, std
-            opt = torch.optim.Adam(net.parameters(), lr=self.lr, **_adam_kwargs())
-            gen = torch.Generator().manual_seed(self.seed)
+            self._start(y_all)
             curve: list[dict[str, Any]] = []
             self.snapshots_: dict[int, dict[str, torch.Tensor]] = {}
-            self.n_steps_ = 0
             self._record(0, vsets, curve)
             for k, run in enumerate(train.runs, start=1):
-                self._train_run(net, opt, gen, run)
+                self.partial_fit([run])
                 if k % record_every == 0 or k == train.n_runs:
                     self._record(k, vsets, curve)
             self.runs_seen_ = train.n_runs
@@ -541,18 +287,107 @@ class MicroMacroModel:
         }
         return self
 
-    def _train_run(self, net: MLP, opt: torch.optim.Optimizer, gen: torch.Generator, run: RunSamples) -> None:
-        x = torch.as_tensor(run.P_s, dtype=torch.float32)
-        y = torch.as_tensor((run.F_g - self.target_mean_) / self.target_std_, dtype=torch.float32)
-        n = run_length(run)
-        bs = self.batch_size
-        for _ in range(self.epochs):
-            order = torch.randperm(n, generator=gen) if self.shuffle else torch.arange(n)
-            xs, ys = x[order], y[order]
-            for i in range(0, n, bs):
-                net.mse_grad_(xs[i : i + bs], ys[i : i + bs])
-                opt.step()
-                self.n_steps_ += 1
+    def _start(self, y: np.ndarray) -> None:
+        """A fresh network, Adam and batch-order generator; the target scaling from the samples ``y``."""
+        if self.target_scaling == "standardize" and len(y):
+            mean, std = float(np.mean(y)), float(np.std(y))
+            std = std if std > 0 else 1.0
+        else:
+            mean, std = 0.0, 1.0
+        self.net_, self.target_mean_, self.target_std_ = self._build(), mean, std
+        self.opt_ = torch.optim.Adam(self.net_.parameters(), lr=self.lr, **adam_kwargs())
+        self.gen_ = torch.Generator().manual_seed(self.seed)
+        self.n_steps_ = 0
+
+    def partial_fit(self, runs: RunSet | Iterable[Any], *, max_samples: int | None = None) -> MicroMacroModel:
+        """Train the current network further on a batch of runs (scikit-learn's ``partial_fit``).
+
+        ``runs``: a RunSet, RunSamples / ``(run_id, times, P_s, F_g)`` tuples, or ``(P_s, F_g)`` pairs. Their
+        samples are pooled: ``epochs`` passes, each over the pool in an order shuffled across the whole batch
+        (``shuffle``), in mini-batches of ``batch_size``, with the hand-written gradient
+        (:meth:`swarmkit.mlp.MLP.mse_grad_`) and the persistent Adam. ``max_samples`` caps each pass (the
+        first ``max_samples`` of the shuffled order: a random subset).
+
+        The first call starts the network, Adam and the batch-order generator from ``seed`` and fixes the
+        target scaling from its own samples; later calls keep all of it, so that later batches refine rather
+        than rescale the network. :meth:`fit` is this method called once per training run, after the
+        scaling has been taken from the whole training set. Returns ``self``.
+        """
+        pairs = _sample_pairs(runs)
+        y_np = np.concatenate([f for _, f in pairs]) if pairs else np.zeros(0)
+        with torch_settings(self.threads):
+            if not hasattr(self, "opt_"):
+                if not hasattr(self, "net_"):
+                    self._start(y_np)
+                else:  # a loaded model: its weights and scaling, a fresh Adam
+                    self.opt_ = torch.optim.Adam(self.net_.parameters(), lr=self.lr, **adam_kwargs())
+                    self.gen_ = torch.Generator().manual_seed(self.seed)
+                    self.n_steps_ = int(getattr(self, "n_steps_", None) or 0)
+            if not len(y_np):
+                return self
+            if len(pairs) == 1:
+                x = torch.as_tensor(pairs[0][0], dtype=torch.float32)
+            else:
+                x = torch.from_numpy(np.concatenate([p for p, _ in pairs]).astype(np.float32))
+            y = torch.as_tensor((y_np - self.target_mean_) / self.target_std_, dtype=torch.float32)
+            n = int(y.shape[0])
+            bs = self.batch_size
+            net, opt = self.net_, self.opt_
+            for _ in range(self.epochs):
+                order = torch.randperm(n, generator=self.gen_) if self.shuffle else torch.arange(n)
+                if max_samples is not None:
+                    order = order[:max_samples]
+                xs, ys = x[order], y[order]
+                for i in range(0, len(order), bs):
+                    net.mse_grad_(xs[i : i + bs], ys[i : i + bs])
+                    opt.step()
+                    self.n_steps_ += 1
+        return self
+
+    # -- training state (checkpoints of a partial_fit in progress) --------------------------------
+
+    def training_state(self) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        """JSON scalars and arrays (weights, Adam moments, batch-order generator) that
+        :meth:`set_training_state` restores exactly: a partial_fit interrupted and resumed gives the same
+        network as one that was not."""
+        self._check_fitted()
+        if not hasattr(self, "opt_"):
+            raise SwarmkitError("Model 1 has no training in progress: call partial_fit() first")
+        arrays = {f"net/{k}": v.detach().numpy().copy() for k, v in self.net_.state_dict().items()}
+        names: dict[str, list[str]] = {}
+        for idx, st in self.opt_.state_dict()["state"].items():
+            names[str(idx)] = sorted(st)
+            for key, value in st.items():
+                arrays[f"adam/{idx}/{key}"] = np.asarray(
+                    value.detach().numpy() if hasattr(value, "numpy") else value
+                )
+        arrays["generator"] = self.gen_.get_state().numpy().copy()
+        meta = {
+            "target_mean": self.target_mean_,
+            "target_std": self.target_std_,
+            "n_steps": self.n_steps_,
+            "adam_state": names,
+        }
+        return meta, arrays
+
+    def set_training_state(
+        self, meta: Mapping[str, Any], arrays: Mapping[str, np.ndarray]
+    ) -> MicroMacroModel:
+        """Restore what :meth:`training_state` returned (a fresh model of the same hyper-parameters)."""
+        self._start(np.zeros(0))
+        sd = {k[4:]: torch.from_numpy(np.array(v)) for k, v in arrays.items() if k.startswith("net/")}
+        self.net_.load_state_dict(sd)
+        opt = self.opt_.state_dict()
+        opt["state"] = {
+            int(idx): {key: torch.from_numpy(np.array(arrays[f"adam/{idx}/{key}"])) for key in keys}
+            for idx, keys in meta["adam_state"].items()
+        }
+        self.opt_.load_state_dict(opt)
+        self.gen_.set_state(torch.from_numpy(np.array(arrays["generator"], dtype=np.uint8)))
+        self.target_mean_ = float(meta["target_mean"])
+        self.target_std_ = float(meta["target_std"])
+        self.n_steps_ = int(meta["n_steps"])
+        return self
 
     def _prepare_validation(self, validation_sets: Any) -> list[_Stacked]:
         if validation_sets is None:
@@ -612,7 +447,7 @@ class MicroMacroModel:
             x = x[None, :]
         if x.ndim != 2 or x.shape[1] != self.n_states:
             raise SwarmkitError(f"P_s has shape {np.shape(P_s)}: expected (n, {self.n_states})")
-        with _torch_settings(self.threads):
+        with torch_settings(self.threads):
             return self._forward(torch.from_numpy(np.ascontiguousarray(x)))
 
     def correlations(self, runs: RunSet | Iterable) -> pd.DataFrame:
@@ -623,7 +458,7 @@ class MicroMacroModel:
             raise SwarmkitError(f"dataset {rs.path or rs.name}: has no runs; expected at least one")
         self._check_width(rs)
         x, y, offsets = rs.stacked()
-        with _torch_settings(self.threads):
+        with torch_settings(self.threads):
             r, constant = pearson_per_run(self._forward(torch.from_numpy(x)), y, offsets)
         return pd.DataFrame(
             {
@@ -652,7 +487,7 @@ class MicroMacroModel:
         xt = torch.from_numpy(x)
         rows = []
         net = MLP(self.n_states, self.hidden, self.layers, self.tied_hidden)
-        with _torch_settings(self.threads):
+        with torch_settings(self.threads):
             for runs_seen in sorted(self.snapshots_):
                 net.load_state_dict(self.snapshots_[runs_seen])
                 r, constant = pearson_per_run(self._forward(xt, net), y, offsets)
@@ -662,163 +497,30 @@ class MicroMacroModel:
     # -- persistence -----------------------------------------------------------------------------------------
 
     def sidecar(self) -> dict[str, Any]:
-        """The JSON sidecar's content (everything but the weights)."""
-        self._check_fitted()
-        curve = getattr(self, "learning_curve_", pd.DataFrame(columns=list(CURVE_COLUMNS)))
-        return {
-            "format": SIDECAR_FORMAT,
-            "version": SIDECAR_VERSION,
-            "case": self.case,
-            "architecture": {
-                "type": "mlp-relu",
-                "n_inputs": self.n_states,
-                "hidden": self.hidden,
-                "layers": self.layers,
-                "tied_hidden": self.tied_hidden,
-                "n_outputs": 1,
-            },
-            "hyperparameters": self.get_params(),
-            "normalisation": {
-                "input": "none (state fractions, rows sum to 1)",
-                "target": self.target_scaling,
-                "target_mean": self.target_mean_,
-                "target_std": self.target_std_,
-            },
-            "training_data": getattr(self, "training_data_", None),
-            "training": {
-                "runs_seen": getattr(self, "runs_seen_", None),
-                "adam_steps": getattr(self, "n_steps_", None),
-                "torch": torch.__version__,
-            },
-            "metrics": getattr(self, "metrics_", {}),
-            "snapshots": sorted(getattr(self, "snapshots_", {}) or {}),
-            "learning_curve": [{k: _jsonable(v) for k, v in row.items()} for row in curve.to_dict("records")],
-        }
+        """The JSON sidecar's content (everything but the weights; :func:`swarmkit.model1_files.sidecar`)."""
+        from swarmkit import model1_files
+
+        return model1_files.sidecar(self)
 
     def save(self, path: str | os.PathLike) -> tuple[Path, Path]:
-        """Write the weights (``path``, a torch state_dict) and the sidecar (``path`` with suffix ``.json``).
+        """Write the weights (``path``) and the sidecar (``path`` with suffix ``.json``), atomically."""
+        from swarmkit import model1_files
 
-        Both files are written to temporary files first and then renamed, so a failure leaves any previous
-        model untouched. Returns the two paths.
-        """
-        self._check_fitted()
-        path = Path(path)
-        side = sidecar_path(path)
-        tensors = {f"net.{k}": v.detach().clone() for k, v in self.net_.state_dict().items()}
-        for runs_seen, sd in (getattr(self, "snapshots_", {}) or {}).items():
-            tensors.update({f"snapshot.{runs_seen}.{k}": v for k, v in sd.items()})
-        text = json.dumps(self.sidecar(), indent=2, allow_nan=True)
-        with atomic_path(path) as tmp_pt, atomic_path(side) as tmp_js:
-            buf = io.BytesIO()  # a file object: the zip's inner folder is then "archive", not the temp name
-            torch.save(tensors, buf)
-            tmp_pt.write_bytes(buf.getvalue())
-            tmp_js.write_text(text + "\n", encoding="utf-8")
-        return path, side
+        return model1_files.save(self, path)
 
     @classmethod
     def load(
         cls, path: str | os.PathLike, *, case: str | None = None, cross_case: bool = False
     ) -> MicroMacroModel:
         """Load a saved model; with ``case`` given, refuse a model of another case unless ``cross_case``."""
-        path = Path(path)
-        side = sidecar_path(path)
-        meta = read_sidecar(path)
-        if case is not None and meta.get("case") != case and not cross_case:
-            raise SwarmkitError(
-                f"model {side}: was trained for case {meta.get('case')!r}, expected case {case!r} "
-                "(pass cross_case=True / --cross-case to evaluate it on another case's data)"
-            )
-        hp = dict(meta["hyperparameters"])
-        try:
-            model = cls(**hp)
-        except TypeError as exc:
-            raise SwarmkitError(
-                f"model {side}: hyperparameters do not match this swarmkit version ({exc})"
-            ) from None
-        try:
-            tensors = torch.load(path, map_location="cpu", weights_only=True)
-        except FileNotFoundError:
-            raise SwarmkitError(
-                f"model {path}: file not found; expected the weights beside {side.name}"
-            ) from None
-        except Exception as exc:  # torch raises many types for a corrupt or non-tensor file
-            raise SwarmkitError(
-                f"model {path}: not a readable tensor state_dict ({type(exc).__name__})"
-            ) from None
-        if not isinstance(tensors, dict):
-            raise SwarmkitError(f"model {path}: expected a dict of tensors, got {type(tensors).__name__}")
-        net = MLP(model.n_states, model.hidden, model.layers, model.tied_hidden)
-        snaps: dict[int, dict[str, torch.Tensor]] = {}
-        main: dict[str, torch.Tensor] = {}
-        for key, value in tensors.items():
-            if key.startswith("net."):
-                main[key[4:]] = value
-            elif key.startswith("snapshot."):
-                _, runs_seen, name = key.split(".", 2)
-                snaps.setdefault(int(runs_seen), {})[name] = value
-        try:
-            net.load_state_dict(main)
-            for sd in snaps.values():
-                MLP(model.n_states, model.hidden, model.layers, model.tied_hidden).load_state_dict(sd)
-        except RuntimeError as exc:
-            first = str(exc).splitlines()[0]
-            raise SwarmkitError(
-                f"model {path}: weights do not fit the architecture in {side.name} ({first})"
-            ) from None
-        norm = meta["normalisation"]
-        model.net_ = net
-        model.target_mean_ = float(norm["target_mean"])
-        model.target_std_ = float(norm["target_std"])
-        model.snapshots_ = snaps
-        model.training_data_ = meta.get("training_data")
-        model.metrics_ = meta.get("metrics", {})
-        model.runs_seen_ = meta.get("training", {}).get("runs_seen")
-        model.n_steps_ = meta.get("training", {}).get("adam_steps")
-        model.learning_curve_ = pd.DataFrame(meta.get("learning_curve", []), columns=list(CURVE_COLUMNS))
-        return model
+        from swarmkit import model1_files
+
+        return model1_files.load(cls, path, case=case, cross_case=cross_case)
 
 
 # ------------------------------------------------------------------------------------------------------------
-# Files
+# Evaluation
 # ------------------------------------------------------------------------------------------------------------
-
-
-def sidecar_path(path: str | os.PathLike) -> Path:
-    """The JSON sidecar of a weights file: ``model1.pt`` -> ``model1.json``."""
-    return Path(path).with_suffix(".json")
-
-
-def read_sidecar(path: str | os.PathLike) -> dict[str, Any]:
-    """A model's sidecar, validated enough to rebuild the model (clear errors otherwise)."""
-    side = sidecar_path(path)
-    try:
-        meta = json.loads(side.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SwarmkitError(
-            f"model sidecar {side}: file not found; expected it beside {Path(path).name}"
-        ) from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise SwarmkitError(f"model sidecar {side}: not valid JSON ({exc})") from None
-    if not isinstance(meta, dict) or meta.get("format") != SIDECAR_FORMAT:
-        raise SwarmkitError(
-            f"model sidecar {side}: key 'format' must be {SIDECAR_FORMAT!r}; not a Model 1 file"
-        )
-    if meta.get("version") != SIDECAR_VERSION:
-        raise SwarmkitError(
-            f"model sidecar {side}: version {meta.get('version')!r}, expected {SIDECAR_VERSION}"
-        )
-    for key in ("hyperparameters", "normalisation"):
-        if not isinstance(meta.get(key), dict):
-            raise SwarmkitError(f"model sidecar {side}: missing the {key!r} object")
-    return meta
-
-
-def write_csv(df: pd.DataFrame, path: str | os.PathLike) -> Path:
-    """Write a DataFrame as CSV atomically."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        df.to_csv(tmp, index=False)
-    return path
 
 
 def _jsonable(v: Any) -> Any:
@@ -827,26 +529,6 @@ def _jsonable(v: Any) -> Any:
     if isinstance(v, float) and not math.isfinite(v):
         return None
     return v
-
-
-def _adam_kwargs() -> dict[str, Any]:
-    """Fused CPU Adam where this torch has it: same update rule, a quarter of the per-step overhead."""
-    return {"fused": True} if _fused_adam_available() else {}
-
-
-def _fused_adam_available() -> bool:
-    try:
-        p = nn.Parameter(torch.zeros(1))
-        p.grad = torch.zeros(1)
-        torch.optim.Adam([p], lr=1e-3, fused=True).step()
-        return True
-    except (RuntimeError, TypeError):
-        return False
-
-
-# ------------------------------------------------------------------------------------------------------------
-# Evaluation and the pipeline steps
-# ------------------------------------------------------------------------------------------------------------
 
 
 def check_case(
@@ -900,123 +582,11 @@ def sample_prediction(model: MicroMacroModel, runs: RunSet, run_id: int | None =
     )
 
 
-def curve_path(model_path: str | os.PathLike) -> Path:
-    """Default place of a model's learning curve: ``learning_curve.csv`` in the model file's folder."""
-    return Path(model_path).parent / "learning_curve.csv"
-
-
-def train_model1(
-    train_dir: str | os.PathLike,
-    validate_dirs: Sequence[str | os.PathLike],
-    out: str | os.PathLike,
-    *,
-    names: Sequence[str] | None = None,
-    case: str | None = None,
-    cross_case: bool = False,
-    record_every: int = 10,
-    curve_out: str | os.PathLike | None = None,
-    **hyper: Any,
-) -> MicroMacroModel:
-    """The ``train-model1`` step: read the data, train, write ``out`` (.pt), its sidecar and its curve CSV.
-
-    Args:
-        train_dir: the training dataset folder; its case picks N, the hidden width and the learning rate.
-        validate_dirs: validation dataset folders (VS1, VS2, VS3...), recorded along the learning curve.
-        out: the weights file (``model1.pt``); the sidecar (``model1.json``) is written beside it.
-        names: names of the validation sets in the curve (default: each dataset's name).
-        case: if given, the training data must be of this case.
-        cross_case: allow validation sets of another case (with the same number of states).
-        record_every: learning-curve resolution, in training runs.
-        curve_out: the learning curve's CSV (default :func:`curve_path`: ``learning_curve.csv`` beside
-            ``out``).
-        **hyper: hyper-parameters of :class:`MicroMacroModel` (None values keep the case's defaults).
-
-    All inputs are read and checked before anything is written.
-    """
-    train = load_runs(train_dir, name="train", case=case)
-    if names is not None and len(names) != len(validate_dirs):
-        raise SwarmkitError(
-            f"--names has {len(names)} name(s) for {len(validate_dirs)} validation folder(s); "
-            "expected one each"
-        )
-    vsets: dict[str, RunSet] = {}
-    for i, folder in enumerate(validate_dirs):
-        vs = load_runs(folder, name=None if names is None else names[i])
-        if vs.case != train.case and not cross_case:
-            raise SwarmkitError(
-                f"dataset {folder}: holds case {vs.case!r} runs but the training data {train_dir} is case "
-                f"{train.case!r} (pass --cross-case to validate on another case)"
-            )
-        if vs.name in vsets:
-            raise SwarmkitError(
-                f"dataset {folder}: validation set name {vs.name!r} is used twice; pass --names"
-            )
-        vsets[vs.name] = vs
-    model = MicroMacroModel.for_case(str(train.case), **hyper)
-    model.fit(train, vsets, record_every=record_every)
-    curve = model.learning_curve_
-    with atomic_path(curve_path(out) if curve_out is None else curve_out) as tmp:
-        curve.to_csv(tmp, index=False)
-        model.save(out)
-    return model
-
-
-def evaluate_model1(
-    model_path: str | os.PathLike,
-    data_dir: str | os.PathLike,
-    out: str | os.PathLike | None = None,
-    *,
-    cross_case: bool = False,
-    curve: bool = False,
-    name: str | None = None,
-    prediction_out: str | os.PathLike | None = None,
-    prediction_run: int | None = None,
-) -> pd.DataFrame:
-    """The ``evaluate-model1`` step: a saved model on one dataset.
-
-    Writes ``out`` (CSV), if given: per-run correlations of the final model, or with ``curve`` the learning
-    curve on this dataset from the model's training snapshots (Fig. 4's cross-case lines); and
-    ``prediction_out`` (CSV), if given: the times, true and predicted F_g of one run (Fig. 5;
-    :func:`sample_prediction`, the run of median correlation unless ``prediction_run``). At least one of the
-    two is required. Returns the scores or the curve.
-    """
-    if out is None and prediction_out is None:
-        raise SwarmkitError("evaluate-model1: nothing to write; give --out and/or --prediction-out")
-    meta = read_sidecar(model_path)
-    runs = load_runs(data_dir, name=name)
-    model = MicroMacroModel.load(model_path, case=runs.case, cross_case=cross_case)
-    check_case(model, runs, cross_case=cross_case)
-    table = model.curve_on(runs, name) if curve else model.correlations(runs)
-    if not curve:
-        table.insert(0, "set", runs.name)
-        table.insert(0, "model_case", meta.get("case"))
-    sample = sample_prediction(model, runs, prediction_run) if prediction_out is not None else None
-    with contextlib.ExitStack() as stack:
-        if out is not None:
-            table.to_csv(stack.enter_context(atomic_path(out)), index=False)
-        if sample is not None:
-            sample.to_csv(stack.enter_context(atomic_path(prediction_out)), index=False)
-    return table
-
-
 __all__ = [
     "CURVE_COLUMNS",
-    "MLP",
     "MicroMacroModel",
-    "RunSamples",
-    "RunSet",
-    "is_constant",
-    "run_length",
     "check_case",
-    "curve_path",
     "evaluate",
-    "evaluate_model1",
-    "hash_table",
-    "load_runs",
     "pearson_per_run",
-    "read_sidecar",
     "sample_prediction",
-    "sidecar_path",
-    "train_model1",
-    "write_csv",
 ]

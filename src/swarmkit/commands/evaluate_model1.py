@@ -3,38 +3,44 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
 NAME = "evaluate-model1"
 HELP = "Evaluate a saved Model 1 on a dataset: per-run correlations or the learning curve, and one run's F_g."
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from swarmkit.steps.model1 import EvaluateSettings
+
     parser.add_argument("--model", required=True, metavar="FILE", help="weights file (model1.pt)")
     parser.add_argument("--data", required=True, metavar="DIR", help="dataset folder to evaluate on")
     parser.add_argument("--out", metavar="CSV", help="per-run correlations, or the curve with --curve")
-    parser.add_argument("--cross-case", action="store_true", help="allow a dataset of another case")
-    parser.add_argument("--curve", action="store_true", help="learning curve over the training snapshots")
-    parser.add_argument("--name", help="name of the set in the output (default: the dataset's)")
     parser.add_argument(
         "--prediction-out", "--sample-out", metavar="CSV", help="one run's true and predicted F_g (Fig. 5)"
     )
-    parser.add_argument(
-        "--prediction-run", "--sample-run", type=int, metavar="RUN_ID", help="that run (default: median r)"
+    add_settings_arguments(parser, EvaluateSettings, skip=("prediction_run",))
+    parser.add_argument(  # kept by hand for its old alias --sample-run
+        "--prediction-run",
+        "--sample-run",
+        dest="prediction_run",
+        type=int,
+        metavar="RUN_ID",
+        help="the run shown in --prediction-out (default: the run of median correlation)",
     )
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.model1 import evaluate_model1  # lazy: the CLI imports every command module
+    from swarmkit.steps import model1 as step
 
-    table = evaluate_model1(
-        args.model,
-        args.data,
-        args.out,
-        cross_case=args.cross_case,
-        curve=args.curve,
-        name=args.name,
-        prediction_out=args.prediction_out,
-        prediction_run=args.prediction_run,
+    table = step.evaluate(
+        settings_from_args(step.EvaluateSettings, args),
+        step.EvaluateInputs(model=Path(args.model), data=Path(args.data)),
+        step.EvaluateOutputs(
+            scores=None if args.out is None else Path(args.out),
+            prediction=None if args.prediction_out is None else Path(args.prediction_out),
+        ),
     )
     if args.curve:
         last = table.iloc[-1]

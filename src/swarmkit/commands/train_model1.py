@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+
+from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
 NAME = "train-model1"
 HELP = "Train Model 1 (the micro-macro network) and record its learning curve on validation sets (Fig. 4)."
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from swarmkit.steps.model1 import Settings
+
     parser.add_argument("--train", required=True, metavar="DIR", help="training dataset folder")
     parser.add_argument(
         "--validate", nargs="+", default=[], metavar="DIR", help="validation dataset folders (VS1 VS2 VS3)"
@@ -22,43 +27,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--curve-out", metavar="CSV", help="learning curve (default: learning_curve.csv beside --out)"
     )
-    parser.add_argument("--case", help="refuse training data that is not of this case")
-    parser.add_argument("--cross-case", action="store_true", help="allow validation sets of another case")
-    parser.add_argument("--epochs", type=int, help="passes over each training run (default 10)")
-    parser.add_argument("--batch-size", type=int, help="samples per Adam step (default 32)")
-    parser.add_argument("--hidden", type=int, help="hidden layer width (default: the case's, Table 1)")
-    parser.add_argument("--layers", type=int, help="hidden H x H layers (default 3)")
-    parser.add_argument("--lr", type=float, help="Adam learning rate (default: the case's, Table 1)")
-    parser.add_argument("--target-scaling", choices=("standardize", "none"), help="default standardize")
-    parser.add_argument(
-        "--tied-hidden", action="store_true", default=None, help="share hidden weights (original)"
-    )
-    parser.add_argument("--seed", type=int, help="seed of initialisation and shuffling (default 0)")
-    parser.add_argument("--threads", type=int, help="torch CPU threads (default 1; more is slower here)")
-    parser.add_argument("--record-every", type=int, default=10, help="curve resolution in training runs")
+    add_settings_arguments(parser, Settings)
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.model1 import train_model1  # lazy: the CLI imports every command module
+    from swarmkit.steps import model1 as step
 
-    model = train_model1(
-        args.train,
-        args.validate,
-        args.out,
-        names=args.names,
-        case=args.case,
-        cross_case=args.cross_case,
-        record_every=args.record_every,
-        curve_out=args.curve_out,
-        epochs=args.epochs,
-        batch_size=args.batch_size,
-        hidden=args.hidden,
-        layers=args.layers,
-        lr=args.lr,
-        target_scaling=args.target_scaling,
-        tied_hidden=args.tied_hidden,
-        seed=args.seed,
-        threads=args.threads,
+    model = step.run(
+        settings_from_args(step.Settings, args),
+        step.Inputs(
+            train=Path(args.train),
+            validate=tuple(Path(p) for p in args.validate),
+            names=None if args.names is None else tuple(args.names),
+        ),
+        step.Outputs(model=Path(args.out), curve=None if args.curve_out is None else Path(args.curve_out)),
     )
     for name, m in model.metrics_.items():
         print(

@@ -15,6 +15,7 @@ it expects must fail at once with one sentence naming the file and the problem.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
 import os
 import tempfile
@@ -410,3 +411,34 @@ def read_dataset(folder: str | os.PathLike[str]) -> Dataset:
         transitions=tables["transitions"].to_pandas(),
         shard=runs_info.shard,
     )
+
+
+def hash_table(df: pd.DataFrame) -> str:
+    """SHA-256 of a table's column names, dtypes and values, independent of pandas' row index.
+
+    List-valued columns (the runs table's ``policy``) are hashed element by element, so two datasets with the
+    same runs hash equal and any changed run (seed, swarm size, policy, fitness...) changes the hash.
+    """
+    h = hashlib.sha256(b"swarmkit.table.v1")
+    for name in df.columns:
+        col = df[name]
+        h.update(str(name).encode())
+        h.update(str(col.dtype).encode())
+        if pd.api.types.is_numeric_dtype(col.dtype) or pd.api.types.is_bool_dtype(col.dtype):
+            h.update(np.ascontiguousarray(col.to_numpy()).tobytes())
+        else:
+            for v in col.tolist():
+                if isinstance(v, np.ndarray | list | tuple):
+                    h.update(np.ascontiguousarray(np.asarray(v, dtype=np.float64)).tobytes())
+                else:
+                    h.update(repr(v).encode())
+                h.update(b"\x00")
+    return h.hexdigest()
+
+
+def write_csv(df: pd.DataFrame, path: str | os.PathLike) -> Path:
+    """Write a DataFrame as CSV atomically."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        df.to_csv(tmp, index=False)
+    return path

@@ -1,0 +1,99 @@
+"""Model 1's network: a small ReLU MLP with a hand-written MSE gradient, and the torch settings for it.
+
+Kept apart from the estimator (:mod:`swarmkit.model1`) because two trainers share it: ``fit`` over a dataset
+and ``partial_fit`` inside the hybrid evolution, and both want the same fast gradient, the same Adam and the
+same thread discipline (one helper, :func:`torch_settings`, for every torch caller).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+from collections.abc import Iterator
+from typing import Any
+
+import torch
+from torch import nn
+
+
+class MLP(nn.Module):
+    """ReLU MLP: Linear(N, H), then ``layers`` Linear(H, H), each followed by ReLU, then Linear(H, 1).
+
+    This is the original's depth (``fc_in`` + three applications of ``fc_mid`` + ``fc_out``). With
+    ``tied=True`` the H x H layers share one weight matrix, exactly as the original did; by default each has
+    its own, as the paper describes.
+    """
+
+    def __init__(self, n_inputs: int, hidden: int, layers: int, tied: bool = False) -> None:
+        super().__init__()
+        self.fc_in = nn.Linear(n_inputs, hidden)
+        self.tied = tied
+        self.layers = layers
+        self.mid = nn.ModuleList([nn.Linear(hidden, hidden) for _ in range(1 if tied else layers)])
+        self.fc_out = nn.Linear(hidden, 1)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        x = torch.relu(self.fc_in(x))
+        for i in range(self.layers):
+            x = torch.relu(self.mid[0 if self.tied else i](x))
+        return self.fc_out(x).squeeze(-1)
+
+    def _linears(self) -> list[nn.Linear]:
+        """The Linear layers in the order the forward pass applies them (a tied layer appears repeatedly)."""
+        mids = [self.mid[0 if self.tied else i] for i in range(self.layers)]
+        return [self.fc_in, *mids, self.fc_out]
+
+    def mse_grad_(self, x: torch.Tensor, y: torch.Tensor) -> None:
+        """Set every parameter's ``.grad`` to the gradient of the mean squared error on (x, y).
+
+        The same gradient as ``mse_loss(self(x), y).backward()`` (the tests check it against autograd),
+        written out for this one architecture: on these tiny networks the autograd engine's fixed cost per
+        step is larger than the arithmetic, and training takes tens of thousands of steps.
+        """
+        with torch.no_grad():
+            linears = self._linears()
+            acts = [x]
+            h = x
+            for lin in linears[:-1]:
+                h = torch.addmm(lin.bias, h, lin.weight.t()).clamp_(min=0.0)
+                acts.append(h)
+            out = torch.addmm(self.fc_out.bias, h, self.fc_out.weight.t())
+            g = (out.squeeze(1) - y).mul_(2.0 / x.shape[0]).unsqueeze(1)  # dL/d(out), (B, 1)
+            for lin in {id(m): m for m in linears}.values():
+                lin.weight.grad = torch.zeros_like(lin.weight)
+                lin.bias.grad = torch.zeros_like(lin.bias)
+            for k in range(len(linears) - 1, -1, -1):
+                lin = linears[k]
+                lin.weight.grad.addmm_(g.t(), acts[k])
+                lin.bias.grad.add_(g.sum(0))
+                if k > 0:
+                    g = torch.mm(g, lin.weight).mul_(acts[k] > 0)
+
+
+@contextlib.contextmanager
+def torch_settings(threads: int, deterministic: bool = True) -> Iterator[None]:
+    """Set torch's thread count and deterministic mode for a block, then restore the caller's settings."""
+    old_threads = torch.get_num_threads()
+    old_det = torch.are_deterministic_algorithms_enabled()
+    torch.set_num_threads(max(1, int(threads)))
+    torch.use_deterministic_algorithms(deterministic)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(old_threads)
+        torch.use_deterministic_algorithms(old_det)
+
+
+@functools.cache
+def adam_kwargs() -> dict[str, Any]:
+    """Fused CPU Adam where this torch has it: the same update rule, a quarter of the per-step overhead."""
+    try:
+        p = nn.Parameter(torch.zeros(1))
+        p.grad = torch.zeros(1)
+        torch.optim.Adam([p], lr=1e-3, fused=True).step()
+    except (RuntimeError, TypeError):
+        return {}
+    return {"fused": True}
+
+
+__all__ = ["MLP", "adam_kwargs", "torch_settings"]
