@@ -19,10 +19,10 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 from tqdm.auto import tqdm
 
-from swarmkit import seeding
 from swarmkit.cases.base import CaseStudy
 from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
+from swarmkit.sim.plan import BATCH_RUNS, ArenaSource, plan, random_policy
 
 #: Schema of a benchmark table: one row per (run, logged time).
 BENCHMARK_SCHEMA = pa.schema(
@@ -36,10 +36,6 @@ BENCHMARK_SCHEMA = pa.schema(
     ],
     metadata={"swarmkit.table": "benchmark", "swarmkit.schema_version": "1"},
 )
-
-#: Runs simulated per engine call: bounds memory while keeping both cores busy.
-BATCH_RUNS = 64
-
 
 def benchmark_policies(
     case: CaseStudy,
@@ -63,8 +59,6 @@ def benchmark_policies(
     under both engines starts from the same spawns, so the engines are compared run by run.
     """
     from swarmkit.sim import check_engine, simulate
-    from swarmkit.sim.arenas import make_arena
-    from swarmkit.sim.engine import RunSpec
 
     check_engine(engine)
 
@@ -79,17 +73,19 @@ def benchmark_policies(
     dataset = f"benchmark/{series}"
     total = len(policies) * runs_per_policy
     frames = []
+    arenas = ArenaSource(arena)
     bar = tqdm(total=total, desc=f"benchmark {case.name} {series}", unit="run", disable=not progress)
     for start in range(0, total, BATCH_RUNS):
         indices = range(start, min(start + BATCH_RUNS, total))
-        specs = []
-        for j in indices:
-            seq = seeding.run_seed(root_seed, case.name, dataset, j)
-            streams = seeding.run_streams(seq)
-            arena_obj = make_arena(arena, seeding.rng(streams["arena"]))
-            specs.append(
-                RunSpec(n_robots=n_robots, policy=policies[j // runs_per_policy], arena=arena_obj, seed=seq)
-            )
+        specs = plan(
+            case,
+            root_seed=root_seed,
+            dataset=dataset,
+            run_ids=indices,
+            robots=(n_robots, n_robots),
+            arenas=arenas,
+            policy=lambda j: policies[j // runs_per_policy],
+        )
         result = simulate(case, specs, duration, engine=engine, processes=processes)
         n_samples = result.log_time.size
         idx = np.asarray(indices, dtype=np.int32)
@@ -112,11 +108,7 @@ def benchmark_policies(
 
 def random_policies(case: CaseStudy, n: int, root_seed: int) -> list[np.ndarray]:
     """``n`` random policies drawn as the training data's (one seed stream per policy index)."""
-    out = []
-    for j in range(n):
-        seq = seeding.run_seed(root_seed, case.name, "benchmark/random-policies", j)
-        out.append(case.random_policy(seeding.rng(seeding.run_streams(seq)["policy"])))
-    return out
+    return [random_policy(case, root_seed, "benchmark/random-policies", j) for j in range(n)]
 
 
 def write_benchmark(path: str | os.PathLike[str], table: pd.DataFrame, *, config: dict | None = None) -> Path:

@@ -29,22 +29,11 @@ from swarmkit import seeding
 from swarmkit.cases import CaseStudy, get_case
 from swarmkit.data.io import TABLE_FILES, TableWriter, atomic_path, conform, iter_table, table_info
 from swarmkit.errors import SwarmkitError
+from swarmkit.sim.plan import BATCH_RUNS, ArenaSource, parse_robots, plan
 
-#: Runs simulated per engine call: bounds the memory of the padded (runs x samples x robots) log arrays.
-BATCH_RUNS = 64
 #: The largest swarm a dataset can record (robot and n_robots are int16 columns).
 MAX_ROBOTS = np.iinfo(np.int16).max
 _DATASET_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
-
-
-def parse_robots(text: str) -> tuple[int, int]:
-    """``"1-30"`` -> (1, 30); ``"30"`` -> (30, 30). A SwarmkitError for anything else."""
-    m = re.fullmatch(r"\s*(-?\d+)\s*(?:-\s*(-?\d+)\s*)?", str(text))
-    if not m:
-        raise SwarmkitError(f"--robots {text!r}: expected a swarm size N or a range LO-HI (e.g. 1-30)")
-    lo = int(m.group(1))
-    hi = int(m.group(2)) if m.group(2) is not None else lo
-    return lo, hi
 
 
 def parse_shard(text: str) -> tuple[int, int]:
@@ -101,24 +90,6 @@ def _validate(
             raise SwarmkitError(f"shard {i}/{k}: expected I/K with K >= 1 and 0 <= I < K")
 
 
-class _ArenaSource:
-    """Arenas per run: a fresh seeded one for ``"random"``, otherwise one shared (immutable) arena."""
-
-    def __init__(self, spec: str) -> None:
-        from swarmkit.sim.arenas import make_arena
-
-        self.spec = spec
-        self._make = make_arena
-        self._fixed = None
-
-    def get(self, rng: np.random.Generator) -> Any:
-        if self.spec == "random":
-            return self._make(self.spec, rng)
-        if self._fixed is None:
-            self._fixed = self._make(self.spec, rng)
-        return self._fixed
-
-
 def plan_runs(
     case: CaseStudy,
     *,
@@ -128,25 +99,19 @@ def plan_runs(
     arena: str,
     policy: np.ndarray | None,
     root_seed: int,
-    arenas: _ArenaSource | None = None,
+    arenas: ArenaSource | None = None,
 ) -> list[PlannedRun]:
-    """The RunSpecs of some runs of a dataset (``policy=None``: a random policy per run)."""
-    from swarmkit.sim.engine import RunSpec
-
-    source = arenas or _ArenaSource(arena)
-    lo, hi = robots
-    planned = []
-    for i in run_ids:
-        streams = seeding.run_streams(seeding.run_seed(root_seed, case.name, dataset, i))
-        n = int(seeding.rng(streams["swarm_size"]).integers(lo, hi + 1))
-        pol = case.random_policy(seeding.rng(streams["policy"])) if policy is None else policy
-        world = source.get(seeding.rng(streams["arena"]))
-        # A fresh SeedSequence for the engine: spawn() is stateful, and the one above has spawned already.
-        spec = RunSpec(
-            n_robots=n, policy=pol, arena=world, seed=seeding.run_seed(root_seed, case.name, dataset, i)
-        )
-        planned.append(PlannedRun(int(i), spec, arena))
-    return planned
+    """The runs of a dataset (``policy=None``: a random policy per run), by :func:`swarmkit.sim.plan.plan`."""
+    specs = plan(
+        case,
+        root_seed=root_seed,
+        dataset=dataset,
+        run_ids=run_ids,
+        robots=robots,
+        arenas=arenas or ArenaSource(arena),
+        policy=policy,
+    )
+    return [PlannedRun(int(i), spec, arena) for i, spec in zip(run_ids, specs, strict=True)]
 
 
 def result_tables(
@@ -316,7 +281,7 @@ def simulate_dataset(
     policy_source = str(policy)
     fixed_policy = None if policy_source == "random" else read_policy(policy, study).matrix
     run_ids = shard_range(n_runs, *shard) if shard is not None else range(n_runs)
-    arenas = _ArenaSource(str(arena))
+    arenas = ArenaSource(str(arena))
     # Build (and so validate) the arena of the first run now, before any file is created.
     first = run_ids[0] if len(run_ids) else 0
     arenas.get(
