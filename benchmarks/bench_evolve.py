@@ -1,4 +1,4 @@
-"""Benchmark of the evolution (swarmkit.evolve): one paper-scale generation, the hybrid's overhead, the
+"""Benchmark of the evolution (swarmkit.evolution): one paper-scale generation, the hybrid's overhead, the
 projected wall time of a paper-scale standard evolution, and (``--compare``) standard against model-based on
 a small budget.
 
@@ -7,13 +7,16 @@ Run: ``python benchmarks/bench_evolve.py`` (options below; ``--compare`` adds th
 E1 One generation of the standard evolution at paper scale: population 100 x 5 runs of U{10..19} robots,
    T = the case's duration (A/B 200 s, C 500 s), square20, every run in one engine call on all cores
    (numba threads: ``--threads``, default 2).
-   Measured with :func:`swarmkit.evolve.step` (variation + simulation + bookkeeping), the mean of
+   Measured with :func:`swarmkit.evolution.step` (variation + simulation + bookkeeping), the mean of
    ``--generations`` generations after the initial population; target <= 3 s per generation, cases A and B1.
    Beside the wall clock: this process's CPU time per generation divided by the threads (what the wall clock
    would be if both cores were ours alone; on a machine shared with other jobs the wall clock also counts
    time the threads were not running).
-E2 One generation of the model-based hybrid: the same plus Model 1's pass over the new runs, S_des, the
-   PageRank GA (20 x 500) and the 5 runs of the model-based individual; the overhead is reported per part.
+E2 One generation of the model-based hybrid: the same plus the runs' logs and counts, Model 1's pass over
+   the new runs (``partial_fit``), Model 2's update, S_des, the PageRank optimiser (``--pr-method``: exact by
+   default, or the original's GA 20 x 500) and the 5 runs of the model-based individual; the overhead is
+   reported per part, in wall time and in CPU time per thread, against the target <= 25 % of a standard
+   generation (issue 10 item 3). Both variants are measured in the same process, one after the other.
 E3 Paper-scale standard evolution: the measured per-generation wall time x generations (A 100, B1 300),
    i.e. a projection from the measured generations, not a measured full run.
 E4 (``--compare``) Small budget, case A: ``--compare-generations`` generations of population
@@ -27,39 +30,39 @@ import argparse
 import time
 
 TARGET_GENERATION_S = 3.0
+TARGET_OVERHEAD = 0.25  # the hybrid's overhead per generation, a fraction of a standard generation
 TARGET_CASES = ("A", "B1")
 PAPER_GENERATIONS = {"A": 100, "B1": 300, "B2": 300, "C": 100}
 
 
 def _evolution(case_name: str, variant: str, population: int, seed: int, rep: int = 0, **kw):
     from swarmkit.cases import get_case
-    from swarmkit.evolve import EvolutionSettings, Simulator, _new_state
+    from swarmkit.evolution import EvolutionSettings, Simulator, new_state
 
     case = get_case(case_name)
     settings = EvolutionSettings(variant=variant, population=population, root_seed=seed, rep=rep, **kw)
-    return case, settings, Simulator(case, settings), _new_state(case, settings)
+    return case, settings, Simulator(case, settings), new_state(case, settings)
 
 
-def generation_times(case_name: str, variant: str, generations: int, threads: int, seed: int) -> dict:
+def generation_times(
+    case_name: str, variant: str, generations: int, threads: int, seed: int, **kw
+) -> dict:
     """Wall and CPU seconds per generation (mean of ``generations``), after the initial evaluation."""
     import numba
 
-    from swarmkit.evolve import step
+    from swarmkit.evolution import start, step
 
     numba.set_num_threads(threads)
-    case, settings, sim, state = _evolution(case_name, variant, 100, seed)
+    case, settings, sim, state = _evolution(case_name, variant, 100, seed, **kw)
     # warm the compiled kernels (and torch, for the hybrid) outside the timing
-    sim.evaluate(state.genes[:2], 10**9, models=False)
-    t0, c0 = time.perf_counter(), time.process_time()
-    ev = sim.evaluate(state.genes, 0, models=state.models is not None)
+    sim.evaluate(state.genes[:2], 10**9, models=state.models is not None)
+    t0 = time.perf_counter()
+    start(state, sim)
     init_wall = time.perf_counter() - t0
-    state.run_counter = state.genes.shape[0] * settings.reruns
-    state.fitness = ev.fitness
     steps0 = 0
     if state.models is not None:
-        state.models.add(ev, state.models_rng)
         state.models.seconds = dict.fromkeys(state.models.seconds, 0.0)
-        steps0 = state.models.model1.n_steps
+        steps0 = state.models.model1.n_steps_
     walls, cpus = [], []
     for _ in range(generations):
         t0, c0 = time.perf_counter(), time.process_time()
@@ -75,7 +78,7 @@ def generation_times(case_name: str, variant: str, generations: int, threads: in
     }
     if state.models is not None:
         out["parts"] = {k: v / generations for k, v in state.models.seconds.items()}
-        out["model1_steps"] = (state.models.model1.n_steps - steps0) // generations
+        out["model1_steps"] = (state.models.model1.n_steps_ - steps0) // generations
     return out
 
 
@@ -84,7 +87,7 @@ def compare(generations: int, population: int, seeds: int, first: int, threads: 
     import numpy as np
 
     from swarmkit.cases import get_case
-    from swarmkit.evolve import EvolutionSettings, evolve
+    from swarmkit.evolution import EvolutionSettings, evolve
 
     numba.set_num_threads(threads)
     case = get_case("A")
@@ -130,6 +133,7 @@ def main() -> None:
     p.add_argument("--threads", type=int, default=2)
     p.add_argument("--seed", type=int, default=2020)
     p.add_argument("--skip-hybrid", action="store_true", help="no E2")
+    p.add_argument("--pr-method", choices=("exact", "ga"), default="exact", help="the hybrid's optimiser")
     p.add_argument("--compare", action="store_true", help="run E4 (minutes)")
     p.add_argument("--compare-generations", type=int, default=10)
     p.add_argument("--compare-population", type=int, default=20)
@@ -162,14 +166,20 @@ def main() -> None:
             flush=True,
         )
         if not args.skip_hybrid:
-            mb = generation_times(name, "model-based", args.generations, args.threads, args.seed)
+            mb = generation_times(
+                name, "model-based", args.generations, args.threads, args.seed, pr_method=args.pr_method
+            )
             parts = ", ".join(f"{k} {v:.2f} s" for k, v in mb["parts"].items())
             over = mb["wall"] - std["wall"]
+            over_cpu = mb["cpu_per_thread"] - std["cpu_per_thread"]
+            ratio = over / std["wall"] / TARGET_OVERHEAD
             print(
-                f"E2 {name} model-based generation: {mb['wall']:.2f} s wall (overhead {over:+.2f} s over "
-                f"standard, {100 * over / std['wall']:+.0f} %; per generation: {parts}; "
-                f"5 extra runs of the model-based individual); Model 1 Adam steps per generation "
-                f"{mb['model1_steps']}",
+                f"E2 {name} model-based generation ({args.pr_method}): {mb['wall']:.2f} s wall (overhead "
+                f"{over:+.2f} s over standard, {100 * over / std['wall']:+.0f} %; target <= "
+                f"{100 * TARGET_OVERHEAD:.0f} %, ratio {ratio:.2f}{'' if ratio <= 1 else ', NOT MET'}); "
+                f"CPU/{args.threads} threads {mb['cpu_per_thread']:.2f} s (overhead "
+                f"{100 * over_cpu / std['cpu_per_thread']:+.0f} %); per generation: {parts}; "
+                f"Model 1 Adam steps per generation {mb['model1_steps']}",
                 flush=True,
             )
     if args.compare:

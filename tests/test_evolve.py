@@ -13,18 +13,17 @@ import pytest
 
 from swarmkit.cases import get_case
 from swarmkit.errors import SwarmkitError
-from swarmkit.evolve import (
+from swarmkit.evolution import (
     LOGBOOK_COLUMNS,
     EvolutionSettings,
     Simulator,
     evolve,
     initial_genes,
-    parse_robots,
     read_checkpoint,
-    run_samples,
     vary,
-    write_logbook,
 )
+from swarmkit.sim.plan import parse_robots
+from swarmkit.steps.evolve import write_logbook
 
 STATS = ["generation", "mean", "std", "max", "min", "simulations", "model_based_fitness"]
 
@@ -75,12 +74,15 @@ def test_tournament_favours_fit_individuals():
     assert counts[-5:].sum() > 5 * counts[:5].sum()
 
 
-def test_parse_robots():
+def test_parse_robots_and_their_range():
     assert parse_robots("10-19") == (10, 19)
     assert parse_robots("30") == (30, 30)
-    for bad in ("x", "19-10", "0-3", "1-2-3"):
-        with pytest.raises(SwarmkitError):
+    for bad in ("x", "1-2-3"):
+        with pytest.raises(SwarmkitError, match="--robots"):
             parse_robots(bad)
+    for bad in ("19-10", "0-3"):  # the grammar is the dataset's; the range is the evolution's to check
+        with pytest.raises(SwarmkitError, match="robots"):
+            EvolutionSettings(robots=parse_robots(bad))
 
 
 def test_settings_are_validated():
@@ -109,27 +111,34 @@ def test_simulator_seeds_swarm_sizes_and_batches_in_one_call():
     ]
 
 
-def test_run_samples_match_state_fractions():
-    from swarmkit.data.samples import state_fractions
+def test_batch_samples_line_up_with_the_runs():
+    from swarmkit.evolution import batch_samples
     from swarmkit.sim.engine import simulate
 
     case = get_case("A")
     sim = Simulator(case, tiny())
     specs = sim.specs([np.full((8, 1), 0.7)], first_run=0)
     result = simulate(case, specs, 5.0)
-    rows = []
-    for r in range(len(specs)):
-        n = int(result.n_robots[r])
-        for t, time in enumerate(result.log_time):
-            for k in range(n):
-                rows.append((r, time, k, int(result.log_state[r, t, k]), result.log_fitness[r, t]))
-    log = pd.DataFrame(rows, columns=["run_id", "time", "robot", "state", "fitness"])
-    ref = state_fractions(log, case.n_states)
-    ours = run_samples(result, case.n_states)
-    assert len(ours) == len(ref)
-    for (p, f), r in zip(ours, ref, strict=True):
-        np.testing.assert_allclose(p, r.P_s)
-        np.testing.assert_array_equal(f, r.F_g)
+    samples = batch_samples(result, case.n_states)
+    assert [s.run_id for s in samples] == list(range(len(specs)))
+    for s in samples:
+        assert s.P_s.shape == (len(s.F_g), case.n_states)
+        np.testing.assert_allclose(s.P_s.sum(axis=1), 1.0)
+
+
+#: The logbook of case A, root seed 5, population 8, 3 generations (5 reruns, 10-19 robots, 200 s),
+#: recorded with the code before the evolution/ package (commit cca047d): the refactor keeps its bits.
+RECORDED_STANDARD = [
+    (1, 1.2388304403929404, 0.11457903099958047, 1.3730519480519479, 1.0333333333333334),
+    (2, 1.326792304917305, 0.09692579896724411, 1.5243423243423244, 1.2263492063492063),
+    (3, 1.3206979825729825, 0.08844730931041164, 1.4416666666666667, 1.1355555555555554),
+]
+
+
+def test_standard_logbook_is_the_recorded_one():
+    res = evolve(get_case("A"), EvolutionSettings(generations=3, population=8, root_seed=5), progress=False)
+    got = [tuple(r) for r in res.logbook[["generation", "mean", "std", "max", "min"]].itertuples(index=False)]
+    assert got == RECORDED_STANDARD
 
 
 # ---------------------------------------------------------------------------------------------- evolution
@@ -171,6 +180,10 @@ def test_resume_gives_the_uninterrupted_logbook(tmp_path, variant):
     np.testing.assert_array_equal(full.best_policy, resumed.best_policy)
     if variant == "model-based":
         np.testing.assert_array_equal(full.state.models.counts, resumed.state.models.counts)
+        x = np.eye(8)
+        np.testing.assert_array_equal(
+            full.state.models.model1.predict(x), resumed.state.models.model1.predict(x)
+        )
 
 
 def test_checkpoint_is_json_and_npy_without_pickle(tmp_path):
@@ -300,35 +313,6 @@ def test_logbook_feeds_the_evolution_figure(tmp_path):
     table = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
     out = plot_evolution(table, case="A", out=tmp_path / "fig11")
     assert any(str(p).endswith(".png") for p in out)
-
-
-def test_model1_stream_learns_caps_its_samples_and_round_trips():
-    from swarmkit.evolve import Model1Stream
-
-    case = get_case("A")
-    rng = np.random.default_rng(0)
-    w = np.arange(8, dtype=np.float64)
-    runs = []
-    for _ in range(20):
-        p = rng.dirichlet(np.ones(8), size=100)
-        runs.append((p, p @ w))
-    m = Model1Stream(case, tiny(model1_batch_size=50, model1_max_samples=1000), seed=1)
-    x = np.concatenate([p for p, _ in runs])
-    y = np.concatenate([f for _, f in runs])
-    before = np.corrcoef(m.model.predict(x), y)[0, 1]
-    for k in range(15):
-        assert m.train(runs, seed=k) == 2000
-    assert m.n_steps == 15 * 1000 // 50  # the cap, not the 2000 samples, sets the steps
-    after = np.corrcoef(m.model.predict(x), y)[0, 1]
-    assert np.isfinite(after) and after > 0.95 and after > before
-    # its whole state (weights, Adam moments, target scaling) restores exactly
-    meta, arrays = m.state()
-    m2 = Model1Stream(case, tiny(model1_batch_size=50, model1_max_samples=1000), seed=99)
-    m2.load_state(meta, arrays)
-    np.testing.assert_array_equal(m.model.predict(x), m2.model.predict(x))
-    m.train(runs, seed=123)
-    m2.train(runs, seed=123)
-    np.testing.assert_array_equal(m.model.predict(x), m2.model.predict(x))
 
 
 def test_logbook_does_not_depend_on_the_number_of_threads():

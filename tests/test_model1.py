@@ -137,6 +137,42 @@ def test_learns_planted_relationship_on_held_out_runs(trained):
     assert np.sqrt(np.mean((model.predict(p) - f) ** 2)) < 0.5 * f.std()
 
 
+def test_fit_is_partial_fit_once_per_run():
+    run = planted_runs(1, seed=3)
+    a = fast_model().fit(run)
+    b = fast_model().partial_fit(run)  # one run: the scaling of its samples is the training set's
+    assert b.n_steps_ == a.n_steps_
+    for (ka, va), (kb, vb) in zip(a.net_.state_dict().items(), b.net_.state_dict().items(), strict=True):
+        assert ka == kb and torch.equal(va, vb)
+
+
+def test_partial_fit_learns_caps_its_samples_and_resumes_exactly():
+    rng = np.random.default_rng(0)
+    w = np.arange(8, dtype=np.float64)
+    pairs = [(p, p @ w) for p in (rng.dirichlet(np.ones(8), size=100) for _ in range(20))]
+    x = np.concatenate([p for p, _ in pairs])
+    y = np.concatenate([f for _, f in pairs])
+    m = MicroMacroModel(8, hidden=30, lr=1e-3, batch_size=50, epochs=1, seed=1, keep_snapshots=False)
+    m.partial_fit(pairs[:2])
+    scale = (m.target_mean_, m.target_std_)
+    before = np.corrcoef(m.predict(x), y)[0, 1]
+    steps = m.n_steps_
+    for _ in range(15):
+        m.partial_fit(pairs, max_samples=1000)
+    assert m.n_steps_ - steps == 15 * 1000 // 50  # the cap, not the 2000 samples, sets the steps
+    assert (m.target_mean_, m.target_std_) == scale  # the first batch fixed the scaling
+    after = np.corrcoef(m.predict(x), y)[0, 1]
+    assert np.isfinite(after) and after > 0.95 and after > before
+    # weights, Adam moments and the batch order restore exactly
+    meta, arrays = m.training_state()
+    m2 = MicroMacroModel(8, hidden=30, lr=1e-3, batch_size=50, epochs=1, seed=99, keep_snapshots=False)
+    m2.set_training_state(meta, arrays)
+    np.testing.assert_array_equal(m.predict(x), m2.predict(x))
+    m.partial_fit(pairs, max_samples=1000)
+    m2.partial_fit(pairs, max_samples=1000)
+    np.testing.assert_array_equal(m.predict(x), m2.predict(x))
+
+
 def test_record_every_and_final_point():
     model = fast_model(epochs=1).fit(planted_runs(7, seed=3), {"a": planted_runs(3, seed=4)}, record_every=3)
     assert model.learning_curve_.runs_seen.tolist() == [0, 3, 6, 7]

@@ -56,3 +56,8 @@ def engine_state(seq: np.random.SeedSequence) -> np.ndarray:
     if not state.any():
         state[0] = np.uint64(0x9E3779B97F4A7C15)
     return state
+
+
+def seed_int(seq: np.random.SeedSequence) -> int:
+    """A 256-bit integer from a seed sequence, for seeders that take an int (Python's :mod:`random`, DEAP)."""
+    return int.from_bytes(seq.generate_state(4, dtype=np.uint64).tobytes(), "little")

@@ -1,0 +1,96 @@
+"""Fitness by simulation: the evolution's individuals as runs of the engine, seeded by the run planner.
+
+Simulation ``j`` of an evolution (a global counter over generations, individuals and reruns) is run ``j`` of
+the dataset ``evolution/<variant>/<rep>`` of the seeding contract (:mod:`swarmkit.sim.plan`): its swarm size
+comes from its ``swarm_size`` stream, its arena from its ``arena`` stream. Every individual of a generation
+is simulated in one engine call (both cores).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pyarrow as pa
+
+from swarmkit.cases.base import CaseStudy
+from swarmkit.data.samples import RunSamples, state_fractions
+from swarmkit.evolution.settings import EvolutionSettings
+from swarmkit.pagerank import decode_genome
+from swarmkit.sim.plan import ArenaSource, plan
+
+
+@dataclass
+class Evaluation:
+    """Fitness of some individuals and, when the hybrid asked for them, what their simulations produced."""
+
+    fitness: np.ndarray  # (n_individuals,) mean F_g(T) over the reruns
+    run_fitness: np.ndarray  # (n_individuals, reruns)
+    counts: np.ndarray | None  # (n_runs, M + 1, N, N) transition counts
+    samples: list[RunSamples] | None  # Model 1's samples, one entry per run
+
+
+def batch_samples(result: Any, n_states: int) -> list[RunSamples]:
+    """Model 1's samples of every run of a BatchResult, by :func:`swarmkit.data.samples.state_fractions`
+    (the one definition of P_s) on the batch's log viewed as a table: run, time, state, fitness per robot
+    slot (padding slots hold state -1 and count for nothing)."""
+    state = np.asarray(result.log_state)
+    n_runs, n_samples = state.shape[:2]
+    if n_samples == 0:
+        return [RunSamples(r, np.zeros(0), np.zeros((0, n_states)), np.zeros(0)) for r in range(n_runs)]
+    slots = state.shape[2]
+    times = np.asarray(result.log_time, dtype=np.float32)
+    log = pa.table(
+        {
+            "run_id": np.repeat(np.arange(n_runs, dtype=np.int32), n_samples * slots),
+            "time": np.tile(np.repeat(times, slots), n_runs),
+            "state": state.reshape(-1).astype(np.int8, copy=False),
+            "fitness": np.repeat(np.asarray(result.log_fitness, dtype=np.float64).reshape(-1), slots),
+        }
+    )
+    return state_fractions(log, n_states)
+
+
+class Simulator:
+    """Evaluates individuals by simulation, with run seeds from the evolution's global run counter."""
+
+    def __init__(self, case: CaseStudy, settings: EvolutionSettings) -> None:
+        self.case = case
+        self.settings = settings
+        self.duration = float(settings.duration if settings.duration is not None else case.duration)
+        self._arenas = ArenaSource(settings.arena)
+
+    def specs(self, policies: Sequence[np.ndarray], first_run: int) -> list[Any]:
+        """RunSpecs for ``reruns`` runs of each policy, run indices ``first_run, first_run + 1, ...``."""
+        s = self.settings
+        k = s.reruns
+        return plan(
+            self.case,
+            root_seed=s.root_seed,
+            dataset=s.dataset,
+            run_ids=range(first_run, first_run + len(policies) * k),
+            robots=s.robots,
+            arenas=self._arenas,
+            policy=lambda j: policies[(j - first_run) // k],
+        )
+
+    def evaluate(self, genes: np.ndarray, first_run: int, *, models: bool) -> Evaluation:
+        """All ``len(genes) x reruns`` simulations in one engine call; with ``models``, their transition
+        counts and Model 1 samples too."""
+        from swarmkit.sim.engine import simulate
+
+        n, m = self.case.n_states, self.case.n_actions
+        policies = [decode_genome(g, n, m) for g in np.atleast_2d(genes)]
+        result = simulate(self.case, self.specs(policies, first_run), self.duration, log=models)
+        runs = np.asarray(result.fitness, dtype=np.float64).reshape(len(policies), self.settings.reruns)
+        return Evaluation(
+            fitness=runs.mean(axis=1),
+            run_fitness=runs,
+            counts=np.asarray(result.counts) if models else None,
+            samples=batch_samples(result, n) if models else None,
+        )
+
+
+__all__ = ["Evaluation", "Simulator", "batch_samples"]

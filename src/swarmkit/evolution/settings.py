@@ -1,0 +1,124 @@
+"""The settings of one evolution: one frozen dataclass, the only place their defaults live.
+
+It is also the ``evolve`` step's ``Settings`` (:mod:`swarmkit.steps.evolve`): each field is declared with
+:func:`swarmkit.steps.base.setting`, so the CLI options and the workflow's config paths (``evolution.*``)
+derive from it. All fields but ``generations`` must match to resume a checkpoint.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, fields
+from typing import Any
+
+import numpy as np
+
+from swarmkit.errors import SwarmkitError
+from swarmkit.steps.base import setting
+
+VARIANTS = ("standard", "model-based")
+DESIRED_METHODS = ("auto", "exhaustive", "ga")
+PR_METHODS = ("exact", "ga")
+
+
+@dataclass(frozen=True)
+class EvolutionSettings:
+    """Everything that defines one evolution.
+
+    ``duration`` None is the case's duration (A/B 200 s, C 500 s). ``model1_lr`` 1e-3 rather than the case's
+    Table-1 rate (1e-5, C 1e-6), which moves the network too little in one generation's few hundred Adam
+    steps for S_des to mean anything early on, when the hybrid matters (None: the case's rate).
+    ``pr_method`` picks the hybrid's PageRank optimiser: ``exact`` (policy iteration,
+    :func:`swarmkit.mdp.optimize_exact`: the maximum of F_pr, or where it reports caveats, e.g. states
+    without outgoing transitions early in the evolution, its best policy of deterministic rows) or ``ga``
+    (the original's GA, ``pr_population`` x ``pr_generations``, about 0.3 s per generation).
+    ``model1_max_samples`` caps Model 1's pass over each new batch of runs (random samples of it): a
+    paper-scale generation logs 200 000 (A/B) to 500 000 (C) samples, taken every 0.5 s and so strongly
+    correlated within a run; 50 000 (100 per run) keep Model 1 at about 0.09 CPU-s per generation (196 Adam
+    steps), within the hybrid's overhead budget of 25 % of a standard generation.
+    """
+
+    variant: str = setting("standard", "evolution variant", choices=VARIANTS)
+    generations: int = setting(100, "generations to run", config="evolution.generations.{case}")
+    population: int = setting(100, "population size", config="evolution.population")
+    reruns: int = setting(5, "simulations per individual and generation", config="evolution.reruns")
+    robots: tuple[int, int] = setting(
+        (10, 19), "swarm sizes LO-HI drawn uniformly per simulation", config="evolution.robots", cli=False
+    )
+    duration: float | None = setting(None, "simulated time T [s]")
+    arena: str = setting("square20", "square20 | square10 | random | wall file", config="evolution.arena")
+    root_seed: int = setting(0, "root seed", flag="--seed")
+    rep: int = setting(0, "repetition index K")
+    pr_population: int = setting(20, "PageRank GA population", config="evolution.pr_population")
+    pr_generations: int = setting(500, "PageRank GA generations", config="evolution.pr_generations")
+    pr_method: str = setting(
+        "exact", "PageRank optimiser of the hybrid", config="evolution.pr_method", choices=PR_METHODS
+    )
+    desired_method: str = setting("auto", "S_des search", choices=DESIRED_METHODS)
+    model1_batch_size: int = setting(256, "Model 1 mini-batch size", config="evolution.model1_batch_size")
+    model1_epochs: int = setting(1, "Model 1 passes over each new batch of runs")
+    model1_lr: float | None = setting(1e-3, "Model 1 Adam learning rate", config="evolution.model1_lr")
+    model1_max_samples: int = setting(
+        50_000, "Model 1 samples per pass, at most", config="evolution.model1_max_samples"
+    )
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "robots", tuple(int(r) for r in self.robots))
+        self.validate()
+
+    def validate(self) -> None:
+        """A SwarmkitError naming the first setting that is out of range."""
+        if self.variant not in VARIANTS:
+            raise SwarmkitError(f"variant {self.variant!r}: expected one of {', '.join(VARIANTS)}")
+        for name, low in (
+            ("generations", 0),
+            ("population", 2),
+            ("reruns", 1),
+            ("rep", 0),
+            ("root_seed", 0),
+            ("pr_population", 2),
+            ("pr_generations", 0),
+            ("model1_batch_size", 1),
+            ("model1_epochs", 1),
+            ("model1_max_samples", 1),
+        ):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
+                raise SwarmkitError(f"evolution setting {name}={value!r}: expected an integer >= {low}")
+        if len(self.robots) != 2 or not 1 <= self.robots[0] <= self.robots[1]:
+            raise SwarmkitError(
+                f"evolution setting robots={self.robots!r}: expected LO-HI with 1 <= LO <= HI"
+            )
+        for name in ("duration", "model1_lr"):
+            value = getattr(self, name)
+            if value is not None and not (
+                isinstance(value, int | float) and math.isfinite(value) and value > 0
+            ):
+                raise SwarmkitError(f"evolution setting {name}={value!r}: expected a positive number")
+        for name, allowed in (("desired_method", DESIRED_METHODS), ("pr_method", PR_METHODS)):
+            if getattr(self, name) not in allowed:
+                raise SwarmkitError(
+                    f"evolution setting {name}={getattr(self, name)!r}: expected one of {', '.join(allowed)}"
+                )
+
+    @property
+    def dataset(self) -> str:
+        """The dataset name of the evolution's simulations in the seeding contract."""
+        return f"evolution/{self.variant}/{self.rep}"
+
+    def to_json(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["robots"] = list(self.robots)
+        return d
+
+    @classmethod
+    def from_json(cls, d: Mapping[str, Any]) -> EvolutionSettings:
+        known = {f.name for f in fields(cls)}
+        kw = {k: v for k, v in d.items() if k in known}
+        if "robots" in kw:
+            kw["robots"] = tuple(kw["robots"])
+        return cls(**kw)
+
+
+__all__ = ["DESIRED_METHODS", "PR_METHODS", "VARIANTS", "EvolutionSettings"]

@@ -1,0 +1,87 @@
+"""Step ``evolve``: one standard or model-based evolution of one case, its logbook and its best policy.
+
+The core is :func:`swarmkit.evolution.evolve`; this module writes its files. Both outputs are written
+atomically, and only once the last generation is done (the checkpoint is what survives an interruption).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from swarmkit.cases.base import CaseStudy
+from swarmkit.data.io import atomic_path
+from swarmkit.errors import SwarmkitError
+from swarmkit.evolution import LOGBOOK_COLUMNS, EvolutionResult, EvolutionSettings, evolve
+
+#: The step's settings are the evolution's (one dataclass, one default per setting).
+Settings = EvolutionSettings
+
+
+@dataclass(frozen=True)
+class Inputs:
+    """The case (with its parameter overrides) and whether to resume from the outputs' checkpoint."""
+
+    case: CaseStudy
+    resume: bool = False
+
+
+@dataclass(frozen=True)
+class Outputs:
+    """The logbook CSV, the best policy file and the checkpoint (rewritten after every generation)."""
+
+    logbook: Path
+    policy: Path
+    checkpoint: Path | None = None
+
+
+def write_logbook(path: str | Path, logbook: pd.DataFrame) -> Path:
+    """Write the logbook CSV atomically (columns :data:`LOGBOOK_COLUMNS` first)."""
+    missing = [c for c in LOGBOOK_COLUMNS if c not in logbook.columns]
+    if missing:
+        raise SwarmkitError(f"logbook lacks column(s) {', '.join(missing)}")
+    cols = [*LOGBOOK_COLUMNS, *[c for c in logbook.columns if c not in LOGBOOK_COLUMNS]]
+    with atomic_path(path) as tmp:
+        logbook[cols].to_csv(tmp, index=False, float_format="%.17g")
+    return Path(path)
+
+
+def write_best_policy(path: str | Path, case: CaseStudy, result: EvolutionResult) -> Path:
+    """The final generation's best individual as a policy file, with where it came from."""
+    from swarmkit.policy import Policy, write_policy
+
+    s = result.state.settings
+    meta = {
+        "source": f"evolution ({s.variant})",
+        "variant": s.variant,
+        "root_seed": s.root_seed,
+        "rep": s.rep,
+        "generation": result.state.generation,
+        "population": s.population,
+        "reruns": s.reruns,
+        "robots": list(s.robots),
+        "duration": float(s.duration if s.duration is not None else case.duration),
+        "arena": s.arena,
+        "fitness": result.best_fitness,
+        "model_based": bool(result.best_index == result.state.model_based_index),
+    }
+    write_policy(path, Policy(case.name, result.best_policy, meta))
+    return Path(path)
+
+
+def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, progress: bool = True) -> EvolutionResult:
+    """Run (or resume) the evolution, then write its logbook and best policy."""
+    for name, path in (("--out-logbook", outputs.logbook), ("--out-policy", outputs.policy)):
+        if Path(path).is_dir():
+            raise SwarmkitError(f"{name} {path} is a folder; expected a file path")
+    result = evolve(
+        inputs.case, settings, checkpoint=outputs.checkpoint, resume=inputs.resume, progress=progress
+    )
+    write_logbook(outputs.logbook, result.logbook)
+    write_best_policy(outputs.policy, inputs.case, result)
+    return result
+
+
+__all__ = ["Inputs", "Outputs", "Settings", "run", "write_best_policy", "write_logbook"]
