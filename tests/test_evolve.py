@@ -260,6 +260,14 @@ def test_hybrid_models_are_reproducible():
     assert a.state.model_based_info == b.state.model_based_info
 
 
+@pytest.mark.parametrize("method", ["exact", "ga"])
+def test_hybrid_pagerank_optimiser_is_chosen_by_pr_method(method):
+    res = evolve(get_case("A"), tiny(variant="model-based", generations=1, pr_method=method), progress=False)
+    info = res.state.model_based_info
+    assert info["pr_method"] == method
+    assert np.isfinite(info["fpr"]) and info["fpr"] >= 0
+
+
 # ---------------------------------------------------------------------------------------------- outputs, CLI
 def test_cli_writes_logbook_and_policy(tmp_path):
     from swarmkit.cli import main

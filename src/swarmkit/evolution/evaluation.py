@@ -29,28 +29,36 @@ class Evaluation:
     fitness: np.ndarray  # (n_individuals,) mean F_g(T) over the reruns
     run_fitness: np.ndarray  # (n_individuals, reruns)
     counts: np.ndarray | None  # (n_runs, M + 1, N, N) transition counts
-    samples: list[RunSamples] | None  # Model 1's samples, one entry per run
+    samples: list[RunSamples] | None  # Model 1's samples, one entry per run (see Simulator.evaluate)
+    observed: np.ndarray | None  # (N,) bool, the states held at some logged instant of any run
 
 
-def batch_samples(result: Any, n_states: int) -> list[RunSamples]:
-    """Model 1's samples of every run of a BatchResult, by :func:`swarmkit.data.samples.state_fractions`
-    (the one definition of P_s) on the batch's log viewed as a table: run, time, state, fitness per robot
-    slot (padding slots hold state -1 and count for nothing)."""
-    state = np.asarray(result.log_state)
+def batch_samples(result: Any, n_states: int, every: int = 1) -> list[RunSamples]:
+    """Model 1's samples of every run of a BatchResult, at every ``every``-th logged instant, by
+    :func:`swarmkit.data.samples.state_fractions` (the one definition of P_s) on the batch's log viewed as a
+    table: run, time, state, fitness per robot slot (padding slots hold state -1 and count for nothing)."""
+    state = np.asarray(result.log_state)[:, every - 1 :: every]
     n_runs, n_samples = state.shape[:2]
     if n_samples == 0:
         return [RunSamples(r, np.zeros(0), np.zeros((0, n_states)), np.zeros(0)) for r in range(n_runs)]
     slots = state.shape[2]
-    times = np.asarray(result.log_time, dtype=np.float32)
+    times = np.asarray(result.log_time, dtype=np.float32)[every - 1 :: every]
+    fitness = np.asarray(result.log_fitness, dtype=np.float64)[:, every - 1 :: every]
     log = pa.table(
         {
             "run_id": np.repeat(np.arange(n_runs, dtype=np.int32), n_samples * slots),
             "time": np.tile(np.repeat(times, slots), n_runs),
             "state": state.reshape(-1).astype(np.int8, copy=False),
-            "fitness": np.repeat(np.asarray(result.log_fitness, dtype=np.float64).reshape(-1), slots),
+            "fitness": np.repeat(fitness.reshape(-1), slots),
         }
     )
     return state_fractions(log, n_states)
+
+
+def observed_states(result: Any, n_states: int) -> np.ndarray:
+    """(N,) bool: the states some robot held at some logged instant of the batch."""
+    state = np.asarray(result.log_state).reshape(-1)
+    return np.bincount(state[state >= 0].astype(np.int64), minlength=n_states)[:n_states] > 0
 
 
 class Simulator:
@@ -78,19 +86,29 @@ class Simulator:
 
     def evaluate(self, genes: np.ndarray, first_run: int, *, models: bool) -> Evaluation:
         """All ``len(genes) x reruns`` simulations in one engine call; with ``models``, their transition
-        counts and Model 1 samples too."""
+        counts, observed states and Model 1 samples too.
+
+        Model 1's samples are every k-th logged instant of every run, k the smallest stride that gives at
+        most ``model1_max_samples`` for the batch (A/B paper scale: every 2 s instead of every 0.5 s):
+        samples 0.5 s apart are nearly the same swarm state, and building all of them cost more than the
+        network's pass over the ones it uses."""
         from swarmkit.sim.engine import simulate
 
         n, m = self.case.n_states, self.case.n_actions
         policies = [decode_genome(g, n, m) for g in np.atleast_2d(genes)]
         result = simulate(self.case, self.specs(policies, first_run), self.duration, log=models)
         runs = np.asarray(result.fitness, dtype=np.float64).reshape(len(policies), self.settings.reruns)
+        if not models:
+            return Evaluation(runs.mean(axis=1), runs, None, None, None)
+        logged = int(np.prod(np.shape(result.log_state)[:2]))
+        every = max(1, -(-logged // self.settings.model1_max_samples))
         return Evaluation(
             fitness=runs.mean(axis=1),
             run_fitness=runs,
-            counts=np.asarray(result.counts) if models else None,
-            samples=batch_samples(result, n) if models else None,
+            counts=np.asarray(result.counts),
+            samples=batch_samples(result, n, every),
+            observed=observed_states(result, n),
         )
 
 
-__all__ = ["Evaluation", "Simulator", "batch_samples"]
+__all__ = ["Evaluation", "Simulator", "batch_samples", "observed_states"]

@@ -28,6 +28,10 @@ from swarmkit.errors import SwarmkitError
 from swarmkit.evolution.evaluation import Evaluation
 from swarmkit.evolution.settings import EvolutionSettings
 
+#: Most observed states for which ``desired_method="auto"`` searches S_des exhaustively in the hybrid (2^16
+#: sets: 0.02 s; the standalone step's limit, 20, costs about 1 s, every generation).
+HYBRID_EXHAUSTIVE_MAX = 16
+
 #: Version of the hybrid's part of a checkpoint (1: Model1Stream, autograd, before partial_fit).
 HYBRID_STATE_FORMAT = 2
 
@@ -72,13 +76,12 @@ class HybridModels:
 
     def add(self, ev: Evaluation) -> None:
         """A batch of runs: counts to Model 2, samples to Model 1 (one more pass), observed states."""
-        if ev.counts is None or ev.samples is None:
+        if ev.counts is None or ev.samples is None or ev.observed is None:
             raise ValueError("the hybrid needs the runs' counts and logs (evaluate with models=True)")
         t0 = time.perf_counter()
         self.model2.partial_fit(ev.counts)
-        for run in ev.samples:
-            if len(run.F_g):
-                self.observed |= run.P_s.max(axis=0) > 0
+        if ev.observed is not None:
+            self.observed |= ev.observed
         t1 = time.perf_counter()
         self.model1.partial_fit(ev.samples, max_samples=self.settings.model1_max_samples)
         self.n_samples += sum(len(run.F_g) for run in ev.samples)
@@ -105,8 +108,16 @@ class HybridModels:
             return policy, {"desired": [], "fpr": float("nan"), "fallback": "no information yet"}
         s = self.settings
         t0 = time.perf_counter()
+        observed = np.flatnonzero(self.observed)
+        method = s.desired_method
+        if method == "auto":
+            method = "exhaustive" if observed.size <= HYBRID_EXHAUSTIVE_MAX else "ga"
         des = desired_states(
-            self.model1, np.flatnonzero(self.observed), method=s.desired_method, seed=des_seed
+            self.model1,
+            observed,
+            method=method,
+            seed=des_seed,
+            ga_settings={"generations": s.desired_generations},
         )
         t1 = time.perf_counter()
         result = optimize_policy(

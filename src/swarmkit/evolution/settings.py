@@ -36,7 +36,10 @@ class EvolutionSettings:
     ``model1_max_samples`` caps Model 1's pass over each new batch of runs (random samples of it): a
     paper-scale generation logs 200 000 (A/B) to 500 000 (C) samples, taken every 0.5 s and so strongly
     correlated within a run; 50 000 (100 per run) keep Model 1 at about 0.09 CPU-s per generation (196 Adam
-    steps), within the hybrid's overhead budget of 25 % of a standard generation.
+    steps), within the hybrid's overhead budget of 25 % of a standard generation; they are every k-th logged
+    instant of each run (:meth:`swarmkit.evolution.evaluation.Simulator.evaluate`). ``desired_generations``
+    (100; the standalone S_des search runs 500) bounds the S_des GA of a case with more than 20 observed
+    states (C), which would otherwise cost about 1 s per generation.
     """
 
     variant: str = setting("standard", "evolution variant", choices=VARIANTS)
@@ -56,6 +59,11 @@ class EvolutionSettings:
         "exact", "PageRank optimiser of the hybrid", config="evolution.pr_method", choices=PR_METHODS
     )
     desired_method: str = setting("auto", "S_des search", choices=DESIRED_METHODS)
+    desired_generations: int = setting(
+        100,
+        "generations of the S_des GA (where it is used: N > 20, case C)",
+        config="evolution.desired_generations",
+    )
     model1_batch_size: int = setting(256, "Model 1 mini-batch size", config="evolution.model1_batch_size")
     model1_epochs: int = setting(1, "Model 1 passes over each new batch of runs")
     model1_lr: float | None = setting(1e-3, "Model 1 Adam learning rate", config="evolution.model1_lr")
@@ -79,6 +87,7 @@ class EvolutionSettings:
             ("root_seed", 0),
             ("pr_population", 2),
             ("pr_generations", 0),
+            ("desired_generations", 0),
             ("model1_batch_size", 1),
             ("model1_epochs", 1),
             ("model1_max_samples", 1),
