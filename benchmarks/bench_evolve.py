@@ -44,9 +44,7 @@ def _evolution(case_name: str, variant: str, population: int, seed: int, rep: in
     return case, settings, Simulator(case, settings), new_state(case, settings)
 
 
-def generation_times(
-    case_name: str, variant: str, generations: int, threads: int, seed: int, **kw
-) -> dict:
+def generation_times(case_name: str, variant: str, generations: int, threads: int, seed: int, **kw) -> dict:
     """Wall and CPU seconds per generation (mean of ``generations``), after the initial evaluation."""
     import numba
 

@@ -37,6 +37,7 @@ BENCHMARK_SCHEMA = pa.schema(
     metadata={"swarmkit.table": "benchmark", "swarmkit.schema_version": "1"},
 )
 
+
 def benchmark_policies(
     case: CaseStudy,
     policies: Sequence[np.ndarray],
