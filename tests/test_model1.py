@@ -24,6 +24,7 @@ from swarmkit.model1 import (
     sample_prediction,
 )
 from swarmkit.model1_files import sidecar_path
+from swarmkit.steps.model1 import model1_seed
 
 PLANTED = (1, 3, 4)
 
@@ -420,7 +421,9 @@ def test_cli_train_evaluate_round_trip(tmp_path, datasets, capsys):
     assert "VS1: mean correlation" in capsys.readouterr().out
     meta = json.loads(out.with_suffix(".json").read_text())
     assert meta["case"] == "A" and meta["hyperparameters"]["hidden"] == 30  # Table 1 for A
-    assert meta["hyperparameters"]["lr"] == 1e-5 and meta["hyperparameters"]["seed"] == 3
+    # the network's seed is the seeding contract's for (root seed 3, case A, "model1"), not 3 itself
+    assert meta["hyperparameters"]["lr"] == 1e-5 and meta["hyperparameters"]["seed"] == model1_seed(3, "A")
+    assert model1_seed(3, "A") != model1_seed(3, "B1")
     assert meta["training_data"]["path"] == str(datasets / "a_train")
     curve = pd.read_csv(tmp_path / "learning_curve.csv")
     assert set(curve["set"]) == {"VS1", "VS2"} and curve.runs_seen.max() == 8

@@ -10,8 +10,10 @@ import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
+from swarmkit import seeding
 from swarmkit.data.io import atomic_path
 from swarmkit.data.runs import RunSet, load_runs
 from swarmkit.errors import SwarmkitError
@@ -37,12 +39,16 @@ class Settings:
     layers: int = setting(3, "hidden H x H layers")
     target_scaling: str = setting("standardize", "target scaling", choices=("standardize", "none"))
     tied_hidden: bool = setting(False, "share the hidden layers' weights (the original's network)")
-    seed: int = setting(0, "seed of the initialisation and the shuffling")
+    seed: int = setting(
+        0, "root seed; the network's own seed is seeding.step_seed(root seed, case, 'model1')"
+    )
     case: str | None = setting(None, "refuse training data that is not of this case")
     cross_case: bool = setting(False, "allow validation sets of another case")
 
-    def hyperparameters(self) -> dict[str, object]:
-        """The estimator's keyword arguments (None: keep the case's value)."""
+    def hyperparameters(self, case: str) -> dict[str, object]:
+        """The estimator's keyword arguments for ``case`` (None: keep the case's value). The network's
+        seed comes from the seeding contract, so that every case's network and batch order are independent
+        draws of the one root seed."""
         return {
             "epochs": self.epochs,
             "batch_size": self.batch_size,
@@ -51,9 +57,14 @@ class Settings:
             "lr": self.lr,
             "target_scaling": self.target_scaling,
             "tied_hidden": self.tied_hidden,
-            "seed": self.seed,
+            "seed": model1_seed(self.seed, case),
             "threads": self.threads,
         }
+
+
+def model1_seed(root_seed: int, case: str) -> int:
+    """Model 1's seed (weights, batch order): 63 bits of ``step_seed(root_seed, case, "model1")``."""
+    return int(seeding.step_seed(root_seed, case, "model1").generate_state(1, dtype=np.uint64)[0] >> 1)
 
 
 @dataclass(frozen=True)
@@ -103,7 +114,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel
                 f"dataset {folder}: validation set name {vs.name!r} is used twice; pass --names"
             )
         vsets[vs.name] = vs
-    model = MicroMacroModel.for_case(str(train.case), **settings.hyperparameters())
+    model = MicroMacroModel.for_case(str(train.case), **settings.hyperparameters(str(train.case)))
     model.fit(train, vsets, record_every=settings.record_every)
     curve_out = curve_path(outputs.model) if outputs.curve is None else outputs.curve
     with atomic_path(curve_out) as tmp:
