@@ -78,7 +78,9 @@ evolution:
   pr_generations: 500
   model1_lr: 1.0e-3          # the hybrid's persistent Model 1 (docs/design.md)
   model1_batch_size: 256
-  model1_max_samples: 200000
+  model1_max_samples: 50000
+  pr_method: exact           # the hybrid's PageRank optimiser (exact: swarmkit.mdp; ga: the original's)
+  desired_generations: 100
   threads: 2
 
 # Online learning (Fig. 12, cases A and B1): each robot starts from a blank Model 2 and the initial policy

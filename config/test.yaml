@@ -42,7 +42,9 @@ evolution:
   pr_generations: 10
   model1_lr: 1.0e-3
   model1_batch_size: 256
-  model1_max_samples: 200000
+  model1_max_samples: 50000
+  pr_method: exact
+  desired_generations: 100
   threads: 2
 
 online:

@@ -12,18 +12,19 @@ import pytest
 import torch
 
 from swarmkit.cli import main
+from swarmkit.data.io import hash_table
+from swarmkit.data.runs import RunSet
 from swarmkit.errors import SwarmkitError
+from swarmkit.mlp import MLP
 from swarmkit.model1 import (
     CURVE_COLUMNS,
-    MLP,
     MicroMacroModel,
-    RunSet,
     evaluate,
-    hash_table,
     pearson_per_run,
     sample_prediction,
-    sidecar_path,
 )
+from swarmkit.model1_files import sidecar_path
+from swarmkit.steps.model1 import model1_seed
 
 PLANTED = (1, 3, 4)
 
@@ -135,6 +136,42 @@ def test_learns_planted_relationship_on_held_out_runs(trained):
     p = np.concatenate([r[2] for r in val])
     f = np.concatenate([r[3] for r in val])
     assert np.sqrt(np.mean((model.predict(p) - f) ** 2)) < 0.5 * f.std()
+
+
+def test_fit_is_partial_fit_once_per_run():
+    run = planted_runs(1, seed=3)
+    a = fast_model().fit(run)
+    b = fast_model().partial_fit(run)  # one run: the scaling of its samples is the training set's
+    assert b.n_steps_ == a.n_steps_
+    for (ka, va), (kb, vb) in zip(a.net_.state_dict().items(), b.net_.state_dict().items(), strict=True):
+        assert ka == kb and torch.equal(va, vb)
+
+
+def test_partial_fit_learns_caps_its_samples_and_resumes_exactly():
+    rng = np.random.default_rng(0)
+    w = np.arange(8, dtype=np.float64)
+    pairs = [(p, p @ w) for p in (rng.dirichlet(np.ones(8), size=100) for _ in range(20))]
+    x = np.concatenate([p for p, _ in pairs])
+    y = np.concatenate([f for _, f in pairs])
+    m = MicroMacroModel(8, hidden=30, lr=1e-3, batch_size=50, epochs=1, seed=1, keep_snapshots=False)
+    m.partial_fit(pairs[:2])
+    scale = (m.target_mean_, m.target_std_)
+    before = np.corrcoef(m.predict(x), y)[0, 1]
+    steps = m.n_steps_
+    for _ in range(15):
+        m.partial_fit(pairs, max_samples=1000)
+    assert m.n_steps_ - steps == 15 * 1000 // 50  # the cap, not the 2000 samples, sets the steps
+    assert (m.target_mean_, m.target_std_) == scale  # the first batch fixed the scaling
+    after = np.corrcoef(m.predict(x), y)[0, 1]
+    assert np.isfinite(after) and after > 0.95 and after > before
+    # weights, Adam moments and the batch order restore exactly
+    meta, arrays = m.training_state()
+    m2 = MicroMacroModel(8, hidden=30, lr=1e-3, batch_size=50, epochs=1, seed=99, keep_snapshots=False)
+    m2.set_training_state(meta, arrays)
+    np.testing.assert_array_equal(m.predict(x), m2.predict(x))
+    m.partial_fit(pairs, max_samples=1000)
+    m2.partial_fit(pairs, max_samples=1000)
+    np.testing.assert_array_equal(m.predict(x), m2.predict(x))
 
 
 def test_record_every_and_final_point():
@@ -384,7 +421,9 @@ def test_cli_train_evaluate_round_trip(tmp_path, datasets, capsys):
     assert "VS1: mean correlation" in capsys.readouterr().out
     meta = json.loads(out.with_suffix(".json").read_text())
     assert meta["case"] == "A" and meta["hyperparameters"]["hidden"] == 30  # Table 1 for A
-    assert meta["hyperparameters"]["lr"] == 1e-5 and meta["hyperparameters"]["seed"] == 3
+    # the network's seed is the seeding contract's for (root seed 3, case A, "model1"), not 3 itself
+    assert meta["hyperparameters"]["lr"] == 1e-5 and meta["hyperparameters"]["seed"] == model1_seed(3, "A")
+    assert model1_seed(3, "A") != model1_seed(3, "B1")
     assert meta["training_data"]["path"] == str(datasets / "a_train")
     curve = pd.read_csv(tmp_path / "learning_curve.csv")
     assert set(curve["set"]) == {"VS1", "VS2"} and curve.runs_seen.max() == 8

@@ -24,7 +24,7 @@ from swarmkit.steps.base import _META, config_defaults
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())
 #: Config sections whose settings live in steps modules another branch adds (merged later).
-PENDING = {"swarmkit.steps.model1": "model1.", "swarmkit.steps.evolve": "evolution."}
+PENDING: dict[str, str] = {}
 
 
 def _steps_modules() -> list[Any]:
@@ -35,10 +35,9 @@ def _steps_modules() -> list[Any]:
 def _settings_classes() -> list[type]:
     out = []
     for module in _steps_modules():
-        for obj in vars(module).values():
-            if (
+        for key, obj in vars(module).items():
+            if (key == "Settings" or getattr(obj, "__module__", None) == module.__name__) and (
                 isinstance(obj, type)
-                and obj.__module__ == module.__name__
                 and dataclasses.is_dataclass(obj)
                 and dataclasses.fields(obj)
                 and all(_META in f.metadata for f in dataclasses.fields(obj))

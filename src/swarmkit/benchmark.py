@@ -15,9 +15,9 @@ import pandas as pd
 import pyarrow as pa
 from tqdm.auto import tqdm
 
-from swarmkit import seeding
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
+from swarmkit.sim.plan import BATCH_RUNS, ArenaSource, plan, random_policy
 
 #: Schema of a benchmark table: one row per (run, logged time).
 BENCHMARK_SCHEMA = pa.schema(
@@ -31,9 +31,6 @@ BENCHMARK_SCHEMA = pa.schema(
     ],
     metadata={"swarmkit.table": "benchmark", "swarmkit.schema_version": "1"},
 )
-
-#: Runs simulated per engine call: bounds memory while keeping both cores busy.
-BATCH_RUNS = 64
 
 
 def benchmark_policies(
@@ -58,8 +55,6 @@ def benchmark_policies(
     under both engines starts from the same spawns, so the engines are compared run by run.
     """
     from swarmkit.sim import check_engine, simulate
-    from swarmkit.sim.arenas import make_arena
-    from swarmkit.sim.engine import RunSpec
     from swarmkit.sim.fitness import simulate_fitness
 
     check_engine(engine)
@@ -75,17 +70,19 @@ def benchmark_policies(
     dataset = f"benchmark/{series}"
     total = len(policies) * runs_per_policy
     frames = []
+    arenas = ArenaSource(arena)
     bar = tqdm(total=total, desc=f"benchmark {case.name} {series}", unit="run", disable=not progress)
     for start in range(0, total, BATCH_RUNS):
         indices = range(start, min(start + BATCH_RUNS, total))
-        specs = []
-        for j in indices:
-            seq = seeding.run_seed(root_seed, case.name, dataset, j)
-            streams = seeding.run_streams(seq)
-            arena_obj = make_arena(arena, seeding.rng(streams["arena"]))
-            specs.append(
-                RunSpec(n_robots=n_robots, policy=policies[j // runs_per_policy], arena=arena_obj, seed=seq)
-            )
+        specs = plan(
+            case,
+            root_seed=root_seed,
+            dataset=dataset,
+            run_ids=indices,
+            robots=(n_robots, n_robots),
+            arenas=arenas,
+            policy=lambda j: policies[j // runs_per_policy],
+        )
         if engine == "numba":  # F_g(t) only: no per-robot log (the same values, less time and memory)
             result = simulate_fitness(case, specs, duration, fitness_log=True)
         else:
@@ -111,11 +108,7 @@ def benchmark_policies(
 
 def random_policies(case: CaseStudy, n: int, root_seed: int) -> list[np.ndarray]:
     """``n`` random policies drawn as the training data's (one seed stream per policy index)."""
-    out = []
-    for j in range(n):
-        seq = seeding.run_seed(root_seed, case.name, "benchmark/random-policies", j)
-        out.append(case.random_policy(seeding.rng(seeding.run_streams(seq)["policy"])))
-    return out
+    return [random_policy(case, root_seed, "benchmark/random-policies", j) for j in range(n)]
 
 
 def final_fitness(table: pd.DataFrame) -> pd.DataFrame:

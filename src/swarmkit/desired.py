@@ -31,12 +31,10 @@ from typing import Any
 import numpy as np
 import torch
 
+from swarmkit.data.runs import RunSet
 from swarmkit.errors import SwarmkitError
-from swarmkit.model1 import (
-    MicroMacroModel,
-    RunSet,
-    _torch_settings,
-)
+from swarmkit.mlp import torch_settings as _torch_settings
+from swarmkit.model1 import MicroMacroModel
 
 #: Largest number of observed states searched exhaustively by ``method="auto"``.
 EXHAUSTIVE_MAX = 20

@@ -58,7 +58,7 @@ def per_case(path, case):
 
 # A per-case mapping must name every configured case (no fallback value: that would be a second default).
 for _path in ("inspect/threshold", "evolution/generations"):
-    _value = lookup(dpath=_path, within=config)
+    _value = lookup(dpath=_path, within=config, default=None)  # absent: the case modules' values
     _missing = [c for c in CASES if isinstance(_value, dict) and c not in _value]
     _key = ".".join(_path.split("/"))
     if _missing:
@@ -212,6 +212,8 @@ EVOLUTION_FLAGS = {
     "--model1-lr": "model1_lr",
     "--model1-batch-size": "model1_batch_size",
     "--model1-max-samples": "model1_max_samples",
+    "--pr-method": "pr_method",
+    "--desired-generations": "desired_generations",
 }
 
 
@@ -220,12 +222,13 @@ def evolve_args(wildcards):
     args = [f"{flag} {lookup(dpath=f'evolution/{key}', within=config)}" for flag, key in EVOLUTION_FLAGS.items()]
     robots = "-".join(str(int(n)) for n in lookup(dpath="evolution/robots", within=config))
     args += [
-        f"--generations {per_case('evolution/generations', wildcards.case)}",
         f"--robots {robots}",
         f"--duration {case_setting(wildcards.case, 'duration')}",
         f"--seed {ROOT_SEED}",
         case_params_args(wildcards.case),
     ]
+    if "generations" in config["evolution"]:  # else the case module's (swarmkit.cases, paper Fig. 11)
+        args.append(f"--generations {per_case('evolution/generations', wildcards.case)}")
     return " ".join(a for a in args if a)
 
 

@@ -108,11 +108,11 @@ properties:
       standard_reps: {type: integer, minimum: 1, default: 3, description: standard evolutions per case}
       model_based_reps: {type: integer, minimum: 0, default: 3, description: hybrid evolutions per case}
       generations:
-        description: generations per case (a number for every case, or a mapping case -> number)
-        oneOf:
-          - {type: integer, minimum: 1}
-          - {type: object, additionalProperties: {type: integer, minimum: 1}}
-        default: {A: 100, B1: 300, B2: 300, C: 100}
+        description: "generations per case (a number for every case, or a mapping case -> number; absent: the
+          case module's, paper Fig. 11: A and C 100, B1 and B2 300)"
+        type: [integer, object]
+        minimum: 1
+        additionalProperties: {type: integer, minimum: 1}
       population: {type: integer, minimum: 2, default: 100}
       reruns: {type: integer, minimum: 1, default: 5, description: simulations per individual and generation}
       robots:
@@ -127,7 +127,9 @@ properties:
       pr_generations: {type: integer, minimum: 0, default: 500}
       model1_lr: {type: number, exclusiveMinimum: 0, default: 1.0e-3}
       model1_batch_size: {type: integer, minimum: 1, default: 256}
-      model1_max_samples: {type: integer, minimum: 1, default: 200000, description: Model 1 samples per pass}
+      pr_method: {enum: [exact, ga], default: exact, description: the hybrid's PageRank optimiser}
+      desired_generations: {type: integer, minimum: 0, default: 100, description: "generations of the hybrid's S_des GA (C)"}
+      model1_max_samples: {type: integer, minimum: 1, default: 50000, description: Model 1 samples per pass}
       threads: {type: integer, minimum: 1, default: 2}
   online:
     type: object

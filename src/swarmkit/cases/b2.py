@@ -29,4 +29,5 @@ CASE = CaseStudy(
     benchmark_robots=30,
     model1_hidden=30,
     model1_lr=1e-5,
+    evolution_generations=300,
 )

@@ -48,6 +48,7 @@ class CaseStudy:
         benchmark_robots: swarm size of the benchmark runs.
         model1_hidden: hidden-layer width of Model 1 (paper Table 1).
         model1_lr: Adam learning rate of Model 1 (paper Table 1).
+        evolution_generations: generations of the evolutions of Fig. 11 (paper: A and C 100, B1 and B2 300).
     """
 
     name: str
@@ -65,6 +66,7 @@ class CaseStudy:
     benchmark_robots: int = 30
     model1_hidden: int = 30
     model1_lr: float = 1e-5
+    evolution_generations: int = 100
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))

@@ -58,8 +58,10 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
     import json
 
     from swarmkit.data.io import atomic_path
+    from swarmkit.data.runs import load_runs
     from swarmkit.desired import desired_states, mean_distribution, observed_states
-    from swarmkit.model1 import MicroMacroModel, check_case, load_runs, read_sidecar
+    from swarmkit.model1 import MicroMacroModel, check_case
+    from swarmkit.model1_files import read_sidecar
 
     meta = read_sidecar(inputs.model)
     runs = load_runs(inputs.train)

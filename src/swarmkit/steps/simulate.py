@@ -70,7 +70,8 @@ class Outputs:
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | None = None) -> Path:
     """Simulate the dataset (or the shard) of ``settings`` into ``outputs.folder``."""
-    from swarmkit.dataset import parse_robots, parse_shard
+    from swarmkit.dataset import parse_shard
+    from swarmkit.sim.plan import parse_robots
 
     s = settings
     return simulate_dataset(
@@ -157,17 +158,10 @@ def simulate_dataset(
     """
     from swarmkit import seeding
     from swarmkit.cases import get_case
-    from swarmkit.dataset import (
-        BATCH_RUNS,
-        _ArenaSource,
-        _set_threads,
-        _validate,
-        plan_runs,
-        result_tables,
-        shard_range,
-    )
+    from swarmkit.dataset import _set_threads, _validate, plan_runs, result_tables, shard_range
     from swarmkit.errors import SwarmkitError
     from swarmkit.policy import read_policy
+    from swarmkit.sim.plan import BATCH_RUNS, ArenaSource
 
     study = get_case(case) if isinstance(case, str) else case
     duration = float(study.duration if duration is None else duration)
@@ -182,7 +176,7 @@ def simulate_dataset(
     policy_source = str(policy)
     fixed_policy = None if policy_source == "random" else read_policy(policy, study).matrix
     run_ids = shard_range(n_runs, *shard) if shard is not None else range(n_runs)
-    arenas = _ArenaSource(str(arena))
+    arenas = ArenaSource(str(arena))
     # Build (and so validate) the arena of the first run now, before any file is created.
     first = run_ids[0] if len(run_ids) else 0
     arenas.get(
