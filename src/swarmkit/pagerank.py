@@ -93,6 +93,39 @@ def _pagerank_kernel(G_in, tol, max_iter):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
+def mix_google(P, A, E, alpha, G):  # pragma: no cover - compiled
+    """Fill ``G`` (N x N) with the row-normalised ``diag(α) H_π + diag(1 − α) Ê`` of the policy ``P`` (N x M),
+    ``H_π = Σ_k diag(π_k) Â_k`` row-normalised when M > 1: the one definition of G used by the GA's fitness
+    and by the robots' online optimisation (:mod:`swarmkit.online.nelder_mead`)."""
+    n = G.shape[0]
+    m = P.shape[1]
+    for i in range(n):
+        for j in range(n):
+            G[i, j] = 0.0
+        for k in range(m):
+            w = P[i, k]
+            if w != 0.0:
+                for j in range(n):
+                    G[i, j] += w * A[k, i, j]
+        if m > 1:
+            s = 0.0
+            for j in range(n):
+                s += G[i, j]
+            if s > 0.0:
+                for j in range(n):
+                    G[i, j] = G[i, j] / s
+        a = alpha[i]
+        s = 0.0
+        for j in range(n):
+            g = a * G[i, j] + (1.0 - a) * E[i, j]
+            G[i, j] = g
+            s += g
+        if s > 0.0:
+            for j in range(n):
+                G[i, j] = G[i, j] / s
+
+
+@njit(cache=True)
 def _fpr_batch(X, n_actions, epsilon, obs, A, E, alpha, des, tol, max_iter):  # pragma: no cover - compiled
     """F_pr of every genome (row of ``X``, length N·M, row-major policy) on the observed sub-model.
 
@@ -127,31 +160,7 @@ def _fpr_batch(X, n_actions, epsilon, obs, A, E, alpha, des, tol, max_iter):  # 
                 for k in range(m):
                     v = X[q, base + k] / s if s > 0.0 else 1.0 / m
                     P[i, k] = (1.0 - m * epsilon) * v + epsilon
-        # H_pi, mixed into G, row-normalised
-        for i in range(n):
-            for j in range(n):
-                G[i, j] = 0.0
-            for k in range(m):
-                w = P[i, k]
-                if w != 0.0:
-                    for j in range(n):
-                        G[i, j] += w * A[k, i, j]
-            if m > 1:
-                s = 0.0
-                for j in range(n):
-                    s += G[i, j]
-                if s > 0.0:
-                    for j in range(n):
-                        G[i, j] = G[i, j] / s
-            a = alpha[i]
-            s = 0.0
-            for j in range(n):
-                g = a * G[i, j] + (1.0 - a) * E[i, j]
-                G[i, j] = g
-                s += g
-            if s > 0.0:
-                for j in range(n):
-                    G[i, j] = G[i, j] / s
+        mix_google(P, A, E, alpha, G)
         _power_iteration(G, tol, max_iter, pr, nxt)
         total = 0.0
         for j in range(n):

@@ -31,7 +31,7 @@ import math
 import numba as nb
 import numpy as np
 
-from swarmkit.pagerank import MAX_ITER, TOL, _power_iteration
+from swarmkit.pagerank import MAX_ITER, TOL, _power_iteration, mix_google
 
 #: Outcome codes of one task (``status`` of :func:`optimise_all`).
 KEPT_EMPTY = 0  # no action transition counted yet: the policy has no effect on the model; kept
@@ -63,30 +63,7 @@ def _decode(x, n, m, P):
 def _neg_fpr(x, n, m, A, E, alpha, des, P, G, pr, nxt, tol, max_iter):
     """-F_pr of the decoded ``x`` on the observed sub-model (as :func:`swarmkit.pagerank._fpr_batch`)."""
     _decode(x, n, m, P)
-    for i in range(n):
-        for j in range(n):
-            G[i, j] = 0.0
-        for k in range(m):
-            w = P[i, k]
-            if w != 0.0:
-                for j in range(n):
-                    G[i, j] += w * A[k, i, j]
-        if m > 1:
-            s = 0.0
-            for j in range(n):
-                s += G[i, j]
-            if s > 0.0:
-                for j in range(n):
-                    G[i, j] = G[i, j] / s
-        a = alpha[i]
-        s = 0.0
-        for j in range(n):
-            g = a * G[i, j] + (1.0 - a) * E[i, j]
-            G[i, j] = g
-            s += g
-        if s > 0.0:
-            for j in range(n):
-                G[i, j] = G[i, j] / s
+    mix_google(P, A, E, alpha, G)
     _power_iteration(G, tol, max_iter, pr, nxt)
     total = 0.0
     for j in range(n):
