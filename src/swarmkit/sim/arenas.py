@@ -206,7 +206,7 @@ SQUARE10 = square(10.0, "square10")
 
 
 # ------------------------------------------------------------------------------------------------------------
-# Random rooms-and-corridors arenas (original-simulator.md §7)
+# Random rooms-and-corridors arenas (docs/arenas.md, "Random rooms-and-corridors arenas")
 
 #: The SI_framework call of the original generator.
 GRID = 30  # tiles per side
@@ -408,7 +408,7 @@ def random_rooms_grid(rng: np.random.Generator) -> np.ndarray:
 
 
 def random_rooms(rng: np.random.Generator) -> Arena:
-    """A random rooms-and-corridors arena (original-simulator.md §7), drawn from ``rng``.
+    """A random rooms-and-corridors arena (the original's generator, docs/arenas.md), drawn from ``rng``.
 
     30 × 30 tiles of 2 m; 5 rooms of 5..20 tiles a side that may overlap; room k joined to room k+1, one
     random join and three spurs; walls around all floor; segments centred on the mean of the original's

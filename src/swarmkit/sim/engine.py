@@ -6,7 +6,8 @@ benchmarks, evolution with 500 runs per generation). One compiled call advances 
 in padded struct-of-arrays (:mod:`swarmkit.sim.kernels` documents the layout) so that callers can log, learn
 online or evolve between chunks (:meth:`Batch.advance`, :meth:`Batch.set_policy`).
 
-Faithful to ``original-simulator.md`` §1-§5, with DESIGN.md §2's fixes:
+Faithful to the original simulator as docs/design.md describes it ("The original simulator, and what we
+keep"), with its fixes (each a row of docs/fidelity.md):
 
 - synchronous (Jacobi) update of all robots instead of the original's one-thread-per-robot asynchrony;
 - case A's state is ``min(neighbours, 7)`` (the original aborted on 8+; :attr:`Batch.n_clamped` counts the

@@ -7,13 +7,13 @@ itself (controller, wall probes, kinematics, wall kill) is written out inside :f
 reference-counts the array arguments of non-trivial calls, which measured more expensive than the physics.
 :mod:`swarmkit.sim.engine` owns the arrays and calls :func:`advance_batch`.
 
-Semantics follow ``original-simulator.md`` §1-§5 with the fixes of DESIGN.md §2 (see the engine module's
-docstring for the list). The update is synchronous (Jacobi): every robot senses from the positions at the
-start of the step and decides from its own state; integrating robot i before robot j decides does not break
-this, since no controller reads another robot's state. The only shared resources inside a run are C's nest
-level and food items; nest changes of one step are summed and applied at its end, and a food item grabbed
-during a step is invisible to later robots of the same step (robot-index order decides a tie) and reappears
-at its new place at the end of the step.
+Semantics follow docs/design.md ("The original simulator, and what we keep"), with the fixes listed there (the
+engine module's docstring has the list). The update is synchronous (Jacobi): every robot senses from the
+positions at the start of the step and decides from its own state; integrating robot i before robot j decides
+does not break this, since no controller reads another robot's state. The only shared resources inside a run
+are C's nest level and food items; nest changes of one step are summed and applied at its end, and a food item
+grabbed during a step is invisible to later robots of the same step (robot-index order decides a tie) and
+reappears at its new place at the end of the step.
 
 Layout (one run): ``F[field, robot]`` float64 and ``I[field, robot]`` int64 with the row indices below,
 ``RS[field]`` run scalars, ``stats[field]`` run counters, ``counts[action, from, to]`` with the environment as
@@ -30,7 +30,7 @@ import numpy as np
 from swarmkit.sim._rng import categorical, normal, randint_inclusive, uniform
 from swarmkit.sim.geometry import hits_wall, in_free_space, segments_intersect
 
-# --- physical constants of the original (original-simulator.md §1) ------------------------------------
+# --- physical constants of the original (docs/design.md, "The original simulator") ------------------
 DT = 0.05  # s; 20 Hz
 VEL_GAIN = 2.0  # 1/s: a = 2 (u - v)
 LOOKAHEAD = 1.0  # s: agent-level wall kill tests old p -> p_new + v_new * 1 s
@@ -38,7 +38,7 @@ SENSE_RANGE = 1.8  # m, strict
 K_R = 1.0  # lattice repulsion gain
 K_A = 1e-4  # lattice attraction steepness
 EQ_DIST = 1.5  # m, lattice equilibrium distance
-# f_att(u) = 1 / (1 + exp(-K_A (u - W))); W puts g(EQ_DIST) = 0 (original-simulator.md §1.8)
+# f_att(u) = 1 / (1 + exp(-K_A (u - W))); W puts g(EQ_DIST) = 0 (docs/design.md, "Sensing")
 _W = math.log(abs(EQ_DIST / K_R - 1.0) / math.exp(-EQ_DIST * K_A)) / K_A
 _EXP_KAW = math.exp(K_A * _W)  # exp(-K_A (u - W)) = _EXP_KAW * exp(-K_A u)
 PARTICLE_CLIP = 1.0  # m/s per axis (box clip)
@@ -353,7 +353,7 @@ def seg_hits(px, py, qx, qy, walls, n_walls, gm, cptr, cidx):
 # --- decisions (one robot; called only at decision events) ----------------------------------------------
 @nb.njit(**_JIT)
 def decide_aggregation(i, s, clamped, F, I, params, counts, stats, rng, policy, rcounts):
-    """Case A's decision in state ``s`` (original-simulator.md §2 step 3): count the transition from the
+    """Case A's decision in state ``s`` (docs/design.md, "Controllers"): count the transition from the
     previous decision's state (action 0 if moving, else the environment; a first decision is not counted),
     then move (with probability policy[i, s, 0], the robot's own policy) or stop. ``rcounts`` (None: off)
     also counts the transition per robot, ``rcounts[i]``."""
@@ -883,7 +883,7 @@ def run_steps(
                 U[1, i] = uy
                 U[2, i] = dpsi
                 continue
-            # kinematics (original-simulator.md §1.3) and the 1 s look-ahead wall kill (§1.4.2)
+            # kinematics and the 1 s look-ahead wall kill (docs/design.md, "Time and motion", "Walls")
             vx = VX[i]
             vy = VY[i]
             ax = VEL_GAIN * (ux - vx)
