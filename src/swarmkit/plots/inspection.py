@@ -12,7 +12,8 @@
 
 Nodes sit on a circle in state order by default (the states of every case have a natural order: number of
 neighbours, sector occupancy, food-change bin), labels outside the circle; other networkx layouts are
-available (``layout=``).
+available (``layout=``). The nodes, edges, labels and legends that the graph pictures share are drawn by
+:mod:`swarmkit.plots._graph`.
 """
 
 from __future__ import annotations
@@ -21,26 +22,22 @@ import math
 import os
 import textwrap
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
-import matplotlib.colors as mcolors
 import networkx as nx
 import numpy as np
 import pandas as pd
 from matplotlib.lines import Line2D
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.inspection import BLIND_COLOUR, EDGE_COLOUR, FILL, STATIC_COLOUR
+from swarmkit.inspection import FILL, STATIC_COLOUR
 from swarmkit.plots import _common as c
+from swarmkit.plots import _graph as gd
 
 if TYPE_CHECKING:
     from swarmkit.inspection import Inspection
 
 LAYOUTS = ("circular", "shell", "spring", "kamada-kawai")
-KIND_NAMES = {"desired": "desired (S_des)", "transitional": "transitional", "unobserved": "no information"}
-#: Node area [pt²] of the state with the largest PageRank, and of a state with none.
-NODE_MAX = 2400.0
-NODE_MIN = 160.0
 
 
 # ---------------------------------------------------------------------- shared
@@ -84,267 +81,6 @@ def layout_positions(graph: nx.MultiDiGraph, layout: str = "circular") -> dict[i
     if layout == "kamada-kawai":
         return nx.kamada_kawai_layout(simple.to_undirected())
     raise SwarmkitError(f"unknown graph layout {layout!r}; expected one of {', '.join(LAYOUTS)}")
-
-
-def _node_max(n: int) -> float:
-    """Largest node area [pt²] for ``n`` nodes on the circle: neighbours never overlap (0.9 of their gap)."""
-    side = _graph_figsize(n)[1]
-    pts_per_unit = side * 72 * 0.85 / 3.24  # the axes spans the unit circle plus the label margin
-    gap = 2 * math.sin(math.pi / max(n, 2)) * pts_per_unit
-    return min(NODE_MAX, (0.9 * gap) ** 2)
-
-
-def _node_sizes(insp: Inspection, nodes: list[int]) -> np.ndarray:
-    pr = np.array([insp.graph.nodes[s]["pagerank"] for s in nodes])
-    top = pr.max() if pr.size and pr.max() > 0 else 1.0
-    big = _node_max(len(nodes))
-    return NODE_MIN + (big - NODE_MIN) * pr / top
-
-
-def _graph_figsize(n: int) -> tuple[float, float]:
-    side = 7.0 if n <= 8 else (8.5 if n <= 16 else 10.0)
-    return (side + 4.2, side)
-
-
-def _draw_nodes(ax: Any, insp: Inspection, pos: dict[int, np.ndarray], *, faded: bool = False) -> np.ndarray:
-    g = insp.graph
-    nodes = sorted(g.nodes)
-    sizes = _node_sizes(insp, nodes)
-    alpha = 0.35 if faded else 1.0
-    for marker, pick in (("o", lambda s: not g.nodes[s]["static"]), ("8", lambda s: g.nodes[s]["static"])):
-        idx = [k for k, s in enumerate(nodes) if pick(s)]
-        if not idx:
-            continue
-        xy = np.array([pos[nodes[k]] for k in idx])
-        fills = [mcolors.to_rgba(FILL[g.nodes[nodes[k]]["kind"]], alpha) for k in idx]
-        edges = [
-            STATIC_COLOUR
-            if marker == "8"
-            else ("#7F7F7F" if g.nodes[nodes[k]]["kind"] == "unobserved" else "black")
-            for k in idx
-        ]
-        ax.scatter(
-            xy[:, 0],
-            xy[:, 1],
-            s=sizes[idx],
-            c=fills,
-            marker=marker,
-            edgecolors=edges,
-            linewidths=2.6 if marker == "8" else 0.9,
-            zorder=3,
-        )
-    blind = [k for k, s in enumerate(nodes) if g.nodes[s]["blind_spot"]]
-    if blind:
-        xy = np.array([pos[nodes[k]] for k in blind])
-        ax.scatter(
-            xy[:, 0],
-            xy[:, 1],
-            s=sizes[blind] * 1.9 + 250,
-            facecolors="none",
-            edgecolors=BLIND_COLOUR,
-            linewidths=2.4,
-            zorder=2.9,
-        )
-    for s in nodes:
-        ax.text(*pos[s], str(s), ha="center", va="center", fontsize=9, zorder=4, fontweight="bold")
-    return sizes
-
-
-def _draw_labels(
-    ax: Any,
-    insp: Inspection,
-    pos: dict[int, np.ndarray],
-    circular: bool,
-    sizes: np.ndarray,
-    extra: dict[int, float] | None = None,
-) -> None:
-    """State labels just outside each node (and its rings): radially for the circle (along the radius when
-    there are more than 16 states, so that neighbours' labels cannot collide), below the node otherwise."""
-    g = insp.graph
-    radial = circular and len(sizes) > 16
-    for k, s in enumerate(sorted(g.nodes)):
-        x, y = pos[s]
-        label = _label(insp, s)
-        ring = math.sqrt(sizes[k] * 1.9 + 250) if g.nodes[s]["blind_spot"] else math.sqrt(sizes[k])
-        gap = max(ring, (extra or {}).get(s, 0.0)) / 2 + 5
-        if circular:
-            r = math.hypot(x, y) or 1.0
-            ux, uy = x / r, y / r
-        else:
-            ux, uy = 0.0, -1.0
-        if radial:
-            angle = math.degrees(math.atan2(uy, ux))
-            left = ux < -1e-9
-            ax.annotate(
-                label,
-                (x, y),
-                xytext=(gap * ux, gap * uy),
-                textcoords="offset points",
-                ha="right" if left else "left",
-                va="center",
-                rotation=angle + 180 if left else angle,
-                rotation_mode="anchor",
-                fontsize=9,
-                zorder=4,
-            )
-            continue
-        ha = "left" if ux > 0.15 else ("right" if ux < -0.15 else "center")
-        va = "bottom" if uy > 0.15 else ("top" if uy < -0.15 else "center")
-        ax.annotate(
-            label,
-            (x, y),
-            xytext=(gap * ux, gap * uy),
-            textcoords="offset points",
-            ha=ha,
-            va=va,
-            fontsize=9,
-            zorder=4,
-        )
-
-
-def _self_probability(insp: Inspection, s: int) -> float:
-    """Probability (in the graph, so above the threshold) that a step of the walk stays in ``s``."""
-    g = insp.graph
-    return sum(d["probability"] for _, v, d in g.out_edges(s, data=True) if v == s)
-
-
-def _label(insp: Inspection, s: int) -> str:
-    """A state's label, with "↺ p" when the walk stays in the state with probability p above the threshold
-    (self-transitions are not drawn as edges)."""
-    stay = _self_probability(insp, s)
-    label = insp.graph.nodes[s]["label"]
-    return f"{label}  ↺{stay:.2f}" if stay > 0 else label
-
-
-def _edges(g: nx.MultiDiGraph, driver: str) -> list[tuple[int, int, float]]:
-    return sorted(
-        (u, v, d["probability"]) for u, v, d in g.edges(data=True) if d["driver"] == driver and u != v
-    )
-
-
-def _draw_edges(
-    ax: Any, insp: Inspection, pos: dict[int, np.ndarray], sizes: np.ndarray, *, faded: bool = False
-) -> None:
-    g = insp.graph
-    nodes = sorted(g.nodes)
-    for driver, rad, style in (("environment", 0.28, "dashed"), ("policy", 0.12, "solid")):
-        edges = _edges(g, driver)
-        if not edges:
-            continue
-        d = nx.DiGraph()
-        d.add_nodes_from(nodes)
-        d.add_edges_from((u, v) for u, v, _ in edges)
-        colour = "#BBBBBB" if faded else EDGE_COLOUR[driver]
-        nx.draw_networkx_edges(
-            d,
-            pos,
-            ax=ax,
-            edgelist=[(u, v) for u, v, _ in edges],
-            nodelist=nodes,
-            node_size=list(sizes),
-            width=[0.6 + 4.0 * p for _, _, p in edges] if not faded else 0.8,
-            edge_color=colour,
-            style="solid" if faded else style,
-            alpha=(0.9 if len(edges) <= 60 else 0.6) if not faded else 0.6,
-            arrows=True,
-            arrowstyle="-|>",
-            arrowsize=11,
-            connectionstyle=f"arc3,rad={rad}",
-            min_source_margin=2,
-            min_target_margin=4,
-        )
-
-
-def _marker(label: str, *, size: float, face: str, edge: str, width: float = 1.0, shape: str = "o") -> Any:
-    """A legend entry that is a node marker (filled disc, ring or octagon)."""
-    return Line2D(
-        [],
-        [],
-        marker=shape,
-        linestyle="",
-        markersize=size,
-        markerfacecolor=face,
-        markeredgecolor=edge,
-        markeredgewidth=width,
-        label=label,
-    )
-
-
-def _node_legend(insp: Inspection) -> list[Any]:
-    kinds = [
-        k
-        for k in ("desired", "transitional", "unobserved")
-        if any(d["kind"] == k for _, d in insp.graph.nodes(data=True))
-    ]
-    handles = [
-        _marker(KIND_NAMES[k], size=11, face=FILL[k], edge="black" if k != "unobserved" else "#7F7F7F")
-        for k in kinds
-    ]
-    handles.append(
-        _marker(
-            "static (empty row of H)" + ("" if insp.static else " (none)"),
-            size=11,
-            face="white",
-            edge=STATIC_COLOUR,
-            width=2.4,
-            shape="8",
-        )
-    )
-    handles.append(
-        _marker(
-            "blind spot" + ("" if insp.blind_spots else " (none)"),
-            size=15,
-            face="none",
-            edge=BLIND_COLOUR,
-            width=2.2,
-        )
-    )
-    return handles
-
-
-def _edge_legend(insp: Inspection, *, faded: bool = False) -> list[Any]:
-    if faded:
-        return [
-            Line2D([], [], color="#BBBBBB", linewidth=1.0, label=f"transition of G (p > {insp.threshold:g})")
-        ]
-    none = {d: "" if _edges(insp.graph, d) else " (none)" for d in ("policy", "environment")}
-    return [
-        Line2D(
-            [], [], color=EDGE_COLOUR["policy"], linewidth=2.5, label="policy-driven: α·H" + none["policy"]
-        ),
-        Line2D(
-            [],
-            [],
-            color=EDGE_COLOUR["environment"],
-            linewidth=2.5,
-            linestyle="--",
-            label="environment-driven: (1−α)·E" + none["environment"],
-        ),
-    ]
-
-
-def _frame(ax: Any, pos: dict[int, np.ndarray], circular: bool, insp: Inspection) -> None:
-    xy = np.array(list(pos.values()))
-    pad = 0.62 if circular else 0.25
-    n = len(pos)
-    if circular and n > 16:  # radial labels: room for the longest one (about 5.4 pt per character at 9 pt)
-        pts_per_unit = _graph_figsize(n)[1] * 72 * 0.85 / 3.24
-        longest = max(len(_label(insp, s)) for s in pos)
-        pad = max(pad, 0.12 + (longest * 5.4 + 20) / pts_per_unit)
-    ax.set_xlim(xy[:, 0].min() - pad, xy[:, 0].max() + pad)
-    ax.set_ylim(xy[:, 1].min() - pad, xy[:, 1].max() + pad)
-    ax.set_aspect("equal")
-    ax.axis("off")
-
-
-def _split_figure(n: int) -> tuple[Any, Any, Any]:
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=_graph_figsize(n), dpi=c.DPI, layout="constrained")
-    w, h = _graph_figsize(n)
-    ax, side = fig.subplots(1, 2, width_ratios=[h, w - h])
-    side.axis("off")
-    return fig, ax, side
 
 
 # ---------------------------------------------------------------------- heat map
@@ -421,14 +157,14 @@ def plot_transition_graph(
     circular = _is_circular(pos)
     n = insp.graph.number_of_nodes()
     with c.style():
-        fig, ax, side = _split_figure(n)
-        sizes = _draw_nodes(ax, insp, pos)
-        _draw_edges(ax, insp, pos, sizes)
-        _draw_labels(ax, insp, pos, circular, sizes)
-        _frame(ax, pos, circular, insp)
+        fig, ax, side = gd.split_figure(n)
+        sizes = gd.draw_nodes(ax, insp, pos)
+        gd.draw_edges(ax, insp, pos, sizes)
+        gd.draw_labels(ax, insp, pos, circular, sizes)
+        gd.frame(ax, pos, circular, insp)
         top = int(np.argmax(insp.pagerank))
         leg = side.legend(
-            handles=_node_legend(insp) + _edge_legend(insp),
+            handles=gd.node_legend(insp) + gd.edge_legend(insp),
             loc="upper left",
             title=(
                 "Node: local state, area ∝ PageRank of G\n"
@@ -491,11 +227,11 @@ def plot_counterexamples(
         }
     )
     with c.style():
-        fig, ax, side = _split_figure(n)
+        fig, ax, side = gd.split_figure(n)
         nodes = sorted(insp.graph.nodes)
-        sizes = _node_sizes(insp, nodes)
-        _draw_edges(ax, insp, pos, sizes, faded=True)
-        sizes = _draw_nodes(ax, insp, pos)
+        sizes = gd.node_sizes(insp, nodes)
+        gd.draw_edges(ax, insp, pos, sizes, faded=True)
+        sizes = gd.draw_nodes(ax, insp, pos)
         ring = {s: sizes[nodes.index(s)] for s in nodes}
         if targets:
             xy = np.array([pos[s] for s in targets])
@@ -542,16 +278,16 @@ def plot_counterexamples(
                 min_target_margin=6,
             )
         rings = {s: math.sqrt(ring[s] * 1.5 + 450) for s in {*sources, *targets}}
-        _draw_labels(ax, insp, pos, circular, sizes, rings)
-        _frame(ax, pos, circular, insp)
+        gd.draw_labels(ax, insp, pos, circular, sizes, rings)
+        gd.frame(ax, pos, circular, insp)
         handles = []
         if sources:
             handles.append(
-                _marker("source of a counterexample", size=17, face="none", edge=STATIC_COLOUR, width=3)
+                gd.marker("source of a counterexample", size=17, face="none", edge=STATIC_COLOUR, width=3)
             )
         if targets:
             handles.append(
-                _marker("cannot be reached from a source", size=17, face="none", edge="black", width=1.5)
+                gd.marker("cannot be reached from a source", size=17, face="none", edge="black", width=1.5)
             )
         if drawn:
             handles.append(
@@ -564,7 +300,7 @@ def plot_counterexamples(
                     label="missing path (no path in G^H)",
                 )
             )
-        handles += _edge_legend(insp, faded=True) + _node_legend(insp)
+        handles += gd.edge_legend(insp, faded=True) + gd.node_legend(insp)
         title = (
             "Table 2 on the graph"
             if failing
