@@ -282,7 +282,8 @@ def test_figure_with_reference_lines(tmp_path):
 def test_reproduction_report_judges_the_online_claims(tmp_path):
     import pandas as pd
 
-    from swarmkit.reproduction import build_rows, collect
+    from swarmkit.reproduction import build_rows
+    from swarmkit.reproduction_files import collect
     from swarmkit.steps.online import write_table
 
     t = np.arange(1, 401) * 0.5

@@ -11,7 +11,8 @@ import pytest
 
 from swarmkit import reproduction as rep
 from swarmkit.errors import SwarmkitError
-from swarmkit.reproduction import CaseResults, Sample, build_rows, collect, render
+from swarmkit.reproduction import CaseResults, Sample, build_rows, render
+from swarmkit.reproduction_files import collect
 from swarmkit.steps.benchmark import write_benchmark
 
 

@@ -53,7 +53,8 @@ def write_report(
     import json
 
     from swarmkit.model2 import atomic_write_text
-    from swarmkit.reproduction import build_rows, collect, render
+    from swarmkit.reproduction import build_rows, render
+    from swarmkit.reproduction_files import collect
 
     rows = build_rows(collect(results_dir, cases))
     text = render(rows, header=header)
