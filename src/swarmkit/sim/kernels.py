@@ -384,7 +384,7 @@ def decide_aggregation(i, s, clamped, F, I, params, counts, stats, rng, policy, 
 
 @nb.njit(**_JIT)
 def decide_pfsm(i, s, F, I, params, yaw, counts, stats, rng, policy, rcounts):
-    """B1/B2's decision in state ``s`` (§3 step 3): count the transition under the action in force (the
+    """B1/B2's decision in state ``s`` (docs/design.md): count the transition under the action in force (the
     environment if not moving; a first decision is not counted), then draw a new action from row s of the
     robot's own policy ``policy[i]``. ``rcounts`` (None: off) also counts it per robot, ``rcounts[i]``."""
     na = policy.shape[2]
@@ -405,10 +405,10 @@ def decide_pfsm(i, s, F, I, params, yaw, counts, stats, rng, policy, rcounts):
 
 @nb.njit(**_JIT)
 def decide_forage(i, nest0, F, I, params, counts, stats, rng, policy, rcounts):
-    """C's decision at the nest (§5 step 2): bin the nest's change since the robot's last decision, count
+    """C's decision at the nest (docs/design.md): bin the nest's change since the robot's last decision, count
     the transition (action 0 if the previous decision was explore, else the environment; a first decision is
-    not counted), remember the nest level and draw explore ~ Bernoulli(policy[i, s, 0]). ``rcounts``
-    (None: off) also counts it per robot."""
+    not counted), remember the nest level and draw explore ~ Bernoulli(policy[i, s, 0]). ``rcounts`` (None:
+    off) also counts it per robot."""
     ns = policy.shape[1]
     na = policy.shape[2]
     I[I_CHOOSE, i] = 1
