@@ -11,7 +11,9 @@ from hypothesis import strategies as st
 
 from swarmkit.errors import SwarmkitError
 from swarmkit.sim import arenas as A
-from swarmkit.sim.arenas import GRID, ROOM_MAX, ROOM_MIN, TILE, Arena
+from swarmkit.sim import rooms as R
+from swarmkit.sim.arenas import Arena
+from swarmkit.sim.rooms import GRID, ROOM_MAX, ROOM_MIN, TILE
 
 SEEDS = st.integers(min_value=0, max_value=2**32 - 1)
 
@@ -21,7 +23,7 @@ SEEDS = st.integers(min_value=0, max_value=2**32 - 1)
 
 def _truth(grid: np.ndarray, pts: np.ndarray) -> np.ndarray:
     """Ground truth from the tile grid: whether each point lies in a lattice cell with a floor corner."""
-    x0, y0 = A.tile_to_agent(0, 0, grid)  # agent x = -(row - mrow) * TILE, y = (col - mcol) * TILE
+    x0, y0 = R.tile_to_agent(0, 0, grid)  # agent x = -(row - mrow) * TILE, y = (col - mcol) * TILE
     rows = -(pts[:, 0] - x0) / TILE
     cols = (pts[:, 1] - y0) / TILE
     f = grid == 1
@@ -146,7 +148,7 @@ def test_sample_points_on_degenerate_arena_stops_with_clear_error() -> None:
 
 def test_layout_follows_the_generator_parameters_and_stays_on_the_grid() -> None:
     for seed in range(200):
-        rooms, corridors = A._layout(np.random.default_rng(seed))
+        rooms, corridors = R._layout(np.random.default_rng(seed))
         assert len(rooms) == 5 and len(corridors) == 4 + 1 + 3
         for x, y, w, h in rooms:
             assert ROOM_MIN <= w <= ROOM_MAX and ROOM_MIN <= h <= ROOM_MAX
@@ -175,7 +177,7 @@ def test_layout_follows_the_generator_parameters_and_stays_on_the_grid() -> None
 @given(seed=SEEDS)
 def test_random_rooms_is_a_closed_usable_arena(seed: int) -> None:
     arena = A.random_rooms(np.random.default_rng(seed))
-    grid = A.random_rooms_grid(np.random.default_rng(seed))
+    grid = R.random_rooms_grid(np.random.default_rng(seed))
     assert arena.name == "random"
     assert arena.walls.dtype == np.float64 and arena.walls.flags.c_contiguous and arena.n_walls >= 4
     # Deterministic per seed.
