@@ -14,8 +14,9 @@ from swarmkit.seeding import run_seed, run_streams
 from swarmkit.sim import _rng
 from swarmkit.sim import kernels as K
 from swarmkit.sim.arenas import square
-from swarmkit.sim.engine import Batch, BatchResult, RunSpec, simulate, wall_grid
+from swarmkit.sim.engine import Batch, BatchResult, RunSpec, simulate
 from swarmkit.sim.geometry import hits_wall
+from swarmkit.sim.wallgrid import wall_grid
 
 SQ20 = square(20.0, "square20")
 SQ10 = square(10.0, "square10")

@@ -318,7 +318,7 @@ def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
 def cell_range(px, py, gm, cptr):
     """(start, end) of the wall list of the grid cell holding p, or (-1, -1) when p is outside the grid.
 
-    The list holds every wall within WALL_CHECK_RADIUS of any point of the cell (see engine.wall_grid).
+    The list holds every wall within WALL_CHECK_RADIUS of any point of the cell (see wallgrid.wall_grid).
     """
     fx = (px - gm[G_X0]) * gm[G_INVH]
     fy = (py - gm[G_Y0]) * gm[G_INVH]
