@@ -89,8 +89,9 @@ def test_workflow_figure_list_is_the_registrys(tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stderr
     out = res.stdout + res.stderr
+    online = yaml.safe_load((ROOT / "config/test.yaml").read_text())["online"]["cases"]
     for case in CASES:
-        want = {spec.stem for spec in expected_for(case) if spec.name not in NOT_DRAWN}
+        want = {spec.stem for spec in expected_for(case) if spec.name != "online" or case in online}
         got = set(re.findall(rf"results/{case}/figures/(fig\d+_[a-z_]+?)\.pdf", out))
         assert got == want, (case, got ^ want)
 

@@ -62,4 +62,3 @@ def engine_state(seq: np.random.SeedSequence) -> np.ndarray:
     if not state.any():
         state[0] = np.uint64(0x9E3779B97F4A7C15)
     return state
-
