@@ -1,4 +1,4 @@
-# S_des (swarmkit.steps.desired): the set of observed local states that maximises Model 1 (paper Sec. 4.1).
+# S_des (swarmkit.steps.desired): the set of observed local states that maximises Model 1 (paper Sec. 3.1).
 
 
 rule desired_states:

@@ -1,4 +1,4 @@
-# PageRank policy optimisation (swarmkit.steps.optimize, paper Sec. 4.3): the configured method with the
+# PageRank policy optimisation (swarmkit.steps.optimize, paper Sec. 3.3): the configured method with the
 # blind spots pinned, and the paper's method (the GA, nothing pinned) for Figs. 7-8.
 
 

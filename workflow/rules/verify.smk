@@ -1,4 +1,4 @@
-# Verification (swarmkit.steps.verify, paper Sec. 4.4): Table 2 and the PageRank analysis of Figs. 9-10.
+# Verification (swarmkit.steps.verify, paper Sec. 3.4): Table 2 and the PageRank analysis of Figs. 9-10.
 
 
 rule verify_policy:

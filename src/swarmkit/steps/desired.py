@@ -1,4 +1,4 @@
-"""The ``desired-states`` step (paper Sec. 4.1): S_des, the set of observed local states that Model 1 rates
+"""The ``desired-states`` step (paper Sec. 3.1): S_des, the set of observed local states that Model 1 rates
 best, from a saved Model 1 and its training dataset (docs/optimisation.md)."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The ``model2`` step (paper Sec. 4.2): a dataset's transition counts -> Model 2, its Fig. 6 convergence
+"""The ``model2`` step (paper Sec. 3.2): a dataset's transition counts -> Model 2, its Fig. 6 convergence
 table and the per-state action evidence (blind spots, docs/optimisation.md).
 
 Everything is computed before anything is written; each output is written atomically.

@@ -1,4 +1,4 @@
-"""The ``optimize`` step (paper Sec. 4.3): Model 2 + S_des -> the policy that maximises the PageRank fitness
+"""The ``optimize`` step (paper Sec. 3.3): Model 2 + S_des -> the policy that maximises the PageRank fitness
 F_pr, with the blind-spot states pinned to the training policy (docs/optimisation.md).
 
 Two rules of the workflow call it: ``optimize_policy`` (the configured method, blind spots pinned) and

@@ -1,4 +1,4 @@
-"""The ``verify`` step (paper Sec. 4.4, Table 2): a policy on Model 2 -> static states, Propositions 1-2 and
+"""The ``verify`` step (paper Sec. 3.4, Table 2): a policy on Model 2 -> static states, Propositions 1-2 and
 the deadlock analysis (Markdown and JSON), and the PageRank analysis of Figs. 9-10."""
 
 from __future__ import annotations
