@@ -41,8 +41,8 @@ desired:
   method: auto
   # How a candidate set B is put to Model 1 (docs/optimisation.md). "mixture": each state of B gets 1/n of
   # the robots, the rest stay spread as in training; it scores the sum of each state's effect relative to the
-  # average state, which the data identify. It gives the paper's S_des for A ({1..5}), B1 and B2 ({1..15})
-  # and no big-loss state for C. "binary": the raw 0/1 vector, as the original (its zero point is not
+  # average state, which the data identify. It gives the paper's S_des for A ({1..5}) and B2 ({1..14}), B1
+  # {1..15}; C's depends on Model 1's seed and can hold big-loss states (docs/optimisation.md §4). "binary": the raw 0/1 vector, as the original (its zero point is not
   # identified: C's S_des then holds state 1, a big loss). "fractions": B / sum(B); its maximum is the single
   # best state (docs/fidelity.md, M8).
   query: mixture
