@@ -151,6 +151,8 @@ def test_collect_reads_a_results_folder(tmp_path):
         }
     )
     write_benchmark(d / "benchmark" / "pr.parquet", table)
+    # the same series under the pymunk engine (sim-to-sim) must not stand in for the numba benchmark
+    write_benchmark(d / "benchmark" / "pymunk_pr.parquet", table.assign(fitness=table["fitness"] * 10))
     got = collect(tmp_path, ["B1"])["B1"]
     assert got.correlations["VS1"] == Sample(0.9, 0.1, 10)
     assert got.desired == (1, 2) and got.blind_spots == (0,)

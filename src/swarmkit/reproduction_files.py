@@ -57,6 +57,8 @@ def _collect_case(d: Path) -> CaseResults:
     from swarmkit.steps.benchmark import read_benchmark
 
     for path in sorted((d / "benchmark").glob("*.parquet")) if (d / "benchmark").is_dir() else []:
+        if path.name.startswith("pymunk_"):
+            continue  # the same series under the pymunk engine: read through sim2sim.csv, not as Figs. 7-8
         table = read_benchmark(path)
         if table.empty:
             continue
