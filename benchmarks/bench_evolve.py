@@ -57,6 +57,9 @@ def generation_times(case_name: str, variant: str, generations: int, threads: in
     t0 = time.perf_counter()
     start(state, sim)
     init_wall = time.perf_counter() - t0
+    # one unmeasured generation: the hybrid's PageRank/MDP optimisers compile on their first call, which
+    # would otherwise be charged to whichever case is measured first (both variants skip it, alike)
+    step(state, sim)
     steps0 = 0
     if state.models is not None:
         state.models.seconds = dict.fromkeys(state.models.seconds, 0.0)
