@@ -13,10 +13,9 @@ Runs are simulated a batch at a time (memory stays bounded) and streamed into th
 
 from __future__ import annotations
 
-import contextlib
 import math
 import re
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -185,24 +184,6 @@ def result_tables(
         "log": conform("log", log),
         "transitions": conform("transitions", transitions),
     }
-
-
-def _set_threads(threads: int | None) -> contextlib.AbstractContextManager[None]:
-    """Limit numba's worker threads for the engine's prange loops (restored afterwards)."""
-    if threads is None:
-        return contextlib.nullcontext()
-    import numba
-
-    @contextlib.contextmanager
-    def limit() -> Iterator[None]:
-        before = numba.get_num_threads()
-        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
-        try:
-            yield
-        finally:
-            numba.set_num_threads(before)
-
-    return limit()
 
 
 __all__ = [

@@ -7,6 +7,7 @@ import argparse
 from swarmkit.cases import get_case
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
+from swarmkit.sim.threads import set_threads  # noqa: F401  (the commands' --threads)
 
 
 def add_case_arguments(parser: argparse.ArgumentParser, *, positional: bool = True) -> None:
@@ -41,14 +42,3 @@ def resolve_case(args: argparse.Namespace) -> CaseStudy:
 
 def add_threads_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--threads", type=int, default=None, help="simulation threads (default: all cores)")
-
-
-def set_threads(n: int | None) -> None:
-    """Limit numba's worker threads (the engine parallelises over runs)."""
-    if n is None:
-        return
-    if n < 1:
-        raise SwarmkitError(f"--threads must be >= 1, got {n}")
-    import numba
-
-    numba.set_num_threads(min(n, numba.config.NUMBA_NUM_THREADS))

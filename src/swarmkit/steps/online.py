@@ -83,13 +83,9 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
     from swarmkit.pagerank import read_desired
     from swarmkit.seeding import rng, step_seed
     from swarmkit.sim.arenas import make_arena
+    from swarmkit.sim.threads import set_threads
 
-    if settings.threads is not None:
-        import numba
-
-        if settings.threads < 1:
-            raise SwarmkitError(f"--threads must be >= 1, got {settings.threads}")
-        numba.set_num_threads(min(settings.threads, numba.config.NUMBA_NUM_THREADS))
+    set_threads(settings.threads)
     des = read_desired(desired, case.name)
     arena = make_arena(settings.arena, rng(step_seed(settings.seed, case.name, "online-arena")))
     result = run_online(

@@ -158,10 +158,11 @@ def simulate_dataset(
     """
     from swarmkit import seeding
     from swarmkit.cases import get_case
-    from swarmkit.dataset import _set_threads, _validate, plan_runs, result_tables, shard_range
+    from swarmkit.dataset import _validate, plan_runs, result_tables, shard_range
     from swarmkit.errors import SwarmkitError
     from swarmkit.policy import read_policy
     from swarmkit.sim.plan import BATCH_RUNS, ArenaSource
+    from swarmkit.sim.threads import limit_threads
 
     study = get_case(case) if isinstance(case, str) else case
     duration = float(study.duration if duration is None else duration)
@@ -205,7 +206,7 @@ def simulate_dataset(
     from swarmkit.sim import simulate
 
     with (
-        _set_threads(threads if engine == "numba" else None),
+        limit_threads(threads if engine == "numba" else None),
         _dataset_writers(out_dir, config, shard) as writers,
         tqdm(
             total=len(run_ids),
