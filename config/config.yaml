@@ -42,10 +42,16 @@ desired:
   # How a candidate set B is put to Model 1 (docs/optimisation.md). "mixture": each state of B gets 1/n of
   # the robots, the rest stay spread as in training; it scores the sum of each state's effect relative to the
   # average state, which the data identify. It gives the paper's S_des for A ({1..5}) and B2 ({1..14}), B1
-  # {1..15}; C's depends on Model 1's seed and can hold big-loss states (docs/optimisation.md §4). "binary": the raw 0/1 vector, as the original (its zero point is not
-  # identified: C's S_des then holds state 1, a big loss). "fractions": B / sum(B); its maximum is the single
+  # {1..15}; C's, from one network, depends on Model 1's seed (see the confidence rule below). "binary": the
+  # raw 0/1 vector, as the original (its zero point is not identified: C's S_des then holds state 1, a big loss). "fractions": B / sum(B); its maximum is the single
   # best state (docs/fidelity.md, M8).
   query: mixture
+  # The confidence rule (docs/optimisation.md §4): Model 1 and members - 1 more networks of its recipe and other
+  # seeds each estimate every state's effect; a state may enter S_des only when its effect is positive with
+  # one-sided confidence `confidence` over the networks (t bound), and the search runs on their mean. With
+  # one network, C's S_des changed with the training seed and held big-loss states; 1 = Model 1 alone.
+  members: 15
+  confidence: 0.99
 
 # PageRank policy optimisation (docs/optimisation.md). The "PR-based (paper's method)" series of Figs. 7-8 is
 # always the GA without pinning, so the difference stays visible.

@@ -20,6 +20,8 @@ model1:
 desired:
   method: auto
   query: mixture
+  members: 3        # the confidence rule runs (train_model1_members); the tiny runs' networks learn little,
+  confidence: 0.5   # so the level only asks that the networks' mean effect be positive
 optimize:
   population: 8
   generations: 10

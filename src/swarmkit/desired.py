@@ -71,6 +71,8 @@ class DesiredStates:
         n_evaluated: number of distinct sets whose prediction was computed.
         seed: the GA's seed (recorded for the exhaustive search too, which does not use it).
         ga_settings: the GA's settings (empty for the exhaustive search).
+        confidence: for an ensemble (:mod:`swarmkit.desired_ensemble`): the members' seeds, the level, each
+            state's effect per member and its t statistic, and the confident states (empty for one network).
     """
 
     case: str | None
@@ -85,6 +87,7 @@ class DesiredStates:
     n_evaluated: int
     seed: int
     ga_settings: dict[str, float | int] = field(default_factory=dict)
+    confidence: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict; ``case`` and ``desired`` are the keys the policy optimiser reads."""
@@ -101,6 +104,7 @@ class DesiredStates:
             "n_evaluated": self.n_evaluated,
             "seed": self.seed,
             "ga_settings": dict(self.ga_settings),
+            **({"confidence": dict(self.confidence)} if self.confidence else {}),
         }
 
     def to_json(self) -> str:

@@ -70,6 +70,32 @@ class MLP(nn.Module):
                     g = torch.mm(g, lin.weight).mul_(acts[k] > 0)
 
 
+def stacked_mse_grad_(
+    weights: list[torch.Tensor], biases: list[torch.Tensor], x: torch.Tensor, y: torch.Tensor
+) -> None:
+    """:meth:`MLP.mse_grad_` for K networks of one architecture at once, their layers stacked on a leading
+    member axis: ``weights[l]`` (K, out, in), ``biases[l]`` (K, out), ``x`` (K, B, N), ``y`` (K, B).
+
+    Why: an ensemble of tiny networks (:mod:`swarmkit.model1_ensemble`) spends most of each Adam step in
+    fixed per-call overhead, and one batched product (``torch.bmm``) per layer trains K of them for little
+    more than the price of one. Kept beside :meth:`MLP.mse_grad_` so the two gradients stay one recipe (the
+    tests compare both with autograd). Untied layers only.
+    """
+    with torch.no_grad():
+        acts = [x]
+        h = x
+        for w, b in zip(weights[:-1], biases[:-1], strict=True):
+            h = torch.baddbmm(b.unsqueeze(1), h, w.transpose(1, 2)).clamp_(min=0.0)
+            acts.append(h)
+        out = torch.baddbmm(biases[-1].unsqueeze(1), h, weights[-1].transpose(1, 2))  # (K, B, 1)
+        g = (out.squeeze(2) - y).mul_(2.0 / x.shape[1]).unsqueeze(2)  # dL/d(out) per member
+        for k in range(len(weights) - 1, -1, -1):
+            weights[k].grad = torch.bmm(g.transpose(1, 2), acts[k])
+            biases[k].grad = g.sum(1)
+            if k > 0:
+                g = torch.bmm(g, weights[k]).mul_(acts[k] > 0)
+
+
 @contextlib.contextmanager
 def torch_settings(threads: int, deterministic: bool = True) -> Iterator[None]:
     """Set torch's thread count and deterministic mode for a block, then restore the caller's settings."""
@@ -96,4 +122,4 @@ def adam_kwargs() -> dict[str, Any]:
     return {"fused": True}
 
 
-__all__ = ["MLP", "adam_kwargs", "torch_settings"]
+__all__ = ["MLP", "adam_kwargs", "stacked_mse_grad_", "torch_settings"]

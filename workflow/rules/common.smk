@@ -109,6 +109,15 @@ def dataset_tables(case, dataset):
     return [f"{dataset_dir(case, dataset)}/{t}.parquet" for t in TABLES]
 
 
+#: Networks of the S_des confidence rule, Model 1 included (1: Model 1 alone; docs/optimisation.md §4).
+DESIRED_MEMBERS = int(lookup(dpath="desired/members", within=config))
+
+
+def member_files(case):
+    """Model 1's extra networks 1..K-1 of the S_des confidence rule (none when desired.members is 1)."""
+    return [f"{RESULTS}/{case}/model1/members/member{k}.pt" for k in range(1, DESIRED_MEMBERS)]
+
+
 def cross_case(case):
     other = CROSS_PAIRS.get(case)
     return other if other in CASES else None

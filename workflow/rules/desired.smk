@@ -2,9 +2,11 @@
 
 
 rule desired_states:
-    """S_des: the set of observed local states that maximises Model 1."""
+    """S_des: the set of observed local states that maximises Model 1, among those whose effect Model 1 and
+    its ensemble members agree is positive (desired.members > 1; docs/optimisation.md section 4)."""
     input:
         model=rules.train_model1.output.model,
+        members=lambda w: member_files(w.case),
         train=lambda w: dataset_tables(w.case, "train"),
     output:
         f"{RESULTS}/{{case}}/desired.json",
@@ -15,9 +17,11 @@ rule desired_states:
         method=lookup(dpath="desired/method", within=config),
         query=lookup(dpath="desired/query", within=config),
         seed=lookup(dpath="root_seed", within=config),
+        confidence=lookup(dpath="desired/confidence", within=config),
+        members=lambda w, input: f"--members {' '.join(input.members)}" if input.members else "",
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit desired-states --model {input.model} --train {params.train} --method {params.method}"
-        " --query {params.query}"
+        " --query {params.query} {params.members} --confidence {params.confidence}"
         " --seed {params.seed} --out {output} 2> {log}"

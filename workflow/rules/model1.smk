@@ -31,6 +31,37 @@ rule train_model1:
         " --seed {params.seed} --threads {threads} --out {output.model} 2> {log}"
 
 
+if DESIRED_MEMBERS > 1:  # a rule needs an output; with one network there is none
+
+    rule train_model1_members:
+        """Model 1's recipe with K-1 more seeds, trained together: the evidence of the S_des confidence rule
+        (docs/optimisation.md section 4). Not needed when desired.members is 1."""
+        input:
+            train=lambda w: dataset_tables(w.case, "train"),
+            vs1=lambda w: dataset_tables(w.case, "vs1"),
+        output:
+            models=[f"{RESULTS}/{{case}}/model1/members/member{k}.pt" for k in range(1, DESIRED_MEMBERS)],
+        log:
+            f"{RESULTS}/{{case}}/logs/train_model1_members.log",
+        params:
+            train=lambda w: dataset_dir(w.case, "train"),
+            vs1=lambda w: dataset_dir(w.case, "vs1"),
+            out_dir=lambda w: f"{RESULTS}/{w.case}/model1/members",
+            members=lookup(dpath="desired/members", within=config),
+            epochs=lookup(dpath="model1/epochs", within=config),
+            batch=lookup(dpath="model1/batch_size", within=config),
+            seed=lookup(dpath="root_seed", within=config),
+        threads: lookup(dpath="model1/threads", within=config)
+        resources:
+            mem_mb=4000,
+        conda:
+            "../envs/swarmkit.yaml"
+        shell:
+            "swarmkit train-model1-members --train {params.train} --validate {params.vs1}"
+            " --members {params.members} --epochs {params.epochs} --batch-size {params.batch}"
+            " --seed {params.seed} --threads {threads} --out-dir {params.out_dir} > {log} 2>&1"
+
+
 rule evaluate_model1:
     """Model 1 on one validation set: per-run correlations and one run's prediction (Fig. 5)."""
     input:

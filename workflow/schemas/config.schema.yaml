@@ -65,6 +65,8 @@ properties:
     properties:
       method: {enum: [auto, exhaustive, ga], default: auto}
       query: {enum: [binary, fractions, mixture], default: fractions}
+      members: {type: integer, minimum: 1, default: 15, description: "networks of the S_des confidence rule, Model 1 included (1: Model 1 alone)"}
+      confidence: {type: number, minimum: 0.5, exclusiveMaximum: 1, default: 0.99, description: "one-sided level of the confidence rule"}
   optimize:
     type: object
     additionalProperties: false

@@ -15,6 +15,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", required=True, metavar="FILE", help="weights file (model1.pt)")
     parser.add_argument("--train", required=True, metavar="DIR", help="training dataset (observed states)")
     parser.add_argument("--out", required=True, metavar="JSON", help="output file (desired.json)")
+    parser.add_argument(
+        "--members",
+        nargs="+",
+        default=[],
+        metavar="FILE",
+        help="more Model 1 networks of other seeds (train-model1-members): a state may enter S_des only when "
+        "its effect is positive with --confidence over --model and these (mixture query; "
+        "docs/optimisation.md section 4)",
+    )
     add_settings_arguments(parser, Settings)
 
 
@@ -23,8 +32,13 @@ def run(args: argparse.Namespace) -> int:
 
     result = step.run(
         settings_from_args(Settings, args),
-        step.Inputs(model=args.model, train=args.train),
+        step.Inputs(model=args.model, train=args.train, members=tuple(args.members)),
         step.Outputs(desired=args.out),
     )
     print(f"S_des = {list(result.desired)} (predicted F_g {result.predicted_fitness:.3f}, {result.method})")
+    if result.confidence:
+        print(
+            f"confident over {len(result.confidence['members'])} networks at "
+            f"{result.confidence['level']}: {result.confidence['confident']}"
+        )
     return 0

@@ -1,5 +1,6 @@
 """The ``desired-states`` step (paper Sec. 3.1): S_des, the set of observed local states that Model 1 rates
-best, from a saved Model 1 and its training dataset (docs/optimisation.md)."""
+best, from a saved Model 1 and its training dataset (docs/optimisation.md); with ensemble members, only among
+the states whose effect the networks agree is positive (the confidence rule, docs/optimisation.md §4)."""
 
 from __future__ import annotations
 
@@ -33,6 +34,11 @@ class Settings:
         0, "root seed (the GA's seed is seeding.step_seed(root, case, 'desired'))", config="root_seed"
     )
     top: int = setting(10, "how many best sets to report")
+    confidence: float = setting(
+        0.99,
+        "with --members: one-sided level at which a state's effect must be positive over the networks",
+        config="desired.confidence",
+    )
 
 
 @dataclass(frozen=True)
@@ -41,6 +47,9 @@ class Inputs:
     model: Path_
     #: The training dataset folder (its observed states and mean distribution).
     train: Path_
+    #: More Model 1 networks of the same recipe and other seeds (``train-model1-members``): with them a state
+    #: may enter S_des only when the networks agree its effect is positive (docs/optimisation.md §4).
+    members: tuple[Path_, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -50,37 +59,77 @@ class Outputs:
 
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
-    """S_des of a saved model over the states observed in its training data.
+    """S_des of a saved model (and its ensemble members) over the states observed in its training data.
 
-    The model and the dataset must be of the same case. The JSON output is written atomically, only after the
-    search succeeded; it records whether the model was trained on this very dataset (runs hash).
+    Every model must be of the dataset's case. The JSON output is written atomically, only after the search
+    succeeded; it records whether Model 1 was trained on this very dataset (runs hash) and the members.
     """
     import json
 
     from swarmkit.data.io import atomic_path
     from swarmkit.data.runs import load_runs
     from swarmkit.desired import desired_states, mean_distribution, observed_states
+    from swarmkit.desired_ensemble import desired_states_ensemble
+    from swarmkit.errors import SwarmkitError
     from swarmkit.model1 import MicroMacroModel, check_case
     from swarmkit.model1_files import read_sidecar
-
-    meta = read_sidecar(inputs.model)
-    runs = load_runs(inputs.train)
-    model = MicroMacroModel.load(inputs.model, case=runs.case)
-    check_case(model, runs, what="training dataset")
     from swarmkit.seeding import int_seed, step_seed
 
-    result = desired_states(
-        model,
-        observed_states(runs, model.n_states),
-        method=settings.method,
-        # The GA's own stream: every case gets another seed from the one root seed.
-        seed=int_seed(step_seed(settings.seed, runs.case, "desired")),
-        top=settings.top,
-        query=settings.query,
-        reference=mean_distribution(runs) if settings.query == "mixture" else None,
-    )
+    if inputs.members and settings.query != "mixture":
+        raise SwarmkitError(
+            f"--members needs --query mixture (got {settings.query!r}): the confidence rule ranks the "
+            "states' mixture effects"
+        )
+    if not 0.5 <= settings.confidence < 1:
+        raise SwarmkitError(f"confidence {settings.confidence!r}: expected a number in [0.5, 1)")
+    meta = read_sidecar(inputs.model)
+    runs = load_runs(inputs.train)
+    models = []
+    for path in (inputs.model, *inputs.members):
+        model = MicroMacroModel.load(path, case=runs.case)
+        check_case(model, runs, what="training dataset")
+        models.append(model)
+    from swarmkit.model1_ensemble import SHARED
+
+    for path, m in zip(inputs.members, models[1:], strict=True):
+        differ = [k for k in SHARED if m.get_params()[k] != models[0].get_params()[k]]
+        if differ:
+            raise SwarmkitError(
+                f"model {path}: differs from Model 1 {inputs.model} in {', '.join(differ)}; ensemble members "
+                "must share Model 1's recipe (only the seed may differ)"
+            )
+    seeds = [m.seed for m in models]
+    if len(set(seeds)) != len(seeds):
+        paths = [str(p) for p in (inputs.model, *inputs.members)]
+        raise SwarmkitError(f"models {paths}: seeds {seeds} repeat; ensemble members must differ")
+    # The GA's own stream: every case gets another seed from the one root seed.
+    seed = int_seed(step_seed(settings.seed, runs.case, "desired"))
+    observed = observed_states(runs, models[0].n_states)
+    reference = mean_distribution(runs) if settings.query == "mixture" else None
+    if inputs.members:
+        result = desired_states_ensemble(
+            models,
+            observed,
+            reference=reference,
+            level=settings.confidence,
+            method=settings.method,
+            seed=seed,
+            top=settings.top,
+        )
+    else:
+        result = desired_states(
+            models[0],
+            observed,
+            method=settings.method,
+            seed=seed,
+            top=settings.top,
+            query=settings.query,
+            reference=reference,
+        )
     payload = result.to_dict()
     payload["model"] = str(inputs.model)
+    if inputs.members:
+        payload["members"] = [str(p) for p in inputs.members]
     payload["training_data"] = {"path": str(inputs.train), "runs_hash": runs.runs_hash, "n_runs": runs.n_runs}
     trained_on = (meta.get("training_data") or {}).get("runs_hash")
     payload["model_trained_on_this_data"] = trained_on == runs.runs_hash

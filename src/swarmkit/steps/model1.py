@@ -62,9 +62,16 @@ class Settings:
         }
 
 
-def model1_seed(root_seed: int, case: str) -> int:
-    """Model 1's seed (weights, batch order): 63 bits of ``step_seed(root_seed, case, "model1")``."""
-    return int(seeding.step_seed(root_seed, case, "model1").generate_state(1, dtype=np.uint64)[0] >> 1)
+def model1_seed(root_seed: int, case: str, member: int = 0) -> int:
+    """Model 1's seed (weights, batch order): 63 bits of ``step_seed(root_seed, case, "model1")``.
+
+    ``member`` k >= 1 is the k-th extra network of the S_des confidence rule (``train-model1-members``):
+    63 bits of ``step_seed(root_seed, case, "model1", k)``, so member 0 is the workflow's Model 1 itself and
+    every member is an independent draw of the one root seed."""
+    if not isinstance(member, int) or member < 0:
+        raise SwarmkitError(f"ensemble member {member!r}: expected an integer >= 0")
+    seq = seeding.step_seed(root_seed, case, "model1", *((member,) if member else ()))
+    return int(seq.generate_state(1, dtype=np.uint64)[0] >> 1)
 
 
 @dataclass(frozen=True)
@@ -124,6 +131,69 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel
 
 
 @dataclass(frozen=True)
+class MembersSettings:
+    """The settings of ``train-model1-members``: how many networks the S_des confidence rule uses; the
+    recipe is Model 1's (``Settings``), so the members differ from Model 1 in their seed only."""
+
+    members: int = setting(
+        15, "networks of the S_des confidence rule, Model 1 included", config="desired.members"
+    )
+    epochs: int = setting(10, "passes over each training run before the next", config="model1.epochs")
+    batch_size: int = setting(32, "samples per Adam step", config="model1.batch_size")
+    threads: int = setting(1, "torch CPU threads", config="model1.threads")
+    seed: int = setting(
+        0, "root seed; member k's seed is seeding.step_seed(root seed, case, 'model1', k)", config="root_seed"
+    )
+    case: str | None = setting(None, "refuse training data that is not of this case")
+
+
+@dataclass(frozen=True)
+class MembersInputs:
+    """The training dataset folder and (optionally) VS1, for each member's correlation in its sidecar."""
+
+    train: Path
+    validate: Path | None = None
+
+
+def member_path(folder: str | Path, k: int) -> Path:
+    """Where member ``k`` (1-based: member 0 is Model 1 itself, ``train-model1``) is written."""
+    return Path(folder) / f"member{k}.pt"
+
+
+def train_members(settings: MembersSettings, inputs: MembersInputs, out_dir: Path) -> list[MicroMacroModel]:
+    """Train members 1..K-1 of the confidence rule on the training set, together
+    (:func:`swarmkit.model1_ensemble.fit_ensemble`), and write ``member<k>.pt`` (+ sidecar) into
+    ``out_dir``. Everything is read and trained before anything is written."""
+    from swarmkit.model1_ensemble import fit_ensemble
+
+    if not isinstance(settings.members, int) or settings.members < 2:
+        raise SwarmkitError(
+            f"--members {settings.members!r}: expected an integer >= 2 (member 0 is Model 1 itself; with one "
+            "network there is nothing to train here)"
+        )
+    train = load_runs(inputs.train, name="train", case=settings.case)
+    case = str(train.case)
+    vsets: dict[str, RunSet] = {}
+    if inputs.validate is not None:
+        vs = load_runs(inputs.validate, name="VS1")
+        if vs.case != train.case:
+            raise SwarmkitError(
+                f"dataset {inputs.validate}: holds case {vs.case!r} runs but the training data "
+                f"{inputs.train} is case {train.case!r}"
+            )
+        vsets["VS1"] = vs
+    recipe = Settings(epochs=settings.epochs, batch_size=settings.batch_size, threads=settings.threads)
+    models = []
+    for k in range(1, settings.members):
+        params = {**recipe.hyperparameters(case), "seed": model1_seed(settings.seed, case, k)}
+        models.append(MicroMacroModel.for_case(case, **params, keep_snapshots=False))
+    fit_ensemble(models, train, vsets)
+    for k, m in enumerate(models, start=1):
+        m.save(member_path(out_dir, k))
+    return models
+
+
+@dataclass(frozen=True)
 class EvaluateSettings:
     """The settings of ``evaluate-model1``."""
 
@@ -180,8 +250,13 @@ __all__ = [
     "EvaluateSettings",
     "Inputs",
     "Outputs",
+    "MembersInputs",
+    "MembersSettings",
     "Settings",
     "curve_path",
+    "member_path",
+    "model1_seed",
+    "train_members",
     "evaluate",
     "run",
 ]
