@@ -159,6 +159,12 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
         assert f"{case}/figures/fig4_learning_curve.png" in index
         assert f"{case}/inspect/transition_graph.png" in index
     assert "| P 1 |" in (results / "A" / "verification.md").read_text()
+    import json
+
+    for case in CASES:  # the S_des confidence rule ran on Model 1 and the test config's 2 more networks
+        desired = json.loads((results / case / "desired.json").read_text())
+        assert len(desired["members"]) == 2 and len(desired["confidence"]["members"]) == 3
+        assert set(desired["desired"]) <= set(desired["confidence"]["confident"])
     report = (results / "reproduction.md").read_text()
     assert all(f"## Case {case}" in report for case in CASES)
     from swarmkit.steps.benchmark import read_benchmark
