@@ -3,8 +3,9 @@
 E1 C's shape (30 states, 100 hidden units, Table 1's lr 1e-6, batch 32, 10 passes per run) on synthetic
    runs of C's length (983 samples): K networks trained one after the other with ``MicroMacroModel.fit``
    and the same K trained together with ``fit_ensemble``. The S_des confidence rule uses K = 15 networks
-   per case (``desired.members``); the target is that five cost at most 2.5 single trainings (measured
-   in CPU time of this process, so that other load on the machine does not count).
+   per case (``desired.members``); the target is that K together cost at most K/2 single trainings (at
+   least twice as fast as one at a time; measured in CPU time of this process, so that other load on the
+   machine does not count).
 
 Run: ``python benchmarks/bench_model1_ensemble.py`` (``--runs``, ``--members``).
 """
@@ -16,7 +17,7 @@ import time
 
 import numpy as np
 
-TARGET_RATIO = 2.5
+TARGET_SPEEDUP = 2.0  # K networks together cost at most K / TARGET_SPEEDUP single trainings
 
 
 def synthetic_runs(n_runs: int, n_states: int = 30, n_samples: int = 983, seed: int = 0):
@@ -57,14 +58,15 @@ def main() -> None:
     together = time.process_time() - t0
     single = one_by_one / len(seeds)
     ratio = together / single
+    target = len(seeds) / TARGET_SPEEDUP
     steps = args.runs * 10 * -(-983 // 32)
     print(f"E1 {len(seeds)} networks, {steps} Adam steps each ({args.runs} runs of C's length)")
     print(
         f"   one at a time: {one_by_one:.1f} s CPU ({single:.2f} s per network, "
         f"{1e3 * single / steps:.3f} ms/step)"
     )
-    print(f"   together:      {together:.1f} s CPU = {ratio:.2f} single trainings (target <= {TARGET_RATIO})")
-    print(f"   {'met' if ratio <= TARGET_RATIO else 'NOT met'}")
+    print(f"   together:      {together:.1f} s CPU = {ratio:.2f} single trainings (target <= {target:.1f})")
+    print(f"   ratio to target {ratio / target:.2f}: {'met' if ratio <= target else 'NOT met'}")
 
 
 if __name__ == "__main__":
