@@ -17,6 +17,9 @@ E2 One generation of the model-based hybrid: the same plus the runs' logs and co
    default, or the original's GA 20 x 500) and the 5 runs of the model-based individual; the overhead is
    reported per part, in wall time and in CPU time per thread, against the target <= 25 % of a standard
    generation (issue 10 item 3). Both variants are measured in the same process, one after the other.
+   Model 1's samples come from the engine's per-sample state histogram (no robot log); ``--samples-from
+   both`` also measures the hybrid with them derived from the robot log (the code before), in the same
+   process, so that the two can be compared on the same (shared, noisy) machine.
 E3 Paper-scale standard evolution: the measured per-generation wall time x generations (A 100, B1 300),
    i.e. a projection from the measured generations, not a measured full run.
 E4 (``--compare``) Small budget, case A: ``--compare-generations`` generations of population
@@ -35,23 +38,34 @@ TARGET_CASES = ("A", "B1")
 PAPER_GENERATIONS = {"A": 100, "B1": 300, "B2": 300, "C": 100}
 
 
-def _evolution(case_name: str, variant: str, population: int, seed: int, rep: int = 0, **kw):
+def _evolution(
+    case_name: str, variant: str, population: int, seed: int, rep: int = 0, samples_from="histogram", **kw
+):
     from swarmkit.cases import get_case
     from swarmkit.evolution import EvolutionSettings, Simulator, new_state
 
     case = get_case(case_name)
     settings = EvolutionSettings(variant=variant, population=population, root_seed=seed, rep=rep, **kw)
-    return case, settings, Simulator(case, settings), new_state(case, settings)
+    sim = Simulator(case, settings, samples_from=samples_from)
+    return case, settings, sim, new_state(case, settings)
 
 
-def generation_times(case_name: str, variant: str, generations: int, threads: int, seed: int, **kw) -> dict:
+def generation_times(
+    case_name: str,
+    variant: str,
+    generations: int,
+    threads: int,
+    seed: int,
+    samples_from: str = "histogram",
+    **kw,
+) -> dict:
     """Wall and CPU seconds per generation (mean of ``generations``), after the initial evaluation."""
     import numba
 
     from swarmkit.evolution import start, step
 
     numba.set_num_threads(threads)
-    case, settings, sim, state = _evolution(case_name, variant, 100, seed, **kw)
+    case, settings, sim, state = _evolution(case_name, variant, 100, seed, samples_from=samples_from, **kw)
     # warm the compiled kernels (and torch, for the hybrid) outside the timing
     sim.evaluate(state.genes[:2], 10**9, models=state.models is not None)
     t0 = time.perf_counter()
@@ -135,6 +149,12 @@ def main() -> None:
     p.add_argument("--seed", type=int, default=2020)
     p.add_argument("--skip-hybrid", action="store_true", help="no E2")
     p.add_argument("--pr-method", choices=("exact", "ga"), default="exact", help="the hybrid's optimiser")
+    p.add_argument(
+        "--samples-from",
+        choices=("histogram", "log", "both"),
+        default="histogram",
+        help="where the hybrid's Model 1 samples come from (both: log first, then histogram)",
+    )
     p.add_argument("--compare", action="store_true", help="run E4 (minutes)")
     p.add_argument("--compare-generations", type=int, default=10)
     p.add_argument("--compare-population", type=int, default=20)
@@ -166,16 +186,24 @@ def main() -> None:
             f"({std['cpu_per_thread'] * gens / 3600:.2f} h at the CPU-time rate)",
             flush=True,
         )
-        if not args.skip_hybrid:
+        sources = ("log", "histogram") if args.samples_from == "both" else (args.samples_from,)
+        for source in sources if not args.skip_hybrid else ():
             mb = generation_times(
-                name, "model-based", args.generations, args.threads, args.seed, pr_method=args.pr_method
+                name,
+                "model-based",
+                args.generations,
+                args.threads,
+                args.seed,
+                samples_from=source,
+                pr_method=args.pr_method,
             )
             parts = ", ".join(f"{k} {v:.2f} s" for k, v in mb["parts"].items())
             over = mb["wall"] - std["wall"]
             over_cpu = mb["cpu_per_thread"] - std["cpu_per_thread"]
             ratio = over / std["wall"] / TARGET_OVERHEAD
             print(
-                f"E2 {name} model-based generation ({args.pr_method}): {mb['wall']:.2f} s wall (overhead "
+                f"E2 {name} model-based generation ({args.pr_method}, samples from the {source}): "
+                f"{mb['wall']:.2f} s wall (overhead "
                 f"{over:+.2f} s over standard, {100 * over / std['wall']:+.0f} %; target <= "
                 f"{100 * TARGET_OVERHEAD:.0f} %, ratio {ratio:.2f}{'' if ratio <= 1 else ', NOT MET'}); "
                 f"CPU/{args.threads} threads {mb['cpu_per_thread']:.2f} s (overhead "

@@ -126,6 +126,99 @@ def test_batch_samples_line_up_with_the_runs():
         np.testing.assert_allclose(s.P_s.sum(axis=1), 1.0)
 
 
+@pytest.mark.parametrize("name", ["A", "B1", "C"])
+@pytest.mark.parametrize("every", [1, 3])
+def test_histogram_samples_are_the_logged_samples(name, every):
+    """Model 1's samples from the engine's state histogram equal those derived from the robot log (P_s
+    rows, F_g, times, bit for bit), and so do the observed states."""
+    from swarmkit.evolution import batch_samples
+    from swarmkit.evolution.evaluation import histogram_samples, observed_states
+    from swarmkit.sim.engine import simulate
+    from swarmkit.sim.fitness import simulate_fitness
+
+    case = get_case(name)
+    sim = Simulator(case, tiny(robots=(10, 19)))
+    specs = sim.specs([case.random_policy(np.random.default_rng(k)) for k in range(3)], first_run=0)
+    duration = 30.0 if name == "C" else 10.0  # C: robots without a state yet, instants where none has one
+    logged = simulate(case, specs, duration)
+    fit = simulate_fitness(case, specs, duration, counts=True, state_hist=True)
+    want = batch_samples(logged, case.n_states, every)
+    got = histogram_samples(fit.state_hist, fit.log_time, fit.log_fitness, every)
+    assert len(got) == len(want) == len(specs)
+    for g, w in zip(got, want, strict=True):
+        assert g.run_id == w.run_id
+        for field in ("times", "P_s", "F_g"):
+            a, b = getattr(g, field), getattr(w, field)
+            assert a.dtype == b.dtype and a.shape == b.shape
+            np.testing.assert_array_equal(a, b)
+    observed = fit.state_hist.sum(axis=(0, 1)) > 0
+    np.testing.assert_array_equal(observed, observed_states(logged, case.n_states))
+
+
+@pytest.mark.parametrize("name", ["A", "C"])
+def test_simulator_histogram_and_log_paths_agree(name):
+    case = get_case(name)
+    settings = tiny(robots=(10, 19), model1_max_samples=40)
+    genes = np.random.default_rng(1).uniform(size=(3, case.n_states * case.n_actions))
+    a = Simulator(case, settings).evaluate(genes, 0, models=True)
+    b = Simulator(case, settings, samples_from="log").evaluate(genes, 0, models=True)
+    for field in ("fitness", "run_fitness", "counts", "observed"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    for g, w in zip(a.samples, b.samples, strict=True):
+        for x, y in zip(g, w, strict=True):
+            np.testing.assert_array_equal(x, y)
+    with pytest.raises(ValueError, match="samples_from"):
+        Simulator(case, settings, samples_from="robots")
+
+
+#: The hybrid's logbook and last model-based individual, population 6, 2 reruns, 2 generations, root seed 3,
+#: Model 1 samples capped at 50 per pass (strided), recorded with main's code before the hybrid used the
+#: engine's state histogram (commit cc51a67, Model 1's samples from the robot log): the same bits now.
+RECORDED_HYBRID = {
+    "A": (
+        10.0,
+        [
+            (1, 1.0682578995078995, 0.04536925976079278, 1.1458333333333335, 1.0, 26, 1.0909090909090908),
+            (2, 1.1181881299528358, 0.0744126995883818, 1.2487179487179487, 1.0555555555555556, 40,
+             1.2487179487179487),
+        ],
+        {"desired": [2], "predicted_fitness": 1.0555893283708948, "fpr": 0.15448125475159805},
+        224,
+    ),
+    "B1": (
+        10.0,
+        [
+            (1, 1.0123626373626373, 0.01750138722858638, 1.0384615384615383, 1.0, 26, 1.0),
+            (2, 1.0230820105820104, 0.01682092986692054, 1.0416666666666665, 1.0, 40, 1.0),
+        ],
+        {"desired": [10], "predicted_fitness": 1.0388265387131974, "fpr": 7.999993749523624},
+        224,
+    ),
+    "C": (
+        20.0,
+        [
+            (1, 1.5780833333333435, 0.5952069959732899, 2.2679999999999927, 0.4880000000000111, 26,
+             1.8630000000000173),
+            (2, 2.8799166666666474, 1.833966339582663, 5.71299999999999, 0.2719999999999354, 40,
+             5.71299999999999),
+        ],
+        {"desired": [20, 23], "predicted_fitness": 0.5941363397409639, "fpr": 0.6558343321187197},
+        191,
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("name", sorted(RECORDED_HYBRID))
+def test_hybrid_logbook_is_the_recorded_one(name):
+    duration, rows, info, n_samples = RECORDED_HYBRID[name]
+    settings = tiny(variant="model-based", generations=2, duration=duration, model1_max_samples=50)
+    res = evolve(get_case(name), settings, progress=False)
+    got = [tuple(r) for r in res.logbook[STATS].itertuples(index=False)]
+    assert got == rows
+    assert {k: res.state.model_based_info[k] for k in info} == info
+    assert res.state.models.n_samples == n_samples
+
+
 #: The logbook of case A, root seed 5, population 8, 3 generations (5 reruns, 10-19 robots, 200 s),
 #: recorded with the code before the evolution/ package (commit cca047d): the refactor keeps its bits.
 RECORDED_STANDARD = [

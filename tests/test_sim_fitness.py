@@ -68,6 +68,34 @@ def test_fitness_only_is_independent_of_chunking_and_threads():
         np.testing.assert_array_equal(other.counts, whole.counts)
 
 
+@pytest.mark.parametrize("name", ["A", "B2", "C"])
+def test_state_histogram_counts_the_logged_states(name):
+    """The per-sample state histogram is the per-robot log's state column counted per instant, in any
+    chunking; it changes no result."""
+    case = get_case(name)
+    runs = specs(name, [10, 19, 14])
+    duration = 60.0 if name == "C" else 20.0
+    full = simulate(case, runs, duration)
+    fit = simulate_fitness(case, runs, duration, counts=True, state_hist=True)
+    expect = np.zeros((len(runs), full.log_state.shape[1], case.n_states), np.int64)
+    for r in range(len(runs)):
+        for t in range(full.log_state.shape[1]):
+            st = full.log_state[r, t]
+            expect[r, t] = np.bincount(st[st >= 0], minlength=case.n_states)
+    np.testing.assert_array_equal(fit.state_hist, expect)
+    np.testing.assert_array_equal(fit.log_fitness, full.log_fitness)
+    np.testing.assert_array_equal(fit.fitness, full.fitness)
+    np.testing.assert_array_equal(fit.counts, full.counts)
+    chunked = Batch(case, runs, duration, log=False, state_hist=True)
+    while not chunked.done:
+        chunked.advance(77)
+        assert chunked.state_histogram().shape[1] == chunked.step // K.LOG_EVERY
+    np.testing.assert_array_equal(chunked.state_histogram(), expect)
+    with pytest.raises(SwarmkitError, match="state_hist=True"):
+        Batch(case, runs, duration, log=False).state_histogram()
+    assert simulate_fitness(case, runs, 1.0).state_hist is None
+
+
 def test_fitness_only_keeps_no_robot_log():
     batch = Batch(get_case("B1"), specs("B1", [15]), 10.0, log=False, fitness_log=True)
     batch.advance()

@@ -4,6 +4,12 @@ Simulation ``j`` of an evolution (a global counter over generations, individuals
 the dataset ``evolution/<variant>/<rep>`` of the seeding contract (:mod:`swarmkit.sim.plan`): its swarm size
 comes from its ``swarm_size`` stream, its arena from its ``arena`` stream. Every individual of a generation
 is simulated in one engine call (both cores).
+
+The hybrid's runs need more than fitness: Model 2's transition counts, and Model 1's samples (P_s, F_g at the
+log instants) with the states observed. By default these come from the engine's per-sample state histogram
+(``Batch(state_hist=True)``: robots per state at each log instant, no per-robot log), which gives the very
+samples that :func:`swarmkit.data.samples.state_fractions` derives from a log (tested), for less time and
+memory; ``samples_from="log"`` keeps the logged path (the tests' and the benchmark's reference).
 """
 
 from __future__ import annotations
@@ -55,6 +61,26 @@ def batch_samples(result: Any, n_states: int, every: int = 1) -> list[RunSamples
     return state_fractions(log, n_states)
 
 
+def histogram_samples(
+    hist: np.ndarray, log_time: np.ndarray, log_fitness: np.ndarray, every: int = 1
+) -> list[RunSamples]:
+    """Model 1's samples of every run from the engine's state histograms ``hist`` (n_runs, samples,
+    n_states) and F_g(t), at every ``every``-th log instant: the samples, bit for bit, of
+    :func:`batch_samples` on the same runs' log (the same arithmetic as ``state_fractions``: P_s = counts /
+    robots with a state, float64; instants where no robot has a state are dropped)."""
+    counts = np.asarray(hist)[:, every - 1 :: every].astype(np.float64)
+    n_runs, n_samples, n_states = counts.shape
+    times = np.asarray(log_time, dtype=np.float32)[every - 1 :: every].astype(np.float64)
+    fitness = np.asarray(log_fitness, dtype=np.float64)[:, every - 1 :: every]
+    out = []
+    for r in range(n_runs):
+        totals = counts[r].sum(axis=1)
+        keep = totals > 0
+        p_s = counts[r][keep] / totals[keep, None]
+        out.append(RunSamples(r, times[keep], p_s, fitness[r][keep]))
+    return out
+
+
 def observed_states(result: Any, n_states: int) -> np.ndarray:
     """(N,) bool: the states some robot held at some logged instant of the batch."""
     state = np.asarray(result.log_state).reshape(-1)
@@ -64,7 +90,12 @@ def observed_states(result: Any, n_states: int) -> np.ndarray:
 class Simulator:
     """Evaluates individuals by simulation, with run seeds from the evolution's global run counter."""
 
-    def __init__(self, case: CaseStudy, settings: EvolutionSettings) -> None:
+    def __init__(
+        self, case: CaseStudy, settings: EvolutionSettings, *, samples_from: str = "histogram"
+    ) -> None:
+        if samples_from not in ("histogram", "log"):
+            raise ValueError(f"samples_from={samples_from!r}: expected 'histogram' or 'log'")
+        self.samples_from = samples_from
         self.case = case
         self.settings = settings
         self.duration = float(settings.duration if settings.duration is not None else case.duration)
@@ -93,10 +124,24 @@ class Simulator:
         samples 0.5 s apart are nearly the same swarm state, and building all of them cost more than the
         network's pass over the ones it uses."""
         from swarmkit.sim.engine import simulate
+        from swarmkit.sim.fitness import simulate_fitness
 
         n, m = self.case.n_states, self.case.n_actions
         policies = [decode_genome(g, n, m) for g in np.atleast_2d(genes)]
-        result = simulate(self.case, self.specs(policies, first_run), self.duration, log=models)
+        specs = self.specs(policies, first_run)
+        if models and self.samples_from == "histogram":
+            fr = simulate_fitness(self.case, specs, self.duration, counts=True, state_hist=True)
+            runs = np.asarray(fr.fitness, dtype=np.float64).reshape(len(policies), self.settings.reruns)
+            hist = fr.state_hist
+            every = max(1, -(-int(np.prod(hist.shape[:2])) // self.settings.model1_max_samples))
+            return Evaluation(
+                fitness=runs.mean(axis=1),
+                run_fitness=runs,
+                counts=fr.counts,
+                samples=histogram_samples(hist, fr.log_time, fr.log_fitness, every),
+                observed=hist.sum(axis=(0, 1), dtype=np.int64)[:n] > 0,
+            )
+        result = simulate(self.case, specs, self.duration, log=models)
         runs = np.asarray(result.fitness, dtype=np.float64).reshape(len(policies), self.settings.reruns)
         if not models:
             return Evaluation(runs.mean(axis=1), runs, None, None, None)
@@ -111,4 +156,4 @@ class Simulator:
         )
 
 
-__all__ = ["Evaluation", "Simulator", "batch_samples", "observed_states"]
+__all__ = ["Evaluation", "Simulator", "batch_samples", "histogram_samples", "observed_states"]

@@ -209,7 +209,9 @@ class Batch:
     (:meth:`robot_counts`); it changes nothing else (same draws, same results).
 
     ``log=False`` keeps no per-robot log (the fitness-only mode: evolution and benchmarks read final values
-    only); ``fitness_log=True`` then still records F_g(t) at the log times. Neither changes a run's result.
+    only); ``fitness_log=True`` then still records F_g(t) at the log times, and ``state_hist=True`` (implies
+    ``fitness_log``) the number of robots in each state at the log times (:meth:`state_histogram`: Model 1's
+    samples without the robot log). None of these changes a run's result.
     ``trig_resync`` > 1 (B, C) rotates the headings' cos and sin between exact recomputations every that many
     steps (:func:`swarmkit.sim.kernels.rotate`): faster, not bit-identical to the default 1 (same statistics;
     tests/test_sim_fitness.py), still deterministic and independent of chunking and threads.
@@ -224,6 +226,7 @@ class Batch:
         log: bool = True,
         robot_counts: bool = False,
         fitness_log: bool = False,
+        state_hist: bool = False,
         trig_resync: int = 1,
     ):
         if case.controller not in _CONTROLLERS:
@@ -264,7 +267,8 @@ class Batch:
         self._params[K.P_TRIG_RESYNC] = float(trig_resync)
         self._yaw = np.asarray(YAW_RATES if case.controller == "pfsm" else [0.0], dtype=np.float64)
         self._log = bool(log)
-        self._fitness_log = bool(log or fitness_log)
+        self._fitness_log = bool(log or fitness_log or state_hist)
+        self._state_hist = bool(state_hist)
 
         n_runs = len(runs)
         n_arr = np.zeros(n_runs, np.int64)
@@ -366,6 +370,7 @@ class Batch:
         self._lh = np.full(shape, np.nan, np.float32)
         self._ls = np.full(shape, -1, np.int8)
         self._lf = np.full((n_runs, n_samples), np.nan)
+        self._lhist = np.zeros((n_runs, n_samples if state_hist else 0, case.n_states), np.int32)
 
         K.init_batch(self._ctrl, self._params, self._n, self._F, self._I, self._RS, self._rng)
 
@@ -428,6 +433,7 @@ class Batch:
             self._ls,
             self._lf,
             self._rcounts,
+            self._lhist,
         )
 
     def set_policy(self, run: int, policy: np.ndarray) -> None:
@@ -523,6 +529,18 @@ class Batch:
             return None
         done = self._done_samples()
         return self._log_time(done), self._lf[:, :done].copy()
+
+    @property
+    def has_state_hist(self) -> bool:
+        """Whether the batch records the per-sample state histogram (``state_hist=True``)."""
+        return self._state_hist
+
+    def state_histogram(self) -> np.ndarray:
+        """Robots per state at each log time so far, int32 (n_runs, samples, n_states); robots without a
+        state yet are not counted. Needs ``Batch(..., state_hist=True)``."""
+        if not self._state_hist:
+            raise SwarmkitError("the state histogram is off: create the Batch with state_hist=True")
+        return self._lhist[:, : self._done_samples()].copy()
 
     @staticmethod
     def _log_time(done: int) -> np.ndarray:

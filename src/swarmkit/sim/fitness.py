@@ -24,7 +24,9 @@ class FitnessResult:
 
     ``fitness`` is F_g(T) per run (n / clusters, or the nest level's change); ``log_time``/``log_fitness``
     (the F_g(t) curve at the log times of a BatchResult, every 0.5 s) are None unless asked for, as is
-    ``counts`` (int64 (n_runs, n_actions + 1, n_states, n_states), C[from, to], Model 2's input).
+    ``counts`` (int64 (n_runs, n_actions + 1, n_states, n_states), C[from, to], Model 2's input) and
+    ``state_hist`` (int32 (n_runs, samples, n_states), robots per state at the log times: Model 1's input;
+    it comes with F_g(t)).
     """
 
     case: str
@@ -35,10 +37,12 @@ class FitnessResult:
     log_time: np.ndarray | None = None
     log_fitness: np.ndarray | None = None
     counts: np.ndarray | None = None
+    state_hist: np.ndarray | None = None
 
 
 def fitness_result(batch: Batch, *, counts: bool = False) -> FitnessResult:
-    """A batch's fitness-only results so far: F_g now, F_g(t) if it records it, counts if asked."""
+    """A batch's fitness-only results so far: F_g now, F_g(t) and the state histogram if it records them,
+    counts if asked."""
     curve = batch.fitness_log()
     return FitnessResult(
         case=batch.case.name,
@@ -49,6 +53,7 @@ def fitness_result(batch: Batch, *, counts: bool = False) -> FitnessResult:
         log_time=None if curve is None else curve[0],
         log_fitness=None if curve is None else curve[1],
         counts=batch.counts() if counts else None,
+        state_hist=batch.state_histogram() if batch.has_state_hist else None,
     )
 
 
@@ -59,11 +64,21 @@ def simulate_fitness(
     *,
     fitness_log: bool = False,
     counts: bool = False,
+    state_hist: bool = False,
     trig_resync: int = 1,
 ) -> FitnessResult:
     """Run a whole batch to the end without per-robot logs: F_g(T) per run, and on request F_g(t)
-    (``fitness_log``) and the transition counts (``counts``). ``trig_resync``: see
+    (``fitness_log``), the transition counts (``counts``) and the robots per state at the log times with
+    F_g(t) (``state_hist``). ``trig_resync``: see
     :class:`swarmkit.sim.engine.Batch` (1, the default, keeps results bit-identical to the full log's)."""
-    batch = Batch(case, runs, duration, log=False, fitness_log=fitness_log, trig_resync=trig_resync)
+    batch = Batch(
+        case,
+        runs,
+        duration,
+        log=False,
+        fitness_log=fitness_log,
+        state_hist=state_hist,
+        trig_resync=trig_resync,
+    )
     batch.advance()
     return fitness_result(batch, counts=counts)

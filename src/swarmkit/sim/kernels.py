@@ -667,6 +667,7 @@ def run_steps(
     external,
     U,
     rcounts=None,
+    hist=None,
 ):
     """Advance one run by ``n_do`` steps (steps ``step0 + 1 .. step0 + n_do``), logging every 10th step
     (F_g into ``lf`` while it has room; the robots into ``lx``..``ls`` only while they have room, so
@@ -688,7 +689,9 @@ def run_steps(
 
     ``policy`` is per robot, (n_robots, n_states, n_actions); ``rcounts`` (optional, (n_robots, n_actions + 1,
     n_states, n_states); None or 0 robots: off) receives each robot's own transition counts (online learning,
-    :mod:`swarmkit.online`).
+    :mod:`swarmkit.online`). ``hist`` (optional, (n_samples, n_states); None or 0 samples: off) receives, at
+    every log instant while it has room, the number of robots in each state (robots without a state yet are
+    not counted): Model 1's samples without the per-robot log (the hybrid evolution).
     """
     wi = np.zeros((3, n), np.int64)  # neighbour counts, sector codes, x-sort order (kept between steps)
     wi[2] = np.arange(n)
@@ -943,6 +946,10 @@ def run_steps(
                         ly[smp, i] = Y[i]
                         lh[smp, i] = wrap_pi(PSI[i])
                         ls[smp, i] = ST[i]
+                if hist is not None and smp < hist.shape[0]:  # per-sample state histogram
+                    for i in range(n):
+                        if ST[i] >= 0:
+                            hist[smp, ST[i]] += 1
                 lf[smp] = run_fitness(ctrl, params, n, F, RS, parent, order)
 
 
@@ -979,11 +986,13 @@ def advance_batch(
     ls,
     lf,
     rcounts,
+    hist,
 ):
     """Advance every run of a batch by ``n_do`` steps; runs are independent, so ``prange`` over runs.
 
     ``rcounts`` is (n_runs, max_robots, n_actions + 1, n_states, n_states), per-robot counts, or has 0
-    robots (off).
+    robots (off); ``hist`` is (n_runs, n_samples, n_states), the per-sample state histograms, or has 0
+    samples (off).
     """
     no_u = np.zeros((3, 0))
     for r in nb.prange(n_arr.shape[0]):
@@ -1021,4 +1030,5 @@ def advance_batch(
             False,
             no_u,
             rcounts[r],
+            hist[r],
         )
