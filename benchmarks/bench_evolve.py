@@ -19,7 +19,10 @@ E2 One generation of the model-based hybrid: the same plus the runs' logs and co
    generation (issue 10 item 3). Both variants are measured in the same process, one after the other.
    Model 1's samples come from the engine's per-sample state histogram (no robot log); ``--samples-from
    both`` also measures the hybrid with them derived from the robot log (the code before), in the same
-   process, so that the two can be compared on the same (shared, noisy) machine.
+   process, so that the two can be compared on the same (shared, noisy) machine. E2' is the generation
+   beside its offspring's own simulations (timed around the real call): what the hybrid adds, without the
+   difference between the two variants' populations (after a generation their policies differ, and so does
+   what simulating them costs).
 E3 Paper-scale standard evolution: the measured per-generation wall time x generations (A 100, B1 300),
    i.e. a projection from the measured generations, not a measured full run.
 E4 (``--compare``) Small budget, case A: ``--compare-generations`` generations of population
@@ -79,6 +82,21 @@ def generation_times(
         state.models.seconds = dict.fromkeys(state.models.seconds, 0.0)
         steps0 = state.models.model1.n_steps_
     walls, cpus = [], []
+    # the offspring's own simulations (wall, CPU), timed around the real call: the rest of a generation is
+    # what the variant adds to them (the populations of the two variants differ after the first generation,
+    # and so does the cost of simulating them: policies that aggregate sense more neighbours)
+    offspring = [0.0, 0.0]
+    evaluate = sim.evaluate
+
+    def timed(genes, first_run, *, models):
+        t, c = time.perf_counter(), time.process_time()
+        ev = evaluate(genes, first_run, models=models)
+        if len(genes) > 1:
+            offspring[0] += time.perf_counter() - t
+            offspring[1] += time.process_time() - c
+        return ev
+
+    sim.evaluate = timed
     for _ in range(generations):
         t0, c0 = time.perf_counter(), time.process_time()
         step(state, sim)
@@ -89,6 +107,8 @@ def generation_times(
         "cpu_per_thread": sum(cpus) / len(cpus) / threads,
         "init_wall": init_wall,
         "walls": walls,
+        "offspring_wall": offspring[0] / generations,
+        "offspring_cpu_per_thread": offspring[1] / generations / threads,
         "mean_fitness": [row["mean"] for row in state.logbook],
     }
     if state.models is not None:
@@ -209,6 +229,17 @@ def main() -> None:
                 f"CPU/{args.threads} threads {mb['cpu_per_thread']:.2f} s (overhead "
                 f"{100 * over_cpu / std['cpu_per_thread']:+.0f} %); per generation: {parts}; "
                 f"Model 1 Adam steps per generation {mb['model1_steps']}",
+                flush=True,
+            )
+            rest = mb["wall"] - mb["offspring_wall"]
+            rest_cpu = mb["cpu_per_thread"] - mb["offspring_cpu_per_thread"]
+            print(
+                f"E2' {name} model-based, beside its offspring's own simulations "
+                f"({mb['offspring_wall']:.2f} s wall, CPU/{args.threads} "
+                f"{mb['offspring_cpu_per_thread']:.2f} s): {rest:+.2f} s wall "
+                f"({100 * rest / mb['offspring_wall']:+.0f} %), CPU/{args.threads} {rest_cpu:+.2f} s "
+                f"({100 * rest_cpu / mb['offspring_cpu_per_thread']:+.0f} %); the standard generation beside "
+                f"its offspring's: {100 * (std['wall'] / std['offspring_wall'] - 1):+.0f} % wall",
                 flush=True,
             )
     if args.compare:
