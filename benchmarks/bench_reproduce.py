@@ -1,7 +1,9 @@
 """Where the time of ``snakemake -j2 reproduce-paper`` goes: unit costs measured here, scaled to paper size.
 
-Run: ``python benchmarks/bench_reproduce.py`` (options: ``--configfile``, ``--cases``, ``--generations``).
-Its own run time is a few minutes: every stage is measured on a small sample and scaled.
+Run: ``python benchmarks/bench_reproduce.py`` (options: ``--configfile``, ``--cases``, ``--generations``,
+``--units``). Its own run time is a few minutes: every stage is measured on a small sample and scaled.
+``--units FILE`` saves the measured unit costs there, or, if the file exists, schedules with them instead of
+measuring again (to compare configs' schedules, e.g. threads and priorities, on the same measurements).
 
 1. The DAG: ``snakemake -n -F reproduce-paper`` with the config (default ``config/config.yaml``, paper scale)
    lists every job with its rule, wildcards, inputs, outputs and threads; a job depends on the jobs whose
@@ -20,15 +22,18 @@ Its own run time is a few minutes: every stage is measured on a small sample and
      point each, the sample dataset x 3 as validation sets), and on the latter with two curve points: per
      training run and per curve point x validation run, scaled to the config's;
    - ``evolve``: one standard and one model-based generation (population 100 x 5 runs, U{10..19} robots)
-     after the initial one (``bench_evolve.generation_times``); a job = initial + generations x generation
-     (the initial evaluation's CPU time is taken as 2 x its wall time: that function reports its wall only);
+     after the initial one (``bench_evolve.generation_times``, with the config's ``evolution.threads``); a
+     job = initial + generations x generation (the initial evaluation's CPU time is taken as threads x its
+     wall time: that function reports its wall only);
    - numba benchmarks (PR, paper's method, random, evolved): ``swarmkit benchmark`` of 1 and of SAMPLE_RUNS
      random policies (1 run each, the benchmark swarm size): start-up and per-run cost, scaled by runs;
    - every other job (figures, Model 2, S_des, optimisation, verification, reports): a start-up only (a
      child process importing the plotting, torch and data modules). Their compute is NOT measured: the
      projection says how many such jobs it has and what it assumed.
 3. The projection: list scheduling of the DAG's jobs on 2 cores (``-j2``), a job taking min(threads, 2)
-   cores, ready jobs started longest-remaining-path first; printed with the breakdown per rule.
+   cores, ready jobs started as snakemake does, by their ``priority`` (the dry run prints it: the evolve
+   rule's), and among equal priorities (snakemake's own tie-break is not modelled) longest remaining path
+   first; printed with the breakdown per rule, and beside it the schedule that ignores priorities.
 
 Two projections are printed: CPU-based (a job's wall time = its measured CPU seconds / its threads: what an
 idle machine gives if its threads scale; optimistic for jobs with serial parts, as the hybrid's Model 1 and
@@ -40,6 +45,7 @@ from __future__ import annotations
 import argparse
 import collections
 import heapq
+import json
 import os
 import re
 import resource
@@ -63,6 +69,7 @@ class Job:
     outputs: list[str]
     threads: int
     jobid: int
+    priority: float = 0.0
     deps: set[int] = field(default_factory=set)
     seconds: float = 0.0
     measured: bool = True
@@ -88,6 +95,7 @@ def dag_jobs(configfile: str) -> list[Job]:
                         outputs=[p for p in cur.get("output", "").split(", ") if p],
                         threads=int(cur.get("threads", "1")),
                         jobid=int(cur["jobid"]),
+                        priority=float(cur.get("priority", "0")),
                     )
                 )
             cur = {"rule": m.group(1)} if m else None
@@ -110,9 +118,10 @@ def dag_jobs(configfile: str) -> list[Job]:
     return jobs
 
 
-def schedule(jobs: list[Job], cores: int = CORES) -> float:
+def schedule(jobs: list[Job], cores: int = CORES, priorities: bool = True) -> float:
     """Makespan of list scheduling on ``cores`` cores: a job takes min(threads, cores) cores; ready jobs
-    start longest remaining path first (snakemake's own order differs; this is the projection's)."""
+    start by priority (``priorities``: snakemake's rule), then longest remaining path first (snakemake's own
+    tie-break differs; this is the projection's)."""
     by_id = {j.jobid: j for j in jobs}
     children: dict[int, list[int]] = collections.defaultdict(list)
     for j in jobs:
@@ -132,7 +141,8 @@ def schedule(jobs: list[Job], cores: int = CORES) -> float:
     free = cores
     now = 0.0
     while ready or running:
-        for i in sorted(ready, key=lambda i: -tail(i)):  # start whatever fits, longest path first
+        # start whatever fits: highest priority, then longest path first
+        for i in sorted(ready, key=lambda i: (-by_id[i].priority if priorities else 0.0, -tail(i))):
             need = min(by_id[i].threads, cores)
             if need <= free:
                 ready.remove(i)
@@ -194,7 +204,7 @@ def python_child(code: str) -> Cost:
     return Cost(wall, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime))
 
 
-def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> dict[str, object]:
+def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> dict[str, Cost]:
     """Unit costs of one case (see the module docstring); returns a dict of Costs and per-run Costs."""
     sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
     from bench_evolve import generation_times
@@ -203,7 +213,7 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
 
     case = get_case(case_name)
     dur = case.duration
-    out: dict[str, object] = {}
+    out: dict[str, Cost] = {}
     robots = ["--robots", f"1-{case.train_max_robots}"]
     sim = ["simulate", case_name, "--seed", "1", "--no-progress", *robots]
     one = child([*sim, "--runs", "1", "--threads", "2", "--out", f"{tmp}/{case_name}-one"])
@@ -246,10 +256,11 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
     rb1 = child([*bench, *rb, "--duration", str(dur / 2), "--out", f"{tmp}/{case_name}-rb1.parquet"])
     rb2 = child([*bench, *rb, "--duration", str(dur), "--out", f"{tmp}/{case_name}-rb2.parquet"])
     out["bench_pymunk_per_run"] = (rb2 - rb1).scaled(2.0 / 4)
+    threads = int(config["evolution"].get("threads", 2))
     for variant in ("standard", "model-based"):
-        g = generation_times(case_name, variant, generations, 2, 1)
-        out[f"gen_{variant}"] = Cost(g["wall"], g["cpu_per_thread"] * 2)
-        out[f"init_{variant}"] = Cost(g["init_wall"], g["init_wall"] * 2)
+        g = generation_times(case_name, variant, generations, threads, 1)
+        out[f"gen_{variant}"] = Cost(g["wall"], g["cpu_per_thread"] * threads)
+        out[f"init_{variant}"] = Cost(g["init_wall"], g["init_wall"] * threads)
     return out
 
 
@@ -314,6 +325,7 @@ def main() -> int:
     p.add_argument("--configfile", default=os.path.join(ROOT, "config", "config.yaml"))
     p.add_argument("--cases", default=None, help="cases to measure (default: the config's)")
     p.add_argument("--generations", type=int, default=1, help="evolution generations measured per variant")
+    p.add_argument("--units", default=None, help="JSON file: save the unit costs, or reuse them if it exists")
     args = p.parse_args()
     with open(args.configfile) as fh:
         config = yaml.safe_load(fh)
@@ -321,6 +333,35 @@ def main() -> int:
     t_start = time.perf_counter()
     jobs = dag_jobs(args.configfile)
     print(f"DAG of reproduce-paper ({os.path.relpath(args.configfile, ROOT)}): {len(jobs)} jobs")
+    if args.units and os.path.exists(args.units):
+        with open(args.units) as fh:
+            saved = json.load(fh)
+        light = Cost(**saved["light"])
+        units = {c: {k: Cost(**v) for k, v in u.items()} for c, u in saved["units"].items()}
+        print(
+            f"unit costs from {args.units} (measured {saved['when']}, evolution.threads {saved['threads']})"
+        )
+    else:
+        light, units = measure(config, cases, args.generations)
+        if args.units:
+            with open(args.units, "w") as fh:
+                json.dump(
+                    {
+                        "when": time.strftime("%Y-%m-%d %H:%M:%S"),
+                        "threads": config["evolution"].get("threads", 2),
+                        "light": vars(light),
+                        "units": {c: {k: vars(v) for k, v in u.items()} for c, u in units.items()},
+                    },
+                    fh,
+                    indent=1,
+                )
+    report(jobs, units, light, config)
+    print(f"this benchmark took {time.perf_counter() - t_start:.0f} s")
+    return 0
+
+
+def measure(config: dict, cases: list[str], generations: int) -> tuple[Cost, dict[str, dict[str, Cost]]]:
+    """The light jobs' start-up and every case's unit costs (the numba cache warmed first)."""
     light = python_child(LIGHT_IMPORTS)
     units = {}
     with tempfile.TemporaryDirectory(prefix="swarmkit-bench-reproduce-") as tmp:
@@ -331,8 +372,13 @@ def main() -> int:
                 )
         for c in cases:
             t0 = time.perf_counter()
-            units[c] = measure_case(c, config, tmp, args.generations)
+            units[c] = measure_case(c, config, tmp, generations)
             print(f"  measured case {c} in {time.perf_counter() - t0:.0f} s", flush=True)
+    return light, units
+
+
+def report(jobs: list[Job], units: dict, light: Cost, config: dict) -> None:
+    """The unit costs, the breakdown per rule and the projections."""
     for c, u in units.items():
         line = ", ".join(f"{k} {v.cpu:.3g}/{v.wall:.3g}" for k, v in u.items() if not k.startswith("combine"))
         print(f"unit costs {c} [CPU s/wall s]: {line}")
@@ -351,7 +397,7 @@ def main() -> int:
         core_s = collections.Counter()
         for j in jobs:
             core_s[j.rule] += j.seconds * min(j.threads, CORES)
-        results[clock] = (schedule(jobs), sum(core_s.values()), core_s)
+        results[clock] = (schedule(jobs), sum(core_s.values()), core_s, schedule(jobs, priorities=False))
     n_rule = collections.Counter(j.rule for j in jobs)
     print("breakdown per rule: core-minutes (CPU-based / wall-based) and share of the CPU-based total")
     total = results["cpu"][1]
@@ -362,18 +408,16 @@ def main() -> int:
             f"core-min {100 * cs / total:5.1f} %{flag}"
         )
     for clock, label in (("cpu", "CPU-based (idle machine)"), ("wall", "wall-based (as measured here)")):
-        makespan, core_total, _ = results[clock]
+        makespan, core_total, _, ideal = results[clock]
         print(
             f"P-reproduce {clock}: projected `snakemake -j{CORES} reproduce-paper` {makespan / 60:.1f} min, "
             f"{label} (target <= 60 min, ratio {makespan / 3600:.2f}); bound core-seconds/{CORES} "
-            f"{core_total / CORES / 60:.1f} min"
+            f"{core_total / CORES / 60:.1f} min; without the rules' priorities {ideal / 60:.1f} min"
         )
     print(
         f"{sum(unmeasured.values())} jobs at a start-up cost only ({light.cpu:.1f} CPU s / "
-        f"{light.wall:.1f} s wall each: importing the plotting, torch and data modules); this benchmark took "
-        f"{time.perf_counter() - t_start:.0f} s"
+        f"{light.wall:.1f} s wall each: importing the plotting, torch and data modules)"
     )
-    return 0
 
 
 if __name__ == "__main__":

@@ -81,7 +81,8 @@ evolution:
   model1_max_samples: 50000
   pr_method: exact           # the hybrid's PageRank optimiser (exact: swarmkit.mdp; ga: the original's)
   desired_generations: 100
-  threads: 2
+  threads: 1                 # per evolution job: -j2 runs two at once, and the hybrid's serial parts
+                             # (Model 1, S_des) leave no core idle; results do not depend on it (tested)
 
 # Online learning (Fig. 12, cases A and B1): each robot starts from a blank Model 2 and the initial policy
 # (A: 0.5 per state, B1: uniform rows), counts its transitions and re-optimises its policy for S_des once per

@@ -232,6 +232,20 @@ def evolve_args(wildcards):
     return " ".join(a for a in args if a)
 
 
+def evolve_priority(wildcards):
+    """The longest evolutions first, so that on -j2 no long one starts late and leaves a tail: by generations
+    x T (B1/B2 300 x 200 s, C 100 x 500 s, A 100 x 200 s), the hybrid's a little before the standard one.
+    Positive, above the other jobs' default 0 (snakemake's MILP scheduler would leave a job of negative
+    priority unscheduled while it could); benchmarks/bench_reproduce.py schedules with these priorities."""
+    case = wildcards.case
+    if "generations" in config["evolution"]:
+        gens = int(per_case("evolution/generations", case))
+    else:
+        gens = int(KNOWN_CASES[case].evolution_generations)
+    size = gens * float(case_setting(case, "duration")) / 1000.0
+    return max(1, int(size)) + (1 if wildcards.variant == "model-based" else 0)
+
+
 def evolution_logbooks(wildcards):
     """Every evolution's logbook of one case (Fig. 11)."""
     reps = {"standard": "standard_reps", "model-based": "model_based_reps"}

@@ -19,6 +19,7 @@ rule evolve:
         checkpoint=lambda w, output: str(Path(output.policy).with_suffix(".ckpt")),
         args=evolve_args,
     threads: lookup(dpath="evolution/threads", within=config)
+    priority: evolve_priority
     resources:
         mem_mb=4000,
     conda:

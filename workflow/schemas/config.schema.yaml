@@ -130,7 +130,7 @@ properties:
       pr_method: {enum: [exact, ga], default: exact, description: the hybrid's PageRank optimiser}
       desired_generations: {type: integer, minimum: 0, default: 100, description: "generations of the hybrid's S_des GA (C)"}
       model1_max_samples: {type: integer, minimum: 1, default: 50000, description: Model 1 samples per pass}
-      threads: {type: integer, minimum: 1, default: 2}
+      threads: {type: integer, minimum: 1, default: 1, description: "threads of each evolution job (results do not depend on them)"}
   online:
     type: object
     additionalProperties: false

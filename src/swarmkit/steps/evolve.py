@@ -24,11 +24,15 @@ Settings = EvolutionSettings
 @dataclass(frozen=True)
 class WorkflowSettings:
     """How many evolutions the workflow runs per case, and with how many threads each (paper Fig. 11: 3
-    standard and 3 model-based). Not settings of one evolution: only the rules read them."""
+    standard and 3 model-based). Not settings of one evolution: only the rules read them.
+
+    One thread per evolution: on ``-j2`` two evolutions then run at once, each core busy all the time; with
+    two threads each, the hybrid's serial parts (Model 1's pass, the S_des search, planning the runs) left
+    one core idle. The results do not depend on the thread count (tests/test_evolve.py)."""
 
     standard_reps: int = setting(3, "standard evolutions per case", config="evolution.standard_reps")
     model_based_reps: int = setting(3, "model-based evolutions per case", config="evolution.model_based_reps")
-    threads: int = setting(2, "threads of each evolution job", config="evolution.threads")
+    threads: int = setting(1, "threads of each evolution job", config="evolution.threads")
 
 
 @dataclass(frozen=True)
