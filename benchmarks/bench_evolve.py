@@ -25,6 +25,9 @@ E2 One generation of the model-based hybrid: the same plus the runs' logs and co
    what simulating them costs).
 E3 Paper-scale standard evolution: the measured per-generation wall time x generations (A 100, B1 300),
    i.e. a projection from the measured generations, not a measured full run.
+E5 (``--trig-resync`` with several values) The initial population's evaluation per value: the same
+   individuals and runs for every value (later generations' populations differ with the bits), so the
+   engine's gain in the evolution's own runs.
 E4 (``--compare``) Small budget, case A: ``--compare-generations`` generations of population
    ``--compare-population``, standard and model-based, over ``--compare-seeds`` reps; the mean over reps of
    the population's mean fitness per generation, and its average over the first generations.
@@ -71,9 +74,10 @@ def generation_times(
     case, settings, sim, state = _evolution(case_name, variant, 100, seed, samples_from=samples_from, **kw)
     # warm the compiled kernels (and torch, for the hybrid) outside the timing
     sim.evaluate(state.genes[:2], 10**9, models=state.models is not None)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     start(state, sim)
     init_wall = time.perf_counter() - t0
+    init_cpu = time.process_time() - c0
     # one unmeasured generation: the hybrid's PageRank/MDP optimisers compile on their first call, which
     # would otherwise be charged to whichever case is measured first (both variants skip it, alike)
     step(state, sim)
@@ -106,6 +110,7 @@ def generation_times(
         "wall": sum(walls) / len(walls),
         "cpu_per_thread": sum(cpus) / len(cpus) / threads,
         "init_wall": init_wall,
+        "init_cpu_per_thread": init_cpu / threads,
         "walls": walls,
         "offspring_wall": offspring[0] / generations,
         "offspring_cpu_per_thread": offspring[1] / generations / threads,
@@ -115,6 +120,14 @@ def generation_times(
         out["parts"] = {k: v / generations for k, v in state.models.seconds.items()}
         out["model1_steps"] = (state.models.model1.n_steps_ - steps0) // generations
     return out
+
+
+def _initial_line(name: str, tag: str, variant: str, times: dict, threads: int) -> None:
+    print(
+        f"E5 {name}{tag} {variant} initial population (the same 100 individuals and 500 runs for every "
+        f"trig_resync): {times['init_wall']:.2f} s wall, CPU/{threads} {times['init_cpu_per_thread']:.2f} s",
+        flush=True,
+    )
 
 
 def compare(generations: int, population: int, seeds: int, first: int, threads: int, root_seed: int) -> None:
@@ -175,6 +188,13 @@ def main() -> None:
         default="histogram",
         help="where the hybrid's Model 1 samples come from (both: log first, then histogram)",
     )
+    p.add_argument(
+        "--trig-resync",
+        type=int,
+        nargs="+",
+        default=[1],
+        help="the evolution's trig_resync; several values: each measured in turn, in this process",
+    )
     p.add_argument("--compare", action="store_true", help="run E4 (minutes)")
     p.add_argument("--compare-generations", type=int, default=10)
     p.add_argument("--compare-population", type=int, default=20)
@@ -182,8 +202,9 @@ def main() -> None:
     p.add_argument("--compare-first", type=int, default=5)
     args = p.parse_args()
 
-    for name in args.cases:
-        std = generation_times(name, "standard", args.generations, args.threads, args.seed)
+    for name, trig in [(n, t) for n in args.cases for t in args.trig_resync]:
+        tag = f" [trig_resync {trig}]" if args.trig_resync != [1] else ""
+        std = generation_times(name, "standard", args.generations, args.threads, args.seed, trig_resync=trig)
         ratio = std["wall"] / TARGET_GENERATION_S
         duration = get_case(name).duration
         if name in TARGET_CASES:
@@ -193,15 +214,17 @@ def main() -> None:
         else:
             verdict = f"no target for {name}; {ratio:.2f} x the A/B1 target"
         print(
-            f"E1 {name} standard generation (100 x 5 runs, 10-19 robots, {duration:g} s): "
+            f"E1 {name}{tag} standard generation (100 x 5 runs, 10-19 robots, {duration:g} s): "
             f"{std['wall']:.2f} s wall ({verdict}); CPU/{args.threads} threads "
             f"{std['cpu_per_thread']:.2f} s; per generation "
             f"{', '.join(f'{w:.2f}' for w in std['walls'])} s",
             flush=True,
         )
+        if len(args.trig_resync) > 1:
+            _initial_line(name, tag, "standard", std, args.threads)
         gens = PAPER_GENERATIONS[name]
         print(
-            f"E3 {name} paper-scale standard evolution ({gens} generations): projected "
+            f"E3 {name}{tag} paper-scale standard evolution ({gens} generations): projected "
             f"{std['wall'] * gens / 3600:.2f} h wall from {args.generations} measured generations "
             f"({std['cpu_per_thread'] * gens / 3600:.2f} h at the CPU-time rate)",
             flush=True,
@@ -216,13 +239,14 @@ def main() -> None:
                 args.seed,
                 samples_from=source,
                 pr_method=args.pr_method,
+                trig_resync=trig,
             )
             parts = ", ".join(f"{k} {v:.2f} s" for k, v in mb["parts"].items())
             over = mb["wall"] - std["wall"]
             over_cpu = mb["cpu_per_thread"] - std["cpu_per_thread"]
             ratio = over / std["wall"] / TARGET_OVERHEAD
             print(
-                f"E2 {name} model-based generation ({args.pr_method}, samples from the {source}): "
+                f"E2 {name}{tag} model-based generation ({args.pr_method}, samples from the {source}): "
                 f"{mb['wall']:.2f} s wall (overhead "
                 f"{over:+.2f} s over standard, {100 * over / std['wall']:+.0f} %; target <= "
                 f"{100 * TARGET_OVERHEAD:.0f} %, ratio {ratio:.2f}{'' if ratio <= 1 else ', NOT MET'}); "
@@ -231,10 +255,12 @@ def main() -> None:
                 f"Model 1 Adam steps per generation {mb['model1_steps']}",
                 flush=True,
             )
+            if len(args.trig_resync) > 1:
+                _initial_line(name, tag, "model-based", mb, args.threads)
             rest = mb["wall"] - mb["offspring_wall"]
             rest_cpu = mb["cpu_per_thread"] - mb["offspring_cpu_per_thread"]
             print(
-                f"E2' {name} model-based, beside its offspring's own simulations "
+                f"E2' {name}{tag} model-based, beside its offspring's own simulations "
                 f"({mb['offspring_wall']:.2f} s wall, CPU/{args.threads} "
                 f"{mb['offspring_cpu_per_thread']:.2f} s): {rest:+.2f} s wall "
                 f"({100 * rest / mb['offspring_wall']:+.0f} %), CPU/{args.threads} {rest_cpu:+.2f} s "

@@ -81,6 +81,8 @@ evolution:
   model1_max_samples: 50000
   pr_method: exact           # the hybrid's PageRank optimiser (exact: swarmkit.mdp; ga: the original's)
   desired_generations: 100
+  trig_resync: 20            # headings' cos/sin exact every 20 steps, rotated in between: B/C ~10 % faster,
+                             # other bits, same statistics (docs/fidelity.md V10); 1: the exact path
   threads: 1                 # per evolution job: -j2 runs two at once, and the hybrid's serial parts
                              # (Model 1, S_des) leave no core idle; results do not depend on it (tested)
 

@@ -172,8 +172,9 @@ def test_simulator_histogram_and_log_paths_agree(name):
 
 
 #: The hybrid's logbook and last model-based individual, population 6, 2 reruns, 2 generations, root seed 3,
-#: Model 1 samples capped at 50 per pass (strided), recorded with main's code before the hybrid used the
-#: engine's state histogram (commit cc51a67, Model 1's samples from the robot log): the same bits now.
+#: Model 1 samples capped at 50 per pass (strided), exact headings (trig_resync 1), recorded with main's code
+#: before the hybrid used the engine's state histogram (commit cc51a67, Model 1's samples from the robot
+#: log): the same bits now.
 RECORDED_HYBRID = {
     "A": (
         10.0,
@@ -211,7 +212,9 @@ RECORDED_HYBRID = {
 @pytest.mark.parametrize("name", sorted(RECORDED_HYBRID))
 def test_hybrid_logbook_is_the_recorded_one(name):
     duration, rows, info, n_samples = RECORDED_HYBRID[name]
-    settings = tiny(variant="model-based", generations=2, duration=duration, model1_max_samples=50)
+    settings = tiny(
+        variant="model-based", generations=2, duration=duration, model1_max_samples=50, trig_resync=1
+    )
     res = evolve(get_case(name), settings, progress=False)
     got = [tuple(r) for r in res.logbook[STATS].itertuples(index=False)]
     assert got == rows
@@ -429,3 +432,48 @@ def test_logbook_does_not_depend_on_the_number_of_threads():
     finally:
         numba.set_num_threads(old)
     pd.testing.assert_frame_equal(one.logbook[STATS], two.logbook[STATS])
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["B1", "B2", "C"])
+def test_trig_resync_keeps_the_evolutions_fitness_distribution(name):
+    """``trig_resync`` (changes bits) against the exact headings, on what an evolution simulates: a
+    paper-scale population (100 individuals x 5 reruns, U{10..19} robots, the case's duration, the
+    evolution's run seeds) evaluated with both. The individuals' fitness (the GA's selection input) keeps its
+    distribution: paired mean difference within 4 standard errors, two-sample Kolmogorov-Smirnov distance of
+    the 500 runs' F_g(T) below its 0.1 % critical value (1.95 sqrt(2 / n)), and the individuals' ranking
+    nearly the same (Spearman correlation of their fitness > 0.9)."""
+    case = get_case(name)
+    genes = initial_genes(100, case.n_states * case.n_actions, random.Random(2020))
+    exact = Simulator(case, EvolutionSettings(root_seed=2020, trig_resync=1)).evaluate(genes, 0, models=False)
+    fast = Simulator(case, EvolutionSettings(root_seed=2020, trig_resync=20)).evaluate(genes, 0, models=False)
+    a, b = exact.run_fitness.ravel(), fast.run_fitness.ravel()
+    # (B's runs nearly all end with the same F_g(T); tests/test_sim_fitness.py shows the option in use)
+    d = exact.fitness - fast.fitness
+    assert abs(d.mean()) < 4 * d.std(ddof=1) / np.sqrt(d.size) + 1e-12
+    grid = np.union1d(a, b)
+    cdf_a = np.searchsorted(np.sort(a), grid, "right")
+    cdf_b = np.searchsorted(np.sort(b), grid, "right")
+    assert np.max(np.abs(cdf_a - cdf_b)) / a.size < 1.95 * np.sqrt(2.0 / a.size)
+    rank_a = np.argsort(np.argsort(exact.fitness))
+    rank_b = np.argsort(np.argsort(fast.fitness))
+    assert np.corrcoef(rank_a, rank_b)[0, 1] > 0.9
+
+
+def test_trig_resync_changes_nothing_for_case_a():
+    """A's particle agents have no heading: the setting leaves its evolution's bits alone."""
+    import dataclasses
+
+    base = tiny(generations=1, trig_resync=1)
+    a = evolve(get_case("A"), base, progress=False)
+    b = evolve(get_case("A"), dataclasses.replace(base, trig_resync=20), progress=False)
+    pd.testing.assert_frame_equal(a.logbook[STATS], b.logbook[STATS])
+
+
+def test_settings_saved_before_trig_resync_mean_the_exact_headings():
+    """A checkpoint written before the setting existed ran with exact headings: it reads as trig_resync 1, so
+    resuming it under the new default is refused rather than continued with other numerics."""
+    saved = EvolutionSettings().to_json()
+    del saved["trig_resync"]
+    assert EvolutionSettings.from_json(saved).trig_resync == 1
+    assert EvolutionSettings().trig_resync == 20

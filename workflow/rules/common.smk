@@ -214,6 +214,7 @@ EVOLUTION_FLAGS = {
     "--model1-max-samples": "model1_max_samples",
     "--pr-method": "pr_method",
     "--desired-generations": "desired_generations",
+    "--trig-resync": "trig_resync",
 }
 
 

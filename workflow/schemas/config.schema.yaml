@@ -130,6 +130,13 @@ properties:
       pr_method: {enum: [exact, ga], default: exact, description: the hybrid's PageRank optimiser}
       desired_generations: {type: integer, minimum: 0, default: 100, description: "generations of the hybrid's S_des GA (C)"}
       model1_max_samples: {type: integer, minimum: 1, default: 50000, description: Model 1 samples per pass}
+      trig_resync:
+        type: integer
+        minimum: 1
+        default: 20
+        description: "steps between exact recomputations of the headings' cos/sin in the evolutions (1: every
+          step, the exact path; N > 1: rotated in between, about 10 % faster for B and C, other bits, same
+          statistics: docs/fidelity.md, V10)"
       threads: {type: integer, minimum: 1, default: 1, description: "threads of each evolution job (results do not depend on them)"}
   online:
     type: object

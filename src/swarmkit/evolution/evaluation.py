@@ -123,15 +123,20 @@ class Simulator:
         most ``model1_max_samples`` for the batch (A/B paper scale: every 2 s instead of every 0.5 s):
         samples 0.5 s apart are nearly the same swarm state, and building all of them cost more than the
         network's pass over the ones it uses."""
-        from swarmkit.sim.engine import simulate
+        from swarmkit.sim.engine import Batch
         from swarmkit.sim.fitness import simulate_fitness
 
         n, m = self.case.n_states, self.case.n_actions
         policies = [decode_genome(g, n, m) for g in np.atleast_2d(genes)]
         specs = self.specs(policies, first_run)
-        if models and self.samples_from == "histogram":
-            fr = simulate_fitness(self.case, specs, self.duration, counts=True, state_hist=True)
+        trig = self.settings.trig_resync
+        if not models or self.samples_from == "histogram":
+            fr = simulate_fitness(
+                self.case, specs, self.duration, counts=models, state_hist=models, trig_resync=trig
+            )
             runs = np.asarray(fr.fitness, dtype=np.float64).reshape(len(policies), self.settings.reruns)
+            if not models:
+                return Evaluation(runs.mean(axis=1), runs, None, None, None)
             hist = fr.state_hist
             every = max(1, -(-int(np.prod(hist.shape[:2])) // self.settings.model1_max_samples))
             return Evaluation(
@@ -141,10 +146,10 @@ class Simulator:
                 samples=histogram_samples(hist, fr.log_time, fr.log_fitness, every),
                 observed=hist.sum(axis=(0, 1), dtype=np.int64)[:n] > 0,
             )
-        result = simulate(self.case, specs, self.duration, log=models)
+        batch = Batch(self.case, specs, self.duration, log=True, trig_resync=trig)
+        batch.advance()
+        result = batch.result()
         runs = np.asarray(result.fitness, dtype=np.float64).reshape(len(policies), self.settings.reruns)
-        if not models:
-            return Evaluation(runs.mean(axis=1), runs, None, None, None)
         logged = int(np.prod(np.shape(result.log_state)[:2]))
         every = max(1, -(-logged // self.settings.model1_max_samples))
         return Evaluation(

@@ -39,7 +39,12 @@ class EvolutionSettings:
     steps), within the hybrid's overhead budget of 25 % of a standard generation; they are every k-th logged
     instant of each run (:meth:`swarmkit.evolution.evaluation.Simulator.evaluate`). ``desired_generations``
     (100; the standalone S_des search runs 500) bounds the S_des GA of a case with more than 20 observed
-    states (C), which would otherwise cost about 1 s per generation.
+    states (C), which would otherwise cost about 1 s per generation. ``trig_resync`` is the engine's
+    (:class:`swarmkit.sim.engine.Batch`): N > 1 rotates the headings' cos and sin between exact
+    recomputations every N steps, which changes bits but not the fitness distribution (tests/test_evolve.py;
+    docs/fidelity.md, V10). Its default 20 makes B's and C's generations about 10 % cheaper (the evolutions
+    are 90 % of ``reproduce-paper``); A's particle agents have no heading, so A's evolutions keep their bits.
+    1 is the exact path of the engine's other users (datasets, benchmarks).
     """
 
     variant: str = setting("standard", "evolution variant", choices=VARIANTS)
@@ -74,6 +79,12 @@ class EvolutionSettings:
     model1_max_samples: int = setting(
         50_000, "Model 1 samples per pass, at most", config="evolution.model1_max_samples"
     )
+    trig_resync: int = setting(
+        20,
+        "steps between exact recomputations of the headings' cos/sin (1: every step, the exact path; "
+        "N > 1: rotated in between, faster for B and C, other bits, same statistics)",
+        config="evolution.trig_resync",
+    )
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "robots", tuple(int(r) for r in self.robots))
@@ -102,6 +113,7 @@ class EvolutionSettings:
             ("model1_batch_size", 1),
             ("model1_epochs", 1),
             ("model1_max_samples", 1),
+            ("trig_resync", 1),
         ):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
@@ -136,6 +148,9 @@ class EvolutionSettings:
     def from_json(cls, d: Mapping[str, Any]) -> EvolutionSettings:
         known = {f.name for f in fields(cls)}
         kw = {k: v for k, v in d.items() if k in known}
+        # settings saved before trig_resync existed ran with the exact headings (so a checkpoint from then
+        # is not resumed with other numerics: check_resumable compares them)
+        kw.setdefault("trig_resync", 1)
         if "robots" in kw:
             kw["robots"] = tuple(kw["robots"])
         return cls(**kw)
