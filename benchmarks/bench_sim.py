@@ -3,7 +3,8 @@
 Run: ``python benchmarks/bench_sim.py`` (options: ``--runs``, ``--repeat``, ``--skip-compile``,
 ``--baseline REF``, ``--evo-only``).
 
-B-evo also shows the engine's optional heading rotation (``trig_resync=20``, bits-changing, off by default).
+B-evo also shows the engine's optional heading rotation (``trig_resync=20``, bits-changing: the engine's
+default is the exact 1; the evolutions use 20, ``evolution.trig_resync``, so that line is theirs).
 
 Evolution conditions (B-evo, the figure the evolution's wall time depends on): the fitness-only path
 (:func:`swarmkit.sim.fitness.simulate_fitness`, i.e. ``Batch(..., log=False)``), one thread, swarm sizes
@@ -152,7 +153,8 @@ def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> No
             v = best_rot[name]
             target = EVO_TARGETS[name]
             print(
-                f"B-evo {name:>2} with trig_resync={TRIG_RESYNC} (bits change, statistics do not): {v:.3g} "
+                f"B-evo {name:>2} with trig_resync={TRIG_RESYNC} (the evolutions' default; bits change, "
+                f"statistics do not): {v:.3g} "
                 f"robot-steps/s/core (ratio {v / target:.2f}, {'met' if v >= target else 'NOT met'}); "
                 f"x{v / best[name]:.2f} over the exact path"
             )
