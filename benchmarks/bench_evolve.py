@@ -174,6 +174,7 @@ def compare(generations: int, population: int, seeds: int, first: int, threads: 
 
 def main() -> None:
     from swarmkit.cases import get_case
+    from swarmkit.evolution import EvolutionSettings
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--cases", nargs="*", default=["A", "B1"], help="cases of E1-E3 (none: skip them)")
@@ -192,8 +193,9 @@ def main() -> None:
         "--trig-resync",
         type=int,
         nargs="+",
-        default=[1],
-        help="the evolution's trig_resync; several values: each measured in turn, in this process",
+        default=None,
+        help="the evolution's trig_resync (default: the setting's default, 20); several values: each "
+        "measured in turn, in this process",
     )
     p.add_argument("--compare", action="store_true", help="run E4 (minutes)")
     p.add_argument("--compare-generations", type=int, default=10)
@@ -202,8 +204,9 @@ def main() -> None:
     p.add_argument("--compare-first", type=int, default=5)
     args = p.parse_args()
 
-    for name, trig in [(n, t) for n in args.cases for t in args.trig_resync]:
-        tag = f" [trig_resync {trig}]" if args.trig_resync != [1] else ""
+    trigs = args.trig_resync or [EvolutionSettings().trig_resync]
+    for name, trig in [(n, t) for n in args.cases for t in trigs]:
+        tag = f" [trig_resync {trig}]"
         std = generation_times(name, "standard", args.generations, args.threads, args.seed, trig_resync=trig)
         ratio = std["wall"] / TARGET_GENERATION_S
         duration = get_case(name).duration
@@ -220,7 +223,7 @@ def main() -> None:
             f"{', '.join(f'{w:.2f}' for w in std['walls'])} s",
             flush=True,
         )
-        if len(args.trig_resync) > 1:
+        if len(trigs) > 1:
             _initial_line(name, tag, "standard", std, args.threads)
         gens = PAPER_GENERATIONS[name]
         print(
@@ -255,7 +258,7 @@ def main() -> None:
                 f"Model 1 Adam steps per generation {mb['model1_steps']}",
                 flush=True,
             )
-            if len(args.trig_resync) > 1:
+            if len(trigs) > 1:
                 _initial_line(name, tag, "model-based", mb, args.threads)
             rest = mb["wall"] - mb["offspring_wall"]
             rest_cpu = mb["cpu_per_thread"] - mb["offspring_cpu_per_thread"]
