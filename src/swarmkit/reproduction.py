@@ -62,7 +62,7 @@ C_LOSS_BOUND_STATE = 12
 #: Fidelity rows (docs/fidelity.md) that explain differences, per claim kind.
 FIDELITY = {
     "fig4": "M2, M3, M14",
-    "sdes": "M8, M10",
+    "sdes": "M8, M8b, M10",
     "table2": "F10, F11, F17, F18",
     "fig7": "F17, F18, F19",
     "fig10": "F16",
