@@ -21,6 +21,8 @@ measuring again (to compare configs' schedules, e.g. threads and priorities, on 
    - ``train_model1``: ``swarmkit train-model1`` trained on 1 run and on SAMPLE_RUNS / 8 runs (one curve
      point each, the sample dataset x 3 as validation sets), and on the latter with two curve points: per
      training run and per curve point x validation run, scaled to the config's;
+   - ``train_model1_members``: ``swarmkit train-model1-members`` (``desired.members``) on the same 1-run and
+     SAMPLE_RUNS / 8-run datasets: per training run, scaled to the training set's runs;
    - ``evolve``: one standard and one model-based generation (population 100 x 5 runs, U{10..19} robots)
      after the initial one (``bench_evolve.generation_times``, with the config's ``evolution.threads``); a
      job = initial + generations x generation (the initial evaluation's CPU time is taken as threads x its
@@ -246,6 +248,13 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
     t_c = child([*train, "--train", data_n, "--record-every", str(n // 2), "--out", f"{tmp}/c.pt"])
     out["model1_train_per_run"] = (t_b - t_a).scaled(1.0 / (n - 1))
     out["model1_point_per_val_run"] = (t_c - t_b).scaled(1.0 / (3 * SAMPLE_RUNS))
+    k = int(config.get("desired", {}).get("members", 15))
+    if k > 1:  # the S_des confidence rule's K - 1 extra networks, trained together
+        mem = ["train-model1-members", "--members", str(k), "--seed", "1", "--threads", "1"]
+        mem += ["--epochs", str(config["model1"].get("epochs", 1))]
+        m_a = child([*mem, "--train", f"{tmp}/{case_name}-one", "--out-dir", f"{tmp}/ma"])
+        m_b = child([*mem, "--train", data_n, "--out-dir", f"{tmp}/mb"])
+        out["members_per_run"] = (m_b - m_a).scaled(1.0 / (n - 1))
     bench = ["benchmark", case_name, "--policy", "random", "--series", "Random", "--runs", "1", "--seed", "1"]
     bench += ["--robots", str(case.benchmark_robots), "--no-progress"]
     b1 = child([*bench, "--random-policies", "1", "--threads", "2", "--out", f"{tmp}/{case_name}-b1.parquet"])
@@ -296,6 +305,8 @@ def job_cost(job: Job, units: dict, light: Cost, config: dict) -> tuple[Cost, bo
             + u["model1_point_per_val_run"].scaled(points * val),
             True,
         )
+    if job.rule == "train_model1_members" and "members_per_run" in u:
+        return u["sim_one"] + u["members_per_run"].scaled(ds["train"]["runs"]), True
     if job.rule == "evolve":
         ev = config["evolution"]
         variant = job.wildcards["variant"]

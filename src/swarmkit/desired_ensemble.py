@@ -11,6 +11,7 @@ query) runs on the ensemble's mean prediction over those states only.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Sequence
 
@@ -161,17 +162,17 @@ def desired_states_ensemble(
     ones); the rest of the answer is the search of the mean network over them.
     """
     members = list(members)
+    search = functools.partial(
+        desired_states,
+        method=method,
+        seed=seed,
+        top=top,
+        query="mixture",
+        ga_settings=ga_settings,
+        reference=reference,
+    )
     if len(members) == 1:
-        return desired_states(
-            members[0],
-            observed_states,
-            method=method,
-            seed=seed,
-            top=top,
-            query="mixture",
-            ga_settings=ga_settings,
-            reference=reference,
-        )
+        return search(members[0], observed_states)
     obs = np.unique(np.asarray(observed_states, dtype=np.int64))
     ens = EnsembleMean(members)
     ens._check_fitted()
@@ -182,16 +183,7 @@ def desired_states_ensemble(
             f"no state has a positive effect with confidence {level} over {len(members)} Model 1 networks: "
             "S_des would be empty (train more members or lower the level)"
         )
-    result = desired_states(
-        _Shrunk(ens, reference, int(keep.sum()) / len(obs)),
-        obs[keep],
-        method=method,
-        seed=seed,
-        top=top,
-        query="mixture",
-        ga_settings=ga_settings,
-        reference=reference,
-    )
+    result = search(_Shrunk(ens, reference, int(keep.sum()) / len(obs)), obs[keep])
     record = {
         "rule": "one-sided t bound over members of the scale-normalised one-state mixture effects > 0",
         "level": level,
