@@ -242,6 +242,13 @@ def evolve_args(wildcards):
     return " ".join(a for a in args if a)
 
 
+#: The priority of the jobs on the DAG's longest path that do not wait for anything but data (datasets, Model
+#: 1 and its ensemble members): above every evolution's, so that on -j2 they run first and the 24 evolutions
+#: fill the cores after them, instead of C's 10-minute members training waiting for the last evolution
+#: (benchmarks/bench_reproduce.py: 83.0 min with the evolutions first, 78.9 min with this; the bound is 76.5).
+CHAIN_PRIORITY = 100
+
+
 def evolve_priority(wildcards):
     """The longest evolutions first, so that on -j2 no long one starts late and leaves a tail: by generations
     x T (B1/B2 300 x 200 s, C 100 x 500 s, A 100 x 200 s), the hybrid's a little before the standard one.

@@ -21,6 +21,7 @@ rule train_model1:
         every=lookup(dpath="model1/record_every", within=config),
         seed=lookup(dpath="root_seed", within=config),
     threads: lookup(dpath="model1/threads", within=config)
+    priority: CHAIN_PRIORITY
     resources:
         mem_mb=4000,
     conda:
@@ -52,6 +53,7 @@ if DESIRED_MEMBERS > 1:  # a rule needs an output; with one network there is non
             batch=lookup(dpath="model1/batch_size", within=config),
             seed=lookup(dpath="root_seed", within=config),
         threads: lookup(dpath="model1/threads", within=config)
+        priority: CHAIN_PRIORITY
         resources:
             mem_mb=4000,
         conda:

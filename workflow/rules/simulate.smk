@@ -20,6 +20,7 @@ rule simulate_shard:
         extra=lambda w: case_params_args(w.case),
         seed=lookup(dpath="root_seed", within=config),
     threads: 2
+    priority: CHAIN_PRIORITY
     resources:
         mem_mb=2000,
     conda:
@@ -47,6 +48,7 @@ rule combine_dataset:
         f"{RESULTS}/{{case}}/logs/combine_{{dataset}}.log",
     params:
         out=lambda w, output: str(Path(output[0]).parent),
+    priority: CHAIN_PRIORITY
     resources:
         mem_mb=2000,
     conda:
