@@ -65,15 +65,21 @@ def _power_iteration(G, tol, max_iter, pr, nxt):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _normalize_rows_inplace(G):  # pragma: no cover - compiled
-    n, m = G.shape
-    for i in range(n):
-        s = 0.0
+def _normalize_row(G, i):  # pragma: no cover - compiled
+    """Divide row ``i`` of ``G`` by its sum (a zero row stays zero)."""
+    m = G.shape[1]
+    s = 0.0
+    for j in range(m):
+        s += G[i, j]
+    if s > 0.0:
         for j in range(m):
-            s += G[i, j]
-        if s > 0.0:
-            for j in range(m):
-                G[i, j] = G[i, j] / s
+            G[i, j] = G[i, j] / s
+
+
+@njit(cache=True)
+def _normalize_rows_inplace(G):  # pragma: no cover - compiled
+    for i in range(G.shape[0]):
+        _normalize_row(G, i)
 
 
 @njit(cache=True)
@@ -108,12 +114,7 @@ def mix_google(P, A, E, alpha, G):  # pragma: no cover - compiled
                 for j in range(n):
                     G[i, j] += w * A[k, i, j]
         if m > 1:
-            s = 0.0
-            for j in range(n):
-                s += G[i, j]
-            if s > 0.0:
-                for j in range(n):
-                    G[i, j] = G[i, j] / s
+            _normalize_row(G, i)
         a = alpha[i]
         s = 0.0
         for j in range(n):
