@@ -33,6 +33,26 @@ from swarmkit.model1 import CURVE_COLUMNS, MicroMacroModel
 SHARED = ("n_states", "hidden", "layers", "lr", "batch_size", "epochs", "shuffle", "target_scaling", "case")
 
 
+def check_members(models: Sequence[MicroMacroModel], names: Sequence[str] | None = None) -> None:
+    """Refuse an ensemble whose members differ in anything but the seed, or repeat a seed (equal seeds
+    train equal networks); ``names`` (files, say) name the members in the message."""
+    names = [f"member {k}" for k in range(len(models))] if names is None else [str(n) for n in names]
+    first = models[0].get_params()
+    for name, m in zip(names[1:], models[1:], strict=True):
+        diff = [k for k in SHARED if m.get_params()[k] != first[k]]
+        if diff:
+            raise SwarmkitError(
+                f"ensemble members differ in {', '.join(diff)}: {name} against {names[0]}; "
+                "only the seed may differ"
+            )
+    seeds = [m.seed for m in models]
+    if len(set(seeds)) != len(seeds):
+        raise SwarmkitError(
+            f"ensemble seeds {seeds} of {names} repeat: they must be distinct "
+            "(equal seeds train equal networks)"
+        )
+
+
 def fit_ensemble(
     models: Sequence[MicroMacroModel],
     train_runs: RunSet | Iterable[RunSamples | tuple],
@@ -47,17 +67,9 @@ def fit_ensemble(
     """
     if not models:
         raise SwarmkitError("fit_ensemble: no models given; expected at least one")
-    first = models[0].get_params()
-    for m in models[1:]:
-        p = m.get_params()
-        diff = [k for k in SHARED if p[k] != first[k]]
-        if diff:
-            raise SwarmkitError(f"ensemble members differ in {', '.join(diff)}: only the seed may differ")
+    check_members(models)
     if any(m.tied_hidden for m in models):
         raise SwarmkitError("fit_ensemble: tied hidden layers are not supported; train those one by one")
-    seeds = [m.seed for m in models]
-    if len(set(seeds)) != len(seeds):
-        raise SwarmkitError(f"ensemble seeds {seeds}: must be distinct (equal seeds train equal networks)")
     ref = models[0]
     train = RunSet.of(train_runs, name="train", case=ref.case)
     if train.n_runs == 0 or train.n_samples == 0:
@@ -128,4 +140,4 @@ def _train_run(
     return steps
 
 
-__all__ = ["SHARED", "fit_ensemble"]
+__all__ = ["SHARED", "check_members", "fit_ensemble"]

@@ -72,6 +72,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
     from swarmkit.desired_ensemble import desired_states_ensemble
     from swarmkit.errors import SwarmkitError
     from swarmkit.model1 import MicroMacroModel, check_case
+    from swarmkit.model1_ensemble import check_members
     from swarmkit.model1_files import read_sidecar
     from swarmkit.seeding import int_seed, step_seed
 
@@ -80,8 +81,6 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
             f"--members needs --query mixture (got {settings.query!r}): the confidence rule ranks the "
             "states' mixture effects"
         )
-    if not 0.5 <= settings.confidence < 1:
-        raise SwarmkitError(f"confidence {settings.confidence!r}: expected a number in [0.5, 1)")
     meta = read_sidecar(inputs.model)
     runs = load_runs(inputs.train)
     models = []
@@ -89,19 +88,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
         model = MicroMacroModel.load(path, case=runs.case)
         check_case(model, runs, what="training dataset")
         models.append(model)
-    from swarmkit.model1_ensemble import SHARED
-
-    for path, m in zip(inputs.members, models[1:], strict=True):
-        differ = [k for k in SHARED if m.get_params()[k] != models[0].get_params()[k]]
-        if differ:
-            raise SwarmkitError(
-                f"model {path}: differs from Model 1 {inputs.model} in {', '.join(differ)}; ensemble members "
-                "must share Model 1's recipe (only the seed may differ)"
-            )
-    seeds = [m.seed for m in models]
-    if len(set(seeds)) != len(seeds):
-        paths = [str(p) for p in (inputs.model, *inputs.members)]
-        raise SwarmkitError(f"models {paths}: seeds {seeds} repeat; ensemble members must differ")
+    check_members(models, [str(p) for p in (inputs.model, *inputs.members)])
     # The GA's own stream: every case gets another seed from the one root seed.
     seed = int_seed(step_seed(settings.seed, runs.case, "desired"))
     observed = observed_states(runs, models[0].n_states)

@@ -138,9 +138,12 @@ class MembersSettings:
     members: int = setting(
         15, "networks of the S_des confidence rule, Model 1 included", config="desired.members"
     )
-    epochs: int = setting(10, "passes over each training run before the next", config="model1.epochs")
-    batch_size: int = setting(32, "samples per Adam step", config="model1.batch_size")
-    threads: int = setting(1, "torch CPU threads", config="model1.threads")
+    # Model 1's own defaults (one home: Settings), so that the members are trained to its recipe.
+    epochs: int = setting(
+        Settings.epochs, "passes over each training run before the next", config="model1.epochs"
+    )
+    batch_size: int = setting(Settings.batch_size, "samples per Adam step", config="model1.batch_size")
+    threads: int = setting(Settings.threads, "torch CPU threads", config="model1.threads")
     seed: int = setting(
         0, "root seed; member k's seed is seeding.step_seed(root seed, case, 'model1', k)", config="root_seed"
     )
