@@ -71,6 +71,30 @@ def randint_inclusive(s: np.ndarray, hi: int) -> int:
     return hi if k > hi else k
 
 
+@nb.njit(cache=True, inline="always")
+def categorical_row(s: np.ndarray, weights: np.ndarray, i: int, row: int) -> int:
+    """:func:`categorical` of ``weights[i, row]`` (a 3-d array), without making the row a view.
+
+    Why: a view is an array object that the compiled kernel reference-counts; this draw runs at most
+    decisions (B1's aggregating policies decide at about 40 % of robot-steps). Same draws, bit for bit.
+    """
+    n = weights.shape[2]
+    total = 0.0
+    for a in range(n):
+        total += weights[i, row, a]
+    u = uniform(s) * total
+    cum = 0.0
+    last = 0
+    for a in range(n):
+        w = weights[i, row, a]
+        if w > 0.0:
+            cum += w
+            last = a
+            if cum > u:
+                return a
+    return last
+
+
 @nb.njit(cache=True)
 def categorical(s: np.ndarray, weights: np.ndarray) -> int:
     """An index drawn with probability proportional to ``weights`` (non-negative, not all zero).

@@ -27,7 +27,7 @@ import math
 import numba as nb
 import numpy as np
 
-from swarmkit.sim._rng import categorical, normal, randint_inclusive, uniform
+from swarmkit.sim._rng import categorical_row, normal, randint_inclusive, uniform
 from swarmkit.sim.geometry import hits_wall, in_free_space, segments_intersect
 
 # --- physical constants of the original (docs/design.md, "The original simulator") ------------------
@@ -351,7 +351,7 @@ def seg_hits(px, py, qx, qy, walls, n_walls, gm, cptr, cidx):
 
 
 # --- decisions (one robot; called only at decision events) ----------------------------------------------
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def decide_aggregation(i, s, clamped, F, I, params, counts, stats, rng, policy, rcounts):
     """Case A's decision in state ``s`` (docs/design.md, "Controllers"): count the transition from the
     previous decision's state (action 0 if moving, else the environment; a first decision is not counted),
@@ -382,7 +382,7 @@ def decide_aggregation(i, s, clamped, F, I, params, counts, stats, rng, policy, 
         I[I_MOVING, i] = 0
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def decide_pfsm(i, s, F, I, params, yaw, counts, stats, rng, policy, rcounts):
     """B1/B2's decision in state ``s`` (docs/design.md): count the transition under the action in force (the
     environment if not moving; a first decision is not counted), then draw a new action from row s of the
@@ -396,14 +396,14 @@ def decide_pfsm(i, s, F, I, params, yaw, counts, stats, rng, policy, rcounts):
         counts[ac, s_old, s] += 1
         if rcounts is not None and i < rcounts.shape[0]:
             rcounts[i, ac, s_old, s] += 1
-    a = categorical(rng, policy[i, s])
+    a = categorical_row(rng, policy, i, s)
     I[I_ACTION, i] = a
     w = yaw[a]
     F[F_REF0, i] = params[P_SPEED] * abs(w) if params[P_SPEED_COUPLED] != 0.0 else params[P_SPEED]
     F[F_REF1, i] = w
 
 
-@nb.njit(**_JIT)
+@nb.njit(inline="always", **_JIT)
 def decide_forage(i, nest0, F, I, params, counts, stats, rng, policy, rcounts):
     """C's decision at the nest (docs/design.md): bin the nest's change since the robot's last decision, count
     the transition (action 0 if the previous decision was explore, else the environment; a first decision is
