@@ -34,8 +34,17 @@ measuring again (to compare configs' schedules, e.g. threads and priorities, on 
      projection says how many such jobs it has and what it assumed.
 3. The projection: list scheduling of the DAG's jobs on 2 cores (``-j2``), a job taking min(threads, 2)
    cores, ready jobs started as snakemake does, by their ``priority`` (the dry run prints it: the evolve
-   rule's), and among equal priorities (snakemake's own tie-break is not modelled) longest remaining path
-   first; printed with the breakdown per rule, and beside it the schedule that ignores priorities.
+   rule's; snakemake maximises the sum of the priorities of the jobs it starts together, which with the
+   workflow's priorities, a chain job above any two evolutions, is highest first), and among equal
+   priorities (snakemake's own tie-break is not modelled) longest remaining path first; printed with the
+   breakdown per rule, and beside it the schedule that ignores priorities.
+
+A generation's cost is not constant: as a population learns (B's swarms aggregate), its robots decide and
+sense more per step, and later generations cost more than the first ones that step 2 measures (B1's
+model-based ones about 1.4x). ``--logbooks DIR`` prices them from a finished run's logbooks
+(``DIR/<case>/evolution/<variant>_<rep>.csv``, e.g. an earlier ``results/``): each case and variant's
+generations are scaled by the mean ``wall_s`` of all its generations over that of its first ``--generations``
+ones (the generations step 2 measures). Without it the projection is low for the long B evolutions.
 
 Two projections are printed: CPU-based (a job's wall time = its measured CPU seconds / its threads: what an
 idle machine gives if its threads scale; optimistic for jobs with serial parts, as the hybrid's Model 1 and
@@ -279,7 +288,28 @@ def _workers(one_process: Cost, threads: int) -> Cost:
     return Cost(one_process.wall / min(threads, CORES), one_process.cpu)
 
 
-def job_cost(job: Job, units: dict, light: Cost, config: dict) -> tuple[Cost, bool]:
+def generation_growth(logbooks: str, cases: list[str], first: int) -> dict[str, dict[str, float]]:
+    """{case: {variant: mean wall_s of all generations / mean wall_s of the first ``first``}}, averaged over
+    the reps' logbooks under ``logbooks``; a case or variant without logbooks is left out (factor 1)."""
+    import glob
+
+    import pandas as pd
+
+    out: dict[str, dict[str, float]] = {}
+    for c in cases:
+        for variant in ("standard", "model-based"):
+            files = sorted(glob.glob(os.path.join(logbooks, c, "evolution", f"{variant}_*.csv")))
+            walls = [pd.read_csv(f)["wall_s"].to_numpy() for f in files]
+            walls = [w for w in walls if len(w) > first]
+            if walls:
+                ratio = sum(w.mean() for w in walls) / sum(w[:first].mean() for w in walls)
+                out.setdefault(c, {})[variant] = float(ratio)
+    return out
+
+
+def job_cost(
+    job: Job, units: dict, light: Cost, config: dict, growth: dict | None = None
+) -> tuple[Cost, bool]:
     """(Cost of one job, whether it is measured rather than a start-up-only assumption)."""
     c = job.wildcards.get("case")
     u = units.get(c) if c else None
@@ -311,7 +341,8 @@ def job_cost(job: Job, units: dict, light: Cost, config: dict) -> tuple[Cost, bo
         ev = config["evolution"]
         variant = job.wildcards["variant"]
         gens = ev["generations"][c] if isinstance(ev["generations"], dict) else ev["generations"]
-        return u[f"init_{variant}"] + u[f"gen_{variant}"].scaled(gens), True
+        k = (growth or {}).get(c, {}).get(variant, 1.0)
+        return u[f"init_{variant}"] + u[f"gen_{variant}"].scaled(gens * k), True
     b = config["benchmark"]
     if job.rule in ("benchmark_pr", "benchmark_pr_paper", "benchmark_evolved"):
         return u["bench_one"] + u["bench_per_run"].scaled(b.get("runs", 100) - 1), True
@@ -337,6 +368,12 @@ def main() -> int:
     p.add_argument("--cases", default=None, help="cases to measure (default: the config's)")
     p.add_argument("--generations", type=int, default=1, help="evolution generations measured per variant")
     p.add_argument("--units", default=None, help="JSON file: save the unit costs, or reuse them if it exists")
+    p.add_argument(
+        "--logbooks",
+        default=None,
+        metavar="DIR",
+        help="price later generations from a finished run's logbooks under DIR (e.g. results)",
+    )
     args = p.parse_args()
     with open(args.configfile) as fh:
         config = yaml.safe_load(fh)
@@ -366,7 +403,14 @@ def main() -> int:
                     fh,
                     indent=1,
                 )
-    report(jobs, units, light, config)
+    growth = None
+    if args.logbooks:
+        growth = generation_growth(args.logbooks, list(units), args.generations)
+        for c, g in growth.items():
+            line = ", ".join(f"{v} x{k:.2f}" for v, k in g.items())
+            where = f"logbooks under {args.logbooks}, all / first {args.generations}"
+            print(f"generation growth {c} ({where}): {line}")
+    report(jobs, units, light, config, growth)
     print(f"this benchmark took {time.perf_counter() - t_start:.0f} s")
     return 0
 
@@ -388,7 +432,7 @@ def measure(config: dict, cases: list[str], generations: int) -> tuple[Cost, dic
     return light, units
 
 
-def report(jobs: list[Job], units: dict, light: Cost, config: dict) -> None:
+def report(jobs: list[Job], units: dict, light: Cost, config: dict, growth: dict | None = None) -> None:
     """The unit costs, the breakdown per rule and the projections."""
     for c, u in units.items():
         line = ", ".join(f"{k} {v.cpu:.3g}/{v.wall:.3g}" for k, v in u.items() if not k.startswith("combine"))
@@ -396,7 +440,7 @@ def report(jobs: list[Job], units: dict, light: Cost, config: dict) -> None:
     costs = {}
     unmeasured = collections.Counter()
     for j in jobs:
-        cost, measured = job_cost(j, units, light, config)
+        cost, measured = job_cost(j, units, light, config, growth)
         costs[j.jobid] = cost
         if not measured:
             unmeasured[j.rule] += 1

@@ -243,10 +243,12 @@ def evolve_args(wildcards):
 
 
 #: The priority of the jobs on the DAG's longest path that do not wait for anything but data (datasets, Model
-#: 1 and its ensemble members): above every evolution's, so that on -j2 they run first and the 24 evolutions
-#: fill the cores after them, instead of C's 10-minute members training waiting for the last evolution
-#: (benchmarks/bench_reproduce.py: 83.0 min with the evolutions first, 78.9 min with this; the bound is 76.5).
-CHAIN_PRIORITY = 100
+#: 1 and its ensemble members), so that on -j2 they run first and the 24 evolutions fill the cores after them,
+#: instead of C's 10-minute members training waiting for the last evolution. Snakemake's scheduler maximises
+#: the SUM of the priorities of the jobs it starts together: a 2-thread dataset shard must outrank two
+#: 1-thread evolutions together (2 x 61), so this is far above every evolve_priority (with 100, the
+#: measured run started two evolutions first).
+CHAIN_PRIORITY = 1000
 
 
 def evolve_priority(wildcards):
