@@ -19,7 +19,10 @@ rule simulate_shard:
         max_robots=lambda w: case_setting(w.case, "train_max_robots"),
         extra=lambda w: case_params_args(w.case),
         seed=lookup(dpath="root_seed", within=config),
-    threads: 2
+    # One thread: while 1-thread evolutions hold the cores (-j2 runs two), a 2-thread shard would wait for
+    # both to end at once, so the datasets, which everything but the evolutions waits for, would come last.
+    # Two 1-thread shards run side by side instead; a run's result does not depend on threads.
+    threads: 1
     priority: CHAIN_PRIORITY
     resources:
         mem_mb=2000,
