@@ -158,15 +158,15 @@ def sector_code(f: float, l: float) -> int:
     """
     af = abs(f)
     al = abs(l)
-    if f > al:
-        return 8 if l >= 0.0 else FRONT_NEG
-    if l > af:
-        return 4
-    if -f > al:
-        return 2
-    if -l > af:
-        return 1
-    return 0
+    # Branch-free (the four sectors exclude each other): in an aggregate a neighbour's sector is close to
+    # random, so branches on it mispredict; the same comparisons give the same code.
+    front = int(f > al)
+    return (
+        front * (8 + (FRONT_NEG - 8) * (1 - int(l >= 0.0)))
+        + 4 * int(l > af)
+        + 2 * int(-f > al)
+        + int(-l > af)
+    )
 
 
 @nb.njit(inline="always", **_JIT)
