@@ -99,19 +99,7 @@ def categorical_row(s: np.ndarray, weights: np.ndarray, i: int, row: int) -> int
 def categorical(s: np.ndarray, weights: np.ndarray) -> int:
     """An index drawn with probability proportional to ``weights`` (non-negative, not all zero).
 
-    A zero-weight index is never returned (strict comparison against the running sum).
+    A zero-weight index is never returned (strict comparison against the running sum). The draw itself is
+    :func:`categorical_row`'s (the kernels' form), on ``weights`` seen as a single row.
     """
-    total = 0.0
-    for a in range(weights.shape[0]):
-        total += weights[a]
-    u = uniform(s) * total
-    cum = 0.0
-    last = 0
-    for a in range(weights.shape[0]):
-        w = weights[a]
-        if w > 0.0:
-            cum += w
-            last = a
-            if cum > u:
-                return a
-    return last
+    return categorical_row(s, weights.reshape((1, 1, weights.shape[0])), 0, 0)
