@@ -41,7 +41,7 @@ measuring again (to compare configs' schedules, e.g. threads and priorities, on 
 
 A generation's cost is not constant: as a population learns (B's swarms aggregate), its robots decide and
 sense more per step, and later generations cost more than the first ones that step 2 measures (B1's
-model-based ones about 1.4x). ``--logbooks DIR`` prices them from a finished run's logbooks
+model-based ones 1.3-1.4x over a run). ``--logbooks DIR`` prices them from a finished run's logbooks
 (``DIR/<case>/evolution/<variant>_<rep>.csv``, e.g. an earlier ``results/``): each case and variant's
 generations are scaled by the mean ``wall_s`` of all its generations over that of its first ``--generations``
 ones (the generations step 2 measures). Without it the projection is low for the long B evolutions.

@@ -242,27 +242,30 @@ def evolve_args(wildcards):
     return " ".join(a for a in args if a)
 
 
-#: The priority of the jobs on the DAG's longest path that do not wait for anything but data (datasets, Model
-#: 1 and its ensemble members), so that on -j2 they run first and the 24 evolutions fill the cores after them,
-#: instead of C's 10-minute members training waiting for the last evolution. Snakemake's scheduler maximises
-#: the SUM of the priorities of the jobs it starts together: a 2-thread dataset shard must outrank two
-#: 1-thread evolutions together (2 x 61), so this is far above every evolve_priority (with 100, the
-#: measured run started two evolutions first).
-CHAIN_PRIORITY = 1000
-
-
-def evolve_priority(wildcards):
+def evolve_priority_of(case, variant):
     """The longest evolutions first, so that on -j2 no long one starts late and leaves a tail: by generations
     x T (B1/B2 300 x 200 s, C 100 x 500 s, A 100 x 200 s), the hybrid's a little before the standard one.
     Positive, above the other jobs' default 0 (snakemake's MILP scheduler would leave a job of negative
     priority unscheduled while it could); benchmarks/bench_reproduce.py schedules with these priorities."""
-    case = wildcards.case
     if "generations" in config["evolution"]:
         gens = int(per_case("evolution/generations", case))
     else:
         gens = int(KNOWN_CASES[case].evolution_generations)
     size = gens * float(case_setting(case, "duration")) / 1000.0
-    return max(1, int(size)) + (1 if wildcards.variant == "model-based" else 0)
+    return max(1, int(size)) + (1 if variant == "model-based" else 0)
+
+
+def evolve_priority(wildcards):
+    """The evolve rule's priority (see evolve_priority_of)."""
+    return evolve_priority_of(wildcards.case, wildcards.variant)
+
+
+#: The priority of the jobs on the DAG's longest path that do not wait for anything but data (datasets, Model
+#: 1 and its ensemble members), so that on -j2 they run first and the 24 evolutions fill the cores after them,
+#: instead of C's 12-minute members training waiting for the last evolution. Snakemake's scheduler maximises
+#: the SUM of the priorities of the jobs it starts together, so a chain job must outrank any two evolutions
+#: together (with 100 against two evolutions of 61, the measured run started the evolutions first).
+CHAIN_PRIORITY = 1 + 2 * max(evolve_priority_of(c, v) for c in CASES for v in ("standard", "model-based"))
 
 
 def evolution_logbooks(wildcards):
