@@ -5,8 +5,10 @@ a small budget.
 Run: ``python benchmarks/bench_evolve.py`` (options below; ``--compare`` adds the small-budget experiment).
 
 E1 One generation of the standard evolution at paper scale: population 100 x 5 runs of U{10..19} robots,
-   T = the case's duration (A/B 200 s, C 500 s), square20, every run in one engine call on all cores
-   (numba threads: ``--threads``, default 2).
+   T = the case's duration (A/B 200 s, C 500 s), square20, every run in one engine call (numba threads:
+   ``--threads``, default ``config/config.yaml``'s ``evolution.threads``, 1: the main job runs each evolution
+   on one thread, two side by side, so that is the setting whose figures count; with 2 the simulations
+   halve and the hybrid's serial part does not, so its share grows).
    Measured with :func:`swarmkit.evolution.step` (variation + simulation + bookkeeping), the mean of
    ``--generations`` generations after the initial population; target <= 3 s per generation, cases A and B1.
    Beside the wall clock: this process's CPU time per generation divided by the threads (what the wall clock
@@ -172,14 +174,32 @@ def compare(generations: int, population: int, seeds: int, first: int, threads: 
     )
 
 
+def workflow_evolution_threads() -> int:
+    """``evolution.threads`` of the paper-scale config (``config/config.yaml``): the main job's setting."""
+    import os
+
+    import yaml
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "config", "config.yaml")
+    with open(path) as fh:
+        return int(yaml.safe_load(fh)["evolution"].get("threads", 1))
+
+
 def main() -> None:
     from swarmkit.cases import get_case
     from swarmkit.evolution import EvolutionSettings
 
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--cases", nargs="*", default=["A", "B1"], help="cases of E1-E3 (none: skip them)")
+    p.add_argument(
+        "--cases", nargs="*", default=["A", "B1", "B2", "C"], help="cases of E1-E3 (none: skip them)"
+    )
     p.add_argument("--generations", type=int, default=3, help="generations measured per case (default 3)")
-    p.add_argument("--threads", type=int, default=2)
+    p.add_argument(
+        "--threads",
+        type=int,
+        default=None,
+        help="numba threads (default: config/config.yaml's evolution.threads: the main job's evolutions)",
+    )
     p.add_argument("--seed", type=int, default=2020)
     p.add_argument("--skip-hybrid", action="store_true", help="no E2")
     p.add_argument("--pr-method", choices=("exact", "ga"), default="exact", help="the hybrid's optimiser")
@@ -203,6 +223,8 @@ def main() -> None:
     p.add_argument("--compare-seeds", type=int, default=3)
     p.add_argument("--compare-first", type=int, default=5)
     args = p.parse_args()
+    if args.threads is None:
+        args.threads = workflow_evolution_threads()
 
     trigs = args.trig_resync or [EvolutionSettings().trig_resync]
     for name, trig in [(n, t) for n in args.cases for t in trigs]:
