@@ -1,7 +1,8 @@
 """Where the time of ``snakemake -j2 reproduce-paper`` goes: unit costs measured here, scaled to paper size.
 
 Run: ``python benchmarks/bench_reproduce.py`` (options: ``--configfile``, ``--cases``, ``--generations``,
-``--units``). Its own run time is a few minutes: every stage is measured on a small sample and scaled.
+``--units``, ``--logbooks``, ``--cores``). Its own run time is a few minutes: every stage is measured on a
+small sample and scaled.
 ``--units FILE`` saves the measured unit costs there, or, if the file exists, schedules with them instead of
 measuring again (to compare configs' schedules, e.g. threads and priorities, on the same measurements).
 
@@ -49,6 +50,11 @@ ones (the generations step 2 measures). Without it the projection is low for the
 Two projections are printed: CPU-based (a job's wall time = its measured CPU seconds / its threads: what an
 idle machine gives if its threads scale; optimistic for jobs with serial parts, as the hybrid's Model 1 and
 GA) and wall-based (the wall clock as measured here: pessimistic on a machine shared with other jobs).
+
+``--cores 2 4 8`` projects ``-j N`` for each N from the same unit costs: what a machine with more cores of
+this one's speed would take (the DAG is the dry run's at ``--cores N``; jobs do not slow each other down,
+which the measured 2-core run already shows they do, by about 10 %: a lower bound). Only ``-j2`` is checked
+against a measured run here.
 """
 
 from __future__ import annotations
@@ -68,7 +74,7 @@ from dataclasses import dataclass, field
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLE_RUNS = 64  # runs of a sample dataset / benchmark (cheap: the per-run cost must beat start-up noise)
-CORES = 2
+CORES = 2  # this machine's, and the projection's default
 
 
 # ------------------------------------------------------------------------------------------------ the DAG
@@ -86,10 +92,11 @@ class Job:
     measured: bool = True
 
 
-def dag_jobs(configfile: str) -> list[Job]:
-    """Every job of ``reproduce-paper`` (forced: from an empty results/), from snakemake's dry run."""
+def dag_jobs(configfile: str, cores: int = CORES) -> list[Job]:
+    """Every job of ``reproduce-paper`` (forced: from an empty results/), from snakemake's dry run with
+    ``--cores cores`` (which caps each job's threads)."""
     cmd = [os.path.join(os.path.dirname(sys.executable), "snakemake"), "-n", "-F", "reproduce-paper"]
-    cmd += ["--cores", str(CORES), "--configfile", configfile]
+    cmd += ["--cores", str(cores), "--configfile", configfile]
     text = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True).stdout
     jobs: list[Job] = []
     cur: dict[str, str] | None = None
@@ -129,10 +136,12 @@ def dag_jobs(configfile: str) -> list[Job]:
     return jobs
 
 
-def schedule(jobs: list[Job], cores: int = CORES, priorities: bool = True) -> float:
+def schedule(
+    jobs: list[Job], cores: int = CORES, priorities: bool = True, finish: dict[int, float] | None = None
+) -> float:
     """Makespan of list scheduling on ``cores`` cores: a job takes min(threads, cores) cores; ready jobs
     start by priority (``priorities``: snakemake's rule), then longest remaining path first (snakemake's own
-    tie-break differs; this is the projection's)."""
+    tie-break differs; this is the projection's). ``finish`` (optional) receives each job's end time."""
     by_id = {j.jobid: j for j in jobs}
     children: dict[int, list[int]] = collections.defaultdict(list)
     for j in jobs:
@@ -160,6 +169,8 @@ def schedule(jobs: list[Job], cores: int = CORES, priorities: bool = True) -> fl
                 free -= need
                 heapq.heappush(running, (now + by_id[i].seconds, i))
         now, i = heapq.heappop(running)
+        if finish is not None:
+            finish[i] = now
         free += min(by_id[i].threads, cores)
         for c in children[i]:
             waiting[c] -= 1
@@ -284,8 +295,9 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
 
 # ---------------------------------------------------------------------------------------------- costing
 def _workers(one_process: Cost, threads: int) -> Cost:
-    """A cost measured with one pymunk worker, spread over the job's worker processes (CPU unchanged)."""
-    return Cost(one_process.wall / min(threads, CORES), one_process.cpu)
+    """A cost measured with one pymunk worker, spread over the job's worker processes (CPU unchanged;
+    ``threads`` is already capped at the cores by the dry run)."""
+    return Cost(one_process.wall / max(threads, 1), one_process.cpu)
 
 
 def generation_growth(logbooks: str, cases: list[str], first: int) -> dict[str, dict[str, float]]:
@@ -369,6 +381,14 @@ def main() -> int:
     p.add_argument("--generations", type=int, default=1, help="evolution generations measured per variant")
     p.add_argument("--units", default=None, help="JSON file: save the unit costs, or reuse them if it exists")
     p.add_argument(
+        "--cores",
+        type=int,
+        nargs="+",
+        default=[CORES],
+        metavar="N",
+        help=f"project `snakemake -j N` for each N (default {CORES}, this machine's)",
+    )
+    p.add_argument(
         "--logbooks",
         default=None,
         metavar="DIR",
@@ -378,9 +398,13 @@ def main() -> int:
     with open(args.configfile) as fh:
         config = yaml.safe_load(fh)
     cases = args.cases.split(",") if args.cases else list(config["cases"])
+    if min(args.cores) < 1:
+        p.error(f"--cores: expected positive core counts, got {args.cores}")
     t_start = time.perf_counter()
-    jobs = dag_jobs(args.configfile)
-    print(f"DAG of reproduce-paper ({os.path.relpath(args.configfile, ROOT)}): {len(jobs)} jobs")
+    dags = {n: dag_jobs(args.configfile, n) for n in args.cores}
+    for n, jobs in dags.items():
+        where = f"{os.path.relpath(args.configfile, ROOT)}, --cores {n}"
+        print(f"DAG of reproduce-paper ({where}): {len(jobs)} jobs")
     if args.units and os.path.exists(args.units):
         with open(args.units) as fh:
             saved = json.load(fh)
@@ -410,7 +434,8 @@ def main() -> int:
             line = ", ".join(f"{v} x{k:.2f}" for v, k in g.items())
             where = f"logbooks under {args.logbooks}, all / first {args.generations}"
             print(f"generation growth {c} ({where}): {line}")
-    report(jobs, units, light, config, growth)
+    for n, jobs in dags.items():
+        report(jobs, units, light, config, growth, cores=n, breakdown=n == args.cores[0])
     print(f"this benchmark took {time.perf_counter() - t_start:.0f} s")
     return 0
 
@@ -432,11 +457,20 @@ def measure(config: dict, cases: list[str], generations: int) -> tuple[Cost, dic
     return light, units
 
 
-def report(jobs: list[Job], units: dict, light: Cost, config: dict, growth: dict | None = None) -> None:
-    """The unit costs, the breakdown per rule and the projections."""
-    for c, u in units.items():
-        line = ", ".join(f"{k} {v.cpu:.3g}/{v.wall:.3g}" for k, v in u.items() if not k.startswith("combine"))
-        print(f"unit costs {c} [CPU s/wall s]: {line}")
+def report(
+    jobs: list[Job],
+    units: dict,
+    light: Cost,
+    config: dict,
+    growth: dict | None = None,
+    cores: int = CORES,
+    breakdown: bool = True,
+) -> None:
+    """The unit costs and the breakdown per rule (``breakdown``), and the projections on ``cores`` cores."""
+    if breakdown:
+        for c, u in units.items():
+            items = (f"{k} {v.cpu:.3g}/{v.wall:.3g}" for k, v in u.items() if not k.startswith("combine"))
+            print(f"unit costs {c} [CPU s/wall s]: {', '.join(items)}")
     costs = {}
     unmeasured = collections.Counter()
     for j in jobs:
@@ -448,12 +482,51 @@ def report(jobs: list[Job], units: dict, light: Cost, config: dict, growth: dict
     for clock in ("cpu", "wall"):
         for j in jobs:  # cpu: CPU seconds / threads (an idle machine); wall: as measured here
             cost = costs[j.jobid]
-            j.seconds = cost.cpu / min(j.threads, CORES) if clock == "cpu" else cost.wall
+            j.seconds = cost.cpu / min(j.threads, cores) if clock == "cpu" else cost.wall
         core_s = collections.Counter()
         for j in jobs:
-            core_s[j.rule] += j.seconds * min(j.threads, CORES)
-        results[clock] = (schedule(jobs), sum(core_s.values()), core_s, schedule(jobs, priorities=False))
+            core_s[j.rule] += j.seconds * min(j.threads, cores)
+        finish: dict[int, float] = {}
+        results[clock] = (
+            schedule(jobs, cores, finish=finish),
+            sum(core_s.values()),
+            core_s,
+            schedule(jobs, cores, priorities=False),
+            max((finish[j.jobid] for j in without_evolution(jobs)), default=0.0),
+        )
     n_rule = collections.Counter(j.rule for j in jobs)
+    if breakdown:
+        _print_breakdown(results, n_rule, unmeasured)
+    for clock, label in (("cpu", "CPU-based (idle machine)"), ("wall", "wall-based (as measured here)")):
+        makespan, core_total, _, ideal, early = results[clock]
+        print(
+            f"P-reproduce {clock}: projected `snakemake -j{cores} reproduce-paper` {makespan / 60:.1f} min, "
+            f"{label} (target <= 60 min, ratio {makespan / 3600:.2f}); bound core-seconds/{cores} "
+            f"{core_total / cores / 60:.1f} min; without the rules' priorities {ideal / 60:.1f} min; "
+            f"every result that needs no evolution done at {early / 60:.1f} min"
+        )
+    if breakdown:
+        print(
+            f"{sum(unmeasured.values())} jobs at a start-up cost only ({light.cpu:.1f} CPU s / "
+            f"{light.wall:.1f} s wall each: importing the plotting, torch and data modules)"
+        )
+
+
+def without_evolution(jobs: list[Job]) -> list[Job]:
+    """The jobs that wait for no evolve job, directly or through others: the standalone framework's."""
+    by_id = {j.jobid: j for j in jobs}
+    waits: dict[int, bool] = {}
+
+    def waits_for_evolution(i: int) -> bool:
+        if i not in waits:
+            j = by_id[i]
+            waits[i] = j.rule == "evolve" or any(waits_for_evolution(d) for d in j.deps)
+        return waits[i]
+
+    return [j for j in jobs if not waits_for_evolution(j.jobid) and j.rule != "reproduce_paper"]
+
+
+def _print_breakdown(results: dict, n_rule: collections.Counter, unmeasured: collections.Counter) -> None:
     print("breakdown per rule: core-minutes (CPU-based / wall-based) and share of the CPU-based total")
     total = results["cpu"][1]
     for rule, cs in sorted(results["cpu"][2].items(), key=lambda kv: -kv[1]):
@@ -462,17 +535,6 @@ def report(jobs: list[Job], units: dict, light: Cost, config: dict, growth: dict
             f"  {rule:24s} {n_rule[rule]:3d} jobs {cs / 60:7.1f} / {results['wall'][2][rule] / 60:7.1f} "
             f"core-min {100 * cs / total:5.1f} %{flag}"
         )
-    for clock, label in (("cpu", "CPU-based (idle machine)"), ("wall", "wall-based (as measured here)")):
-        makespan, core_total, _, ideal = results[clock]
-        print(
-            f"P-reproduce {clock}: projected `snakemake -j{CORES} reproduce-paper` {makespan / 60:.1f} min, "
-            f"{label} (target <= 60 min, ratio {makespan / 3600:.2f}); bound core-seconds/{CORES} "
-            f"{core_total / CORES / 60:.1f} min; without the rules' priorities {ideal / 60:.1f} min"
-        )
-    print(
-        f"{sum(unmeasured.values())} jobs at a start-up cost only ({light.cpu:.1f} CPU s / "
-        f"{light.wall:.1f} s wall each: importing the plotting, torch and data modules)"
-    )
 
 
 if __name__ == "__main__":
