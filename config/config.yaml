@@ -69,6 +69,7 @@ benchmark:
   runs: 100                 # runs of the PR-optimised (and evolved) policy
   random_policies: 100      # random policies
   runs_per_random_policy: 1
+  threads: 1                # per job: on -j2 two run side by side, between the 1-thread evolutions
 
 # Standard and model-based hybrid evolution (Fig. 11; the standard run rep 0 gives the evolved benchmark of
 # Figs. 7-8). Paper scale: population 100, 5 reruns of U{10..19} robots per individual, T = case duration.
@@ -106,4 +107,4 @@ online:
     iterations: 10     # per optimisation (the original's ITER_MAX)
     xatol: 1.0e-8      # stop earlier when the simplex and its values are this close (scipy's test)
     fatol: 1.0e-8
-  threads: 2
+  threads: 1           # per job, as the benchmarks' (a 2-thread job waits for two free cores on -j2)

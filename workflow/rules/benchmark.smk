@@ -13,7 +13,8 @@ rule benchmark_pr:
     params:
         runs=lookup(dpath="benchmark/runs", within=config),
         case=benchmark_case_args,
-    threads: 2
+    threads: lookup(dpath="benchmark/threads", within=config)
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -32,7 +33,8 @@ rule benchmark_pr_paper:
     params:
         runs=lookup(dpath="benchmark/runs", within=config),
         case=benchmark_case_args,
-    threads: 2
+    threads: lookup(dpath="benchmark/threads", within=config)
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -50,7 +52,8 @@ rule benchmark_random:
         policies=lookup(dpath="benchmark/random_policies", within=config),
         per=lookup(dpath="benchmark/runs_per_random_policy", within=config),
         case=benchmark_case_args,
-    threads: 2
+    threads: lookup(dpath="benchmark/threads", within=config)
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -71,7 +74,7 @@ rule benchmark_evolved:
     params:
         runs=lookup(dpath="benchmark/runs", within=config),
         case=benchmark_case_args,
-    threads: 2
+    threads: lookup(dpath="benchmark/threads", within=config)
     conda:
         "../envs/swarmkit.yaml"
     shell:

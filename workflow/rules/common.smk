@@ -260,12 +260,27 @@ def evolve_priority(wildcards):
     return evolve_priority_of(wildcards.case, wildcards.variant)
 
 
-#: The priority of the jobs on the DAG's longest path that do not wait for anything but data (datasets, Model
-#: 1 and its ensemble members), so that on -j2 they run first and the 24 evolutions fill the cores after them,
-#: instead of C's 12-minute members training waiting for the last evolution. Snakemake's scheduler maximises
-#: the SUM of the priorities of the jobs it starts together, so a chain job must outrank any two evolutions
-#: together (with 100 against two evolutions of 61, the measured run started the evolutions first).
+#: The priority of every job that does not wait for an evolution: the datasets, Model 1 and its ensemble
+#: members, and the whole standalone framework after them (Model 2, S_des, the optimisers, verification,
+#: the PR-based and random benchmarks under both engines, online learning, the figures that need no
+#: evolution). On -j2 they run first and the 24 evolutions fill the cores around and after them: C's
+#: 12-minute members training does not wait for the last evolution, and a user sees Table 2 and the figures
+#: that need no evolution early in the run instead of at its end (docs/performance.md, "Scheduling").
+#: Snakemake's scheduler maximises the SUM of the priorities of the jobs it starts together, so such a job
+#: must outrank any two evolutions together (with 100 against two evolutions of 61, a measured run started
+#: the evolutions first). Such jobs also run on one thread (`benchmark.threads`, `online.threads`): a
+#: 2-thread job waits for two free cores at once, which two 1-thread evolutions rarely leave.
 CHAIN_PRIORITY = 1 + 2 * max(evolve_priority_of(c, v) for c in CASES for v in ("standard", "model-based"))
+
+
+def figure_priority(wildcards):
+    """CHAIN_PRIORITY for a figure drawn from no evolution's output, so that it is drawn as soon as its
+    tables exist; 0 for one that needs an evolution (Fig. 11, the benchmarks with the evolved series,
+    A's Fig. 12), which waits for it anyway. FIGURE_INPUTS and _BY_STEM are figures.smk's."""
+    evolved = set(expand(rules.benchmark_evolved.output[0], case=wildcards.case))
+    inputs = FIGURE_INPUTS[_BY_STEM[wildcards.stem].name](wildcards)
+    needs_evolution = any(p in evolved or "/evolution/" in p for p in inputs)
+    return 0 if needs_evolution else CHAIN_PRIORITY
 
 
 def evolution_logbooks(wildcards):

@@ -19,6 +19,7 @@ rule desired_states:
         seed=lookup(dpath="root_seed", within=config),
         confidence=lookup(dpath="desired/confidence", within=config),
         members=lambda w, input: f"--members {' '.join(input.members)}" if input.members else "",
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

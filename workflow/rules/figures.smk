@@ -22,6 +22,7 @@ FIGURE_INPUTS = {
 _BY_STEM = {spec.stem: spec for spec in FIGURE_REGISTRY.values() if spec.name in FIGURE_INPUTS}
 
 
+
 rule figure:
     """One figure of the registry for one case (`swarmkit figure <name>`), PNG and PDF."""
     input:
@@ -42,6 +43,7 @@ rule figure:
         name=lambda w: _BY_STEM[w.stem].name,
         caption=lambda w: _BY_STEM[w.stem].report,
         out=lambda w, output: output[0][: -len(".png")],
+    priority: figure_priority
     conda:
         "../envs/swarmkit.yaml"
     shell:

@@ -22,6 +22,7 @@ rule inspect_policy:
         out=lambda w, output: str(Path(output.dot).parent),
         threshold=lambda w: per_case("inspect/threshold", w.case),
         layout=lookup(dpath="inspect/layout", within=config),
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

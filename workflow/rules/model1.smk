@@ -75,6 +75,7 @@ rule evaluate_model1:
         f"{RESULTS}/{{case}}/logs/evaluate_model1.log",
     params:
         data=lambda w: dataset_dir(w.case, "vs1"),
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -96,6 +97,7 @@ rule cross_case_curve:
     params:
         data=lambda w: dataset_dir(w.case, w.vs),
         name=lambda w: f"{w.vs.upper()} ({cross_case(w.case)} model)",
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

@@ -15,6 +15,7 @@ rule model2:
     params:
         data=lambda w: dataset_dir(w.case, "train"),
         seed=lookup(dpath="root_seed", within=config),
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

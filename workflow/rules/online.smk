@@ -17,6 +17,7 @@ rule online:
     params:
         args=online_args,
     threads: lookup(dpath="online/threads", within=config) if "online" in config else 1
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

@@ -20,6 +20,7 @@ rule optimize_policy:
         method=lookup(dpath="optimize/method", within=config),
         pin=blind_spot_args,
         seed=lookup(dpath="root_seed", within=config),
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -42,6 +43,7 @@ rule optimize_policy_paper:
         gens=lookup(dpath="optimize/generations", within=config),
         eps=lookup(dpath="optimize/epsilon", within=config),
         seed=lookup(dpath="root_seed", within=config),
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

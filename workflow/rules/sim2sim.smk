@@ -36,6 +36,7 @@ rule model1_curve_pymunk:
     params:
         data=lambda w: dataset_dir(w.case, w.dataset),
         name=lambda w: f"{w.dataset.upper()}, pymunk",
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -64,7 +65,8 @@ rule benchmark_pymunk:
         ),
         policies=lookup(dpath="benchmark/random_policies", within=config),
         case=benchmark_case_args,
-    threads: 2
+    threads: lookup(dpath="benchmark/threads", within=config)
+    priority: lambda w: 0 if w.series == "evolved" else CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

@@ -18,6 +18,7 @@ rule verify_policy:
         pagerank=f"{RESULTS}/{{case}}/pagerank_analysis.csv",
     log:
         f"{RESULTS}/{{case}}/logs/verify.log",
+    priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:

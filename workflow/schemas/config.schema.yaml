@@ -88,6 +88,13 @@ properties:
       runs: {type: integer, minimum: 1, default: 100}
       random_policies: {type: integer, minimum: 1, default: 100}
       runs_per_random_policy: {type: integer, minimum: 1, default: 1}
+      threads:
+        type: integer
+        minimum: 1
+        default: 1
+        description: "threads of each benchmark job (numba threads, or pymunk worker processes); results do not
+          depend on it. 1: on -j2 a 2-thread job waits for two free cores at once, which the 1-thread evolutions
+          rarely leave"
   inspect:
     type: object
     default: {}
