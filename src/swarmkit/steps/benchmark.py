@@ -47,6 +47,15 @@ class RandomSeries:
 
 
 @dataclass(frozen=True)
+class Resources:
+    """``benchmark.threads`` of the workflow: each benchmark job's ``--threads`` (numba threads, or pymunk
+    worker processes). 1, so that on -j2 two benchmarks run side by side between the 1-thread evolutions
+    (a 2-thread job waits for two free cores at once); a run's result does not depend on it."""
+
+    threads: int = setting(1, "threads of each benchmark job", config="benchmark.threads", cli=False)
+
+
+@dataclass(frozen=True)
 class Inputs:
     #: The case study, with its controller-parameter overrides applied.
     case: CaseStudy
