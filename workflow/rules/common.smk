@@ -277,9 +277,8 @@ def figure_priority(wildcards):
     """CHAIN_PRIORITY for a figure drawn from no evolution's output, so that it is drawn as soon as its
     tables exist; 0 for one that needs an evolution (Fig. 11, the benchmarks with the evolved series,
     A's Fig. 12), which waits for it anyway. FIGURE_INPUTS and _BY_STEM are figures.smk's."""
-    evolved = set(expand(rules.benchmark_evolved.output[0], case=wildcards.case))
-    inputs = FIGURE_INPUTS[_BY_STEM[wildcards.stem].name](wildcards)
-    needs_evolution = any(p in evolved or "/evolution/" in p for p in inputs)
+    evolved = set(evolution_logbooks(wildcards)) | set(expand(rules.benchmark_evolved.output[0], case=wildcards.case))
+    needs_evolution = not evolved.isdisjoint(FIGURE_INPUTS[_BY_STEM[wildcards.stem].name](wildcards))
     return 0 if needs_evolution else CHAIN_PRIORITY
 
 

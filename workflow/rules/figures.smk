@@ -22,7 +22,6 @@ FIGURE_INPUTS = {
 _BY_STEM = {spec.stem: spec for spec in FIGURE_REGISTRY.values() if spec.name in FIGURE_INPUTS}
 
 
-
 rule figure:
     """One figure of the registry for one case (`swarmkit figure <name>`), PNG and PDF."""
     input:
