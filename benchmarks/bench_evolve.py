@@ -179,10 +179,10 @@ def workflow_evolution_threads() -> int:
     import os
 
     import yaml
+    from bench_reproduce import ROOT, evolution_threads
 
-    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "config", "config.yaml")
-    with open(path) as fh:
-        return int(yaml.safe_load(fh)["evolution"].get("threads", 1))
+    with open(os.path.join(ROOT, "config", "config.yaml")) as fh:
+        return evolution_threads(yaml.safe_load(fh))
 
 
 def main() -> None:

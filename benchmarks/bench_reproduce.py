@@ -285,12 +285,19 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
     rb1 = child([*bench, *rb, "--duration", str(dur / 2), "--out", f"{tmp}/{case_name}-rb1.parquet"])
     rb2 = child([*bench, *rb, "--duration", str(dur), "--out", f"{tmp}/{case_name}-rb2.parquet"])
     out["bench_pymunk_per_run"] = (rb2 - rb1).scaled(2.0 / 4)
-    threads = int(config["evolution"].get("threads", 2))
+    threads = evolution_threads(config)
     for variant in ("standard", "model-based"):
         g = generation_times(case_name, variant, generations, threads, 1)
         out[f"gen_{variant}"] = Cost(g["wall"], g["cpu_per_thread"] * threads)
         out[f"init_{variant}"] = Cost(g["init_wall"], g["init_wall"] * threads)
     return out
+
+
+def evolution_threads(config: dict) -> int:
+    """The config's ``evolution.threads``, or its one default (``swarmkit.steps.evolve.WorkflowSettings``)."""
+    from swarmkit.steps.evolve import WorkflowSettings
+
+    return int(config.get("evolution", {}).get("threads", WorkflowSettings().threads))
 
 
 # ---------------------------------------------------------------------------------------------- costing
@@ -420,7 +427,7 @@ def main() -> int:
                 json.dump(
                     {
                         "when": time.strftime("%Y-%m-%d %H:%M:%S"),
-                        "threads": config["evolution"].get("threads", 2),
+                        "threads": evolution_threads(config),
                         "light": vars(light),
                         "units": {c: {k: vars(v) for k, v in u.items()} for c, u in units.items()},
                     },
