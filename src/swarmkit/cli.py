@@ -1,7 +1,8 @@
 """The ``swarmkit`` command line: one sub-command per step of the pipeline.
 
-Each module of :mod:`swarmkit.commands` defines ``NAME``, ``HELP``, ``add_arguments(parser)`` and
-``run(args) -> int``; it is registered here automatically, so a step's command lives beside nothing else.
+The commands are listed in :data:`swarmkit.commands.COMMANDS` (name, module, help); a command's module is
+imported only when that command runs or shows its ``--help``, so a job pays only for the libraries its own
+step uses (no torch for a dataset shard, nothing but this file for ``swarmkit --help``).
 A :class:`~swarmkit.errors.SwarmkitError` is printed as one line ``swarmkit <step>: error: ...`` with exit
 status 2.
 """
@@ -10,11 +11,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import pkgutil
 import sys
 from collections.abc import Sequence
 
-from swarmkit import __version__, commands
+from swarmkit import __version__
+from swarmkit.commands import COMMANDS
 from swarmkit.errors import SwarmkitError
 
 
@@ -25,22 +26,37 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def _chosen(argv: Sequence[str]) -> str | None:
+    """The sub-command that ``argv`` names (its first non-option word), or None."""
+    for word in argv:
+        if not word.startswith("-"):
+            return word if word in COMMANDS else None
+    return None
+
+
+def build_parser(commands: Sequence[str] | None = None) -> argparse.ArgumentParser:
+    """The CLI's parser; only the sub-commands in ``commands`` (None: all) get their arguments.
+
+    Every sub-command is listed (name and help) either way; filling one in imports its module.
+    """
     parser = _Parser(prog="swarmkit", description="Model-based learning of transparent swarm behaviours.")
     parser.add_argument("--version", action="version", version=f"swarmkit {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="<step>", required=True)
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda m: m.name):
-        if info.name.startswith("_"):
-            continue
-        module = importlib.import_module(f"{commands.__name__}.{info.name}")
-        p = sub.add_parser(module.NAME, help=module.HELP, description=module.HELP)
-        module.add_arguments(p)
-        p.set_defaults(_run=module.run, _name=module.NAME)
+    wanted = COMMANDS if commands is None else commands
+    for name in sorted(COMMANDS):
+        command = COMMANDS[name]
+        p = sub.add_parser(name, help=command.help, description=command.help)
+        if name in wanted:
+            module = importlib.import_module(f"swarmkit.commands.{command.module}")
+            module.add_arguments(p)
+            p.set_defaults(_run=module.run, _name=name)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    chosen = _chosen(argv)
+    parser = build_parser([] if chosen is None else [chosen])
     args = parser.parse_args(argv)
     try:
         return int(args._run(args) or 0)

@@ -8,9 +8,6 @@ from swarmkit.commands._common import add_case_arguments
 from swarmkit.steps.animate import Settings
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
-NAME = "animate"
-HELP = "simulate one run and animate it (.gif; .mp4 if ffmpeg is installed; .png for one frame)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_case_arguments(parser, positional=False)

@@ -8,9 +8,6 @@ from swarmkit.commands._common import add_case_arguments, add_threads_argument, 
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.benchmark import Settings
 
-NAME = "benchmark"
-HELP = "benchmark a policy file (or random policies) by simulation: F_g(t) of every run (Figs. 7-8)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_case_arguments(parser)

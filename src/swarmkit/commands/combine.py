@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-NAME = "combine"
-HELP = "combine the shard folders of one dataset into a dataset (byte-identical to a single job's)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="output dataset folder")

@@ -8,9 +8,6 @@ from swarmkit.commands._common import add_case_arguments, add_threads_argument, 
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.sim2sim import Settings
 
-NAME = "compare-engines"
-HELP = "final fitness of reference policies under both engines, with Welch's t and Mann-Whitney (CSV)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_case_arguments(parser)

@@ -7,9 +7,6 @@ import argparse
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.desired import Settings
 
-NAME = "desired-states"
-HELP = "Extract the desired local states S_des by maximising Model 1 over sets of observed states."
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", required=True, metavar="FILE", help="weights file (model1.pt)")

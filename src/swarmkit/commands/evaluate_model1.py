@@ -7,9 +7,6 @@ from pathlib import Path
 
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
-NAME = "evaluate-model1"
-HELP = "Evaluate a saved Model 1 on a dataset: per-run correlations or the learning curve, and one run's F_g."
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from swarmkit.steps.model1 import EvaluateSettings

@@ -10,9 +10,6 @@ from swarmkit.commands._common import add_case_arguments, add_threads_argument, 
 from swarmkit.errors import SwarmkitError
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
-NAME = "evolve"
-HELP = "evolve a policy by simulation: standard GA or the model-based hybrid (Fig. 11), checkpointed"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from swarmkit.steps.evolve import Settings

@@ -14,9 +14,6 @@ from pathlib import Path
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.figures import Settings
 
-NAME = "figure"
-HELP = "Draw one of the paper's figures (PNG and PDF) from result tables (CSV or Parquet)."
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     # The registry is light (no matplotlib): the CLI's start-up stays fast.

@@ -13,9 +13,6 @@ import argparse
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.inspect import Settings
 
-NAME = "inspect"
-HELP = "draw a policy and its transition graph (heat map, graph of G with Table 2's counterexamples, DOT)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("case", help="case study (A, B1, B2, C)")

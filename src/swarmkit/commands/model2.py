@@ -7,9 +7,6 @@ import argparse
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.model2 import Settings
 
-NAME = "model2"
-HELP = "build Model 2 (transition model) from a dataset's transition counts"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--dataset", required=True, help="dataset folder (runs, log, transitions)")

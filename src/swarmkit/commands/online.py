@@ -12,9 +12,6 @@ from pathlib import Path
 from swarmkit.commands._common import add_case_arguments, resolve_case
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
-NAME = "online"
-HELP = "online learning: robots learn Model 2 during the run and re-optimise their policies (Fig. 12)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from swarmkit.steps.online import Settings

@@ -7,9 +7,6 @@ import argparse
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.optimize import Settings
 
-NAME = "optimize"
-HELP = "optimise a policy for the desired states by the PageRank fitness F_pr on Model 2"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model2", required=True, help="Model 2 file written by 'swarmkit model2'")

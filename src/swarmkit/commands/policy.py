@@ -7,9 +7,6 @@ import argparse
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.policy import Settings
 
-NAME = "policy"
-HELP = "inspect policy files (show: a labelled table of the probabilities)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="policy_command", metavar="<action>", required=True)

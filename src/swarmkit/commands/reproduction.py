@@ -7,9 +7,6 @@ import argparse
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.reproduction import Settings
 
-NAME = "reproduction"
-HELP = "write the reproduction report (results/reproduction.md): every claim of the paper, ours, a verdict"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--results", default="results", help="results folder (default: results)")

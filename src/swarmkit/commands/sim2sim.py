@@ -7,9 +7,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-NAME = "sim2sim"
-HELP = "sim-to-sim table (CSV) and box plot: the same policies' final fitness under numba and pymunk"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(

@@ -8,9 +8,6 @@ from swarmkit.commands._common import add_case_arguments, add_threads_argument, 
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.simulate import Settings
 
-NAME = "simulate"
-HELP = "simulate a dataset of runs (random or fixed policy) into a folder of Parquet tables"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_case_arguments(parser)

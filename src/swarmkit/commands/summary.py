@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import argparse
 
-NAME = "summary"
-HELP = "write the summary page (results/index.md) listing every figure and verification report"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--results", default="results", help="results folder (default: results)")

@@ -7,9 +7,6 @@ from pathlib import Path
 
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
-NAME = "train-model1"
-HELP = "Train Model 1 (the micro-macro network) and record its learning curve on validation sets (Fig. 4)."
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from swarmkit.steps.model1 import Settings

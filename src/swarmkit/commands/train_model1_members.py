@@ -7,12 +7,6 @@ from pathlib import Path
 
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
-NAME = "train-model1-members"
-HELP = (
-    "Train Model 1's recipe with K-1 more seeds, together, for the S_des confidence rule "
-    "(docs/optimisation.md section 4)."
-)
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from swarmkit.steps.model1 import MembersSettings

@@ -7,9 +7,6 @@ import argparse
 from swarmkit.steps.base import add_settings_arguments, settings_from_args
 from swarmkit.steps.verify import Settings
 
-NAME = "verify"
-HELP = "verify a policy on Model 2: static states, Propositions 1 and 2 (Table 2, Markdown and JSON)"
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model2", required=True, help="Model 2 file written by 'swarmkit model2'")

@@ -27,19 +27,57 @@ Modules, one job each:
 The ``evolve`` step's files (logbook CSV, best policy) are written by :mod:`swarmkit.steps.evolve`.
 """
 
-from swarmkit.evolution.checkpoint import read_checkpoint, save_checkpoint
-from swarmkit.evolution.evaluation import Evaluation, Simulator, batch_samples
-from swarmkit.evolution.hybrid import HybridModels
-from swarmkit.evolution.loop import evolve, start, step
-from swarmkit.evolution.settings import VARIANTS, EvolutionSettings
-from swarmkit.evolution.state import (
-    LOGBOOK_COLUMNS,
-    LOGBOOK_EXTRA,
-    EvolutionResult,
-    EvolutionState,
-    new_state,
-)
-from swarmkit.evolution.variation import initial_genes, vary
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+#: Where each public name lives. Loaded on first use (PEP 562): ``swarmkit.evolution.settings`` is read by
+#: the CLI and the workflow for the defaults, and must not bring numba, pandas and the engine with it.
+_EXPORTS = {
+    "read_checkpoint": "checkpoint",
+    "save_checkpoint": "checkpoint",
+    "Evaluation": "evaluation",
+    "Simulator": "evaluation",
+    "batch_samples": "evaluation",
+    "HybridModels": "hybrid",
+    "evolve": "loop",
+    "start": "loop",
+    "step": "loop",
+    "VARIANTS": "settings",
+    "EvolutionSettings": "settings",
+    "LOGBOOK_COLUMNS": "state",
+    "LOGBOOK_EXTRA": "state",
+    "EvolutionResult": "state",
+    "EvolutionState": "state",
+    "new_state": "state",
+    "initial_genes": "variation",
+    "vary": "variation",
+}
+
+if TYPE_CHECKING:
+    from swarmkit.evolution.checkpoint import read_checkpoint, save_checkpoint
+    from swarmkit.evolution.evaluation import Evaluation, Simulator, batch_samples
+    from swarmkit.evolution.hybrid import HybridModels
+    from swarmkit.evolution.loop import evolve, start, step
+    from swarmkit.evolution.settings import VARIANTS, EvolutionSettings
+    from swarmkit.evolution.state import (
+        LOGBOOK_COLUMNS,
+        LOGBOOK_EXTRA,
+        EvolutionResult,
+        EvolutionState,
+        new_state,
+    )
+    from swarmkit.evolution.variation import initial_genes, vary
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    globals()[name] = value
+    return value
+
 
 __all__ = [
     "LOGBOOK_COLUMNS",

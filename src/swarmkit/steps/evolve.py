@@ -8,14 +8,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from swarmkit.cases.base import CaseStudy
-from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
-from swarmkit.evolution import LOGBOOK_COLUMNS, EvolutionResult, EvolutionSettings, evolve
+from swarmkit.evolution.settings import EvolutionSettings
 from swarmkit.steps.base import setting
+
+if TYPE_CHECKING:  # the engine, pandas and DEAP load when the step runs, not for --help
+    import pandas as pd
+
+    from swarmkit.evolution import EvolutionResult
 
 #: The step's settings are the evolution's (one dataclass, one default per setting).
 Settings = EvolutionSettings
@@ -54,6 +57,9 @@ class Outputs:
 
 def write_logbook(path: str | Path, logbook: pd.DataFrame) -> Path:
     """Write the logbook CSV atomically (columns :data:`LOGBOOK_COLUMNS` first)."""
+    from swarmkit.data.io import atomic_path
+    from swarmkit.evolution import LOGBOOK_COLUMNS
+
     missing = [c for c in LOGBOOK_COLUMNS if c not in logbook.columns]
     if missing:
         raise SwarmkitError(f"logbook lacks column(s) {', '.join(missing)}")
@@ -88,6 +94,8 @@ def write_best_policy(path: str | Path, case: CaseStudy, result: EvolutionResult
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, progress: bool = True) -> EvolutionResult:
     """Run (or resume) the evolution, then write its logbook and best policy."""
+    from swarmkit.evolution import evolve
+
     for name, path in (("--out-logbook", outputs.logbook), ("--out-policy", outputs.policy)):
         if Path(path).is_dir():
             raise SwarmkitError(f"{name} {path} is a folder; expected a file path")

@@ -9,17 +9,19 @@ from __future__ import annotations
 import contextlib
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from swarmkit import seeding
-from swarmkit.data.io import atomic_path
-from swarmkit.data.runs import RunSet, load_runs
 from swarmkit.errors import SwarmkitError
-from swarmkit.model1 import MicroMacroModel, check_case, sample_prediction
-from swarmkit.model1_files import read_sidecar
 from swarmkit.steps.base import setting
+
+if TYPE_CHECKING:  # torch and pandas load when a function runs, not for --help (swarmkit.commands)
+    import pandas as pd
+
+    from swarmkit.data.runs import RunSet
+    from swarmkit.model1 import MicroMacroModel
 
 
 @dataclass(frozen=True)
@@ -101,6 +103,10 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel
 
     All inputs are read and checked before anything is written.
     """
+    from swarmkit.data.io import atomic_path
+    from swarmkit.data.runs import load_runs
+    from swarmkit.model1 import MicroMacroModel
+
     train = load_runs(inputs.train, name="train", case=settings.case)
     names = inputs.names
     if names is not None and len(names) != len(inputs.validate):
@@ -167,6 +173,8 @@ def train_members(settings: MembersSettings, inputs: MembersInputs, out_dir: Pat
     """Train members 1..K-1 of the confidence rule on the training set, together
     (:func:`swarmkit.model1_ensemble.fit_ensemble`), and write ``member<k>.pt`` (+ sidecar) into
     ``out_dir``. Everything is read and trained before anything is written."""
+    from swarmkit.data.runs import load_runs
+    from swarmkit.model1 import MicroMacroModel
     from swarmkit.model1_ensemble import fit_ensemble
 
     if not isinstance(settings.members, int) or settings.members < 2:
@@ -226,6 +234,11 @@ def evaluate(settings: EvaluateSettings, inputs: EvaluateInputs, outputs: Evalua
     """A saved model on one dataset: per-run correlations, or with ``curve`` the learning curve on this
     dataset from the model's training snapshots (Fig. 4's cross-case lines); and one run's prediction (Fig. 5,
     the run of median correlation unless ``prediction_run``). Returns the scores or the curve."""
+    from swarmkit.data.io import atomic_path
+    from swarmkit.data.runs import load_runs
+    from swarmkit.model1 import MicroMacroModel, check_case, sample_prediction
+    from swarmkit.model1_files import read_sidecar
+
     if outputs.scores is None and outputs.prediction is None:
         raise SwarmkitError("evaluate-model1: nothing to write; give --out and/or --prediction-out")
     meta = read_sidecar(inputs.model)

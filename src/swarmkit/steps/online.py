@@ -4,7 +4,7 @@ Inputs: the case's desired states (``results/<case>/desired.json``, from Model 1
 estimate Model 2"). Outputs:
 
 - a Parquet table, one row per (run, logged time): ``case``, ``variant``, ``run``, ``time`` [s],
-  ``fitness`` (F_g(t)); schema :data:`ONLINE_SCHEMA`, metadata ``swarmkit.table = online`` and the settings;
+  ``fitness`` (F_g(t)); schema :func:`online_schema`, metadata ``swarmkit.table = online`` and the settings;
 - an NPZ file with what the robots ended with: ``policies`` (runs, robots, N, M), ``counts`` (runs, K, M + 1,
   N, N; K = robots for local models, 1 for the shared one), the optimisation rounds (``opt_time``,
   ``n_optimised``, ``fpr_before``, ``fpr_after``), ``time``, ``fitness``, ``desired`` and ``settings``
@@ -13,36 +13,46 @@ estimate Model 2"). Outputs:
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
-import pyarrow as pa
-import pyarrow.parquet as pq
 
 from swarmkit.cases.base import CaseStudy
-from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
 from swarmkit.steps.base import setting
 
+if TYPE_CHECKING:  # pandas and pyarrow load when a table is written or read, not for --help
+    import pandas as pd
+    import pyarrow as pa
+
 TABLE = "online"
-ONLINE_SCHEMA = pa.schema(
-    [
-        pa.field("case", pa.string(), nullable=False, metadata={"description": "case-study name"}),
-        pa.field(
-            "variant", pa.string(), nullable=False, metadata={"description": "'local' or 'shared' model"}
-        ),
-        pa.field("run", pa.int32(), nullable=False, metadata={"description": "run index (0-based)"}),
-        pa.field(
-            "time", pa.float32(), nullable=False, metadata={"description": "simulated time", "unit": "s"}
-        ),
-        pa.field("fitness", pa.float64(), nullable=False, metadata={"description": "global fitness F_g(t)"}),
-    ]
-)
+
+
+@functools.cache
+def online_schema() -> pa.Schema:
+    """The online-learning table's Arrow schema."""
+    import pyarrow as pa
+
+    return pa.schema(
+        [
+            pa.field("case", pa.string(), nullable=False, metadata={"description": "case-study name"}),
+            pa.field(
+                "variant", pa.string(), nullable=False, metadata={"description": "'local' or 'shared' model"}
+            ),
+            pa.field("run", pa.int32(), nullable=False, metadata={"description": "run index (0-based)"}),
+            pa.field(
+                "time", pa.float32(), nullable=False, metadata={"description": "simulated time", "unit": "s"}
+            ),
+            pa.field(
+                "fitness", pa.float64(), nullable=False, metadata={"description": "global fitness F_g(t)"}
+            ),
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -111,6 +121,8 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
 
 def fitness_frame(result: Any) -> pd.DataFrame:
     """One row per (run, logged time) of an :class:`~swarmkit.online.OnlineResult`."""
+    import pandas as pd
+
     n_runs, n_t = result.fitness.shape
     return pd.DataFrame(
         {
@@ -124,7 +136,12 @@ def fitness_frame(result: Any) -> pd.DataFrame:
 
 
 def write_table(path: str | os.PathLike[str], frame: pd.DataFrame, meta: dict[str, Any]) -> Path:
-    table = pa.Table.from_pandas(frame, schema=ONLINE_SCHEMA, preserve_index=False)
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from swarmkit.data.io import atomic_path
+
+    table = pa.Table.from_pandas(frame, schema=online_schema(), preserve_index=False)
     table = table.replace_schema_metadata(
         {b"swarmkit.table": TABLE.encode(), b"swarmkit.config": json.dumps(meta, sort_keys=True).encode()}
     )
@@ -135,6 +152,8 @@ def write_table(path: str | os.PathLike[str], frame: pd.DataFrame, meta: dict[st
 
 def read_table(path: str | os.PathLike[str]) -> pd.DataFrame:
     """An online table, checked to be one."""
+    import pyarrow.parquet as pq
+
     p = Path(path)
     if not p.is_file():
         raise SwarmkitError(f"{p}: no such online-learning table")
@@ -157,6 +176,8 @@ def write_npz(path: str | os.PathLike[str], result: Any, meta: dict[str, Any]) -
         "desired": np.asarray(meta["desired"], dtype=np.int64),
         "settings": np.asarray(json.dumps(meta, sort_keys=True)),
     }
+    from swarmkit.data.io import atomic_path
+
     with atomic_path(path) as tmp, open(tmp, "wb") as fh:
         np.savez_compressed(fh, **arrays)
     return Path(path)
