@@ -90,3 +90,67 @@ def counts_dataset(folder: Path, case: str, counts: np.ndarray) -> Path:
     config = {"case": case, "dataset": "train"}
     transitions = transitions_from_counts(counts)
     return write_tables(folder, runs=runs, log=log, transitions=transitions, config=config)
+
+
+# --- Long subprocesses: a bound against hangs, not a stopwatch ---
+
+#: Multiplies every budget below (``SWARMKIT_TEST_TIME_SCALE=3`` on a host slower than any seen so far).
+TIME_SCALE = float(__import__("os").environ.get("SWARMKIT_TEST_TIME_SCALE", "1"))
+
+
+class Watched:
+    """The outcome of :func:`run_watched`: exit status, output, and the seconds it took."""
+
+    def __init__(self, returncode: int, stdout: str, stderr: str, elapsed: float) -> None:
+        self.returncode, self.stdout, self.stderr, self.elapsed = returncode, stdout, stderr, elapsed
+
+
+def run_watched(
+    cmd: list[str], *, budget_s: float, stall_s: float = 900.0, what: str | None = None, **popen: Any
+) -> Watched:
+    """Run ``cmd`` to its end while it makes progress; fail it only when it hangs.
+
+    Why not ``subprocess.run(timeout=...)``: a wall-clock limit picked on one host failed the end-to-end test
+    on a host 2.6x slower per core while the run was still going (issue: CI independent of the host). Here the
+    command is stopped only when its output has not grown for ``stall_s`` seconds (it printed nothing: hung),
+    or when it passes ``budget_s`` -- a bound set at several times the longest run measured on the slowest
+    host seen, never the expected duration. Both scale with ``SWARMKIT_TEST_TIME_SCALE``. The elapsed time is
+    printed (``pytest -s`` or ``-rA`` shows it; ``--durations`` lists the slowest tests).
+    """
+    import subprocess
+    import tempfile
+    import time
+
+    label = what or Path(cmd[0]).name
+    budget, stall = budget_s * TIME_SCALE, stall_s * TIME_SCALE
+    with tempfile.TemporaryFile("w+") as out, tempfile.TemporaryFile("w+") as err:
+        t0 = last_growth = time.monotonic()
+        size = 0
+        proc = subprocess.Popen(cmd, stdout=out, stderr=err, text=True, **popen)
+        reason = None
+        while proc.poll() is None:
+            time.sleep(1.0)
+            now = time.monotonic()
+            grown = out.tell() + err.tell()
+            if grown != size:
+                size, last_growth = grown, now
+            if now - last_growth > stall:
+                reason = f"printed nothing for {stall:.0f} s (hung?)"
+            elif now - t0 > budget:
+                reason = f"ran past its hang bound of {budget:.0f} s"
+            if reason:
+                proc.kill()
+                proc.wait()
+                break
+        elapsed = time.monotonic() - t0
+        out.seek(0)
+        err.seek(0)
+        stdout, stderr = out.read(), err.read()
+    print(f"{label}: {elapsed:.0f} s (hang bound {budget:.0f} s)")
+    if reason:
+        raise AssertionError(
+            f"{label} {reason}, after {elapsed:.0f} s; raise SWARMKIT_TEST_TIME_SCALE on a slower host.\n"
+            + stdout[-3000:]
+            + stderr[-3000:]
+        )
+    return Watched(proc.returncode, stdout, stderr, elapsed)

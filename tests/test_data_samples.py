@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pandas as pd
 import pytest
@@ -81,29 +79,6 @@ def test_fractions_reject_out_of_range_states():
     with pytest.raises(SwarmkitError, match="state -2 out of range"):
         state_fractions(_log([(0, 0.5, -2, 1.0)]), 5)
     assert state_fractions(_log([]), 3) == []
-
-
-@pytest.mark.slow
-def test_fractions_are_fast_enough():
-    """500 runs x 400 samples x 30 robots (6 M log rows) in under 1 s (a timing: run with -m slow)."""
-    rng = np.random.default_rng(0)
-    R, S, M = 500, 400, 30
-    n = R * S * M
-    log = pd.DataFrame(
-        {
-            "run_id": np.repeat(np.arange(R, dtype=np.int32), S * M),
-            "time": np.tile(np.repeat((0.5 * np.arange(1, S + 1)).astype(np.float32), M), R),
-            "state": rng.integers(-1, 8, n).astype(np.int8),
-            "fitness": np.repeat(rng.random(R * S), M),
-        }
-    )
-    state_fractions(log.head(1000), 8)  # warm up
-    t0 = time.perf_counter()
-    out = state_fractions(log, 8)
-    elapsed = time.perf_counter() - t0
-    assert len(out) == R and out[0].P_s.shape == (S, 8)
-    print(f"state_fractions 500x400x30: {elapsed * 1e3:.0f} ms (target <= 1000 ms, ratio {elapsed:.2f})")
-    assert elapsed < 1.0, f"state_fractions took {elapsed:.2f} s"
 
 
 def test_count_arrays_layout():

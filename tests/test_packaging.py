@@ -1,9 +1,9 @@
 """Packaging: building swarmkit prints no deprecation warning of its own (scripts/check-build.py).
 
-Why a test: setuptools announced that ``project.license`` as a TOML table stops building on 2027-02-18, and the
-warning sat unread in every install log. These builds are real (pip, an isolated build environment with the
-newest setuptools that ``[build-system] requires`` allows), so the next deprecation fails here the day it
-appears.
+Why a test: setuptools announced that ``project.license`` as a TOML table stops building on 2027-02-18, and
+the warning sat unread in every install log. These builds are real (pip, an isolated build environment with
+the newest setuptools that ``[build-system] requires`` allows), so the next deprecation fails here the day
+it appears.
 """
 
 from __future__ import annotations

@@ -6,14 +6,15 @@ The end-to-end test runs ``snakemake -j2 reproduce-paper --configfile config/tes
 
 from __future__ import annotations
 
+import os
 import re
 import shutil
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from conftest import Watched, run_watched
 
 from swarmkit.plots.registry import FIGURES as REGISTRY
 
@@ -30,20 +31,19 @@ FIGURES = tuple(spec.stem for spec in REGISTRY.values() if spec.name not in NOT_
 INSPECT = ("policy_heatmap", "transition_graph", "counterexamples")
 
 
-def snakemake(*args: str, workdir: Path, timeout: float = 600) -> subprocess.CompletedProcess[str]:
-    env_path = f"{Path(sys.executable).parent}:{__import__('os').environ.get('PATH', '')}"
-    return subprocess.run(
+def snakemake(*args: str, workdir: Path, budget_s: float = 600) -> Watched:
+    """Snakemake on the repository's workflow; stopped only if it hangs (conftest.run_watched)."""
+    env_path = f"{Path(sys.executable).parent}:{os.environ.get('PATH', '')}"
+    return run_watched(
         [SNAKEMAKE, "-s", str(ROOT / "Snakefile"), "--directory", str(workdir), *args],
-        capture_output=True,
-        text=True,
-        timeout=timeout,
-        env={**__import__("os").environ, "PATH": env_path},
-        check=False,
+        budget_s=budget_s,
+        what=f"snakemake {' '.join(args[:2])}",
+        env={**os.environ, "PATH": env_path},
     )
 
 
 def test_lint_is_clean() -> None:
-    res = snakemake("--lint", workdir=ROOT, timeout=120)
+    res = snakemake("--lint", workdir=ROOT, budget_s=600)
     assert res.returncode == 0, res.stdout + res.stderr
     assert "Lints for" not in res.stdout + res.stderr
 
@@ -74,7 +74,7 @@ def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, edit, ne
     edit(config)
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(config))
-    res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, timeout=120)
+    res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, budget_s=600)
     assert res.returncode != 0
     assert needle in res.stdout + res.stderr
     assert not (tmp_path / "results").exists()
@@ -102,7 +102,7 @@ def test_mistyped_case_parameter_fails_at_start_up(tmp_path: Path) -> None:
     config["case_overrides"]["B1"]["params"] = {"decison_period": 41}
     bad = tmp_path / "bad.yaml"
     bad.write_text(yaml.safe_dump(config))
-    res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, timeout=120)
+    res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, budget_s=600)
     assert res.returncode != 0
     err = res.stdout + res.stderr
     assert "case_overrides.B1.params" in err and "decison_period" in err
@@ -116,7 +116,9 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
         "--configfile",
         str(ROOT / "config/test.yaml"),
         workdir=tmp_path,
-        timeout=900,
+        # The slowest host seen ran the tiny configuration in 687 s before it was made tiny: a bound
+        # against hangs at several times that, not an expected duration.
+        budget_s=3600,
     )
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     results = tmp_path / "results"
