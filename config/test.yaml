@@ -1,4 +1,6 @@
-# Tiny configuration for CI: the whole DAG end to end in a few minutes on 2 cores.
+# Tiny configuration for CI: the whole DAG end to end in a few minutes on 2 cores. Every rule runs, each on as
+# little work as still exercises it (one online run, one shard per validation set): at this size each job's
+# start-up is most of its cost, so fewer jobs is what makes it tiny.
 root_seed: 7
 cases: [A, B1, B2, C]
 case_overrides:
@@ -51,7 +53,7 @@ evolution:
 
 online:
   cases: [A, B1]
-  runs: 2
+  runs: 1
   robots: 10
   duration: 20.0
   arena: square20

@@ -1,24 +1,66 @@
-# Simulation datasets (swarmkit.steps.simulate): each dataset is split into shards (independent jobs of many
-# runs), then combined. A run's result depends only on (root_seed, case, dataset, run index), so the combined
-# dataset is byte-identical whatever the number of shards.
+# Simulation datasets (swarmkit.steps.simulate): a dataset of several shards is simulated shard by shard
+# (independent jobs of many runs), then combined; a dataset of one shard is simulated straight into its folder
+# (one job, not two: every job pays its start-up). A run's result depends only on (root_seed, case, dataset,
+# run index), so the dataset is byte-identical whatever the number of shards.
+
+#: Datasets simulated in one job, and those simulated by shards (`datasets.<name>.shards`).
+ONE_SHARD = [d for d in DATASETS if n_shards(d) == 1]
+SHARDED = [d for d in DATASETS if n_shards(d) > 1]
+
+
+def dataset_choice(names):
+    """A wildcard pattern matching exactly these dataset names (none: a pattern that matches nothing)."""
+    return "|".join(names) if names else "(?!)"
+
+
+#: What a simulation job needs from the config and the case module, shared by both rules below.
+SIMULATE_PARAMS = dict(
+    runs=lookup(dpath="datasets/{dataset}/runs", within=config),
+    arena=lookup(dpath="datasets/{dataset}/arena", within=config),
+    engine=lookup(dpath="datasets/{dataset}/engine", within=config),
+    duration=lambda w: case_setting(w.case, "duration"),
+    max_robots=lambda w: case_setting(w.case, "train_max_robots"),
+    extra=lambda w: case_params_args(w.case),
+    seed=lookup(dpath="root_seed", within=config),
+)
+SIMULATE_SHELL = (
+    "swarmkit simulate {wildcards.case} --engine {params.engine} --dataset {wildcards.dataset}"
+    " --runs {params.runs}"
+    " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
+    " --policy random --seed {params.seed} --threads {threads} --no-progress {params.extra}"
+)
+
+
+rule simulate_dataset:
+    """A dataset of one shard, simulated by its engine straight into its folder (runs, log, transitions)."""
+    output:
+        [f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(ONE_SHARD)}}}/{t}.parquet" for t in TABLES],
+    log:
+        f"{RESULTS}/{{case}}/logs/simulate_{{dataset}}.log",
+    params:
+        **SIMULATE_PARAMS,
+        out=lambda w, output: str(Path(output[0]).parent),
+    # One thread, as simulate_shard's.
+    threads: 1
+    priority: CHAIN_PRIORITY
+    resources:
+        mem_mb=2000,
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        SIMULATE_SHELL + " --out {params.out} 2> {log}"
 
 
 rule simulate_shard:
     """One shard of one dataset of one case: a contiguous block of run indices, simulated by the dataset's
     engine (`datasets.<name>.engine`: numba, or pymunk for VS4; with pymunk, threads are worker processes)."""
     output:
-        directory(f"{RESULTS}/{{case}}/data/{{dataset}}/shards/{{shard}}"),
+        directory(f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(SHARDED)}}}/shards/{{shard}}"),
     log:
         f"{RESULTS}/{{case}}/logs/simulate_{{dataset}}_{{shard}}.log",
     params:
-        runs=lookup(dpath="datasets/{dataset}/runs", within=config),
-        arena=lookup(dpath="datasets/{dataset}/arena", within=config),
-        engine=lookup(dpath="datasets/{dataset}/engine", within=config),
+        **SIMULATE_PARAMS,
         k=lambda w: n_shards(w.dataset),
-        duration=lambda w: case_setting(w.case, "duration"),
-        max_robots=lambda w: case_setting(w.case, "train_max_robots"),
-        extra=lambda w: case_params_args(w.case),
-        seed=lookup(dpath="root_seed", within=config),
     # One thread: while 1-thread evolutions hold the cores (-j2 runs two), a 2-thread shard would wait for
     # both to end at once, so the datasets, which everything but the evolutions waits for, would come last.
     # Two 1-thread shards run side by side instead; a run's result does not depend on threads.
@@ -29,11 +71,7 @@ rule simulate_shard:
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit simulate {wildcards.case} --engine {params.engine} --dataset {wildcards.dataset}"
-        " --runs {params.runs}"
-        " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
-        " --policy random --seed {params.seed} --shard {wildcards.shard}/{params.k}"
-        " --threads {threads} --no-progress {params.extra} --out {output} 2> {log}"
+        SIMULATE_SHELL + " --shard {wildcards.shard}/{params.k} --out {output} 2> {log}"
 
 
 rule combine_dataset:
@@ -46,7 +84,7 @@ rule combine_dataset:
             shard=range(n_shards(w.dataset)),
         ),
     output:
-        [f"{RESULTS}/{{case}}/data/{{dataset}}/{t}.parquet" for t in TABLES],
+        [f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(SHARDED)}}}/{t}.parquet" for t in TABLES],
     log:
         f"{RESULTS}/{{case}}/logs/combine_{{dataset}}.log",
     params:
