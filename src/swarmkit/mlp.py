@@ -102,12 +102,28 @@ def torch_settings(threads: int, deterministic: bool = True) -> Iterator[None]:
     old_threads = torch.get_num_threads()
     old_det = torch.are_deterministic_algorithms_enabled()
     torch.set_num_threads(max(1, int(threads)))
-    torch.use_deterministic_algorithms(deterministic)
+    _set_deterministic(deterministic)
     try:
         yield
     finally:
         torch.set_num_threads(old_threads)
-        torch.use_deterministic_algorithms(old_det)
+        _set_deterministic(old_det)
+
+
+def _set_deterministic(mode: bool) -> None:
+    """``torch.use_deterministic_algorithms(mode)`` without its import of ``torch._inductor`` (2 s per process
+    in torch 2.13, paid by every Model 1 job of the workflow): the same switch of the ATen kernels; the
+    inductor's copy of the flag only matters to ``torch.compile``, which Model 1 does not use."""
+    if (
+        torch.are_deterministic_algorithms_enabled() == mode
+        and not torch.is_deterministic_algorithms_warn_only_enabled()
+    ):
+        return
+    setter = getattr(torch._C, "_set_deterministic_algorithms", None)
+    if setter is None:  # a torch without the private switch: the public call
+        torch.use_deterministic_algorithms(mode)
+    else:
+        setter(mode, warn_only=False)
 
 
 @functools.cache
