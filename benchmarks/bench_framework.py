@@ -1,8 +1,8 @@
 """Benchmarks of the framework's hot paths on B1-shaped transition counts (16 states x 8 actions).
 
-* F_pr: one evaluation of the PageRank fitness through the public ``swarmkit.pagerank.fpr`` (builds H_π and
-  G_π, power iteration, F_pr). Target <= 50 us.
-* PR optimisation: ``swarmkit.optimize.optimize_policy`` at the paper's budget (population 20, 500
+* F_pr: one evaluation of the PageRank fitness through the public ``swarmkit.optimize.pagerank.fpr`` (builds
+  H_π and G_π, power iteration, F_pr). Target <= 50 us.
+* PR optimisation: ``swarmkit.optimize.optimizer.optimize_policy`` at the paper's budget (population 20, 500
   generations). Target <= 2 s.
 * Exact PR optimisation: ``optimize_policy(method="exact")`` (policy iteration, with state 0 pinned as the
   workflow's blind-spot rule does for B1), compared with the GA's F_pr. Target <= 50 ms.
@@ -25,9 +25,9 @@ import time
 import numpy as np
 
 from swarmkit.cases._pfsm import YAW_RATES
-from swarmkit.model2 import TransitionModel
-from swarmkit.optimize import optimize_policy
-from swarmkit.pagerank import FprEvaluator, fpr, pagerank_iterations
+from swarmkit.model2.estimator import TransitionModel
+from swarmkit.optimize.optimizer import optimize_policy
+from swarmkit.optimize.pagerank import FprEvaluator, fpr, pagerank_iterations
 
 N, M = 16, 8
 YAW = np.array(YAW_RATES)  # rad/s of B1's eight actions

@@ -1,4 +1,4 @@
-"""Benchmarks of Model 1 (swarmkit.model1) and the desired-state search (swarmkit.desired).
+"""Benchmarks of Model 1 (swarmkit.model1.estimator) and the desired-state search (swarmkit.desired.search).
 
 M1 Training at paper scale: 500 training runs x 400 samples (T = 200 s logged at 2 Hz), 16 states and 30
    hidden units (B1's shape, Table 1), the default batch size and passes, with the learning curve recorded
@@ -67,7 +67,7 @@ def load_sets(args):
 
 
 def bench_train(train, vsets, case, threads: int):
-    from swarmkit.model1 import MicroMacroModel
+    from swarmkit.model1.estimator import MicroMacroModel
 
     if case is None:
         model = MicroMacroModel(train.n_states, threads=threads)
@@ -98,8 +98,8 @@ def bench_train(train, vsets, case, threads: int):
 def bench_sdes(model, threads: int):
     import torch
 
-    from swarmkit.desired import desired_states
-    from swarmkit.model1 import MicroMacroModel
+    from swarmkit.desired.search import desired_states
+    from swarmkit.model1.estimator import MicroMacroModel
 
     note = ""
     if model.n_states != 16:  # e.g. case A data: time S_des on a 16-state network of the same width
@@ -134,7 +134,7 @@ RECIPES = {
 
 
 def study(train, vsets, case, threads: int) -> None:
-    from swarmkit.model1 import MicroMacroModel
+    from swarmkit.model1.estimator import MicroMacroModel
 
     for name, params in RECIPES.items():
         if case is None:

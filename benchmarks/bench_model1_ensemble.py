@@ -1,4 +1,4 @@
-"""Benchmark of the batched ensemble training (swarmkit.model1_ensemble) against one network at a time.
+"""Benchmark of the batched ensemble training (swarmkit.model1.ensemble) against one network at a time.
 
 E1 C's shape (30 states, 100 hidden units, Table 1's lr 1e-6, batch 32, 10 passes per run) on synthetic
    runs of C's length (983 samples): K networks trained one after the other with ``MicroMacroModel.fit``
@@ -35,8 +35,8 @@ def synthetic_runs(n_runs: int, n_states: int = 30, n_samples: int = 983, seed: 
 
 
 def main() -> None:
-    from swarmkit.model1 import MicroMacroModel
-    from swarmkit.model1_ensemble import fit_ensemble
+    from swarmkit.model1.ensemble import fit_ensemble
+    from swarmkit.model1.estimator import MicroMacroModel
     from swarmkit.steps.model1 import model1_seed
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])

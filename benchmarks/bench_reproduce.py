@@ -212,7 +212,7 @@ def child(args: list[str]) -> Cost:
 
 LIGHT_IMPORTS = (
     "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, pandas, pyarrow.parquet, torch; "
-    "import swarmkit.plots, swarmkit.model1, swarmkit.model2, swarmkit.cli"
+    "import swarmkit.plots, swarmkit.model1.estimator, swarmkit.model2.estimator, swarmkit.cli"
 )
 
 

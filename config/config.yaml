@@ -86,7 +86,7 @@ evolution:
   model1_lr: 1.0e-3          # the hybrid's persistent Model 1 (docs/design.md)
   model1_batch_size: 256
   model1_max_samples: 50000
-  pr_method: exact           # the hybrid's PageRank optimiser (exact: swarmkit.mdp; ga: the original's)
+  pr_method: exact           # the hybrid's PageRank optimiser (exact: swarmkit.optimize.mdp; ga: the original's)
   desired_generations: 100
   trig_resync: 20            # headings' cos/sin exact every 20 steps, rotated in between: B/C ~10 % faster,
                              # other bits, same statistics (docs/fidelity.md V10); 1: the exact path

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from swarmkit.model2 import TransitionModel
+from swarmkit.model2.estimator import TransitionModel
 
 DESIRED = [1, 2, 3, 4, 5]
 POLICY = np.array([[1.0, 0, 0, 0, 0, 1.0, 0.5, 0.5]]).T

@@ -1,4 +1,4 @@
-"""Tests of swarmkit.animate and the ``swarmkit animate`` command (short runs, low resolution)."""
+"""Tests of swarmkit.evaluate.animate and the ``swarmkit animate`` command (short runs, low resolution)."""
 
 from __future__ import annotations
 
@@ -10,10 +10,18 @@ import pytest
 from PIL import Image
 
 from swarmkit import seeding
-from swarmkit.animate import Frame, Scene, _figure, animate_run, render, simulate_frames, state_colours
 from swarmkit.cases import get_case
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
+from swarmkit.evaluate.animate import (
+    Frame,
+    Scene,
+    _figure,
+    animate_run,
+    render,
+    simulate_frames,
+    state_colours,
+)
 from swarmkit.policy import Policy, write_policy
 from swarmkit.sim.arenas import SQUARE10, SQUARE20
 
@@ -119,7 +127,7 @@ def test_png_still_of_a_chosen_frame(tmp_path: Path) -> None:
 
 
 def test_failed_render_leaves_no_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    from swarmkit import animate
+    from swarmkit.evaluate import animate
 
     calls = {"n": 0}
     real = animate._Painter.draw

@@ -7,11 +7,11 @@ import json
 import numpy as np
 import pytest
 
-from swarmkit import ga
-from swarmkit.blindspots import ActionEvidence, action_evidence, effect_size
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel, mean_random_policy
-from swarmkit.optimize import optimize_policy
+from swarmkit.model2.estimator import TransitionModel, mean_random_policy
+from swarmkit.optimize import ga
+from swarmkit.optimize.blindspots import ActionEvidence, action_evidence, effect_size
+from swarmkit.optimize.optimizer import optimize_policy
 
 
 def runs_with_blind_state(n_runs: int = 40, seed: int = 0) -> np.ndarray:

@@ -7,12 +7,12 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from swarmkit import dataset as dsmod
 from swarmkit import seeding
 from swarmkit.cases import get_case
+from swarmkit.data import dataset as dsmod
 from swarmkit.data import io, read_dataset
+from swarmkit.data.dataset import parse_robots, parse_shard, result_tables, shard_range
 from swarmkit.data.samples import count_arrays, state_fractions
-from swarmkit.dataset import parse_robots, parse_shard, result_tables, shard_range
 from swarmkit.errors import SwarmkitError
 from swarmkit.policy import Policy, write_policy
 from swarmkit.steps.simulate import combine_datasets, simulate_dataset

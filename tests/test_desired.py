@@ -1,4 +1,4 @@
-"""Desired states (swarmkit.desired): exhaustive search, DEAP GA, observed states, the CLI step."""
+"""Desired states (swarmkit.desired.search): exhaustive search, DEAP GA, observed states, the CLI step."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from test_model1 import PLANTED, count_runs, fast_model, planted_runs, write_dat
 from swarmkit import seeding
 from swarmkit.cli import main
 from swarmkit.data.runs import RunSet
-from swarmkit.desired import DesiredStates, desired_states, observed_states
+from swarmkit.desired.search import DesiredStates, desired_states, observed_states
 from swarmkit.errors import SwarmkitError
-from swarmkit.model1 import MicroMacroModel
+from swarmkit.model1.estimator import MicroMacroModel
 
 OBSERVED = (0, 1, 2, 3, 4, 5)  # states 6 and 7 never occur in the training data
 

@@ -1,4 +1,4 @@
-"""S_des over K Model 1 networks (swarmkit.model1_ensemble, swarmkit.desired_ensemble) and its CLI steps
+"""S_des over K Model 1 networks (swarmkit.model1.ensemble, swarmkit.desired.ensemble) and its CLI steps
 (``train-model1-members``, ``desired-states --members``)."""
 
 from __future__ import annotations
@@ -11,17 +11,17 @@ from test_model1 import count_runs, fast_model, planted_counts, planted_runs, wr
 
 from swarmkit.cli import main
 from swarmkit.data.runs import load_runs
-from swarmkit.desired import desired_states, mean_distribution, observed_states
-from swarmkit.desired_ensemble import (
+from swarmkit.desired.ensemble import (
     EnsembleMean,
     confident_states,
     desired_states_ensemble,
     state_effects,
     t_quantile,
 )
+from swarmkit.desired.search import desired_states, mean_distribution, observed_states
 from swarmkit.errors import SwarmkitError
-from swarmkit.model1 import MicroMacroModel
-from swarmkit.model1_ensemble import fit_ensemble
+from swarmkit.model1.ensemble import fit_ensemble
+from swarmkit.model1.estimator import MicroMacroModel
 from swarmkit.steps.model1 import model1_seed
 
 WEIGHTS = np.array([3.0, -3.0, 2.0, -2.0, 4.0, -4.0])  # additive F: states 0, 2, 4 good, 1, 3, 5 bad
@@ -91,7 +91,7 @@ def test_stacked_gradient_equals_each_networks_own():
     groups = list(zip(*(n._linears() for n in nets), strict=True))
     weights = [torch.stack([lin.weight for lin in g]).detach().clone() for g in groups]
     biases = [torch.stack([lin.bias for lin in g]).detach().clone() for g in groups]
-    from swarmkit.mlp import stacked_mse_grad_
+    from swarmkit.model1.network import stacked_mse_grad_
 
     stacked_mse_grad_(weights, biases, x, y)
     for k, net in enumerate(nets):

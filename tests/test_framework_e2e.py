@@ -9,9 +9,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from swarmkit.benchmark import final_fitness
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
+from swarmkit.evaluate.benchmark import final_fitness
 from swarmkit.steps.benchmark import read_benchmark, write_benchmark
 
 

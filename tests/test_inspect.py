@@ -12,7 +12,10 @@ import table2a
 
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
-from swarmkit.inspection import (
+from swarmkit.model2.estimator import TransitionModel, normalize_rows
+from swarmkit.policy import Policy, write_policy
+from swarmkit.steps.inspect import inspect_files
+from swarmkit.verify.inspection import (
     THRESHOLD,
     edge_probabilities,
     edge_set,
@@ -20,9 +23,6 @@ from swarmkit.inspection import (
     to_dot,
     transition_graph,
 )
-from swarmkit.model2 import TransitionModel, normalize_rows
-from swarmkit.policy import Policy, write_policy
-from swarmkit.steps.inspect import inspect_files
 
 
 def three_state_model() -> tuple[TransitionModel, np.ndarray]:
@@ -252,9 +252,9 @@ def test_summary_page_shows_the_pictures_with_captions_and_links(tmp_path: Path)
 
 
 def test_baseline_change_is_fig10s_delta_for_the_random_policy(tmp_path: Path) -> None:
-    from swarmkit.model2 import mean_random_policy
+    from swarmkit.model2.estimator import mean_random_policy
     from swarmkit.policy import read_policy
-    from swarmkit.verify import pagerank_analysis
+    from swarmkit.verify.propositions import pagerank_analysis
 
     f = table2a_files(tmp_path)
     base = tmp_path / "random.yaml"

@@ -10,10 +10,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from swarmkit.mdp import _g_row, evaluate_chain, limiting_matrix, optimize_exact, vertex_rows
-from swarmkit.model2 import TransitionModel, mean_random_policy
-from swarmkit.optimize import optimize_policy
-from swarmkit.pagerank import FprEvaluator, decode_genome
+from swarmkit.model2.estimator import TransitionModel, mean_random_policy
+from swarmkit.optimize.mdp import _g_row, evaluate_chain, limiting_matrix, optimize_exact, vertex_rows
+from swarmkit.optimize.optimizer import optimize_policy
+from swarmkit.optimize.pagerank import FprEvaluator, decode_genome
 
 
 def random_model(rng: np.random.Generator, n: int, m: int, *, dense: bool = False) -> TransitionModel:

@@ -1,4 +1,4 @@
-"""Model 1 (swarmkit.model1): learning, correlations, determinism, persistence, the CLI steps."""
+"""Model 1 (swarmkit.model1.estimator): learning, correlations, determinism, persistence, the CLI steps."""
 
 from __future__ import annotations
 
@@ -15,15 +15,15 @@ from swarmkit.cli import main
 from swarmkit.data.io import hash_table
 from swarmkit.data.runs import RunSet
 from swarmkit.errors import SwarmkitError
-from swarmkit.mlp import MLP
-from swarmkit.model1 import (
+from swarmkit.model1.estimator import (
     CURVE_COLUMNS,
     MicroMacroModel,
     evaluate,
     pearson_per_run,
     sample_prediction,
 )
-from swarmkit.model1_files import sidecar_path
+from swarmkit.model1.files import sidecar_path
+from swarmkit.model1.network import MLP
 from swarmkit.steps.model1 import model1_seed
 
 PLANTED = (1, 3, 4)

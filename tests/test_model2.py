@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel, convergence, mean_random_policy, normalize_rows
+from swarmkit.model2.estimator import TransitionModel, convergence, mean_random_policy, normalize_rows
 
 
 def sparse_counts(rng: np.random.Generator, n_runs: int, n_actions: int, n_states: int, p: float = 0.3):

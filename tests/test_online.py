@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from swarmkit.cases import get_case
-from swarmkit.model2 import TransitionModel
+from swarmkit.model2.estimator import TransitionModel
 from swarmkit.online import initial_policy, run_online
 from swarmkit.online import nelder_mead as nm
-from swarmkit.pagerank import fpr
+from swarmkit.optimize.pagerank import fpr
 from swarmkit.seeding import run_seed
 from swarmkit.sim.arenas import SQUARE20
 from swarmkit.sim.engine import Batch, RunSpec
@@ -282,8 +282,8 @@ def test_figure_with_reference_lines(tmp_path):
 def test_reproduction_report_judges_the_online_claims(tmp_path):
     import pandas as pd
 
-    from swarmkit.reproduction import build_rows
-    from swarmkit.reproduction_files import collect
+    from swarmkit.report.collect import collect
+    from swarmkit.report.reproduction import build_rows
     from swarmkit.steps.online import write_table
 
     t = np.arange(1, 401) * 0.5

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel
-from swarmkit.optimize import optimize_policy
-from swarmkit.pagerank import fpr
+from swarmkit.model2.estimator import TransitionModel
+from swarmkit.optimize.optimizer import optimize_policy
+from swarmkit.optimize.pagerank import fpr
 
 
 def chain_model(n_actions: int) -> TransitionModel:

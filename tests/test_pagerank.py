@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel, mean_random_policy, normalize_rows
-from swarmkit.pagerank import (
+from swarmkit.model2.estimator import TransitionModel, mean_random_policy, normalize_rows
+from swarmkit.optimize.pagerank import (
     FprEvaluator,
     decode_genome,
     fpr,

@@ -9,10 +9,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from swarmkit import reproduction as rep
 from swarmkit.errors import SwarmkitError
-from swarmkit.reproduction import CaseResults, Sample, build_rows, render
-from swarmkit.reproduction_files import collect
+from swarmkit.report import reproduction as rep
+from swarmkit.report.collect import collect
+from swarmkit.report.reproduction import CaseResults, Sample, build_rows, render
 from swarmkit.steps.benchmark import write_benchmark
 
 

@@ -151,7 +151,7 @@ def test_food_grid_finds_the_same_item_as_a_full_scan(rf):
 
 def test_benchmark_tables_are_those_of_the_full_log():
     from swarmkit import seeding
-    from swarmkit.benchmark import benchmark_policies
+    from swarmkit.evaluate.benchmark import benchmark_policies
 
     case = get_case("B2")
     pols = [case.random_policy(np.random.default_rng(k)) for k in range(2)]

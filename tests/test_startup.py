@@ -62,15 +62,15 @@ def test_non_learning_steps_do_not_import_torch() -> None:
         "swarmkit.steps.inspect",
         "swarmkit.steps.policy",
         "swarmkit.data.io",
-        "swarmkit.dataset",
+        "swarmkit.data.dataset",
         "swarmkit.sim.engine",
-        "swarmkit.model2",
-        "swarmkit.optimize",
-        "swarmkit.verify",
-        "swarmkit.benchmark",
-        "swarmkit.inspection",
+        "swarmkit.model2.estimator",
+        "swarmkit.optimize.optimizer",
+        "swarmkit.verify.propositions",
+        "swarmkit.evaluate.benchmark",
+        "swarmkit.verify.inspection",
         "swarmkit.plots.registry",
-        "swarmkit.reproduction",
+        "swarmkit.report.reproduction",
     ]
     loaded = _modules_after("\n".join(f"import {m}" for m in modules))
     assert set(modules) <= loaded

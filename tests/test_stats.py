@@ -1,4 +1,4 @@
-"""The two-sample tests of swarmkit.stats against closed forms and textbook values."""
+"""The two-sample tests of swarmkit.evaluate.stats against closed forms and textbook values."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from swarmkit.stats import betainc, mann_whitney, t_two_sided_p, welch_t
+from swarmkit.evaluate.stats import betainc, mann_whitney, t_two_sided_p, welch_t
 
 
 def test_t_distribution_closed_forms() -> None:

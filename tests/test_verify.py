@@ -12,8 +12,8 @@ from conftest import counts_dataset
 
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel
-from swarmkit.verify import (
+from swarmkit.model2.estimator import TransitionModel
+from swarmkit.verify.propositions import (
     DEADLOCK_DESIRED_ONLY,
     DEADLOCK_NONE,
     DEADLOCK_POSSIBLE,
@@ -191,10 +191,10 @@ def _case(n_states: int, n_actions: int):
 # ---------------------------------------------------------------------- CLI steps, end to end
 def test_step_defaults_match_library():
     """The core's keyword defaults (for library callers) equal the steps' Settings (CLI, workflow)."""
-    from swarmkit import optimize
-    from swarmkit import verify as v
+    from swarmkit.optimize import optimizer as optimize
     from swarmkit.steps import optimize as opt_step
     from swarmkit.steps import verify as ver_step
+    from swarmkit.verify import propositions as v
 
     opt, ver = opt_step.Settings(), ver_step.Settings()
     assert (opt.population, opt.generations) == (optimize.POPULATION, optimize.GENERATIONS)

@@ -207,7 +207,7 @@ def write_table(
     """Write one table atomically, cast and validated to its schema, with deterministic bytes.
 
     ``config`` (the producing options, JSON-serialisable) goes into the schema metadata as
-    ``swarmkit.config``; ``shard=(i, k)`` marks the file as shard i of k (see :mod:`swarmkit.dataset`).
+    ``swarmkit.config``; ``shard=(i, k)`` marks the file as shard i of k (see :mod:`swarmkit.data.dataset`).
     """
     if table_name not in schemas.TABLES:
         raise SwarmkitError(f"unknown table {table_name!r}; expected one of {', '.join(schemas.TABLES)}")

@@ -1,9 +1,9 @@
 """Model 1's view of a dataset: the runs of one training or validation set, as state fractions and fitness.
 
-:class:`RunSet` is what :class:`swarmkit.model1.MicroMacroModel` trains and is scored on; :func:`load_runs`
-builds one from a dataset folder (through :func:`swarmkit.data.samples.state_fractions`, the one definition of
-P_s). The set keeps the identity of its data (a hash of the runs table), which a model's sidecar records.
-"""
+:class:`RunSet` is what :class:`swarmkit.model1.estimator.MicroMacroModel` trains and is scored on;
+:func:`load_runs` builds one from a dataset folder (through :func:`swarmkit.data.samples.state_fractions`, the
+one definition of P_s). The set keeps the identity of its data (a hash of the runs table), which a model's
+sidecar records."""
 
 from __future__ import annotations
 

@@ -3,11 +3,11 @@ optimized policy" and "Hybrid approach with an evolutionary algorithm"; Fig. 11)
 
 **Standard evolution** is the original's ``main_evolve.py`` (docs/fidelity.md): a DEAP genetic algorithm over
 policy genomes (N·M genes in [0, 1], reshaped row-major to (N, M), rows normalised for a categorical case,
-:func:`swarmkit.pagerank.decode_genome`). An individual's fitness is the mean final F_g(T) of ``reruns`` (5)
-simulations with swarm sizes U{10..19} in ``square20`` for T = the case's duration. The operators are the
-original's: tournament of 3, ``cxUniform(indpb=0.1)`` on consecutive pairs with probability 0.5,
-``mutPolynomialBounded(eta=0.1, low=0, up=1, indpb=0.1)`` with probability 0.2, every offspring re-evaluated
-each generation (the fitness is noisy), the whole population replaced (no elitism).
+:func:`swarmkit.optimize.pagerank.decode_genome`). An individual's fitness is the mean final F_g(T) of
+``reruns`` (5) simulations with swarm sizes U{10..19} in ``square20`` for T = the case's duration. The
+operators are the original's: tournament of 3, ``cxUniform(indpb=0.1)`` on consecutive pairs with probability
+0.5, ``mutPolynomialBounded(eta=0.1, low=0, up=1, indpb=0.1)`` with probability 0.2, every offspring
+re-evaluated each generation (the fitness is noisy), the whole population replaced (no elitism).
 
 **Model-based hybrid** is the original's ``main_mbe.py`` with two defects fixed (the model-based individual
 replaces the worst offspring, not the last; its own runs feed the models too) and one change of method (its

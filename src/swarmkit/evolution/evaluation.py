@@ -24,7 +24,7 @@ import pyarrow as pa
 from swarmkit.cases.base import CaseStudy
 from swarmkit.data.samples import RunSamples, state_fractions
 from swarmkit.evolution.settings import EvolutionSettings
-from swarmkit.pagerank import decode_genome
+from swarmkit.optimize.pagerank import decode_genome
 from swarmkit.sim.plan import ArenaSource, plan
 
 

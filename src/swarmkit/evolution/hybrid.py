@@ -3,17 +3,18 @@
 After every batch of runs (a generation's offspring, the model-based individual), :meth:`HybridModels.add`
 updates, never recomputes:
 
-- Model 2 (:class:`swarmkit.model2.TransitionModel`) by ``partial_fit`` of the batch's transition counts;
-- Model 1 (:class:`swarmkit.model1.MicroMacroModel`) by ``partial_fit`` of the batch's (P_s, F_g) samples:
-  one more pass (``model1_epochs``) over them, shuffled across the batch, in mini-batches of
+- Model 2 (:class:`swarmkit.model2.estimator.TransitionModel`) by ``partial_fit`` of the batch's transition
+  counts;
+- Model 1 (:class:`swarmkit.model1.estimator.MicroMacroModel`) by ``partial_fit`` of the batch's (P_s, F_g)
+  samples: one more pass (``model1_epochs``) over them, shuffled across the batch, in mini-batches of
   ``model1_batch_size``, at most ``model1_max_samples`` per pass, with the hand-written gradient. The target
   scaling is fixed by the first batch (the initial population's runs), so later batches refine the network;
 - the states some robot held at some logged instant.
 
 :meth:`HybridModels.policy` then extracts S_des from Model 1 over the observed states
-(:func:`swarmkit.desired.desired_states`) and optimises a policy for it on Model 2
-(:func:`swarmkit.optimize.optimize_policy`, ``pr_method``: the exact optimiser or the original's GA).
-"""
+(:func:`swarmkit.desired.search.desired_states`) and optimises a policy for it on Model 2
+(:func:`swarmkit.optimize.optimizer.optimize_policy`, ``pr_method``: the exact optimiser or the original's
+GA)."""
 
 from __future__ import annotations
 
@@ -40,8 +41,8 @@ class HybridModels:
     """The hybrid's cumulative Model 2, persistent Model 1 and the local states observed so far."""
 
     def __init__(self, case: CaseStudy, settings: EvolutionSettings, rng: np.random.Generator) -> None:
-        from swarmkit.model1 import MicroMacroModel
-        from swarmkit.model2 import TransitionModel
+        from swarmkit.model1.estimator import MicroMacroModel
+        from swarmkit.model2.estimator import TransitionModel
 
         self.case = case
         self.settings = settings
@@ -95,9 +96,9 @@ class HybridModels:
         its training data). Without any information yet (no state logged, no transition counted: only in
         degenerate tiny settings) the policy is the mean random policy, and ``info["fallback"]`` says so.
         """
-        from swarmkit.desired import desired_states
-        from swarmkit.model2 import mean_random_policy
-        from swarmkit.optimize import optimize_policy
+        from swarmkit.desired.search import desired_states
+        from swarmkit.model2.estimator import mean_random_policy
+        from swarmkit.optimize.optimizer import optimize_policy
 
         des_seed = int(rng.integers(2**63))
         pr_seed = int(rng.integers(2**63))

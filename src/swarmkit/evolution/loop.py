@@ -31,7 +31,7 @@ from swarmkit.evolution.state import (
     record,
 )
 from swarmkit.evolution.variation import vary
-from swarmkit.pagerank import decode_genome
+from swarmkit.optimize.pagerank import decode_genome
 
 
 def start(state: EvolutionState, sim: Simulator) -> None:

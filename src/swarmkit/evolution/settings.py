@@ -30,9 +30,9 @@ class EvolutionSettings:
     Table-1 rate (1e-5, C 1e-6), which moves the network too little in one generation's few hundred Adam
     steps for S_des to mean anything early on, when the hybrid matters (None: the case's rate).
     ``pr_method`` picks the hybrid's PageRank optimiser: ``exact`` (policy iteration,
-    :func:`swarmkit.mdp.optimize_exact`: the maximum of F_pr, or where it reports caveats, e.g. states
-    without outgoing transitions early in the evolution, its best policy of deterministic rows) or ``ga``
-    (the original's GA, ``pr_population`` x ``pr_generations``, about 0.3 s per generation).
+    :func:`swarmkit.optimize.mdp.optimize_exact`: the maximum of F_pr, or where it reports caveats, e.g.
+    states without outgoing transitions early in the evolution, its best policy of deterministic rows) or
+    ``ga`` (the original's GA, ``pr_population`` x ``pr_generations``, about 0.3 s per generation).
     ``model1_max_samples`` caps Model 1's pass over each new batch of runs (random samples of it): a
     paper-scale generation logs 200 000 (A/B) to 500 000 (C) samples, taken every 0.5 s and so strongly
     correlated within a run; 50 000 (100 per run) keep Model 1 at about 0.09 CPU-s per generation (196 Adam
@@ -40,12 +40,11 @@ class EvolutionSettings:
     instant of each run (:meth:`swarmkit.evolution.evaluation.Simulator.evaluate`). ``desired_generations``
     (100; the standalone S_des search runs 500) bounds the S_des GA of a case with more than 20 observed
     states (C), which would otherwise cost about 1 s per generation. ``trig_resync`` is the engine's
-    (:class:`swarmkit.sim.engine.Batch`): N > 1 rotates the headings' cos and sin between exact
-    recomputations every N steps, which changes bits but not the fitness distribution (tests/test_evolve.py;
+    (:class:`swarmkit.sim.engine.Batch`): N > 1 rotates the headings' cos and sin between exact recomputations
+    every N steps, which changes bits but not the fitness distribution (tests/test_evolve.py;
     docs/fidelity.md, V10). Its default 20 makes B's and C's generations about 10 % cheaper (the evolutions
     are 90 % of ``reproduce-paper``); A's particle agents have no heading, so A's evolutions keep their bits.
-    1 is the exact path of the engine's other users (datasets, benchmarks).
-    """
+    1 is the exact path of the engine's other users (datasets, benchmarks)."""
 
     variant: str = setting("standard", "evolution variant", choices=VARIANTS)
     generations: int | None = setting(

@@ -1,12 +1,12 @@
-"""The original's genetic operators (DEAP, via :mod:`swarmkit.ga`) on a population of genes, and their seeds.
+"""The original's genetic operators (DEAP, via :mod:`swarmkit.optimize.ga`) on a population of genes, and
+their seeds.
 
 The operators draw from Python's global :mod:`random` (DEAP uses it); the evolution keeps a private
 ``random.Random``, seeded from ``step_seed(root_seed, case, "evolution/ga", rep)`` (not from the variant, so
 the standard and the model-based evolution of one ``rep`` start from the same initial population: a paired
-comparison), swapped into :mod:`random` only around DEAP calls (:func:`swarmkit.ga.private_random`). The
-hybrid's optimiser seeds come from a numpy generator on ``step_seed(root_seed, case,
-"evolution/<variant>/models", rep)``.
-"""
+comparison), swapped into :mod:`random` only around DEAP calls (:func:`swarmkit.optimize.ga.private_random`).
+The hybrid's optimiser seeds come from a numpy generator on ``step_seed(root_seed, case,
+"evolution/<variant>/models", rep)``."""
 
 from __future__ import annotations
 
@@ -14,8 +14,9 @@ import random
 
 import numpy as np
 
-from swarmkit import ga, seeding
+from swarmkit import seeding
 from swarmkit.evolution.settings import EvolutionSettings
+from swarmkit.optimize import ga
 
 
 def ga_random(settings: EvolutionSettings, case: str) -> random.Random:

@@ -13,12 +13,12 @@ OptimLib Nelder-Mead did (docs/online.md): initial simplex ``x0 + 0.05 x0[i] e_i
 0.75 - 1/(2n), shrink 1 - 1/n), the best vertex returned whether or not it converged.
 
 The objective is ``-F_pr`` of the decoded policy under the Model 2 that the robot's counts give
-(:mod:`swarmkit.model2`, :mod:`swarmkit.pagerank`: the same estimator, restriction to the observed states and
-power iteration as offline). Decoding keeps every trial point in the policy space, so the optimiser may step
-outside it but is only ever scored, and only ever returns, a valid policy: one action (case A):
-``clip(x, 0, 1)``; several (case B1): ``max(x, 0)`` divided by the row sum (a row that clips to all zeros
+(:mod:`swarmkit.model2.estimator`, :mod:`swarmkit.optimize.pagerank`: the same estimator, restriction to the
+observed states and power iteration as offline). Decoding keeps every trial point in the policy space, so the
+optimiser may step outside it but is only ever scored, and only ever returns, a valid policy: one action (case
+A): ``clip(x, 0, 1)``; several (case B1): ``max(x, 0)`` divided by the row sum (a row that clips to all zeros
 becomes uniform). Only the rows of observed states are variables (the rest carry no information, as in
-:mod:`swarmkit.optimize`); they keep their values.
+:mod:`swarmkit.optimize.optimizer`); they keep their values.
 
 Determinism: each (run, robot) task is independent and writes only its own output, so ``prange`` over tasks
 gives the same result for any number of threads; vertex ties are broken by a stable sort.
@@ -31,7 +31,7 @@ import math
 import numba as nb
 import numpy as np
 
-from swarmkit.pagerank import MAX_ITER, TOL, _power_iteration, mix_google
+from swarmkit.optimize.pagerank import MAX_ITER, TOL, _power_iteration, mix_google
 
 #: Outcome codes of one task (``status`` of :func:`optimise_all`).
 KEPT_EMPTY = 0  # no action transition counted yet: the policy has no effect on the model; kept
@@ -61,7 +61,8 @@ def _decode(x, n, m, P):
 
 @nb.njit(**_JIT)
 def _neg_fpr(x, n, m, A, E, alpha, des, P, G, pr, nxt, tol, max_iter):
-    """-F_pr of the decoded ``x`` on the observed sub-model (as :func:`swarmkit.pagerank._fpr_batch`)."""
+    """-F_pr of the decoded ``x`` on the observed sub-model (as
+    :func:`swarmkit.optimize.pagerank._fpr_batch`)."""
     _decode(x, n, m, P)
     mix_google(P, A, E, alpha, G)
     _power_iteration(G, tol, max_iter, pr, nxt)

@@ -16,11 +16,11 @@ import networkx as nx
 import numpy as np
 from matplotlib.lines import Line2D
 
-from swarmkit.inspection import BLIND_COLOUR, EDGE_COLOUR, FILL, STATIC_COLOUR
 from swarmkit.plots import _common as c
+from swarmkit.verify.inspection import BLIND_COLOUR, EDGE_COLOUR, FILL, STATIC_COLOUR
 
 if TYPE_CHECKING:
-    from swarmkit.inspection import Inspection
+    from swarmkit.verify.inspection import Inspection
 
 KIND_NAMES = {"desired": "desired (S_des)", "transitional": "transitional", "unobserved": "no information"}
 #: Node area [pt²] of the state with the largest PageRank, and of a state with none.

@@ -1,4 +1,4 @@
-"""Pictures of a policy and of its transition graph (``swarmkit inspect``, :mod:`swarmkit.inspection`).
+"""Pictures of a policy and of its transition graph (``swarmkit inspect``, :mod:`swarmkit.verify.inspection`).
 
 * :func:`plot_policy_heatmap` — the policy as a heat map: one row per local state (id and label), one column
   per action (the case's action names; a single column for the one-action cases A and C), every cell
@@ -30,12 +30,12 @@ import pandas as pd
 from matplotlib.lines import Line2D
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.inspection import FILL, STATIC_COLOUR
 from swarmkit.plots import _common as c
 from swarmkit.plots import _graph as gd
+from swarmkit.verify.inspection import FILL, STATIC_COLOUR
 
 if TYPE_CHECKING:
-    from swarmkit.inspection import Inspection
+    from swarmkit.verify.inspection import Inspection
 
 LAYOUTS = ("circular", "shell", "spring", "kamada-kawai")
 
@@ -325,7 +325,7 @@ def plot_counterexamples(
 
 
 def _conditions_text(insp: Inspection) -> str:
-    from swarmkit.verify import format_ids
+    from swarmkit.verify.propositions import format_ids
 
     parts = []
     for cond in insp.conditions:

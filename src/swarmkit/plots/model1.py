@@ -23,7 +23,7 @@ from swarmkit.plots import _common as c
 
 LEARNING_NUMERIC = ("runs_seen", "mean", "std", "n_runs", "n_constant_excluded")
 PREDICTION_NUMERIC = ("time", "true", "predicted")
-#: Column names of swarmkit.model1.sample_prediction's table, read as the contract's.
+#: Column names of swarmkit.model1.estimator.sample_prediction's table, read as the contract's.
 PREDICTION_ALIASES = {"F_true": "true", "F_pred": "predicted"}
 
 #: "VS1 (B2 model)" -> ("VS1", "B2 model"): the validation set and the network it was evaluated with.
@@ -107,7 +107,7 @@ def plot_prediction(
     The table holds one run; when it holds several (a ``run_id`` column with more than one value), pass
     ``run_id`` to choose. The Pearson correlation of the two curves is shown in the legend, since that is
     the number Fig. 4 averages. ``F_true``/``F_pred`` (the column names of
-    :func:`swarmkit.model1.sample_prediction`) are read as ``true``/``predicted``.
+    :func:`swarmkit.model1.estimator.sample_prediction`) are read as ``true``/``predicted``.
     """
     d = c.require(
         table, PREDICTION_NUMERIC, what="prediction", optional_numeric=("run_id",), aliases=PREDICTION_ALIASES

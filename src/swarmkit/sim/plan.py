@@ -1,7 +1,8 @@
 """One run planner: the seeding contract turned into the engine's RunSpecs.
 
-Datasets (:func:`swarmkit.dataset.plan_runs`), benchmarks (:func:`swarmkit.benchmark.benchmark_policies`,
-:func:`swarmkit.benchmark.random_policies`) and evolutions
+Datasets (:func:`swarmkit.data.dataset.plan_runs`), benchmarks
+(:func:`swarmkit.evaluate.benchmark.benchmark_policies`,
+:func:`swarmkit.evaluate.benchmark.random_policies`) and evolutions
 (:meth:`swarmkit.evolution.evaluation.Simulator.specs`) all plan runs the same way: run ``j`` of a dataset
 name draws everything from
 ``run_seed(root_seed, case, dataset, j)``'s named streams (:data:`swarmkit.seeding.STREAMS`):

@@ -9,6 +9,6 @@ Every step of the paper has one home here (see docs/design.md, "Module layout"):
 - ``run(settings, inputs, outputs)``: reads the inputs, calls the core (which takes arrays and objects, never
   paths), writes the outputs atomically.
 
-The core functions live in the domain modules (``swarmkit.model1``, ``swarmkit.optimize``,
+The core functions live in the domain modules (``swarmkit.model1.estimator``, ``swarmkit.optimize.optimizer``,
 ``swarmkit.evolution`` ...); ``swarmkit.commands.<step>`` only parses arguments and calls ``run``.
 """

@@ -1,5 +1,5 @@
 """The ``animate`` step: one simulated run as a GIF (MP4 with ffmpeg) or a PNG still, for people to watch a
-controller (not a paper figure). The frames are simulated and drawn by :mod:`swarmkit.animate`."""
+controller (not a paper figure). The frames are simulated and drawn by :mod:`swarmkit.evaluate.animate`."""
 
 from __future__ import annotations
 
@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING
 from swarmkit.steps.base import setting
 
 if TYPE_CHECKING:
-    from swarmkit.animate import AnimationInfo
     from swarmkit.cases import CaseStudy
+    from swarmkit.evaluate.animate import AnimationInfo
 
 Path_ = str | os.PathLike[str]
 
@@ -34,7 +34,7 @@ class Settings:
 
 def run(settings: Settings, case: CaseStudy, out: Path_) -> AnimationInfo:
     """Simulate the run and write ``out`` (.gif, .mp4 or .png)."""
-    from swarmkit.animate import animate_run
+    from swarmkit.evaluate.animate import animate_run
 
     s = settings
     return animate_run(

@@ -1,9 +1,8 @@
 """The ``benchmark`` step (paper Figs. 7-8): a policy file (or random policies) simulated over fresh runs,
 F_g(t) of every run written as one Parquet table, and the table read back for the figures and reports.
 
-The runs are simulated by :func:`swarmkit.benchmark.benchmark_policies` (policies in, a table out); this
-module reads the policy file and writes the table with the settings that produced it in its metadata.
-"""
+The runs are simulated by :func:`swarmkit.evaluate.benchmark.benchmark_policies` (policies in, a table out);
+this module reads the policy file and writes the table with the settings that produced it in its metadata."""
 
 from __future__ import annotations
 
@@ -71,7 +70,7 @@ class Outputs:
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | None = None) -> Path:
     """Benchmark the policy (or the random policies) and write the table atomically."""
-    from swarmkit.benchmark import benchmark_policies, random_policies
+    from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
 
     s, case = settings, inputs.case
     if str(inputs.policy) == "random":
@@ -121,9 +120,9 @@ def write_benchmark(path: Path_, table: pd.DataFrame, *, config: dict | None = N
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from swarmkit.benchmark import BENCHMARK_SCHEMA
     from swarmkit.data.io import atomic_path
     from swarmkit.errors import SwarmkitError
+    from swarmkit.evaluate.benchmark import BENCHMARK_SCHEMA
 
     try:
         tbl = pa.Table.from_pandas(table, schema=BENCHMARK_SCHEMA, preserve_index=False)
@@ -142,8 +141,8 @@ def read_benchmark(path: Path_) -> pd.DataFrame:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    from swarmkit.benchmark import BENCHMARK_SCHEMA
     from swarmkit.errors import SwarmkitError
+    from swarmkit.evaluate.benchmark import BENCHMARK_SCHEMA
 
     path = Path(path)
     if not path.is_file():

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING
 from swarmkit.steps.base import setting
 
 if TYPE_CHECKING:
-    from swarmkit.desired import DesiredStates
+    from swarmkit.desired.search import DesiredStates
 
 Path_ = str | os.PathLike[str]
 
@@ -68,12 +68,12 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
 
     from swarmkit.data.io import atomic_path
     from swarmkit.data.runs import load_runs
-    from swarmkit.desired import desired_states, mean_distribution, observed_states
-    from swarmkit.desired_ensemble import desired_states_ensemble
+    from swarmkit.desired.ensemble import desired_states_ensemble
+    from swarmkit.desired.search import desired_states, mean_distribution, observed_states
     from swarmkit.errors import SwarmkitError
-    from swarmkit.model1 import MicroMacroModel, check_case
-    from swarmkit.model1_ensemble import check_members
-    from swarmkit.model1_files import read_sidecar
+    from swarmkit.model1.ensemble import check_members
+    from swarmkit.model1.estimator import MicroMacroModel, check_case
+    from swarmkit.model1.files import read_sidecar
     from swarmkit.seeding import int_seed, step_seed
 
     if inputs.members and settings.query != "mixture":

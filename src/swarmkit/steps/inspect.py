@@ -1,7 +1,8 @@
 """The ``inspect`` step (issue 14; the paper's transparency claim): the optimised policy and the graph it
 induces as pictures a person can read, a DOT file and Table 2 on that graph (docs/inspect.md).
 
-The graph is built by :mod:`swarmkit.inspection` (a model and a policy in, a networkx graph out) and drawn by
+The graph is built by :mod:`swarmkit.verify.inspection` (a model and a policy in, a networkx graph out) and
+drawn by
 :mod:`swarmkit.plots.inspection`; this module reads and cross-checks the input files (one case throughout)
 and writes the outputs.
 """
@@ -19,7 +20,7 @@ from swarmkit.errors import SwarmkitError
 from swarmkit.steps.base import setting
 
 if TYPE_CHECKING:
-    from swarmkit.inspection import Counterexamples, Inspection
+    from swarmkit.verify.inspection import Counterexamples, Inspection
 
 Path_ = str | os.PathLike[str]
 
@@ -103,7 +104,7 @@ def _state_ids(value: Any, n: int, where: str) -> list[int]:
 
 
 def _conditions_from_json(doc: Mapping[str, Any], path: Path) -> list[Counterexamples]:
-    from swarmkit.inspection import Counterexamples
+    from swarmkit.verify.inspection import Counterexamples
 
     out = []
     conditions = doc.get("conditions")
@@ -126,7 +127,7 @@ def _conditions_from_json(doc: Mapping[str, Any], path: Path) -> list[Counterexa
 
 
 def _conditions_from_report(report: Any) -> list[Counterexamples]:
-    from swarmkit.inspection import Counterexamples
+    from swarmkit.verify.inspection import Counterexamples
 
     return [
         Counterexamples(c.name, c.outcome, c.kind, dict(c.counterexamples), c.counterexample_text(sep=" "))
@@ -146,17 +147,17 @@ def inspect_files(
 ) -> Inspection:
     """Read and cross-check every input (one case throughout) and build the :class:`Inspection`.
 
-    Without ``verification_path`` the verification is run here with its defaults (swarmkit.verify), so the
-    static states and counterexamples are those ``swarmkit verify`` would report.
-    """
+    Without ``verification_path`` the verification is run here with its defaults
+    (swarmkit.verify.propositions), so the static states and counterexamples are those ``swarmkit verify``
+    would report."""
     import numpy as np
 
     from swarmkit.cases import get_case
-    from swarmkit.inspection import Inspection, transition_graph
-    from swarmkit.model2 import TransitionModel
-    from swarmkit.pagerank import model_pagerank, read_desired
+    from swarmkit.model2.estimator import TransitionModel
+    from swarmkit.optimize.pagerank import model_pagerank, read_desired
     from swarmkit.policy import read_policy
-    from swarmkit.verify import verify
+    from swarmkit.verify.inspection import Inspection, transition_graph
+    from swarmkit.verify.propositions import verify
 
     study = get_case(case) if case in _known_cases() else None
     if study is None:
@@ -249,9 +250,9 @@ def write_inspection(
     Files in ``out_dir``: ``policy_heatmap``, ``transition_graph`` (+ ``.dot``), ``counterexamples`` and,
     with a baseline policy, ``pagerank_change`` (baseline → policy, as Fig. 10).
     """
-    from swarmkit.inspection import to_dot
-    from swarmkit.model2 import atomic_write_text
+    from swarmkit.model2.estimator import atomic_write_text
     from swarmkit.plots import inspection as plots
+    from swarmkit.verify.inspection import to_dot
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

@@ -1,7 +1,7 @@
 """Steps ``train-model1`` and ``evaluate-model1``: Model 1's files (paper Figs. 4 and 5).
 
-The core is :class:`swarmkit.model1.MicroMacroModel` (arrays and runs in, a fitted estimator out); this module
-is the only code that reads the datasets and writes the weights, the sidecar and the CSV tables.
+The core is :class:`swarmkit.model1.estimator.MicroMacroModel` (arrays and runs in, a fitted estimator out);
+this module is the only code that reads the datasets and writes the weights, the sidecar and the CSV tables.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ if TYPE_CHECKING:  # torch and pandas load when a function runs, not for --help 
     import pandas as pd
 
     from swarmkit.data.runs import RunSet
-    from swarmkit.model1 import MicroMacroModel
+    from swarmkit.model1.estimator import MicroMacroModel
 
 
 @dataclass(frozen=True)
@@ -105,7 +105,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel
     """
     from swarmkit.data.io import atomic_path
     from swarmkit.data.runs import load_runs
-    from swarmkit.model1 import MicroMacroModel
+    from swarmkit.model1.estimator import MicroMacroModel
 
     train = load_runs(inputs.train, name="train", case=settings.case)
     names = inputs.names
@@ -171,11 +171,11 @@ def member_path(folder: str | Path, k: int) -> Path:
 
 def train_members(settings: MembersSettings, inputs: MembersInputs, out_dir: Path) -> list[MicroMacroModel]:
     """Train members 1..K-1 of the confidence rule on the training set, together
-    (:func:`swarmkit.model1_ensemble.fit_ensemble`), and write ``member<k>.pt`` (+ sidecar) into
+    (:func:`swarmkit.model1.ensemble.fit_ensemble`), and write ``member<k>.pt`` (+ sidecar) into
     ``out_dir``. Everything is read and trained before anything is written."""
     from swarmkit.data.runs import load_runs
-    from swarmkit.model1 import MicroMacroModel
-    from swarmkit.model1_ensemble import fit_ensemble
+    from swarmkit.model1.ensemble import fit_ensemble
+    from swarmkit.model1.estimator import MicroMacroModel
 
     if not isinstance(settings.members, int) or settings.members < 2:
         raise SwarmkitError(
@@ -236,8 +236,8 @@ def evaluate(settings: EvaluateSettings, inputs: EvaluateInputs, outputs: Evalua
     the run of median correlation unless ``prediction_run``). Returns the scores or the curve."""
     from swarmkit.data.io import atomic_path
     from swarmkit.data.runs import load_runs
-    from swarmkit.model1 import MicroMacroModel, check_case, sample_prediction
-    from swarmkit.model1_files import read_sidecar
+    from swarmkit.model1.estimator import MicroMacroModel, check_case, sample_prediction
+    from swarmkit.model1.files import read_sidecar
 
     if outputs.scores is None and outputs.prediction is None:
         raise SwarmkitError("evaluate-model1: nothing to write; give --out and/or --prediction-out")

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 from swarmkit.steps.base import setting
 
 if TYPE_CHECKING:
-    from swarmkit.model2 import TransitionModel
+    from swarmkit.model2.estimator import TransitionModel
 
 Path_ = str | os.PathLike[str]
 
@@ -47,7 +47,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> TransitionModel
     from swarmkit.data import atomic_path, read_dataset
     from swarmkit.data.samples import count_arrays
     from swarmkit.errors import SwarmkitError
-    from swarmkit.model2 import TransitionModel, convergence
+    from swarmkit.model2.estimator import TransitionModel, convergence
 
     ds = read_dataset(inputs.dataset)
     case = get_case(ds.case)
@@ -58,7 +58,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> TransitionModel
     table = convergence(counts).to_frame() if outputs.convergence is not None else None
     evidence = None
     if outputs.evidence is not None:
-        from swarmkit.blindspots import action_evidence
+        from swarmkit.optimize.blindspots import action_evidence
         from swarmkit.seeding import step_seed
 
         evidence = action_evidence(

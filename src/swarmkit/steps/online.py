@@ -90,7 +90,7 @@ class Outputs:
 def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], outputs: Outputs) -> Any:
     """Run the experiment and write its table and NPZ file; returns the :class:`OnlineResult`."""
     from swarmkit.online import run_online
-    from swarmkit.pagerank import read_desired
+    from swarmkit.optimize.pagerank import read_desired
     from swarmkit.seeding import rng, step_seed
     from swarmkit.sim.arenas import make_arena
     from swarmkit.sim.threads import set_threads

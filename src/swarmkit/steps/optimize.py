@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 from swarmkit.steps.base import setting
 
 if TYPE_CHECKING:
-    from swarmkit.optimize import OptimizationResult
+    from swarmkit.optimize.optimizer import OptimizationResult
 
 Path_ = str | os.PathLike[str]
 
@@ -80,9 +80,9 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> OptimizationRes
     import json
 
     from swarmkit.errors import SwarmkitError
-    from swarmkit.model2 import TransitionModel, atomic_write_text
-    from swarmkit.optimize import optimize_policy
-    from swarmkit.pagerank import read_desired
+    from swarmkit.model2.estimator import TransitionModel, atomic_write_text
+    from swarmkit.optimize.optimizer import optimize_policy
+    from swarmkit.optimize.pagerank import read_desired
     from swarmkit.policy import Policy, write_policy
 
     s = settings
@@ -94,7 +94,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> OptimizationRes
     if s.blind_spot_delta is not None:
         if inputs.evidence is None:
             raise SwarmkitError("a blind-spot threshold needs the action-evidence file (--evidence)")
-        from swarmkit.blindspots import ActionEvidence
+        from swarmkit.optimize.blindspots import ActionEvidence
 
         evidence = ActionEvidence.load(inputs.evidence, model.case)
         if evidence.effect.shape != (model.n_states_,):

@@ -1,6 +1,6 @@
 """The ``reproduction`` step: results/reproduction.md, every claim of the paper with ours beside it and a
 verdict computed from the numbers (docs/reproduction.md). The claims and verdicts are
-:mod:`swarmkit.reproduction`'s; this module writes the report."""
+:mod:`swarmkit.report.reproduction`'s; this module writes the report."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 from swarmkit.steps.base import setting
 
 if TYPE_CHECKING:
-    from swarmkit.reproduction import Row
+    from swarmkit.report.reproduction import Row
 
 Path_ = str | os.PathLike[str]
 
@@ -52,9 +52,9 @@ def write_report(
     """Read the results, judge every claim, write Markdown (and JSON) atomically; the rows."""
     import json
 
-    from swarmkit.model2 import atomic_write_text
-    from swarmkit.reproduction import build_rows, render
-    from swarmkit.reproduction_files import collect
+    from swarmkit.model2.estimator import atomic_write_text
+    from swarmkit.report.collect import collect
+    from swarmkit.report.reproduction import build_rows, render
 
     rows = build_rows(collect(results_dir, cases))
     text = render(rows, header=header)

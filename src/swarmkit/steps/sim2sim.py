@@ -3,7 +3,7 @@ final fitness under the numba engine (the original's point robots) and the pymun
 
 ``sim2sim``: one case's table (CSV) and box plot from benchmark tables of both engines, or (``combine``) the
 tables of several cases in one CSV. ``compare-engines``: reference policies simulated under both engines,
-with Welch's t and Mann-Whitney per policy. The tables are computed by :mod:`swarmkit.sim2sim`.
+with Welch's t and Mann-Whitney per policy. The tables are computed by :mod:`swarmkit.evaluate.sim2sim`.
 """
 
 from __future__ import annotations
@@ -37,7 +37,7 @@ class Settings:
 def run_case(case: str, benchmarks: Sequence[Path_], table: Path_, figure: Path_ | None = None) -> list[Path]:
     """One case's sim-to-sim table from its benchmark files (the engine is read from each), and the box plot
     (``figure``: path without extension); the paths written."""
-    from swarmkit.sim2sim import sim2sim_table
+    from swarmkit.evaluate.sim2sim import sim2sim_table
 
     written = [write_sim2sim(table, sim2sim_table(case, benchmarks))]
     if figure is not None:
@@ -57,7 +57,7 @@ def run_compare_engines(
 ) -> Path:
     """Reference policies of ``case`` under both engines, the same seeds; one CSV row per policy."""
     from swarmkit.errors import SwarmkitError
-    from swarmkit.sim2sim import engine_comparison
+    from swarmkit.evaluate.sim2sim import engine_comparison
 
     s = settings
     if s.runs < 2:
@@ -83,11 +83,12 @@ def write_sim2sim(path: Path_, table: pd.DataFrame) -> Path:
 
 
 def combine_sim2sim(paths: Sequence[Path_]) -> pd.DataFrame:
-    """Sim-to-sim tables (CSV, :func:`swarmkit.sim2sim.sim2sim_table`'s columns) of cases, in order."""
+    """Sim-to-sim tables (CSV, :func:`swarmkit.evaluate.sim2sim.sim2sim_table`'s columns) of cases, in
+    order."""
     import pandas as pd
 
     from swarmkit.errors import SwarmkitError
-    from swarmkit.sim2sim import SIM2SIM_COLUMNS
+    from swarmkit.evaluate.sim2sim import SIM2SIM_COLUMNS
 
     frames = []
     for path in paths:

@@ -3,10 +3,9 @@ Parquet tables (runs, log, transitions), and the shards of a dataset concatenate
 
 A run's result depends only on ``(root_seed, case, dataset, run index)`` (:mod:`swarmkit.seeding`), so a
 dataset simulated as k shards and combined is byte-identical to one simulated by a single job. The runs are
-planned and turned into table rows by :mod:`swarmkit.dataset` (arrays in, tables out); this module owns the
-files: it checks the output folder, streams the batches into :class:`swarmkit.data.TableWriter` on temporary
-files and moves the three tables into place only when all are complete.
-"""
+planned and turned into table rows by :mod:`swarmkit.data.dataset` (arrays in, tables out); this module owns
+the files: it checks the output folder, streams the batches into :class:`swarmkit.data.TableWriter` on
+temporary files and moves the three tables into place only when all are complete."""
 
 from __future__ import annotations
 
@@ -70,7 +69,7 @@ class Outputs:
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | None = None) -> Path:
     """Simulate the dataset (or the shard) of ``settings`` into ``outputs.folder``."""
-    from swarmkit.dataset import parse_shard
+    from swarmkit.data.dataset import parse_shard
     from swarmkit.sim.plan import parse_robots
 
     s = settings
@@ -158,7 +157,7 @@ def simulate_dataset(
     """
     from swarmkit import seeding
     from swarmkit.cases import get_case
-    from swarmkit.dataset import _validate, plan_runs, result_tables, shard_range
+    from swarmkit.data.dataset import _validate, plan_runs, result_tables, shard_range
     from swarmkit.errors import SwarmkitError
     from swarmkit.policy import read_policy
     from swarmkit.sim.plan import BATCH_RUNS, ArenaSource
@@ -252,8 +251,8 @@ def combine_datasets(out: str | os.PathLike[str], shard_folders: Sequence[str | 
     """
     import numpy as np
 
+    from swarmkit.data.dataset import shard_range
     from swarmkit.data.io import TABLE_FILES, iter_table, table_info
-    from swarmkit.dataset import shard_range
     from swarmkit.errors import SwarmkitError
 
     if not shard_folders:

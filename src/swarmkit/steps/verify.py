@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 from swarmkit.steps.base import setting
 
 if TYPE_CHECKING:
-    from swarmkit.verify import VerificationReport
+    from swarmkit.verify.propositions import VerificationReport
 
 Path_ = str | os.PathLike[str]
 
@@ -48,10 +48,10 @@ def run(
     written atomically. ``metadata`` is added to the report's.
     """
     from swarmkit.errors import SwarmkitError
-    from swarmkit.model2 import TransitionModel, atomic_write_text
-    from swarmkit.pagerank import read_desired
+    from swarmkit.model2.estimator import TransitionModel, atomic_write_text
+    from swarmkit.optimize.pagerank import read_desired
     from swarmkit.policy import read_policy
-    from swarmkit.verify import pagerank_analysis, verify
+    from swarmkit.verify.propositions import pagerank_analysis, verify
 
     model = TransitionModel.load(inputs.model2)
     if model.case is None:

@@ -4,7 +4,7 @@ verdict computed from the numbers.
 Why a generated report: a researcher checking the paper wants to know, claim by claim, what was reproduced —
 and the answer must follow from the results on disk, not from prose written once and left to age. Each row is
 built by a small pure function from measured numbers (:func:`build_rows`), so a test can feed it results that
-miss a claim and check the verdict; the file reader (:func:`swarmkit.reproduction_files.collect`) only gathers
+miss a claim and check the verdict; the file reader (:func:`swarmkit.report.collect.collect`) only gathers
 those numbers.
 
 Verdicts: ``reproduced``, ``partly`` (the direction holds but not the size, or most but not all parts),
@@ -163,7 +163,7 @@ def same_set(ours: Sequence[int], paper: Sequence[int]) -> str:
 
 
 def ids_text(ids: Iterable[int]) -> str:
-    from swarmkit.verify import format_ids
+    from swarmkit.verify.propositions import format_ids
 
     ids = list(ids)
     return format_ids(ids) if ids else "∅"

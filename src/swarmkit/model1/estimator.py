@@ -1,9 +1,9 @@
 """Model 1: the micro-macro network F_nn(P_s(t)) -> F_g(t) (paper §"Model 1: Micro-macro ... model").
 
 A small ReLU MLP, trained with Adam on the MSE, maps the fraction of robots in each local state at one instant
-to the global fitness at that instant. It is only a tool: :mod:`swarmkit.desired` maximises it to find the
-desired local states S_des, so what matters is that it ranks swarm states the way F_g does. That is why it is
-judged, as in the paper's Fig. 4, by the Pearson correlation between predicted and true F_g over each
+to the global fitness at that instant. It is only a tool: :mod:`swarmkit.desired.search` maximises it to find
+the desired local states S_des, so what matters is that it ranks swarm states the way F_g does. That is why it
+is judged, as in the paper's Fig. 4, by the Pearson correlation between predicted and true F_g over each
 validation run, and why the learning curve is "correlation versus number of training runs seen": the training
 runs are streamed **in the run order of the dataset**, one after another, never revisited once the next run
 has started.
@@ -20,8 +20,8 @@ Choices that differ from the original code (each a row of ``docs/fidelity.md``):
 * runs whose true F_g is constant are left out of the correlation and counted (the original counted them as a
   perfect 1.0).
 
-Layout: the network is :mod:`swarmkit.mlp`, the files :mod:`swarmkit.model1_files`, Model 1's view of a
-dataset :mod:`swarmkit.data.runs`, the pipeline steps :mod:`swarmkit.steps.model1`.
+Layout: the network is :mod:`swarmkit.model1.network`, the files :mod:`swarmkit.model1.files`, Model 1's view
+of a dataset :mod:`swarmkit.data.runs`, the pipeline steps :mod:`swarmkit.steps.model1`.
 :meth:`MicroMacroModel.partial_fit` trains the live network further on new runs (the hybrid evolution's use);
 :meth:`MicroMacroModel.fit` is ``partial_fit`` once per training run.
 """
@@ -44,7 +44,7 @@ from torch import nn
 from swarmkit.data.runs import RunSet, _as_run
 from swarmkit.data.samples import RunSamples
 from swarmkit.errors import SwarmkitError
-from swarmkit.mlp import MLP, adam_kwargs, torch_settings
+from swarmkit.model1.network import MLP, adam_kwargs, torch_settings
 
 #: Columns of :attr:`MicroMacroModel.learning_curve_` (and of the curve CSV files).
 CURVE_COLUMNS = ("runs_seen", "set", "mean", "std", "n_runs", "n_constant_excluded")
@@ -305,8 +305,8 @@ class MicroMacroModel:
         ``runs``: a RunSet, RunSamples / ``(run_id, times, P_s, F_g)`` tuples, or ``(P_s, F_g)`` pairs. Their
         samples are pooled: ``epochs`` passes, each over the pool in an order shuffled across the whole batch
         (``shuffle``), in mini-batches of ``batch_size``, with the hand-written gradient
-        (:meth:`swarmkit.mlp.MLP.mse_grad_`) and the persistent Adam. ``max_samples`` caps each pass (the
-        first ``max_samples`` of the shuffled order: a random subset).
+        (:meth:`swarmkit.model1.network.MLP.mse_grad_`) and the persistent Adam. ``max_samples`` caps each
+        pass (the first ``max_samples`` of the shuffled order: a random subset).
 
         The first call starts the network, Adam and the batch-order generator from ``seed`` and fixes the
         target scaling from its own samples; later calls keep all of it, so that later batches refine rather
@@ -497,14 +497,14 @@ class MicroMacroModel:
     # -- persistence -----------------------------------------------------------------------------------------
 
     def sidecar(self) -> dict[str, Any]:
-        """The JSON sidecar's content (everything but the weights; :func:`swarmkit.model1_files.sidecar`)."""
-        from swarmkit import model1_files
+        """The JSON sidecar's content (everything but the weights; :func:`swarmkit.model1.files.sidecar`)."""
+        from swarmkit.model1 import files as model1_files
 
         return model1_files.sidecar(self)
 
     def save(self, path: str | os.PathLike) -> tuple[Path, Path]:
         """Write the weights (``path``) and the sidecar (``path`` with suffix ``.json``), atomically."""
-        from swarmkit import model1_files
+        from swarmkit.model1 import files as model1_files
 
         return model1_files.save(self, path)
 
@@ -513,7 +513,7 @@ class MicroMacroModel:
         cls, path: str | os.PathLike, *, case: str | None = None, cross_case: bool = False
     ) -> MicroMacroModel:
         """Load a saved model; with ``case`` given, refuse a model of another case unless ``cross_case``."""
-        from swarmkit import model1_files
+        from swarmkit.model1 import files as model1_files
 
         return model1_files.load(cls, path, case=case, cross_case=cross_case)
 

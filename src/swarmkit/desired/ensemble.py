@@ -3,7 +3,7 @@
 Why (docs/optimisation.md §4): case C's network learns little from P_s(t) at Table 1's learning rate, so the
 effect it gives a rarely occupied state is near 0 and its sign follows the training seed; one network's S_des
 then changed from seed to seed and sometimes held a big-loss state. K networks trained from different seeds
-(:mod:`swarmkit.model1_ensemble`) give K estimates of each state's effect; :func:`confident_states` keeps the
+(:mod:`swarmkit.model1.ensemble`) give K estimates of each state's effect; :func:`confident_states` keeps the
 states whose effect is positive with confidence, and the S_des search (``desired.desired_states``, mixture
 query) runs on the ensemble's mean prediction over those states only.
 """
@@ -18,10 +18,10 @@ from collections.abc import Sequence
 import numpy as np
 import torch
 
-from swarmkit.desired import DesiredStates, _predict, _queries, desired_states
+from swarmkit.desired.search import DesiredStates, _predict, _queries, desired_states
 from swarmkit.errors import SwarmkitError
-from swarmkit.mlp import torch_settings
-from swarmkit.model1 import MicroMacroModel
+from swarmkit.model1.estimator import MicroMacroModel
+from swarmkit.model1.network import torch_settings
 
 
 def state_effects(

@@ -4,7 +4,7 @@ Two products:
 
 - :func:`engine_comparison`: final F_g of fixed reference policies (:func:`reference_policies`) under both
   engines, with the same seeds (so the same spawns), summarised per policy with Welch's t and the
-  Mann-Whitney U test (:mod:`swarmkit.stats`): the table of ``docs/fidelity.md`` ("Engines").
+  Mann-Whitney U test (:mod:`swarmkit.evaluate.stats`): the table of ``docs/fidelity.md`` ("Engines").
 - :func:`sim2sim_table`: from benchmark tables (``swarmkit benchmark``, one per series and engine), one row
   per (case, engine, series): n, mean, std, quartiles of F_g(T), the test against the Random series of the
   same engine, the series' rank by mean within its engine, and whether that rank is the same under the
@@ -23,7 +23,7 @@ import pyarrow.parquet as pq
 
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
-from swarmkit.stats import mann_whitney, welch_t
+from swarmkit.evaluate.stats import mann_whitney, welch_t
 
 #: Columns of the sim-to-sim table, in order.
 SIM2SIM_COLUMNS = (
@@ -111,7 +111,7 @@ def engine_comparison(
 ) -> pd.DataFrame:
     """Final F_g of every reference policy under numba (a) and pymunk (b), ``runs`` runs each with the same
     seeds (``benchmark/reference-<name>``); one row per policy with :func:`compare_samples`' columns."""
-    from swarmkit.benchmark import benchmark_policies, final_fitness
+    from swarmkit.evaluate.benchmark import benchmark_policies, final_fitness
 
     rows = []
     for name, policy in reference_policies(case).items():
@@ -148,7 +148,7 @@ def benchmark_engine(path: str | os.PathLike[str]) -> str:
 
 def sim2sim_table(case: str, files: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
     """The sim-to-sim table of one case from benchmark files of both engines (see the module docstring)."""
-    from swarmkit.benchmark import final_fitness
+    from swarmkit.evaluate.benchmark import final_fitness
     from swarmkit.steps.benchmark import read_benchmark
 
     if not files:

@@ -4,8 +4,8 @@ A robot's local-state transitions are counted per action (``A_k``, the robot too
 environment (``E``, the robot took no action of its own). Model 2 turns the per-run counts of the training
 data into the maximum-likelihood matrices ``Â_k`` and ``Ê`` and the per-state mixing weight ``α``; with a
 policy ``π`` it predicts ``H_π`` (what the robot's own actions do) and the "Google" matrix
-``G_π = diag(α) H_π + diag(1 − α) Ê`` that the PageRank optimiser (:mod:`swarmkit.pagerank`,
-:mod:`swarmkit.optimize`) and the verification (:mod:`swarmkit.verify`) work on.
+``G_π = diag(α) H_π + diag(1 − α) Ê`` that the PageRank optimiser (:mod:`swarmkit.optimize.pagerank`,
+:mod:`swarmkit.optimize.optimizer`) and the verification (:mod:`swarmkit.verify.propositions`) work on.
 
 Everything here follows what the original pipeline did (docs/design.md, "Model 2" and "PageRank fitness"):
 
@@ -193,7 +193,8 @@ class TransitionModel:
         self._A_obs = np.ascontiguousarray(self.A_[:, obs][:, :, obs])
         self._E_obs = np.ascontiguousarray(self.E_[obs][:, obs])
         self._alpha_obs = np.ascontiguousarray(self.alpha_[obs])
-        self._fpr_cache: dict[tuple[int, ...], Any] = {}  # prepared F_pr evaluators (swarmkit.pagerank.fpr)
+        # prepared F_pr evaluators (swarmkit.optimize.pagerank.fpr)
+        self._fpr_cache: dict[tuple[int, ...], Any] = {}
 
     def _require_fit(self) -> None:
         if not hasattr(self, "A_"):
@@ -362,7 +363,7 @@ class TransitionModel:
     def convergence(
         counts: np.ndarray, action: int | None = None, *, environment: bool = False
     ) -> Convergence:
-        """Fig. 6 data for per-run ``counts``; see :func:`swarmkit.model2.convergence`."""
+        """Fig. 6 data for per-run ``counts``; see :func:`swarmkit.model2.estimator.convergence`."""
         return convergence(counts, action, environment=environment)
 
     def __repr__(self) -> str:

@@ -37,7 +37,7 @@ import numpy as np
 
 from swarmkit.cases import CaseStudy
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel
+from swarmkit.model2.estimator import TransitionModel
 
 #: Default edge threshold: transitions less likely than this (per step of the walk out of a state) are not
 #: drawn. The verification uses 1e-8; a picture with every such edge of a 16-state model is unreadable.
@@ -121,7 +121,7 @@ def transition_graph(
     threshold: float = THRESHOLD,
 ) -> nx.MultiDiGraph:
     """The transition graph of ``G_π`` (module doc): nodes are all states, edges the parts above threshold."""
-    from swarmkit.pagerank import model_pagerank
+    from swarmkit.optimize.pagerank import model_pagerank
 
     if not (math.isfinite(threshold) and 0.0 <= threshold < 1.0):
         raise SwarmkitError(f"edge threshold {threshold} is out of range; expected 0 <= threshold < 1")

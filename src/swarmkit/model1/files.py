@@ -18,8 +18,8 @@ import torch
 
 from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
-from swarmkit.mlp import MLP
-from swarmkit.model1 import CURVE_COLUMNS, MicroMacroModel, _jsonable
+from swarmkit.model1.estimator import CURVE_COLUMNS, MicroMacroModel, _jsonable
+from swarmkit.model1.network import MLP
 
 #: Format tag and version of the JSON sidecar; bump the version when its meaning changes.
 SIDECAR_FORMAT = "swarmkit.model1"

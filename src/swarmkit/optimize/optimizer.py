@@ -18,11 +18,11 @@ the returned policy are the training (mean random) policy.
 
 Two further choices (docs/optimisation.md):
 
-* ``method="exact"`` replaces the GA by the exact maximum of F_pr (:mod:`swarmkit.mdp`, policy iteration on
-  the average-reward MDP that F_pr is); ``"ga"`` is the paper's method.
-* ``pinned`` states (the blind spots of :mod:`swarmkit.blindspots`) keep the training policy's row, in the
-  GA's fitness (the genes of those rows are reset before every evaluation, so they never change) as well as
-  in the result.
+* ``method="exact"`` replaces the GA by the exact maximum of F_pr (:mod:`swarmkit.optimize.mdp`, policy
+  iteration on the average-reward MDP that F_pr is); ``"ga"`` is the paper's method.
+* ``pinned`` states (the blind spots of :mod:`swarmkit.optimize.blindspots`) keep the training policy's row,
+  in the GA's fitness (the genes of those rows are reset before every evaluation, so they never change) as
+  well as in the result.
 
 Randomness: DEAP's operators draw from Python's global :mod:`random`. It is seeded from ``seed`` for the
 run and the caller's state is restored afterwards, so a run is reproducible and leaves no trace on other
@@ -40,10 +40,10 @@ from typing import Any
 import numpy as np
 from deap import tools
 
-from swarmkit import ga
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel, mean_random_policy
-from swarmkit.pagerank import FprEvaluator, check_epsilon
+from swarmkit.model2.estimator import TransitionModel, mean_random_policy
+from swarmkit.optimize import ga
+from swarmkit.optimize.pagerank import FprEvaluator, check_epsilon
 
 #: The original's GA settings (docs/design.md, "The policy GA").
 POPULATION = 20
@@ -132,11 +132,11 @@ def optimize_policy(
 ) -> OptimizationResult:
     """Find the policy that maximises F_pr under ``model`` for ``desired``.
 
-    ``method="ga"``: the original's GA + hall of fame; ``"exact"``: policy iteration (:mod:`swarmkit.mdp`;
-    the GA settings and the seed are then unused but recorded). ``epsilon`` > 0 bounds every policy entry
-    from below (bernoulli: genes clipped to [ε, 1]; categorical: normalised rows mixed with the uniform row,
-    ``(1 − Mε)·row + ε``). ``pinned`` states keep the training policy's row. Same seed → identical result.
-    """
+    ``method="ga"``: the original's GA + hall of fame; ``"exact"``: policy iteration
+    (:mod:`swarmkit.optimize.mdp`; the GA settings and the seed are then unused but recorded). ``epsilon`` > 0
+    bounds every policy entry from below (bernoulli: genes clipped to [ε, 1]; categorical: normalised rows
+    mixed with the uniform row, ``(1 − Mε)·row + ε``). ``pinned`` states keep the training policy's row. Same
+    seed → identical result."""
     if method not in METHODS:
         raise SwarmkitError(
             f"optimisation method {method!r} is unknown; expected one of {', '.join(METHODS)}"
@@ -169,7 +169,7 @@ def optimize_policy(
         "blind_spots": pinned,
     }
     if method == "exact":
-        from swarmkit.mdp import optimize_exact
+        from swarmkit.optimize.mdp import optimize_exact
 
         ex = optimize_exact(model, ev.desired, epsilon=epsilon, pinned={s: initial[s] for s in pinned})
         return OptimizationResult(

@@ -1,11 +1,10 @@
 """The reproduction report's numbers, gathered from a results folder (:func:`collect`).
 
-Kept apart from :mod:`swarmkit.reproduction` so that the claim table stays pure (numbers in, rows out, tested
-without files) and this module is the only one that knows where each step writes its results: Model 1's
+Kept apart from :mod:`swarmkit.report.reproduction` so that the claim table stays pure (numbers in, rows out,
+tested without files) and this module is the only one that knows where each step writes its results: Model 1's
 sidecar, ``desired.json``, ``verification.json``, the benchmark tables, the PageRank analysis, the sim-to-sim
 summary, VS4's curve, the online-learning runs and the evolution logbooks. Whatever is absent stays empty, so
-the claims that need it are judged "not run".
-"""
+the claims that need it are judged "not run"."""
 
 from __future__ import annotations
 
@@ -16,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.reproduction import CaseResults, Sample
+from swarmkit.report.reproduction import CaseResults, Sample
 
 
 def collect(results_dir: str | os.PathLike[str], cases: Sequence[str]) -> dict[str, CaseResults]:
@@ -53,7 +52,7 @@ def _collect_case(d: Path) -> CaseResults:
         r.table2_text = {c["name"]: c.get("text", "") for c in v["conditions"]}
         r.static = tuple(v.get("static", ()))
         r.blind_spots = tuple(v.get("blind_spots", ()))
-    from swarmkit.benchmark import final_fitness
+    from swarmkit.evaluate.benchmark import final_fitness
     from swarmkit.steps.benchmark import read_benchmark
 
     for path in sorted((d / "benchmark").glob("*.parquet")) if (d / "benchmark").is_dir() else []:

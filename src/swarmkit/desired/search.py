@@ -33,8 +33,8 @@ import torch
 
 from swarmkit.data.runs import RunSet
 from swarmkit.errors import SwarmkitError
-from swarmkit.mlp import torch_settings as _torch_settings
-from swarmkit.model1 import MicroMacroModel
+from swarmkit.model1.estimator import MicroMacroModel
+from swarmkit.model1.network import torch_settings as _torch_settings
 
 #: Largest number of observed states searched exhaustively by ``method="auto"``.
 EXHAUSTIVE_MAX = 20
@@ -71,7 +71,7 @@ class DesiredStates:
         n_evaluated: number of distinct sets whose prediction was computed.
         seed: the GA's seed (recorded for the exhaustive search too, which does not use it).
         ga_settings: the GA's settings (empty for the exhaustive search).
-        confidence: for an ensemble (:mod:`swarmkit.desired_ensemble`): the members' seeds, the level, each
+        confidence: for an ensemble (:mod:`swarmkit.desired.ensemble`): the members' seeds, the level, each
             state's effect per member and its t statistic, and the confident states (empty for one network).
     """
 
@@ -280,7 +280,7 @@ def desired_states(
     """Maximise Model 1 over the non-empty sets of observed states.
 
     Args:
-        model: a trained :class:`~swarmkit.model1.MicroMacroModel`.
+        model: a trained :class:`~swarmkit.model1.estimator.MicroMacroModel`.
         observed_states: ids of the states that occur in the training data (see :func:`observed_states`), or a
             boolean mask of length N. Other states are always 0.
         method: ``"exhaustive"`` (all 2^N - 1 sets), ``"ga"`` (DEAP, the original's settings) or ``"auto"``

@@ -1,9 +1,8 @@
 """Model 1's network: a small ReLU MLP with a hand-written MSE gradient, and the torch settings for it.
 
-Kept apart from the estimator (:mod:`swarmkit.model1`) because two trainers share it: ``fit`` over a dataset
-and ``partial_fit`` inside the hybrid evolution, and both want the same fast gradient, the same Adam and the
-same thread discipline (one helper, :func:`torch_settings`, for every torch caller).
-"""
+Kept apart from the estimator (:mod:`swarmkit.model1.estimator`) because two trainers share it: ``fit`` over a
+dataset and ``partial_fit`` inside the hybrid evolution, and both want the same fast gradient, the same Adam
+and the same thread discipline (one helper, :func:`torch_settings`, for every torch caller)."""
 
 from __future__ import annotations
 
@@ -76,7 +75,7 @@ def stacked_mse_grad_(
     """:meth:`MLP.mse_grad_` for K networks of one architecture at once, their layers stacked on a leading
     member axis: ``weights[l]`` (K, out, in), ``biases[l]`` (K, out), ``x`` (K, B, N), ``y`` (K, B).
 
-    Why: an ensemble of tiny networks (:mod:`swarmkit.model1_ensemble`) spends most of each Adam step in
+    Why: an ensemble of tiny networks (:mod:`swarmkit.model1.ensemble`) spends most of each Adam step in
     fixed per-call overhead, and one batched product (``torch.bmm``) per layer trains K of them for little
     more than the price of one. Kept beside :meth:`MLP.mse_grad_` so the two gradients stay one recipe (the
     tests compare both with autograd). Untied layers only.

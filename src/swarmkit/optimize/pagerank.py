@@ -1,8 +1,8 @@
 """PageRank of a transition model and the policy fitness F_pr (paper eq. (pagerank)).
 
 ``F_pr(π) = (Σ_{s∈S_des} PR_π(s) / |S_des|) / (Σ_{s∈S} PR_π(s) / |S|)``: how much more likely a robot is
-to be in a desired local state than in an average one, under the model ``G_π`` of :mod:`swarmkit.model2`.
-Because PageRank sums to 1 this is ``N · mean_{s∈S_des} PR_π(s)``.
+to be in a desired local state than in an average one, under the model ``G_π`` of
+:mod:`swarmkit.model2.estimator`. Because PageRank sums to 1 this is ``N · mean_{s∈S_des} PR_π(s)``.
 
 PageRank is computed exactly as the original (docs/design.md, "PageRank fitness"): row-normalise ``G`` (zero
 rows stay zero), start from the uniform vector, iterate ``π ← π G`` until ``‖Δ‖₂ < tol`` (1e-8) or
@@ -31,7 +31,7 @@ from numba import njit
 from swarmkit.errors import SwarmkitError
 
 if TYPE_CHECKING:
-    from swarmkit.model2 import TransitionModel
+    from swarmkit.model2.estimator import TransitionModel
 
 TOL = 1e-8
 MAX_ITER = 5000

@@ -31,7 +31,7 @@ When it is not exact (each is reported in :attr:`ExactResult.caveats`):
   π_s ∈ {ε, 1} give the rows ``Ê(s)`` (or ``ε``'s mixture) and ``α_s Â(s) + (1 − α_s) Ê(s)``, and every
   π_s in between gives a point of the segment between them.
 
-Pinned rows (blind-spot states, :mod:`swarmkit.blindspots`) have one candidate only: the pinned row.
+Pinned rows (blind-spot states, :mod:`swarmkit.optimize.blindspots`) have one candidate only: the pinned row.
 """
 
 from __future__ import annotations
@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from swarmkit.model2 import TransitionModel, mean_random_policy
-from swarmkit.pagerank import FprEvaluator, check_epsilon, validate_desired
+from swarmkit.model2.estimator import TransitionModel, mean_random_policy
+from swarmkit.optimize.pagerank import FprEvaluator, check_epsilon, validate_desired
 
 #: Entries of P below this are treated as absent edges when finding the chain's classes.
 EDGE_TOL = 1e-14

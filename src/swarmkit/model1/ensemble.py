@@ -2,10 +2,10 @@
 
 Why (docs/optimisation.md §4): case C's network learns little from P_s(t) at Table 1's learning rate, so the
 effect it gives a rarely occupied state depends on its training seed. A state should enter S_des only when
-networks trained from different seeds agree that its effect is positive (:mod:`swarmkit.desired_ensemble`),
+networks trained from different seeds agree that its effect is positive (:mod:`swarmkit.desired.ensemble`),
 which needs K networks. Trained one after the other they cost K trainings; the networks are tiny, so each
 Adam step is mostly fixed per-call overhead, and stacking the K networks into batched products
-(:func:`swarmkit.mlp.stacked_mse_grad_`) trains them for little more than the price of one.
+(:func:`swarmkit.model1.network.stacked_mse_grad_`) trains them for little more than the price of one.
 
 Each member is the network :meth:`MicroMacroModel.fit` would train with the same seed: the same start
 (``_start``: initial weights, target scaling, batch-order generator), the same order of runs and epochs as
@@ -26,8 +26,8 @@ from torch import nn
 from swarmkit.data.runs import RunSet, run_length
 from swarmkit.data.samples import RunSamples
 from swarmkit.errors import SwarmkitError
-from swarmkit.mlp import adam_kwargs, stacked_mse_grad_, torch_settings
-from swarmkit.model1 import CURVE_COLUMNS, MicroMacroModel
+from swarmkit.model1.estimator import CURVE_COLUMNS, MicroMacroModel
+from swarmkit.model1.network import adam_kwargs, stacked_mse_grad_, torch_settings
 
 #: The hyper-parameters the members of one ensemble must share (only the seed may differ).
 SHARED = ("n_states", "hidden", "layers", "lr", "batch_size", "epochs", "shuffle", "target_scaling", "case")

@@ -40,8 +40,8 @@ import numpy as np
 
 from swarmkit.cases import CaseStudy, get_case
 from swarmkit.errors import SwarmkitError
-from swarmkit.model2 import TransitionModel, atomic_write_text, mean_random_policy
-from swarmkit.pagerank import FprEvaluator, model_pagerank, validate_desired
+from swarmkit.model2.estimator import TransitionModel, atomic_write_text, mean_random_policy
+from swarmkit.optimize.pagerank import FprEvaluator, model_pagerank, validate_desired
 
 #: Default tolerance on the raw row sums of H_π for S_static (the original's policy threshold, 0.001:
 #: for one action the raw row sum *is* π(s) wherever Â has data).
@@ -137,7 +137,8 @@ class VerificationReport:
         alpha_outside: states with information whose α is 0 or 1 (Proposition 2 assumes 0 < α < 1).
         static_tol, edge_tol: the thresholds used.
         blind_spots: states whose policy row was kept at the training policy because Model 2 has no
-            evidence that the actions differ there (:mod:`swarmkit.blindspots`; from the policy's metadata).
+            evidence that the actions differ there (:mod:`swarmkit.optimize.blindspots`; from the policy's
+            metadata).
     """
 
     case: str
