@@ -174,14 +174,21 @@ def compare(generations: int, population: int, seeds: int, first: int, threads: 
     )
 
 
+def evolution_threads(config: dict) -> int:
+    """The config's ``evolution.threads``, or its one default (``swarmkit.steps.evolve.WorkflowSettings``)."""
+    from swarmkit.steps.evolve import WorkflowSettings
+
+    return int(config.get("evolution", {}).get("threads", WorkflowSettings().threads))
+
+
 def workflow_evolution_threads() -> int:
     """``evolution.threads`` of the paper-scale config (``config/config.yaml``): the main job's setting."""
     import os
 
     import yaml
-    from bench_reproduce import ROOT, evolution_threads
 
-    with open(os.path.join(ROOT, "config", "config.yaml")) as fh:
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    with open(os.path.join(root, "config", "config.yaml")) as fh:
         return evolution_threads(yaml.safe_load(fh))
 
 

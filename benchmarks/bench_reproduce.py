@@ -61,122 +61,22 @@ from __future__ import annotations
 
 import argparse
 import collections
-import heapq
 import json
 import os
-import re
 import resource
 import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
+
+from bench_evolve import evolution_threads, generation_times
+
+from swarmkit.eta.schedule import Job, dag_jobs, schedule, without_evolution
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLE_RUNS = 64  # runs of a sample dataset / benchmark (cheap: the per-run cost must beat start-up noise)
 CORES = 2  # this machine's, and the projection's default
-
-
-# ------------------------------------------------------------------------------------------------ the DAG
-@dataclass
-class Job:
-    rule: str
-    wildcards: dict[str, str]
-    inputs: list[str]
-    outputs: list[str]
-    threads: int
-    jobid: int
-    priority: float = 0.0
-    deps: set[int] = field(default_factory=set)
-    seconds: float = 0.0
-    measured: bool = True
-
-
-def dag_jobs(configfile: str, cores: int = CORES) -> list[Job]:
-    """Every job of ``reproduce-paper`` (forced: from an empty results/), from snakemake's dry run with
-    ``--cores cores`` (which caps each job's threads)."""
-    cmd = [os.path.join(os.path.dirname(sys.executable), "snakemake"), "-n", "-F", "reproduce-paper"]
-    cmd += ["--cores", str(cores), "--configfile", configfile]
-    text = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, check=True).stdout
-    jobs: list[Job] = []
-    cur: dict[str, str] | None = None
-    for line in text.splitlines() + ["rule end:"]:
-        m = re.match(r"^(?:local)?rule (\w+):$", line)
-        if m or line.startswith("Job stats") or line.startswith("["):
-            if cur is not None and "jobid" in cur:
-                wild = dict(kv.split("=", 1) for kv in cur.get("wildcards", "").split(", ") if "=" in kv)
-                jobs.append(
-                    Job(
-                        rule=cur["rule"],
-                        wildcards=wild,
-                        inputs=[p for p in cur.get("input", "").split(", ") if p],
-                        outputs=[p for p in cur.get("output", "").split(", ") if p],
-                        threads=int(cur.get("threads", "1")),
-                        jobid=int(cur["jobid"]),
-                        priority=float(cur.get("priority", "0")),
-                    )
-                )
-            cur = {"rule": m.group(1)} if m else None
-            continue
-        if cur is not None:
-            m = re.match(r"^\s+(\w+): (.*)$", line)
-            if m:
-                cur[m.group(1)] = m.group(2)
-    producer = {o: j.jobid for j in jobs for o in j.outputs}
-    dirs = sorted(producer, key=len, reverse=True)
-    for j in jobs:
-        for p in j.inputs:
-            if p in producer:
-                j.deps.add(producer[p])
-            else:
-                for o in dirs:
-                    if p.startswith(o + "/"):
-                        j.deps.add(producer[o])
-                        break
-    return jobs
-
-
-def schedule(
-    jobs: list[Job], cores: int = CORES, priorities: bool = True, finish: dict[int, float] | None = None
-) -> float:
-    """Makespan of list scheduling on ``cores`` cores: a job takes min(threads, cores) cores; ready jobs
-    start by priority (``priorities``: snakemake's rule), then longest remaining path first (snakemake's own
-    tie-break differs; this is the projection's). ``finish`` (optional) receives each job's end time."""
-    by_id = {j.jobid: j for j in jobs}
-    children: dict[int, list[int]] = collections.defaultdict(list)
-    for j in jobs:
-        for d in j.deps:
-            children[d].append(j.jobid)
-    rank: dict[int, float] = {}
-
-    def tail(i: int) -> float:
-        if i not in rank:
-            rank[i] = by_id[i].seconds + max((tail(c) for c in children[i]), default=0.0)
-        return rank[i]
-
-    sys.setrecursionlimit(10000)
-    waiting = {j.jobid: len(j.deps) for j in jobs}
-    ready = [i for i, n in waiting.items() if n == 0]
-    running: list[tuple[float, int]] = []
-    free = cores
-    now = 0.0
-    while ready or running:
-        # start whatever fits: highest priority, then longest path first
-        for i in sorted(ready, key=lambda i: (-by_id[i].priority if priorities else 0.0, -tail(i))):
-            need = min(by_id[i].threads, cores)
-            if need <= free:
-                ready.remove(i)
-                free -= need
-                heapq.heappush(running, (now + by_id[i].seconds, i))
-        now, i = heapq.heappop(running)
-        if finish is not None:
-            finish[i] = now
-        free += min(by_id[i].threads, cores)
-        for c in children[i]:
-            waiting[c] -= 1
-            if waiting[c] == 0:
-                ready.append(c)
-    return now
 
 
 # ------------------------------------------------------------------------------------------ measurements
@@ -228,9 +128,6 @@ def python_child(code: str) -> Cost:
 
 def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> dict[str, Cost]:
     """Unit costs of one case (see the module docstring); returns a dict of Costs and per-run Costs."""
-    sys.path.insert(0, os.path.join(ROOT, "benchmarks"))
-    from bench_evolve import generation_times
-
     from swarmkit.cases import get_case
 
     case = get_case(case_name)
@@ -291,13 +188,6 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
         out[f"gen_{variant}"] = Cost(g["wall"], g["cpu_per_thread"] * threads)
         out[f"init_{variant}"] = Cost(g["init_wall"], g["init_wall"] * threads)
     return out
-
-
-def evolution_threads(config: dict) -> int:
-    """The config's ``evolution.threads``, or its one default (``swarmkit.steps.evolve.WorkflowSettings``)."""
-    from swarmkit.steps.evolve import WorkflowSettings
-
-    return int(config.get("evolution", {}).get("threads", WorkflowSettings().threads))
 
 
 # ---------------------------------------------------------------------------------------------- costing
@@ -408,7 +298,7 @@ def main() -> int:
     if min(args.cores) < 1:
         p.error(f"--cores: expected positive core counts, got {args.cores}")
     t_start = time.perf_counter()
-    dags = {n: dag_jobs(args.configfile, n) for n in args.cores}
+    dags = {n: dag_jobs(args.configfile, n, workdir=ROOT) for n in args.cores}
     for n, jobs in dags.items():
         where = f"{os.path.relpath(args.configfile, ROOT)}, --cores {n}"
         print(f"DAG of reproduce-paper ({where}): {len(jobs)} jobs")
@@ -517,20 +407,6 @@ def report(
             f"{sum(unmeasured.values())} jobs at a start-up cost only ({light.cpu:.1f} CPU s / "
             f"{light.wall:.1f} s wall each: importing the plotting, torch and data modules)"
         )
-
-
-def without_evolution(jobs: list[Job]) -> list[Job]:
-    """The jobs that wait for no evolve job, directly or through others: the standalone framework's."""
-    by_id = {j.jobid: j for j in jobs}
-    waits: dict[int, bool] = {}
-
-    def waits_for_evolution(i: int) -> bool:
-        if i not in waits:
-            j = by_id[i]
-            waits[i] = j.rule == "evolve" or any(waits_for_evolution(d) for d in j.deps)
-        return waits[i]
-
-    return [j for j in jobs if not waits_for_evolution(j.jobid) and j.rule != "reproduce_paper"]
 
 
 def _print_breakdown(results: dict, n_rule: collections.Counter, unmeasured: collections.Counter) -> None:

@@ -1,5 +1,5 @@
 """The main job's schedule on -j2 (workflow/rules/common.smk, "CHAIN_PRIORITY"; docs/performance.md) and the
-list scheduler that ``benchmarks/bench_reproduce.py`` projects it with.
+list scheduler that ``benchmarks/bench_reproduce.py`` projects it with (:mod:`swarmkit.eta.schedule`).
 
 Why it matters: snakemake starts, among the jobs that fit the free cores, the set with the largest sum of
 priorities; a job of the standalone framework must outrank any two evolutions together to run before them,
@@ -8,26 +8,15 @@ and must need one core only, for two 1-thread evolutions rarely leave two free a
 
 from __future__ import annotations
 
-import importlib.util
 import shutil
 import sys
 from pathlib import Path
 
 import pytest
 
+from swarmkit.eta import schedule as br
+
 ROOT = Path(__file__).resolve().parents[1]
-
-
-def _bench_reproduce():
-    path = ROOT / "benchmarks" / "bench_reproduce.py"
-    spec = importlib.util.spec_from_file_location("bench_reproduce", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["bench_reproduce"] = module
-    spec.loader.exec_module(module)
-    return module
-
-
-br = _bench_reproduce()
 
 
 def _job(i: int, seconds: float, threads: int = 1, deps=(), priority: float = 0.0, rule: str = "x"):
@@ -65,7 +54,7 @@ NO_SNAKEMAKE = shutil.which("snakemake", path=str(Path(sys.executable).parent)) 
 
 @pytest.mark.skipif(NO_SNAKEMAKE, reason="snakemake is not installed beside this Python")
 def test_paper_scale_jobs_that_need_no_evolution_outrank_two_evolutions_on_one_thread() -> None:
-    jobs = br.dag_jobs(str(ROOT / "config" / "config.yaml"))
+    jobs = br.dag_jobs(ROOT / "config" / "config.yaml", workdir=ROOT)
     evolutions = sorted(j.priority for j in jobs if j.rule == "evolve")
     assert len(evolutions) == 24
     early = br.without_evolution(jobs)

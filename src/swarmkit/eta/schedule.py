@@ -1,0 +1,140 @@
+"""The workflow's DAG as data, and a list scheduler that projects its wall time on a given number of cores.
+
+Why here and not in a benchmark script: the projection of a run's duration (``benchmarks/bench_reproduce.py``
+today, a user's estimate of their own run tomorrow) and the test of the workflow's priorities
+(tests/test_scheduling.py) use the same two pieces -- the jobs of a dry run with their dependencies, and the
+order snakemake would start them in.
+"""
+
+from __future__ import annotations
+
+import collections
+import heapq
+import os
+import re
+import subprocess
+import sys
+from dataclasses import dataclass, field
+
+
+@dataclass
+class Job:
+    """One job of the DAG: its rule, wildcards, files, threads, priority, the jobs it waits for, its cost."""
+
+    rule: str
+    wildcards: dict[str, str]
+    inputs: list[str]
+    outputs: list[str]
+    threads: int
+    jobid: int
+    priority: float = 0.0
+    deps: set[int] = field(default_factory=set)
+    seconds: float = 0.0
+    measured: bool = True
+
+
+def dag_jobs(
+    configfile: str | os.PathLike[str],
+    cores: int = 2,
+    *,
+    workdir: str | os.PathLike[str],
+    target: str = "reproduce-paper",
+) -> list[Job]:
+    """Every job of ``target`` (forced: as from an empty results/) in the workflow of ``workdir``, from
+    snakemake's dry run with ``--cores cores`` (which caps each job's threads)."""
+    cmd = [os.path.join(os.path.dirname(sys.executable), "snakemake"), "-n", "-F", target]
+    cmd += ["--cores", str(cores), "--configfile", str(configfile)]
+    text = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, check=True).stdout
+    jobs: list[Job] = []
+    cur: dict[str, str] | None = None
+    for line in text.splitlines() + ["rule end:"]:
+        m = re.match(r"^(?:local)?rule (\w+):$", line)
+        if m or line.startswith("Job stats") or line.startswith("["):
+            if cur is not None and "jobid" in cur:
+                wild = dict(kv.split("=", 1) for kv in cur.get("wildcards", "").split(", ") if "=" in kv)
+                jobs.append(
+                    Job(
+                        rule=cur["rule"],
+                        wildcards=wild,
+                        inputs=[p for p in cur.get("input", "").split(", ") if p],
+                        outputs=[p for p in cur.get("output", "").split(", ") if p],
+                        threads=int(cur.get("threads", "1")),
+                        jobid=int(cur["jobid"]),
+                        priority=float(cur.get("priority", "0")),
+                    )
+                )
+            cur = {"rule": m.group(1)} if m else None
+            continue
+        if cur is not None:
+            m = re.match(r"^\s+(\w+): (.*)$", line)
+            if m:
+                cur[m.group(1)] = m.group(2)
+    producer = {o: j.jobid for j in jobs for o in j.outputs}
+    dirs = sorted(producer, key=len, reverse=True)
+    for j in jobs:
+        for p in j.inputs:
+            if p in producer:
+                j.deps.add(producer[p])
+            else:
+                for o in dirs:
+                    if p.startswith(o + "/"):
+                        j.deps.add(producer[o])
+                        break
+    return jobs
+
+
+def schedule(
+    jobs: list[Job], cores: int = 2, priorities: bool = True, finish: dict[int, float] | None = None
+) -> float:
+    """Makespan of list scheduling on ``cores`` cores: a job takes min(threads, cores) cores; ready jobs
+    start by priority (``priorities``: snakemake's rule), then longest remaining path first (snakemake's own
+    tie-break differs; this is the projection's). ``finish`` (optional) receives each job's end time."""
+    by_id = {j.jobid: j for j in jobs}
+    children: dict[int, list[int]] = collections.defaultdict(list)
+    for j in jobs:
+        for d in j.deps:
+            children[d].append(j.jobid)
+    rank: dict[int, float] = {}
+
+    def tail(i: int) -> float:
+        if i not in rank:
+            rank[i] = by_id[i].seconds + max((tail(c) for c in children[i]), default=0.0)
+        return rank[i]
+
+    sys.setrecursionlimit(10000)
+    waiting = {j.jobid: len(j.deps) for j in jobs}
+    ready = [i for i, n in waiting.items() if n == 0]
+    running: list[tuple[float, int]] = []
+    free = cores
+    now = 0.0
+    while ready or running:
+        # start whatever fits: highest priority, then longest path first
+        for i in sorted(ready, key=lambda i: (-by_id[i].priority if priorities else 0.0, -tail(i))):
+            need = min(by_id[i].threads, cores)
+            if need <= free:
+                ready.remove(i)
+                free -= need
+                heapq.heappush(running, (now + by_id[i].seconds, i))
+        now, i = heapq.heappop(running)
+        if finish is not None:
+            finish[i] = now
+        free += min(by_id[i].threads, cores)
+        for c in children[i]:
+            waiting[c] -= 1
+            if waiting[c] == 0:
+                ready.append(c)
+    return now
+
+
+def without_evolution(jobs: list[Job]) -> list[Job]:
+    """The jobs that wait for no evolve job, directly or through others: the standalone framework's."""
+    by_id = {j.jobid: j for j in jobs}
+    waits: dict[int, bool] = {}
+
+    def waits_for_evolution(i: int) -> bool:
+        if i not in waits:
+            j = by_id[i]
+            waits[i] = j.rule == "evolve" or any(waits_for_evolution(d) for d in j.deps)
+        return waits[i]
+
+    return [j for j in jobs if not waits_for_evolution(j.jobid) and j.rule != "reproduce_paper"]
