@@ -11,8 +11,7 @@ import pytest
 
 from swarmkit.cli import main
 from swarmkit.errors import SwarmkitError
-from swarmkit.evaluate.benchmark import final_fitness
-from swarmkit.steps.benchmark import read_benchmark, write_benchmark
+from swarmkit.evaluate.benchmark import final_fitness, read_benchmark, write_benchmark
 
 
 def run(*argv: str) -> None:

@@ -225,7 +225,7 @@ def test_initial_policies():
 # ------------------------------------------------------------------ the step, its files and its figure
 def test_step_writes_table_and_npz(tmp_path):
     from swarmkit.cli import main
-    from swarmkit.steps.online import read_table
+    from swarmkit.online.table import read_table
 
     des = tmp_path / "desired.json"
     des.write_text(json.dumps({"case": "A", "desired": [1, 2, 3, 4, 5]}))
@@ -246,7 +246,7 @@ def test_step_writes_table_and_npz(tmp_path):
 def test_settings_defaults_match_the_config_schema():
     import yaml
 
-    from swarmkit.steps.base import config_defaults
+    from swarmkit.settings import config_defaults
     from swarmkit.steps.online import Settings
 
     schema = yaml.safe_load(open("workflow/schemas/config.schema.yaml"))
@@ -262,8 +262,8 @@ def test_settings_defaults_match_the_config_schema():
 def test_figure_with_reference_lines(tmp_path):
     import pandas as pd
 
+    from swarmkit.online.table import fitness_frame
     from swarmkit.plots.online import plot_online
-    from swarmkit.steps.online import fitness_frame
 
     frames = [fitness_frame(_tiny("A", v)) for v in ("local", "shared")]
     ref = pd.DataFrame(
@@ -282,9 +282,9 @@ def test_figure_with_reference_lines(tmp_path):
 def test_reproduction_report_judges_the_online_claims(tmp_path):
     import pandas as pd
 
+    from swarmkit.online.table import write_table
     from swarmkit.report.collect import collect
     from swarmkit.report.reproduction import build_rows
-    from swarmkit.steps.online import write_table
 
     t = np.arange(1, 401) * 0.5
     for variant, slope in (("local", 0.002), ("shared", 0.01)):

@@ -10,10 +10,10 @@ import pandas as pd
 import pytest
 
 from swarmkit.errors import SwarmkitError
+from swarmkit.evaluate.benchmark import write_benchmark
 from swarmkit.report import reproduction as rep
 from swarmkit.report.collect import collect
 from swarmkit.report.reproduction import CaseResults, Sample, build_rows, render
-from swarmkit.steps.benchmark import write_benchmark
 
 
 def s(mean, std=0.1, n=100):

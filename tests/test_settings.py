@@ -1,6 +1,6 @@
 """One default per setting: every schema default equals the default of its ``steps.<step>.Settings`` field.
 
-``swarmkit.steps.base.config_defaults`` gives, per settings dataclass, ``{config path: default}``; this test
+``swarmkit.settings.config_defaults`` gives, per settings dataclass, ``{config path: default}``; this test
 finds each path in ``workflow/schemas/config.schema.yaml`` (following ``$ref``; a ``{case}``/``{dataset}``
 segment stands for every entry of a mapping) and compares. A path the schema does not know fails (a setting
 declared for a key that does not exist); a schema default that no Settings field declares fails too, except
@@ -19,7 +19,7 @@ import pytest
 import yaml
 
 import swarmkit.steps
-from swarmkit.steps.base import _META, config_defaults
+from swarmkit.settings import _META, config_defaults
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())

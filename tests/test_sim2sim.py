@@ -7,8 +7,8 @@ import pandas as pd
 import pytest
 
 from swarmkit.errors import SwarmkitError
+from swarmkit.evaluate.benchmark import write_benchmark
 from swarmkit.evaluate.sim2sim import SIM2SIM_COLUMNS, reference_policies, sim2sim_table
-from swarmkit.steps.benchmark import write_benchmark
 from swarmkit.steps.sim2sim import combine_sim2sim, write_sim2sim
 
 

@@ -169,7 +169,7 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
         assert set(desired["desired"]) <= set(desired["confidence"]["confident"])
     report = (results / "reproduction.md").read_text()
     assert all(f"## Case {case}" in report for case in CASES)
-    from swarmkit.steps.benchmark import read_benchmark
+    from swarmkit.evaluate.benchmark import read_benchmark
 
     series = set(read_benchmark(results / "B1" / "benchmark" / "pr_paper.parquet")["series"])
     assert series == {"PR-based (paper's method)"}

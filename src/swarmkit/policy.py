@@ -30,8 +30,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from swarmkit.atomic import atomic_path
 from swarmkit.cases import CASES, CaseStudy, get_case
-from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
 
 FORMAT_TAG = "swarmkit-policy"

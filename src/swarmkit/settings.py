@@ -25,10 +25,8 @@ import argparse
 import dataclasses
 import types
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from typing import Any
-
-from swarmkit.errors import SwarmkitError
 
 _META = "swarmkit"
 
@@ -62,7 +60,7 @@ def setting(
 
 def _meta(f: dataclasses.Field) -> dict[str, Any]:
     if _META not in f.metadata:
-        raise TypeError(f"field {f.name!r} is not declared with swarmkit.steps.base.setting()")
+        raise TypeError(f"field {f.name!r} is not declared with swarmkit.settings.setting()")
     return f.metadata[_META]
 
 
@@ -133,13 +131,3 @@ def config_defaults(settings_cls: type) -> dict[str, Any]:
         for f in dataclasses.fields(settings_cls)
         if _meta(f)["config"] is not None
     }
-
-
-def lookup_config(config: Mapping[str, Any], path: str, where: str = "config") -> Any:
-    """The value at dotted ``path`` of a (validated) config mapping; a clear error if it is missing."""
-    node: Any = config
-    for key in path.split("."):
-        if not isinstance(node, Mapping) or key not in node:
-            raise SwarmkitError(f"{where}: missing key {path!r}")
-        node = node[key]
-    return node

@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 
 from swarmkit.commands._common import add_case_arguments
+from swarmkit.settings import add_settings_arguments, settings_from_args
 from swarmkit.steps.animate import Settings
-from swarmkit.steps.base import add_settings_arguments, settings_from_args
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

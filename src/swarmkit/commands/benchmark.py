@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from swarmkit.commands._common import add_case_arguments, add_threads_argument, resolve_case, set_threads
-from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.settings import add_settings_arguments, settings_from_args
 from swarmkit.steps.benchmark import Settings
 
 

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from swarmkit.commands._common import add_case_arguments, add_threads_argument, resolve_case, set_threads
 from swarmkit.errors import SwarmkitError
-from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.settings import add_settings_arguments, settings_from_args
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

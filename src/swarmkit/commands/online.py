@@ -10,7 +10,7 @@ import argparse
 from pathlib import Path
 
 from swarmkit.commands._common import add_case_arguments, resolve_case
-from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.settings import add_settings_arguments, settings_from_args
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

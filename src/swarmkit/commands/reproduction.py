@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from swarmkit.steps.base import add_settings_arguments, settings_from_args
+from swarmkit.settings import add_settings_arguments, settings_from_args
 from swarmkit.steps.reproduction import Settings
 
 

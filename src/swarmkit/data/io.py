@@ -14,11 +14,9 @@ it expects must fail at once with one sentence naming the file and the problem.
 
 from __future__ import annotations
 
-import contextlib
 import hashlib
 import json
 import os
-import tempfile
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +27,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from swarmkit.atomic import atomic_path
 from swarmkit.data import schemas
 from swarmkit.errors import SwarmkitError
 
@@ -48,32 +47,7 @@ _WRITE_OPTIONS: dict[str, Any] = {
     "store_schema": True,
 }
 
-_UMASK = os.umask(0o022)
-os.umask(_UMASK)
-
 TableLike = pa.Table | pa.RecordBatch | pd.DataFrame | Mapping[str, Any]
-
-
-@contextlib.contextmanager
-def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary path beside ``path``; on success move it onto ``path``, on error remove it.
-
-    The temporary file is in the same folder, so :func:`os.replace` is atomic (same file system): readers
-    see either the old file or the complete new one, never a partial one.
-    """
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; a result file should be as readable as any other
-    try:
-        yield tmp
-        os.replace(tmp, target)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
-        raise
 
 
 def _as_table(table: TableLike) -> pa.Table:

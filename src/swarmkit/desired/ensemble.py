@@ -19,7 +19,7 @@ import numpy as np
 import torch
 
 from swarmkit.desired.search import DesiredStates, _predict, _queries, desired_states
-from swarmkit.errors import SwarmkitError
+from swarmkit.errors import SwarmkitError, check_is_fitted, is_fitted
 from swarmkit.model1.estimator import MicroMacroModel
 from swarmkit.model1.network import torch_settings
 
@@ -115,9 +115,8 @@ class EnsembleMean:
         self.n_states = members[0].n_states
         self.threads = members[0].threads
 
-    def _check_fitted(self) -> None:
-        for m in self.members:
-            m._check_fitted()
+    def __is_fitted__(self) -> bool:
+        return all(is_fitted(m) for m in self.members)
 
     def _forward(self, x: torch.Tensor) -> np.ndarray:
         return np.mean([m._forward(x) for m in self.members], axis=0)
@@ -137,8 +136,8 @@ class _Shrunk:
         self.reference = torch.from_numpy(np.asarray(reference, dtype=np.float32))
         self.case, self.n_states, self.threads = model.case, model.n_states, model.threads
 
-    def _check_fitted(self) -> None:
-        self.model._check_fitted()
+    def __is_fitted__(self) -> bool:
+        return is_fitted(self.model)
 
     def _forward(self, x: torch.Tensor) -> np.ndarray:
         return self.model._forward(self.reference + self.factor * (x - self.reference))
@@ -175,7 +174,7 @@ def desired_states_ensemble(
         return search(members[0], observed_states)
     obs = np.unique(np.asarray(observed_states, dtype=np.int64))
     ens = EnsembleMean(members)
-    ens._check_fitted()
+    check_is_fitted(ens)
     effects = np.stack([state_effects(m, obs, reference) for m in members])
     keep, t = confident_states(effects, level)
     if not keep.any():

@@ -32,7 +32,7 @@ import numpy as np
 import torch
 
 from swarmkit.data.runs import RunSet
-from swarmkit.errors import SwarmkitError
+from swarmkit.errors import SwarmkitError, check_is_fitted
 from swarmkit.model1.estimator import MicroMacroModel
 from swarmkit.model1.network import torch_settings as _torch_settings
 
@@ -293,7 +293,7 @@ def desired_states(
         reference: (N,) the mean training distribution P̄ (needed by the mixture query; see
             :func:`mean_distribution`).
     """
-    model._check_fitted()
+    check_is_fitted(model)
     n_states = model.n_states
     obs = np.asarray(observed_states)
     if obs.dtype == bool:

@@ -373,7 +373,7 @@ def render(
     """
     from matplotlib import animation
 
-    from swarmkit.data.io import atomic_path
+    from swarmkit.atomic import atomic_path
 
     target = Path(out)
     suffix = _check_output(target)

@@ -8,7 +8,9 @@ and a series' runs do not depend on how many other series exist.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -18,6 +20,8 @@ from tqdm.auto import tqdm
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 from swarmkit.sim.plan import BATCH_RUNS, ArenaSource, plan, random_policy
+
+PathLike = str | os.PathLike[str]
 
 #: Schema of a benchmark table: one row per (run, logged time).
 BENCHMARK_SCHEMA = pa.schema(
@@ -115,3 +119,42 @@ def final_fitness(table: pd.DataFrame) -> pd.DataFrame:
     """F_g(T) per run: the last logged time of each (series, run)."""
     last = table.sort_values("time").groupby(["series", "run"], sort=True).tail(1)
     return last.sort_values(["series", "run"]).reset_index(drop=True)
+
+
+def write_benchmark(path: PathLike, table: pd.DataFrame, *, config: dict | None = None) -> Path:
+    """Write a benchmark table atomically (schema checked)."""
+    import json
+
+    import pyarrow.parquet as pq
+
+    from swarmkit.atomic import atomic_path
+
+    try:
+        tbl = pa.Table.from_pandas(table, schema=BENCHMARK_SCHEMA, preserve_index=False)
+    except (pa.ArrowInvalid, pa.ArrowTypeError, KeyError) as exc:
+        raise SwarmkitError(f"benchmark table does not fit its schema: {exc}") from None
+    meta = dict(tbl.schema.metadata or {})
+    meta[b"swarmkit.config"] = json.dumps(config or {}, sort_keys=True).encode()
+    tbl = tbl.replace_schema_metadata(meta)
+    with atomic_path(path) as tmp:
+        pq.write_table(tbl, tmp, compression="zstd")
+    return Path(path)
+
+
+def read_benchmark(path: PathLike) -> pd.DataFrame:
+    """Read a benchmark table, checking that it is one."""
+    import pyarrow.parquet as pq
+
+    path = Path(path)
+    if not path.is_file():
+        raise SwarmkitError(f"{path}: no such benchmark file")
+    try:
+        schema = pq.read_schema(path)
+    except (pa.ArrowInvalid, OSError) as exc:
+        raise SwarmkitError(f"{path}: not a Parquet file ({exc})") from None
+    if (schema.metadata or {}).get(b"swarmkit.table") != b"benchmark":
+        raise SwarmkitError(f"{path}: not a swarmkit benchmark table")
+    missing = [f.name for f in BENCHMARK_SCHEMA if f.name not in schema.names]
+    if missing:
+        raise SwarmkitError(f"{path}: benchmark table lacks column(s) {', '.join(missing)}")
+    return pq.read_table(path).to_pandas()

@@ -148,8 +148,7 @@ def benchmark_engine(path: str | os.PathLike[str]) -> str:
 
 def sim2sim_table(case: str, files: Sequence[str | os.PathLike[str]]) -> pd.DataFrame:
     """The sim-to-sim table of one case from benchmark files of both engines (see the module docstring)."""
-    from swarmkit.evaluate.benchmark import final_fitness
-    from swarmkit.steps.benchmark import read_benchmark
+    from swarmkit.evaluate.benchmark import final_fitness, read_benchmark
 
     if not files:
         raise SwarmkitError("sim2sim: no benchmark files given")

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
+from swarmkit.atomic import atomic_path
 from swarmkit.cases.base import CaseStudy
-from swarmkit.data.io import atomic_path
 from swarmkit.errors import SwarmkitError
 from swarmkit.evolution.settings import EvolutionSettings
 from swarmkit.evolution.state import EvolutionState, new_state

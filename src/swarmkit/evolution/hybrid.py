@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 
 from swarmkit.cases.base import CaseStudy
-from swarmkit.errors import SwarmkitError
+from swarmkit.errors import SwarmkitError, is_fitted
 from swarmkit.evolution.evaluation import Evaluation
 from swarmkit.evolution.settings import EvolutionSettings
 
@@ -66,7 +66,7 @@ class HybridModels:
     def counts(self) -> np.ndarray:
         """The cumulative transition counts (M + 1, N, N), environment last (zeros before any run)."""
         m2 = self.model2
-        if not hasattr(m2, "counts_actions_"):
+        if not is_fitted(m2):
             n, m = self.case.n_states, self.case.n_actions
             return np.zeros((m + 1, n, n), dtype=np.int64)
         return np.concatenate([m2.counts_actions_, m2.counts_env_[None]])
@@ -102,7 +102,7 @@ class HybridModels:
 
         des_seed = int(rng.integers(2**63))
         pr_seed = int(rng.integers(2**63))
-        fitted = hasattr(self.model2, "observed_")
+        fitted = is_fitted(self.model2)
         usable = self.observed & self.model2.observed_ if fitted else self.observed & False
         if not usable.any() or self.n_samples == 0:
             policy = mean_random_policy(self.case.n_states, self.case.n_actions)
@@ -153,9 +153,9 @@ class HybridModels:
             "seconds": self.seconds,
         }
         arrays: dict[str, np.ndarray] = {}
-        if hasattr(self.model2, "counts_actions_"):
+        if is_fitted(self.model2):
             arrays["hybrid/counts"] = self.counts
-        if hasattr(self.model1, "opt_"):
+        if is_fitted(self.model1, "opt_"):  # trained here (partial_fit), not only loaded
             m1_meta, m1_arrays = self.model1.training_state()
             meta["model1"] = m1_meta
             arrays.update({f"model1/{k}": v for k, v in m1_arrays.items()})

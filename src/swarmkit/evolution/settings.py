@@ -1,7 +1,7 @@
 """The settings of one evolution: one frozen dataclass, the only place their defaults live.
 
 It is also the ``evolve`` step's ``Settings`` (:mod:`swarmkit.steps.evolve`): each field is declared with
-:func:`swarmkit.steps.base.setting`, so the CLI options and the workflow's config paths (``evolution.*``)
+:func:`swarmkit.settings.setting`, so the CLI options and the workflow's config paths (``evolution.*``)
 derive from it. All fields but ``generations`` must match to resume a checkpoint.
 """
 
@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 VARIANTS = ("standard", "model-based")
 DESIRED_METHODS = ("auto", "exhaustive", "ga")

@@ -43,13 +43,13 @@ from torch import nn
 
 from swarmkit.data.runs import RunSet, _as_run
 from swarmkit.data.samples import RunSamples
-from swarmkit.errors import SwarmkitError
+from swarmkit.errors import SwarmkitError, check_is_fitted, is_fitted
+from swarmkit.model1 import files as model1_files
+from swarmkit.model1.files import CURVE_COLUMNS, jsonable
 from swarmkit.model1.network import MLP, adam_kwargs, torch_settings
 
+
 #: Columns of :attr:`MicroMacroModel.learning_curve_` (and of the curve CSV files).
-CURVE_COLUMNS = ("runs_seen", "set", "mean", "std", "n_runs", "n_constant_excluded")
-
-
 def pearson_per_run(pred: np.ndarray, true: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pearson correlation of prediction and truth within each run of a stacked series.
 
@@ -152,6 +152,10 @@ class MicroMacroModel:
     ``training_data_`` (identity of the training set), ``metrics_`` (final scores per validation set),
     ``fit_seconds_``.
     """
+
+    #: What :func:`swarmkit.errors.check_is_fitted` looks for, and what it says when it is missing.
+    FITTED_ATTRIBUTES = ("net_",)
+    NOT_FITTED = "Model 1 is not trained: call fit() or load a saved model first"
 
     def __init__(
         self,
@@ -283,7 +287,7 @@ class MicroMacroModel:
         self.training_data_ = train.identity()
         last = self.learning_curve_[self.learning_curve_.runs_seen == self.runs_seen_]
         self.metrics_ = {
-            row.set: {c: _jsonable(getattr(row, c)) for c in CURVE_COLUMNS[2:]} for row in last.itertuples()
+            row.set: {c: jsonable(getattr(row, c)) for c in CURVE_COLUMNS[2:]} for row in last.itertuples()
         }
         return self
 
@@ -317,7 +321,7 @@ class MicroMacroModel:
         y_np = np.concatenate([f for _, f in pairs]) if pairs else np.zeros(0)
         with torch_settings(self.threads):
             if not hasattr(self, "opt_"):
-                if not hasattr(self, "net_"):
+                if not is_fitted(self):
                     self._start(y_np)
                 else:  # a loaded model: its weights and scaling, a fresh Adam
                     self.opt_ = torch.optim.Adam(self.net_.parameters(), lr=self.lr, **adam_kwargs())
@@ -350,7 +354,7 @@ class MicroMacroModel:
         """JSON scalars and arrays (weights, Adam moments, batch-order generator) that
         :meth:`set_training_state` restores exactly: a partial_fit interrupted and resumed gives the same
         network as one that was not."""
-        self._check_fitted()
+        check_is_fitted(self)
         if not hasattr(self, "opt_"):
             raise SwarmkitError("Model 1 has no training in progress: call partial_fit() first")
         arrays = {f"net/{k}": v.detach().numpy().copy() for k, v in self.net_.state_dict().items()}
@@ -428,10 +432,6 @@ class MicroMacroModel:
 
     # -- inference -------------------------------------------------------------------------------------------
 
-    def _check_fitted(self) -> None:
-        if not hasattr(self, "net_"):
-            raise SwarmkitError("Model 1 is not trained: call fit() or load a saved model first")
-
     def _forward(self, x: torch.Tensor, net: nn.Module | None = None) -> np.ndarray:
         """Predictions in F_g units for a float32 tensor of state fractions (no autograd)."""
         net = self.net_ if net is None else net
@@ -441,7 +441,7 @@ class MicroMacroModel:
 
     def predict(self, P_s: np.ndarray) -> np.ndarray:
         """Predicted F_g (float64, shape (n,)) for state-fraction rows P_s of shape (n, n_states)."""
-        self._check_fitted()
+        check_is_fitted(self)
         x = np.asarray(P_s, dtype=np.float32)
         if x.ndim == 1:
             x = x[None, :]
@@ -452,7 +452,7 @@ class MicroMacroModel:
 
     def correlations(self, runs: RunSet | Iterable) -> pd.DataFrame:
         """Per-run table: run_id, n_samples, pearson (NaN if excluded), constant (F_g constant: excluded)."""
-        self._check_fitted()
+        check_is_fitted(self)
         rs = RunSet.of(runs)
         if rs.n_runs == 0:
             raise SwarmkitError(f"dataset {rs.path or rs.name}: has no runs; expected at least one")
@@ -477,7 +477,7 @@ class MicroMacroModel:
 
     def curve_on(self, runs: RunSet, name: str | None = None) -> pd.DataFrame:
         """The learning curve on other data, from the training snapshots (Fig. 4's cross-case lines)."""
-        self._check_fitted()
+        check_is_fitted(self)
         if not getattr(self, "snapshots_", None):
             raise SwarmkitError(
                 "this Model 1 kept no training snapshots (keep_snapshots=False); no curve to compute"
@@ -498,14 +498,10 @@ class MicroMacroModel:
 
     def sidecar(self) -> dict[str, Any]:
         """The JSON sidecar's content (everything but the weights; :func:`swarmkit.model1.files.sidecar`)."""
-        from swarmkit.model1 import files as model1_files
-
         return model1_files.sidecar(self)
 
     def save(self, path: str | os.PathLike) -> tuple[Path, Path]:
         """Write the weights (``path``) and the sidecar (``path`` with suffix ``.json``), atomically."""
-        from swarmkit.model1 import files as model1_files
-
         return model1_files.save(self, path)
 
     @classmethod
@@ -513,22 +509,12 @@ class MicroMacroModel:
         cls, path: str | os.PathLike, *, case: str | None = None, cross_case: bool = False
     ) -> MicroMacroModel:
         """Load a saved model; with ``case`` given, refuse a model of another case unless ``cross_case``."""
-        from swarmkit.model1 import files as model1_files
-
         return model1_files.load(cls, path, case=case, cross_case=cross_case)
 
 
 # ------------------------------------------------------------------------------------------------------------
 # Evaluation
 # ------------------------------------------------------------------------------------------------------------
-
-
-def _jsonable(v: Any) -> Any:
-    if isinstance(v, np.generic):
-        v = v.item()
-    if isinstance(v, float) and not math.isfinite(v):
-        return None
-    return v
 
 
 def check_case(

@@ -9,19 +9,36 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+import numpy as np
 import pandas as pd
 import torch
 
-from swarmkit.data.io import atomic_path
-from swarmkit.errors import SwarmkitError
-from swarmkit.model1.estimator import CURVE_COLUMNS, MicroMacroModel, _jsonable
+from swarmkit.atomic import atomic_path
+from swarmkit.errors import SwarmkitError, check_is_fitted
 from swarmkit.model1.network import MLP
 
 #: Format tag and version of the JSON sidecar; bump the version when its meaning changes.
+if TYPE_CHECKING:  # the estimator imports this module; this one only reads and builds estimators
+    from swarmkit.model1.estimator import MicroMacroModel
+
+#: The learning curve's columns, in the estimator's ``learning_curve_`` and in the sidecar.
+CURVE_COLUMNS = ("runs_seen", "set", "mean", "std", "n_runs", "n_constant_excluded")
+
+
+def jsonable(v: object) -> object:
+    """A numpy scalar as a plain Python one, and a non-finite float as None (JSON has no NaN)."""
+    if isinstance(v, np.generic):
+        v = v.item()
+    if isinstance(v, float) and not math.isfinite(v):
+        return None
+    return v
+
+
 SIDECAR_FORMAT = "swarmkit.model1"
 SIDECAR_VERSION = 1
 
@@ -58,7 +75,7 @@ def read_sidecar(path: str | os.PathLike) -> dict[str, Any]:
 
 def sidecar(model: MicroMacroModel) -> dict[str, Any]:
     """The JSON sidecar's content (everything but the weights)."""
-    model._check_fitted()
+    check_is_fitted(model)
     curve = getattr(model, "learning_curve_", pd.DataFrame(columns=list(CURVE_COLUMNS)))
     return {
         "format": SIDECAR_FORMAT,
@@ -87,7 +104,7 @@ def sidecar(model: MicroMacroModel) -> dict[str, Any]:
         },
         "metrics": getattr(model, "metrics_", {}),
         "snapshots": sorted(getattr(model, "snapshots_", {}) or {}),
-        "learning_curve": [{k: _jsonable(v) for k, v in row.items()} for row in curve.to_dict("records")],
+        "learning_curve": [{k: jsonable(v) for k, v in row.items()} for row in curve.to_dict("records")],
     }
 
 
@@ -97,7 +114,7 @@ def save(model: MicroMacroModel, path: str | os.PathLike) -> tuple[Path, Path]:
     Both files are written to temporary files first and then renamed, so a failure leaves any previous
     model untouched. Returns the two paths.
     """
-    model._check_fitted()
+    check_is_fitted(model)
     path = Path(path)
     side = sidecar_path(path)
     tensors = {f"net.{k}": v.detach().clone() for k, v in model.net_.state_dict().items()}

@@ -31,7 +31,8 @@ from typing import Any
 
 import numpy as np
 
-from swarmkit.errors import SwarmkitError
+from swarmkit.atomic import atomic_write_bytes, atomic_write_text
+from swarmkit.errors import SwarmkitError, check_is_fitted, is_fitted
 
 FORMAT = "swarmkit.model2"
 FORMAT_VERSION = 1
@@ -64,19 +65,6 @@ def mean_random_policy(n_states: int, n_actions: int) -> np.ndarray:
     return np.full((n_states, n_actions), 1.0 / n_actions)
 
 
-def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Write ``data`` to ``path`` atomically (temporary file beside it, then ``os.replace``)."""
-    from swarmkit.data.io import atomic_path
-
-    with atomic_path(path) as tmp:
-        tmp.write_bytes(data)
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
-    """Write a UTF-8 text file atomically: readers see the old file or the whole new one."""
-    _atomic_write_bytes(Path(path), text.encode("utf-8"))
-
-
 def _case_name(case: Any) -> str | None:
     if case is None:
         return None
@@ -101,6 +89,10 @@ class TransitionModel:
         n_runs_: number of runs summed.
     """
 
+    #: What :func:`swarmkit.errors.check_is_fitted` looks for, and what it says when it is missing.
+    FITTED_ATTRIBUTES = ("A_",)
+    NOT_FITTED = "TransitionModel is not fitted yet: call fit(counts) first"
+
     def __init__(self, case: str | None = None) -> None:
         self.case = _case_name(case)
 
@@ -123,7 +115,7 @@ class TransitionModel:
 
         Equivalent to :meth:`fit` on the concatenation of all counts seen so far.
         """
-        if not hasattr(self, "counts_actions_"):
+        if not is_fitted(self):
             return self.fit(counts)
         c = self._check_counts(counts)
         if c.shape[1:] != (self.n_actions_ + 1, self.n_states_, self.n_states_):
@@ -196,27 +188,23 @@ class TransitionModel:
         # prepared F_pr evaluators (swarmkit.optimize.pagerank.fpr)
         self._fpr_cache: dict[tuple[int, ...], Any] = {}
 
-    def _require_fit(self) -> None:
-        if not hasattr(self, "A_"):
-            raise RuntimeError("TransitionModel is not fitted yet: call fit(counts) first")
-
     # ------------------------------------------------------------------ derived sets
     @property
     def unobserved(self) -> list[int]:
         """States that occur in no count at all ("no information"), as sorted ids."""
-        self._require_fit()
+        check_is_fitted(self)
         return [int(s) for s in np.flatnonzero(~self.observed_)]
 
     @property
     def observed_states(self) -> list[int]:
         """States that occur in some count, as sorted ids."""
-        self._require_fit()
+        check_is_fitted(self)
         return [int(s) for s in self._obs_idx]
 
     # ------------------------------------------------------------------ policy-conditioned model
     def check_policy(self, policy: np.ndarray) -> np.ndarray:
         """``policy`` as float64 ``(N, M)``; a clear error for a wrong shape or values outside [0, 1]."""
-        self._require_fit()
+        check_is_fitted(self)
         p = np.asarray(policy, dtype=np.float64)
         if p.ndim == 1 and self.n_actions_ == 1:
             p = p[:, None]
@@ -272,7 +260,7 @@ class TransitionModel:
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready summary (the counts themselves live in the companion ``.npz``)."""
-        self._require_fit()
+        check_is_fitted(self)
         return {
             "format": FORMAT,
             "version": FORMAT_VERSION,
@@ -293,7 +281,7 @@ class TransitionModel:
         Both writes are atomic; the JSON records the npz's name and SHA-256, so a stale or swapped counts
         file is rejected on load. Returns the npz path.
         """
-        self._require_fit()
+        check_is_fitted(self)
         path = Path(path)
         npz = path.with_suffix(".npz")
         if npz == path:
@@ -302,7 +290,7 @@ class TransitionModel:
         meta = self.to_dict()
         meta["counts_file"] = npz.name
         meta["counts_sha256"] = hashlib.sha256(blob).hexdigest()
-        _atomic_write_bytes(npz, blob)
+        atomic_write_bytes(npz, blob)
         atomic_write_text(path, json.dumps(meta, indent=2) + "\n")
         return npz
 
@@ -367,7 +355,7 @@ class TransitionModel:
         return convergence(counts, action, environment=environment)
 
     def __repr__(self) -> str:
-        if not hasattr(self, "A_"):
+        if not is_fitted(self):
             return f"TransitionModel(case={self.case!r})"
         return (
             f"TransitionModel(case={self.case!r}; {self.n_states_} states, {self.n_actions_} action(s), "

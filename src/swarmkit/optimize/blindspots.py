@@ -120,7 +120,7 @@ class ActionEvidence:
         }
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        from swarmkit.model2.estimator import atomic_write_text
+        from swarmkit.atomic import atomic_write_text
 
         atomic_write_text(path, json.dumps(self.to_dict(), indent=2) + "\n")
 

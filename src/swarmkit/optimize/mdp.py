@@ -41,6 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from swarmkit.errors import check_is_fitted
 from swarmkit.model2.estimator import TransitionModel, mean_random_policy
 from swarmkit.optimize.pagerank import FprEvaluator, check_epsilon, validate_desired
 
@@ -205,7 +206,7 @@ def optimize_exact(
 
     ``pinned`` maps state ids to fixed policy rows (kept as given, in the MDP and in the result).
     """
-    model._require_fit()
+    check_is_fitted(model)
     check_epsilon(epsilon, model.n_actions_)
     n, m = model.n_states_, model.n_actions_
     ids = validate_desired(desired, n)

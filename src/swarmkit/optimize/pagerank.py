@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numba import njit
 
-from swarmkit.errors import SwarmkitError
+from swarmkit.errors import SwarmkitError, check_is_fitted
 
 if TYPE_CHECKING:
     from swarmkit.model2.estimator import TransitionModel
@@ -295,7 +295,7 @@ class FprEvaluator:
         tol: float = TOL,
         max_iter: int = MAX_ITER,
     ) -> None:
-        model._require_fit()
+        check_is_fitted(model)
         self.model = model
         n, m = model.n_states_, model.n_actions_
         ids = validate_desired(desired, n)

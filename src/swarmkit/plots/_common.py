@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from swarmkit.data.io import atomic_path
+from swarmkit.atomic import atomic_path
 from swarmkit.errors import SwarmkitError
 
 #: A figure's input: a table already in memory, or the path of a CSV or Parquet file.

@@ -27,9 +27,8 @@ def plot_sim2sim_box(
     import pandas as pd
     from matplotlib.patches import Patch
 
-    from swarmkit.evaluate.benchmark import final_fitness
+    from swarmkit.evaluate.benchmark import final_fitness, read_benchmark
     from swarmkit.evaluate.sim2sim import benchmark_engine
-    from swarmkit.steps.benchmark import read_benchmark
 
     frames = []
     for path in files:

@@ -16,8 +16,8 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from swarmkit.atomic import atomic_path
 from swarmkit.cases import CASES
-from swarmkit.data.io import atomic_path
 from swarmkit.plots.registry import BY_NUMBER, FIGURES, FigureSpec, expected_for
 
 _FIG_NUMBER = re.compile(r"^fig(?:ure)?[ _-]?0*(\d+)(?![0-9])", re.IGNORECASE)

@@ -52,8 +52,7 @@ def _collect_case(d: Path) -> CaseResults:
         r.table2_text = {c["name"]: c.get("text", "") for c in v["conditions"]}
         r.static = tuple(v.get("static", ()))
         r.blind_spots = tuple(v.get("blind_spots", ()))
-    from swarmkit.evaluate.benchmark import final_fitness
-    from swarmkit.steps.benchmark import read_benchmark
+    from swarmkit.evaluate.benchmark import final_fitness, read_benchmark
 
     for path in sorted((d / "benchmark").glob("*.parquet")) if (d / "benchmark").is_dir() else []:
         if path.name.startswith("pymunk_"):
@@ -88,7 +87,7 @@ def _collect_case(d: Path) -> CaseResults:
         if {"mean", "std", "n_runs"} <= set(c.columns) and len(c):
             last = c.iloc[-1]
             r.correlations["VS4"] = Sample(float(last["mean"]), float(last["std"]), int(last["n_runs"]))
-    from swarmkit.steps.online import claim_values
+    from swarmkit.online.table import claim_values
 
     r.online = {k: Sample.of(v) for k, v in claim_values(d).items() if len(v)}
     logbooks = sorted((d / "evolution").glob("*.csv")) if (d / "evolution").is_dir() else []

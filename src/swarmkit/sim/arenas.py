@@ -361,7 +361,7 @@ def write_wall_file(
 
     Numbers are written in their shortest exact form, so :func:`load_wall_file` reads back the same walls.
     """
-    from swarmkit.data.io import atomic_path  # lazy: the engine imports this module; pyarrow is heavy
+    from swarmkit.atomic import atomic_path  # lazy: the engine imports this module; pyarrow is heavy
 
     walls = arena.walls if isinstance(arena, Arena) else _as_walls(arena)
     lines = [f"# {line}" for line in (comment or "").splitlines()]

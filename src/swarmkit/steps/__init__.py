@@ -3,8 +3,8 @@
 Every step of the paper has one home here (see docs/design.md, "Module layout"):
 
 - a frozen ``Settings`` dataclass whose fields are the step's tunable settings, each declared with
-  :func:`swarmkit.steps.base.setting`: the **only** place a default lives. The CLI builds its options from it
-  (:func:`~swarmkit.steps.base.add_settings_arguments`) and the workflow schema's defaults are tested equal
+  :func:`swarmkit.settings.setting`: the **only** place a default lives. The CLI builds its options from it
+  (:func:`~swarmkit.settings.add_settings_arguments`) and the workflow schema's defaults are tested equal
   to it (``tests/test_settings.py``);
 - ``run(settings, inputs, outputs)``: reads the inputs, calls the core (which takes arrays and objects, never
   paths), writes the outputs atomically.

@@ -11,11 +11,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
-    import pandas as pd
-
     from swarmkit.cases import CaseStudy
 
 Path_ = str | os.PathLike[str]
@@ -110,50 +108,6 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | 
     }
     if s.engine != "numba":
         config["engine"] = s.engine
+    from swarmkit.evaluate.benchmark import write_benchmark
+
     return write_benchmark(outputs.table, table, config=config)
-
-
-def write_benchmark(path: Path_, table: pd.DataFrame, *, config: dict | None = None) -> Path:
-    """Write a benchmark table atomically (schema checked)."""
-    import json
-
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    from swarmkit.data.io import atomic_path
-    from swarmkit.errors import SwarmkitError
-    from swarmkit.evaluate.benchmark import BENCHMARK_SCHEMA
-
-    try:
-        tbl = pa.Table.from_pandas(table, schema=BENCHMARK_SCHEMA, preserve_index=False)
-    except (pa.ArrowInvalid, pa.ArrowTypeError, KeyError) as exc:
-        raise SwarmkitError(f"benchmark table does not fit its schema: {exc}") from None
-    meta = dict(tbl.schema.metadata or {})
-    meta[b"swarmkit.config"] = json.dumps(config or {}, sort_keys=True).encode()
-    tbl = tbl.replace_schema_metadata(meta)
-    with atomic_path(path) as tmp:
-        pq.write_table(tbl, tmp, compression="zstd")
-    return Path(path)
-
-
-def read_benchmark(path: Path_) -> pd.DataFrame:
-    """Read a benchmark table, checking that it is one."""
-    import pyarrow as pa
-    import pyarrow.parquet as pq
-
-    from swarmkit.errors import SwarmkitError
-    from swarmkit.evaluate.benchmark import BENCHMARK_SCHEMA
-
-    path = Path(path)
-    if not path.is_file():
-        raise SwarmkitError(f"{path}: no such benchmark file")
-    try:
-        schema = pq.read_schema(path)
-    except (pa.ArrowInvalid, OSError) as exc:
-        raise SwarmkitError(f"{path}: not a Parquet file ({exc})") from None
-    if (schema.metadata or {}).get(b"swarmkit.table") != b"benchmark":
-        raise SwarmkitError(f"{path}: not a swarmkit benchmark table")
-    missing = [f.name for f in BENCHMARK_SCHEMA if f.name not in schema.names]
-    if missing:
-        raise SwarmkitError(f"{path}: benchmark table lacks column(s) {', '.join(missing)}")
-    return pq.read_table(path).to_pandas()

@@ -8,7 +8,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     from swarmkit.desired.search import DesiredStates
@@ -66,7 +66,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
     """
     import json
 
-    from swarmkit.data.io import atomic_path
+    from swarmkit.atomic import atomic_path
     from swarmkit.data.runs import load_runs
     from swarmkit.desired.ensemble import desired_states_ensemble
     from swarmkit.desired.search import desired_states, mean_distribution, observed_states

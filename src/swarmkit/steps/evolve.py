@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 from swarmkit.evolution.settings import EvolutionSettings
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:  # the engine, pandas and DEAP load when the step runs, not for --help
     import pandas as pd
@@ -57,7 +57,7 @@ class Outputs:
 
 def write_logbook(path: str | Path, logbook: pd.DataFrame) -> Path:
     """Write the logbook CSV atomically (columns :data:`LOGBOOK_COLUMNS` first)."""
-    from swarmkit.data.io import atomic_path
+    from swarmkit.atomic import atomic_path
     from swarmkit.evolution import LOGBOOK_COLUMNS
 
     missing = [c for c in LOGBOOK_COLUMNS if c not in logbook.columns]

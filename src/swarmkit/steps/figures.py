@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 Path_ = str | os.PathLike[str]
 

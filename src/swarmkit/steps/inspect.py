@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     from swarmkit.verify.inspection import Counterexamples, Inspection
@@ -250,7 +250,7 @@ def write_inspection(
     Files in ``out_dir``: ``policy_heatmap``, ``transition_graph`` (+ ``.dot``), ``counterexamples`` and,
     with a baseline policy, ``pagerank_change`` (baseline → policy, as Fig. 10).
     """
-    from swarmkit.model2.estimator import atomic_write_text
+    from swarmkit.atomic import atomic_write_text
     from swarmkit.plots import inspection as plots
     from swarmkit.verify.inspection import to_dot
 

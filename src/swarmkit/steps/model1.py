@@ -15,7 +15,7 @@ import numpy as np
 
 from swarmkit import seeding
 from swarmkit.errors import SwarmkitError
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:  # torch and pandas load when a function runs, not for --help (swarmkit.commands)
     import pandas as pd
@@ -103,7 +103,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel
 
     All inputs are read and checked before anything is written.
     """
-    from swarmkit.data.io import atomic_path
+    from swarmkit.atomic import atomic_path
     from swarmkit.data.runs import load_runs
     from swarmkit.model1.estimator import MicroMacroModel
 
@@ -234,7 +234,7 @@ def evaluate(settings: EvaluateSettings, inputs: EvaluateInputs, outputs: Evalua
     """A saved model on one dataset: per-run correlations, or with ``curve`` the learning curve on this
     dataset from the model's training snapshots (Fig. 4's cross-case lines); and one run's prediction (Fig. 5,
     the run of median correlation unless ``prediction_run``). Returns the scores or the curve."""
-    from swarmkit.data.io import atomic_path
+    from swarmkit.atomic import atomic_path
     from swarmkit.data.runs import load_runs
     from swarmkit.model1.estimator import MicroMacroModel, check_case, sample_prediction
     from swarmkit.model1.files import read_sidecar

@@ -10,7 +10,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     from swarmkit.model2.estimator import TransitionModel
@@ -43,8 +43,9 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> TransitionModel
 
     The evidence bootstrap is seeded from ``step_seed(seed, case, "model2/evidence")``.
     """
+    from swarmkit.atomic import atomic_path
     from swarmkit.cases import get_case
-    from swarmkit.data import atomic_path, read_dataset
+    from swarmkit.data import read_dataset
     from swarmkit.data.samples import count_arrays
     from swarmkit.errors import SwarmkitError
     from swarmkit.model2.estimator import TransitionModel, convergence

@@ -11,7 +11,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     from swarmkit.optimize.optimizer import OptimizationResult
@@ -79,8 +79,9 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> OptimizationRes
     """
     import json
 
+    from swarmkit.atomic import atomic_write_text
     from swarmkit.errors import SwarmkitError
-    from swarmkit.model2.estimator import TransitionModel, atomic_write_text
+    from swarmkit.model2.estimator import TransitionModel
     from swarmkit.optimize.optimizer import optimize_policy
     from swarmkit.optimize.pagerank import read_desired
     from swarmkit.policy import Policy, write_policy

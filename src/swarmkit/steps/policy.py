@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 Path_ = str | os.PathLike[str]
 

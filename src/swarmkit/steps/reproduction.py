@@ -9,7 +9,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     from swarmkit.report.reproduction import Row
@@ -52,7 +52,7 @@ def write_report(
     """Read the results, judge every claim, write Markdown (and JSON) atomically; the rows."""
     import json
 
-    from swarmkit.model2.estimator import atomic_write_text
+    from swarmkit.atomic import atomic_write_text
     from swarmkit.report.collect import collect
     from swarmkit.report.reproduction import build_rows, render
 

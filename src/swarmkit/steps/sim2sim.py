@@ -14,7 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -75,7 +75,7 @@ def run_compare_engines(
 
 def write_sim2sim(path: Path_, table: pd.DataFrame) -> Path:
     """Write a sim-to-sim table as CSV, atomically."""
-    from swarmkit.data.io import atomic_path
+    from swarmkit.atomic import atomic_path
 
     with atomic_path(path) as tmp:
         table.to_csv(tmp, index=False, float_format="%.6g")

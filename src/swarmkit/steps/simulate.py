@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     from swarmkit.cases import CaseStudy
@@ -100,7 +100,8 @@ def _dataset_writers(
     out: Path, config: Mapping[str, Any], shard: tuple[int, int] | None
 ) -> Iterator[dict[str, TableWriter]]:
     """Writers of the three tables on temporary files; all three are moved into place only on success."""
-    from swarmkit.data.io import TABLE_FILES, TableWriter, atomic_path
+    from swarmkit.atomic import atomic_path
+    from swarmkit.data.io import TABLE_FILES, TableWriter
 
     with contextlib.ExitStack() as stack:
         # Temporary paths first, writers second: on exit every writer is closed (footer written) before

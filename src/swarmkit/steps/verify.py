@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from swarmkit.steps.base import setting
+from swarmkit.settings import setting
 
 if TYPE_CHECKING:
     from swarmkit.verify.propositions import VerificationReport
@@ -47,8 +47,9 @@ def run(
     All inputs are read and cross-checked (one case throughout) before anything is written; every output is
     written atomically. ``metadata`` is added to the report's.
     """
+    from swarmkit.atomic import atomic_write_text
     from swarmkit.errors import SwarmkitError
-    from swarmkit.model2.estimator import TransitionModel, atomic_write_text
+    from swarmkit.model2.estimator import TransitionModel
     from swarmkit.optimize.pagerank import read_desired
     from swarmkit.policy import read_policy
     from swarmkit.verify.propositions import pagerank_analysis, verify

@@ -38,9 +38,10 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
+from swarmkit.atomic import atomic_write_text
 from swarmkit.cases import CaseStudy, get_case
-from swarmkit.errors import SwarmkitError
-from swarmkit.model2.estimator import TransitionModel, atomic_write_text, mean_random_policy
+from swarmkit.errors import SwarmkitError, check_is_fitted
+from swarmkit.model2.estimator import TransitionModel, mean_random_policy
 from swarmkit.optimize.pagerank import FprEvaluator, model_pagerank, validate_desired
 
 #: Default tolerance on the raw row sums of H_π for S_static (the original's policy threshold, 0.001:
@@ -281,7 +282,7 @@ class VerificationReport:
 # ---------------------------------------------------------------------- verification
 def _resolve(model: TransitionModel, policy: Any, case: CaseStudy | str) -> tuple[CaseStudy, np.ndarray]:
     study = case if isinstance(case, CaseStudy) else get_case(case)
-    model._require_fit()
+    check_is_fitted(model)
     if model.case is not None and model.case != study.name:
         raise SwarmkitError(f"Model 2 is for case {model.case}, but case {study.name} was asked for")
     if (model.n_states_, model.n_actions_) != study.policy_shape:
@@ -471,7 +472,7 @@ class PageRankAnalysis:
 
     def write(self, path: str | os.PathLike[str]) -> None:
         """Write atomically as JSON (``.json``), Parquet (``.parquet``) or CSV (anything else)."""
-        from swarmkit.data import atomic_path
+        from swarmkit.atomic import atomic_path
 
         name = str(path)
         if name.endswith(".json"):
@@ -498,7 +499,7 @@ def pagerank_analysis(
     ``G = diag(α) H_π + diag(1 − α) Ê`` as the optimiser. (The original's figure instead used
     count-dominated ``G0/G1`` built from raw counts, docs/design.md, "Verification".)
     """
-    model._require_fit()
+    check_is_fitted(model)
     n, m = model.n_states_, model.n_actions_
     source = "given"
     if policy_train is None:
