@@ -1,0 +1,126 @@
+"""The import graph of ``src/`` and ``benchmarks/``: no cycles, and the core never reaches up into ``steps``.
+
+Why a test: the layout (docs/architecture.md, "Module map") is a stack -- the core stages (``model1``,
+``optimize``, ``verify``...) take arrays and objects, ``steps`` reads and writes their files, ``commands``
+and ``cli`` parse arguments. An import that goes the wrong way, or two modules that import each other, is
+invisible in review and makes a module impossible to use, test or move on its own. The graph is built with
+the standard library (:mod:`ast`) from every ``import`` in the source, at module level or inside a function;
+imports under ``if TYPE_CHECKING:`` are annotations only and do not count.
+"""
+
+from __future__ import annotations
+
+import ast
+from collections.abc import Iterator
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SRC = ROOT / "src"
+#: The layers allowed to import ``swarmkit.steps``: the steps themselves, the CLI's commands and the CLI.
+ABOVE_STEPS = ("swarmkit.steps", "swarmkit.commands", "swarmkit.cli")
+
+
+def _module_name(path: Path, base: Path) -> str:
+    parts = list(path.relative_to(base).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _imports(tree: ast.AST, modules: set[str]) -> Iterator[str]:
+    """Every imported module (``from a.b import c``: ``a.b.c`` where that is a module, else ``a.b``),
+    TYPE_CHECKING aside."""
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            continue
+        if isinstance(node, ast.Import):
+            yield from (alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            for alias in node.names:
+                sub = f"{node.module}.{alias.name}"
+                yield sub if sub in modules else node.module
+        yield from _imports(node, modules)
+
+
+def import_graph(base: Path) -> dict[str, set[str]]:
+    """``{module: modules of this tree it imports}`` for every ``.py`` file below ``base``."""
+    files = {_module_name(p, base): p for p in base.rglob("*.py") if "__pycache__" not in p.parts}
+    graph: dict[str, set[str]] = {}
+    for name, path in files.items():
+        tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+        # A module's own packages are being imported already when it runs (Python imports the parents
+        # first), so naming one (``from swarmkit.data import schemas`` in swarmkit.data.io) is no edge.
+        parents = {name.rsplit(".", k)[0] for k in range(1, name.count(".") + 1)}
+        graph[name] = {d for d in _imports(tree, set(files)) if d in files and d != name and d not in parents}
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's algorithm, iterative)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    found: list[list[str]] = []
+    counter = 0
+    for root in sorted(graph):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph[root])))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is not None:
+                if child not in index:
+                    index[child] = low[child] = counter
+                    counter += 1
+                    stack.append(child)
+                    on_stack.add(child)
+                    work.append((child, iter(sorted(graph[child]))))
+                elif child in on_stack:
+                    low[node] = min(low[node], index[child])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[node])
+            if low[node] == index[node]:
+                component = []
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    component.append(member)
+                    if member == node:
+                        break
+                if len(component) > 1:
+                    found.append(sorted(component))
+    return found
+
+
+def test_the_cycle_finder_finds_a_cycle() -> None:
+    """The check is live: a two-module and a three-module cycle are found, a chain is not."""
+    graph = {"a": {"b"}, "b": {"a"}, "c": {"d"}, "d": {"e"}, "e": {"c"}, "f": {"a"}, "g": set()}
+    assert sorted(cycles(graph)) == [["a", "b"], ["c", "d", "e"]]
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+
+
+def test_the_package_has_no_import_cycle() -> None:
+    assert cycles(import_graph(SRC)) == []
+
+
+def test_the_benchmarks_have_no_import_cycle() -> None:
+    assert cycles(import_graph(ROOT / "benchmarks")) == []
+
+
+def test_no_core_module_imports_steps() -> None:
+    graph = import_graph(SRC)
+    assert "swarmkit.steps.simulate" in graph  # the graph is the package's
+    wrong = sorted(
+        f"{module} -> {target}"
+        for module, targets in graph.items()
+        if not module.startswith(ABOVE_STEPS)
+        for target in targets
+        if target.startswith("swarmkit.steps")
+    )
+    assert wrong == []
