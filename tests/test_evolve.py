@@ -218,7 +218,12 @@ def test_hybrid_logbook_is_the_recorded_one(name):
     res = evolve(get_case(name), settings, progress=False)
     got = [tuple(r) for r in res.logbook[STATS].itertuples(index=False)]
     assert got == rows
-    assert {k: res.state.model_based_info[k] for k in info} == info
+    got_info = {k: res.state.model_based_info[k] for k in info}
+    # Model 1's prediction is float32 torch arithmetic, whose kernels (and so its last bits) differ between
+    # CPUs of one machine type (AVX2 / AVX-512): equal to float32 precision, not to the bit. Everything
+    # simulated (the logbook above), S_des and F_pr are bit-exact.
+    assert got_info.pop("predicted_fitness") == pytest.approx(info["predicted_fitness"], rel=1e-6)
+    assert got_info == {k: v for k, v in info.items() if k != "predicted_fitness"}
     assert res.state.models.n_samples == n_samples
 
 
