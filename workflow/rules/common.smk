@@ -101,6 +101,35 @@ def n_shards(dataset):
     return int(lookup(dpath=f"datasets/{dataset}/shards", within=config))
 
 
+#: Datasets simulated in one job, and those simulated by shards (`datasets.<name>.shards`).
+ONE_SHARD = [d for d in DATASETS if n_shards(d) == 1]
+SHARDED = [d for d in DATASETS if n_shards(d) > 1]
+
+
+def dataset_choice(names):
+    """A wildcard pattern matching exactly these dataset names (none: a pattern that matches nothing)."""
+    return "|".join(names) if names else "(?!)"
+
+
+#: What a simulation job needs from the config and the case module: simulate_dataset's and simulate_shard's
+#: (simulate.smk).
+SIMULATE_PARAMS = dict(
+    runs=lookup(dpath="datasets/{dataset}/runs", within=config),
+    arena=lookup(dpath="datasets/{dataset}/arena", within=config),
+    engine=lookup(dpath="datasets/{dataset}/engine", within=config),
+    duration=lambda w: case_setting(w.case, "duration"),
+    max_robots=lambda w: case_setting(w.case, "train_max_robots"),
+    extra=lambda w: case_params_args(w.case),
+    seed=lookup(dpath="root_seed", within=config),
+)
+SIMULATE_SHELL = (
+    "swarmkit simulate {wildcards.case} --engine {params.engine} --dataset {wildcards.dataset}"
+    " --runs {params.runs}"
+    " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
+    " --policy random --seed {params.seed} --threads {threads} --no-progress {params.extra}"
+)
+
+
 def dataset_dir(case, dataset):
     return f"{RESULTS}/{case}/data/{dataset}"
 

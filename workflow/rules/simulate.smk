@@ -1,34 +1,8 @@
 # Simulation datasets (swarmkit.steps.simulate): a dataset of several shards is simulated shard by shard
 # (independent jobs of many runs), then combined; a dataset of one shard is simulated straight into its folder
 # (one job, not two: every job pays its start-up). A run's result depends only on (root_seed, case, dataset,
-# run index), so the dataset is byte-identical whatever the number of shards.
-
-#: Datasets simulated in one job, and those simulated by shards (`datasets.<name>.shards`).
-ONE_SHARD = [d for d in DATASETS if n_shards(d) == 1]
-SHARDED = [d for d in DATASETS if n_shards(d) > 1]
-
-
-def dataset_choice(names):
-    """A wildcard pattern matching exactly these dataset names (none: a pattern that matches nothing)."""
-    return "|".join(names) if names else "(?!)"
-
-
-#: What a simulation job needs from the config and the case module, shared by both rules below.
-SIMULATE_PARAMS = dict(
-    runs=lookup(dpath="datasets/{dataset}/runs", within=config),
-    arena=lookup(dpath="datasets/{dataset}/arena", within=config),
-    engine=lookup(dpath="datasets/{dataset}/engine", within=config),
-    duration=lambda w: case_setting(w.case, "duration"),
-    max_robots=lambda w: case_setting(w.case, "train_max_robots"),
-    extra=lambda w: case_params_args(w.case),
-    seed=lookup(dpath="root_seed", within=config),
-)
-SIMULATE_SHELL = (
-    "swarmkit simulate {wildcards.case} --engine {params.engine} --dataset {wildcards.dataset}"
-    " --runs {params.runs}"
-    " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
-    " --policy random --seed {params.seed} --threads {threads} --no-progress {params.extra}"
-)
+# run index), so the dataset is byte-identical whatever the number of shards. The rules' shared parameters,
+# ONE_SHARD and SHARDED are in common.smk.
 
 
 rule simulate_dataset:
@@ -48,7 +22,7 @@ rule simulate_dataset:
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        SIMULATE_SHELL + " --out {params.out} 2> {log}"
+        f"{SIMULATE_SHELL} --out {{params.out}} 2> {{log}}"
 
 
 rule simulate_shard:
@@ -71,7 +45,7 @@ rule simulate_shard:
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        SIMULATE_SHELL + " --shard {wildcards.shard}/{params.k} --out {output} 2> {log}"
+        f"{SIMULATE_SHELL} --shard {{wildcards.shard}}/{{params.k}} --out {{output}} 2> {{log}}"
 
 
 rule combine_dataset:
