@@ -283,8 +283,8 @@ def test_reproduction_report_judges_the_online_claims(tmp_path):
     import pandas as pd
 
     from swarmkit.online.table import write_table
+    from swarmkit.report.claims import build_rows
     from swarmkit.report.collect import collect
-    from swarmkit.report.reproduction import build_rows
 
     t = np.arange(1, 401) * 0.5
     for variant, slope in (("local", 0.002), ("shared", 0.01)):

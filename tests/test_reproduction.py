@@ -11,9 +11,11 @@ import pytest
 
 from swarmkit.errors import SwarmkitError
 from swarmkit.evaluate.benchmark import write_benchmark
-from swarmkit.report import reproduction as rep
+from swarmkit.report import claims, verdicts
+from swarmkit.report.claims import CaseResults, build_rows
 from swarmkit.report.collect import collect
-from swarmkit.report.reproduction import CaseResults, Sample, build_rows, render
+from swarmkit.report.render import render
+from swarmkit.report.verdicts import Sample
 
 
 def s(mean, std=0.1, n=100):
@@ -30,7 +32,12 @@ def good_b1() -> CaseResults:
         desired=tuple(range(1, 16)),
         table2={"P 1": True, "P 2.1": True, "P 2.2": True},
         static=(),
-        benchmark={rep.RANDOM: s(1.14), rep.PR: s(2.44, 0.33), rep.PR_PAPER: s(1.47), rep.EVOLVED: s(2.3)},
+        benchmark={
+            claims.RANDOM: s(1.14),
+            claims.PR: s(2.44, 0.33),
+            claims.PR_PAPER: s(1.47),
+            claims.EVOLVED: s(2.3),
+        },
         benchmark_duration=200.0,
         pagerank_desired=(0.4, 0.7),
         pagerank_other=(0.6, 0.3),
@@ -52,13 +59,13 @@ def test_results_that_meet_every_claim_are_reproduced():
         "fig10",
         "fig11",
     ):
-        assert rows[claim].verdict == rep.REPRODUCED, claim
-    assert rows["fig12"].verdict == rep.NOT_RUN
+        assert rows[claim].verdict == verdicts.REPRODUCED, claim
+    assert rows["fig12"].verdict == verdicts.NOT_RUN
 
 
 def test_results_that_miss_claims_are_not_reproduced():
     bad = good_b1()
-    bad.benchmark[rep.PR] = s(1.0, 0.1)  # below random and far below the paper's 2.5
+    bad.benchmark[claims.PR] = s(1.0, 0.1)  # below random and far below the paper's 2.5
     bad.desired = (6,)
     bad.table2 = {"P 1": False, "P 2.1": False, "P 2.2": True}
     bad.pagerank_desired = (0.4, 0.3)
@@ -73,46 +80,48 @@ def test_results_that_miss_claims_are_not_reproduced():
         "fig10",
         "fig11",
     ):
-        assert rows[claim].verdict == rep.NOT, claim
+        assert rows[claim].verdict == verdicts.NOT, claim
 
 
 def test_partly_when_only_the_direction_holds():
     r = good_b1()
-    r.benchmark[rep.PR] = s(1.9, 0.3)  # above random, 76 % of the paper's 2.5
+    r.benchmark[claims.PR] = s(1.9, 0.3)  # above random, 76 % of the paper's 2.5
     r.desired = tuple(range(1, 15))  # Jaccard 14/15
     rows = by_claim(build_rows({"B1": r}), "B1")
-    assert rows["fig8-PR-based-level"].verdict == rep.PARTLY
-    assert rows["sdes"].verdict == rep.PARTLY
-    assert rows["fig7-pr-vs-random"].verdict == rep.REPRODUCED
+    assert rows["fig8-PR-based-level"].verdict == verdicts.PARTLY
+    assert rows["sdes"].verdict == verdicts.PARTLY
+    assert rows["fig7-pr-vs-random"].verdict == verdicts.REPRODUCED
 
 
 def test_absent_results_are_not_run():
     rows = build_rows({"A": CaseResults()})
-    assert {r.verdict for r in rows} == {rep.NOT_RUN}
+    assert {r.verdict for r in rows} == {verdicts.NOT_RUN}
 
 
 def test_case_c_loss_states_and_lower_correlation():
     c = CaseResults(correlations={"VS1": s(0.36)}, desired=(1, 12, 15, 18), benchmark_duration=500.0)
     a = CaseResults(correlations={"VS1": s(0.97)})
     rows = by_claim(build_rows({"A": a, "C": c}), "C")
-    assert rows["sdes-no-loss"].verdict == rep.NOT  # state 1 is a big loss
-    assert rows["fig4-lower-C"].verdict == rep.REPRODUCED
-    assert rows["c-benchmark-duration"].verdict == rep.PARTLY
+    assert rows["sdes-no-loss"].verdict == verdicts.NOT  # state 1 is a big loss
+    assert rows["fig4-lower-C"].verdict == verdicts.REPRODUCED
+    assert rows["c-benchmark-duration"].verdict == verdicts.PARTLY
     c.desired = (12, 15, 16, *range(18, 30))
-    assert by_claim(build_rows({"C": c}), "C")["sdes-no-loss"].verdict == rep.REPRODUCED
+    assert by_claim(build_rows({"C": c}), "C")["sdes-no-loss"].verdict == verdicts.REPRODUCED
 
 
 def test_b2_claim_is_that_pr_does_not_match_evolved():
     r = good_b1()
-    r.benchmark = {rep.RANDOM: s(1.2), rep.PR: s(1.9, 0.4), rep.EVOLVED: s(2.6, 0.3)}
-    assert by_claim(build_rows({"B2": r}), "B2")["fig7-pr-vs-evolved"].verdict == rep.REPRODUCED
-    r.benchmark[rep.PR] = s(2.7, 0.3)
-    assert by_claim(build_rows({"B2": r}), "B2")["fig7-pr-vs-evolved"].verdict == rep.NOT
+    r.benchmark = {claims.RANDOM: s(1.2), claims.PR: s(1.9, 0.4), claims.EVOLVED: s(2.6, 0.3)}
+    assert by_claim(build_rows({"B2": r}), "B2")["fig7-pr-vs-evolved"].verdict == verdicts.REPRODUCED
+    r.benchmark[claims.PR] = s(2.7, 0.3)
+    assert by_claim(build_rows({"B2": r}), "B2")["fig7-pr-vs-evolved"].verdict == verdicts.NOT
 
 
 def test_welch_t():
-    assert rep.welch_t(Sample(2.0, 0.0, 5), Sample(1.0, 0.0, 5)) == np.inf
-    assert rep.welch_t(Sample(1.1, 1.0, 100), Sample(1.0, 1.0, 100)) == pytest.approx(0.1 / np.sqrt(0.02))
+    assert verdicts.welch_t(Sample(2.0, 0.0, 5), Sample(1.0, 0.0, 5)) == np.inf
+    assert verdicts.welch_t(Sample(1.1, 1.0, 100), Sample(1.0, 1.0, 100)) == pytest.approx(
+        0.1 / np.sqrt(0.02)
+    )
 
 
 def test_markdown_has_one_table_per_case_and_the_rules():
@@ -165,11 +174,11 @@ def test_collect_reads_a_results_folder(tmp_path):
 def test_sim2sim_rows_follow_the_pymunk_numbers():
     r = CaseResults(
         correlations={"VS1": s(0.98), "VS4": s(0.97)},
-        sim2sim={("pymunk", rep.PR): s(3.0, 0.4), ("pymunk", rep.RANDOM): s(1.2, 0.2)},
+        sim2sim={("pymunk", claims.PR): s(3.0, 0.4), ("pymunk", claims.RANDOM): s(1.2, 0.2)},
     )
     rows = by_claim(build_rows({"A": r}), "A")
-    assert rows["sim2sim"].verdict == rep.REPRODUCED
-    assert rows["vs4-correlation"].verdict == rep.REPRODUCED
-    r.sim2sim[("pymunk", rep.PR)] = s(1.0, 0.4)
-    assert by_claim(build_rows({"A": r}), "A")["sim2sim"].verdict == rep.NOT
-    assert by_claim(build_rows({"A": CaseResults()}), "A")["sim2sim"].verdict == rep.NOT_RUN
+    assert rows["sim2sim"].verdict == verdicts.REPRODUCED
+    assert rows["vs4-correlation"].verdict == verdicts.REPRODUCED
+    r.sim2sim[("pymunk", claims.PR)] = s(1.0, 0.4)
+    assert by_claim(build_rows({"A": r}), "A")["sim2sim"].verdict == verdicts.NOT
+    assert by_claim(build_rows({"A": CaseResults()}), "A")["sim2sim"].verdict == verdicts.NOT_RUN

@@ -70,7 +70,8 @@ def test_non_learning_steps_do_not_import_torch() -> None:
         "swarmkit.evaluate.benchmark",
         "swarmkit.verify.inspection",
         "swarmkit.plots.registry",
-        "swarmkit.report.reproduction",
+        "swarmkit.report.claims",
+        "swarmkit.report.render",
     ]
     loaded = _modules_after("\n".join(f"import {m}" for m in modules))
     assert set(modules) <= loaded

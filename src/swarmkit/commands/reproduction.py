@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from swarmkit.errors import SwarmkitError
-    from swarmkit.report.reproduction import VERDICTS
+    from swarmkit.report.verdicts import VERDICTS
     from swarmkit.steps import reproduction as step
 
     header = {}

@@ -1,6 +1,6 @@
 """The reproduction report's numbers, gathered from a results folder (:func:`collect`).
 
-Kept apart from :mod:`swarmkit.report.reproduction` so that the claim table stays pure (numbers in, rows out,
+Kept apart from :mod:`swarmkit.report.claims` so that the claim table stays pure (numbers in, rows out,
 tested without files) and this module is the only one that knows where each step writes its results: Model 1's
 sidecar, ``desired.json``, ``verification.json``, the benchmark tables, the PageRank analysis, the sim-to-sim
 summary, VS4's curve, the online-learning runs and the evolution logbooks. Whatever is absent stays empty, so
@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.report.reproduction import CaseResults, Sample
+from swarmkit.report.claims import CaseResults
+from swarmkit.report.verdicts import Sample
 
 
 def collect(results_dir: str | os.PathLike[str], cases: Sequence[str]) -> dict[str, CaseResults]:

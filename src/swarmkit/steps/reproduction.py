@@ -1,6 +1,6 @@
 """The ``reproduction`` step: results/reproduction.md, every claim of the paper with ours beside it and a
 verdict computed from the numbers (docs/reproduction.md). The claims and verdicts are
-:mod:`swarmkit.report.reproduction`'s; this module writes the report."""
+the claims of :mod:`swarmkit.report.claims`; this module writes the report."""
 
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
-    from swarmkit.report.reproduction import Row
+    from swarmkit.report.claims import Row
 
 Path_ = str | os.PathLike[str]
 
@@ -53,8 +53,9 @@ def write_report(
     import json
 
     from swarmkit.atomic import atomic_write_text
+    from swarmkit.report.claims import build_rows
     from swarmkit.report.collect import collect
-    from swarmkit.report.reproduction import build_rows, render
+    from swarmkit.report.render import render
 
     rows = build_rows(collect(results_dir, cases))
     text = render(rows, header=header)

@@ -1,40 +1,32 @@
-"""The reproduction report: one row per claim of the paper, with the paper's words and numbers, ours, and a
-verdict computed from the numbers.
+"""The paper's claims, one row each: the paper's words and numbers, ours, and the verdict from the numbers.
 
 Why a generated report: a researcher checking the paper wants to know, claim by claim, what was reproduced —
 and the answer must follow from the results on disk, not from prose written once and left to age. Each row is
 built by a small pure function from measured numbers (:func:`build_rows`), so a test can feed it results that
-miss a claim and check the verdict; the file reader (:func:`swarmkit.report.collect.collect`) only gathers
-those numbers.
-
-Verdicts: ``reproduced``, ``partly`` (the direction holds but not the size, or most but not all parts),
-``not reproduced``, and ``not run`` (the results needed are absent — e.g. the evolutions after
-``snakemake standalone``). The thresholds are stated in each row's rule and in :data:`RULES`.
+miss a claim and check the verdict. The numbers come from :func:`swarmkit.report.collect.collect`, the rules
+from :mod:`swarmkit.report.verdicts`, the Markdown from :mod:`swarmkit.report.render`.
 """
 
 from __future__ import annotations
 
-import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
-import numpy as np
-
-REPRODUCED, PARTLY, NOT, NOT_RUN = "reproduced", "partly", "not reproduced", "not run"
-VERDICTS = (REPRODUCED, PARTLY, NOT, NOT_RUN)
+from swarmkit.report.verdicts import (
+    NOT,
+    NOT_RUN,
+    PARTLY,
+    REPRODUCED,
+    VERDICTS,
+    Sample,
+    beats,
+    matches,
+    reaches,
+    same_set,
+)
 
 #: The series names of the benchmark tables (Figs. 7-8).
 RANDOM, PR, PR_PAPER, EVOLVED = "Random", "PR-based", "PR-based (paper's method)", "Simulation-based"
-
-#: How the verdicts are decided (printed under the table).
-RULES = (
-    "a beats b: reproduced if mean(a) > mean(b) with Welch's t > 2; partly if mean(a) > mean(b) only",
-    "a matches b: reproduced if mean(a) ≥ 0.9 · mean(b); partly if ≥ 0.75 · mean(b)",
-    "a reaches x (a number of the paper): reproduced if mean(a) ≥ 0.9 · x; partly if ≥ 0.75 · x",
-    "sets: reproduced if equal; partly if the Jaccard index is ≥ 0.7",
-    "correlation almost maximal: reproduced if ≥ 0.9 on VS1; partly if ≥ 0.7",
-)
 
 #: The paper's numbers and sets (Coppola et al. 2020, sections "Results" and "Model-based analysis").
 PAPER_DESIRED = {
@@ -72,25 +64,6 @@ FIDELITY = {
 
 
 @dataclass(frozen=True)
-class Sample:
-    """mean ± std over n values."""
-
-    mean: float
-    std: float
-    n: int
-
-    @classmethod
-    def of(cls, values: Iterable[float]) -> Sample:
-        v = np.asarray(list(values), dtype=np.float64)
-        if v.size == 0:
-            raise ValueError("no values")
-        return cls(float(v.mean()), float(v.std(ddof=1)) if v.size > 1 else 0.0, int(v.size))
-
-    def __str__(self) -> str:
-        return f"{self.mean:.3g} ± {self.std:.2g} (n = {self.n})"
-
-
-@dataclass(frozen=True)
 class Row:
     claim: str  # short id, e.g. "fig7-pr-vs-random"
     figure: str  # "Fig. 7", "Table 2", …
@@ -123,43 +96,6 @@ class CaseResults:
     evolution_generations: int | None = None
     online: dict[str, Sample] = field(default_factory=dict)
     sim2sim: dict[tuple[str, str], Sample] = field(default_factory=dict)  # (engine, series) -> F_g(T)
-
-
-# ---------------------------------------------------------------------- verdict rules (pure)
-def welch_t(a: Sample, b: Sample) -> float:
-    """Welch's t of mean(a) − mean(b) (inf when both spreads are zero and the means differ)."""
-    se = math.sqrt((a.std**2) / max(a.n, 1) + (b.std**2) / max(b.n, 1))
-    diff = a.mean - b.mean
-    if se == 0:
-        return math.copysign(math.inf, diff) if diff else 0.0
-    return diff / se
-
-
-def beats(a: Sample, b: Sample) -> str:
-    if a.mean > b.mean and welch_t(a, b) > 2.0:
-        return REPRODUCED
-    return PARTLY if a.mean > b.mean else NOT
-
-
-def matches(a: Sample, b: Sample) -> str:
-    ref = abs(b.mean)
-    if a.mean >= b.mean - 0.1 * ref:
-        return REPRODUCED
-    return PARTLY if a.mean >= b.mean - 0.25 * ref else NOT
-
-
-def reaches(a: Sample, target: float) -> str:
-    if a.mean >= 0.9 * target:
-        return REPRODUCED
-    return PARTLY if a.mean >= 0.75 * target else NOT
-
-
-def same_set(ours: Sequence[int], paper: Sequence[int]) -> str:
-    a, b = set(ours), set(paper)
-    if a == b:
-        return REPRODUCED
-    jaccard = len(a & b) / len(a | b) if a | b else 1.0
-    return PARTLY if jaccard >= 0.7 else NOT
 
 
 def ids_text(ids: Iterable[int]) -> str:
@@ -489,34 +425,3 @@ def _sim2sim_rows(case: str, r: CaseResults) -> list[Row]:
 
 
 # ---------------------------------------------------------------------- the report
-def render(rows: Sequence[Row], *, header: Mapping[str, Any] | None = None) -> str:
-    """The Markdown report: a summary count, one table per case, the verdict rules."""
-    lines = ["# Reproduction report: Coppola et al. (2020)", ""]
-    for k, v in (header or {}).items():
-        lines.append(f"- {k}: {v}")
-    if header:
-        lines.append("")
-    counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
-    lines += [
-        "Verdicts: "
-        + ", ".join(f"**{n}** {v}" for v, n in counts.items() if n)
-        + f" (of {len(rows)} claims).",
-        "",
-        "Differences are explained by the rows of `docs/fidelity.md` named in the last column; the design "
-        "choices behind the PR-based policy are in `docs/optimisation.md`.",
-        "",
-    ]
-    for case in dict.fromkeys(r.case for r in rows):
-        lines += [
-            f"## Case {case}",
-            "",
-            "| figure | the paper | ours | verdict | fidelity |",
-            "|---|---|---|---|---|",
-        ]
-        for r in rows:
-            if r.case == case:
-                cells = [r.figure, r.paper, r.ours, f"**{r.verdict}**", r.fidelity]
-                lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
-        lines.append("")
-    lines += ["## How verdicts are decided", ""] + [f"- {rule}" for rule in RULES] + [""]
-    return "\n".join(lines)

@@ -1,0 +1,42 @@
+"""The reproduction report as Markdown: a summary count, one table per case, the verdict rules."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from swarmkit.report.claims import Row
+from swarmkit.report.verdicts import RULES, VERDICTS
+
+
+def render(rows: Sequence[Row], *, header: Mapping[str, Any] | None = None) -> str:
+    """The Markdown report: a summary count, one table per case, the verdict rules."""
+    lines = ["# Reproduction report: Coppola et al. (2020)", ""]
+    for k, v in (header or {}).items():
+        lines.append(f"- {k}: {v}")
+    if header:
+        lines.append("")
+    counts = {v: sum(r.verdict == v for r in rows) for v in VERDICTS}
+    lines += [
+        "Verdicts: "
+        + ", ".join(f"**{n}** {v}" for v, n in counts.items() if n)
+        + f" (of {len(rows)} claims).",
+        "",
+        "Differences are explained by the rows of `docs/fidelity.md` named in the last column; the design "
+        "choices behind the PR-based policy are in `docs/optimisation.md`.",
+        "",
+    ]
+    for case in dict.fromkeys(r.case for r in rows):
+        lines += [
+            f"## Case {case}",
+            "",
+            "| figure | the paper | ours | verdict | fidelity |",
+            "|---|---|---|---|---|",
+        ]
+        for r in rows:
+            if r.case == case:
+                cells = [r.figure, r.paper, r.ours, f"**{r.verdict}**", r.fidelity]
+                lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+        lines.append("")
+    lines += ["## How verdicts are decided", ""] + [f"- {rule}" for rule in RULES] + [""]
+    return "\n".join(lines)
