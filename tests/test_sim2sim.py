@@ -57,15 +57,30 @@ def test_table_ranks_and_tests(tmp_path) -> None:
         sim2sim_table("A", files + [files[0]])
 
 
-def test_sim2sim_figure(tmp_path) -> None:
+def test_sim2sim_figure_draws_each_engines_runs(tmp_path, monkeypatch) -> None:
+    """One box per engine at its data's median, every run a dot, both files written."""
+    from swarmkit.plots import _common
     from swarmkit.plots.sim2sim import plot_sim2sim_box
 
+    drawn = {}
+    save = _common.save
+    monkeypatch.setattr(_common, "save", lambda fig, out: drawn.setdefault("fig", fig) and save(fig, out))
     files = [
         _bench(tmp_path / "a.parquet", "Random", [1.0, 1.2, 1.1], None),
-        _bench(tmp_path / "b.parquet", "Random", [1.3, 1.2, 1.1], "pymunk"),
+        _bench(tmp_path / "b.parquet", "Random", [1.3, 1.5, 1.4, 1.6], "pymunk"),
     ]
     paths = plot_sim2sim_box(files, case="B1", out=tmp_path / "fig")
-    assert all(p.stat().st_size > 0 for p in paths)
+    assert [p.suffix for p in paths] == [".png", ".pdf"] and all(p.is_file() for p in paths)
+    ax = drawn["fig"].axes[0]
+    medians = sorted(
+        line.get_ydata()[0]
+        for line in ax.lines
+        if line.get_color() == "black" and line.get_linewidth() == 2.0
+    )
+    assert medians == pytest.approx([1.1, 1.45])
+    dots = sorted(len(c.get_offsets()) for c in ax.collections)
+    assert dots == [3, 4]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["Random"]
 
 
 @pytest.mark.parametrize("name", ["A", "B1", "B2", "C"])
