@@ -243,22 +243,6 @@ def test_step_writes_table_and_npz(tmp_path):
         np.testing.assert_array_equal(z["fitness"], df["fitness"].to_numpy().reshape(2, -1))
 
 
-def test_settings_defaults_match_the_config_schema():
-    import yaml
-
-    from swarmkit.settings import config_defaults
-    from swarmkit.steps.online import Settings
-
-    schema = yaml.safe_load(open("workflow/schemas/config.schema.yaml"))
-    for path, default in config_defaults(Settings).items():
-        if path == "root_seed":
-            continue
-        node = schema
-        for key in path.split("."):
-            node = node["properties"][key]
-        assert node["default"] == default, path
-
-
 def test_figure_with_reference_lines(tmp_path):
     import pandas as pd
 

@@ -91,4 +91,8 @@ COMMANDS: dict[str, Command] = {
         "reproduction",
         "write the reproduction report (results/reproduction.md): every claim of the paper, ours, a verdict",
     ),
+    "config-schema": Command(
+        "config_schema",
+        "write the workflow's config schema (workflow/schemas/config.schema.yaml) from the steps' Settings",
+    ),
 }

@@ -17,9 +17,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_case_arguments(parser)
     add_settings_arguments(parser, Settings)
     parser.add_argument(
-        "--robots", default=None, help="swarm sizes LO-HI drawn uniformly per simulation (default 10-19)"
-    )
-    parser.add_argument(
         "--checkpoint", default=None, help="checkpoint file, rewritten after every generation"
     )
     parser.add_argument(
@@ -32,16 +29,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.sim.plan import parse_robots
     from swarmkit.steps import evolve as step
 
     case = resolve_case(args)
     set_threads(args.threads)
-    if args.robots is not None:
-        lo, hi = parse_robots(args.robots)
+    if args.robots is not None:  # parsed by the setting's parser (swarmkit.sim.plan.parse_robots)
+        lo, hi = args.robots
         if not 1 <= lo <= hi:
-            raise SwarmkitError(f"--robots {args.robots!r}: expected 1 <= LO <= HI")
-        args.robots = (lo, hi)
+            raise SwarmkitError(f"--robots {lo}-{hi}: expected 1 <= LO <= HI")
     step.run(
         settings_from_args(step.Settings, args),
         step.Inputs(case=case, resume=args.resume),

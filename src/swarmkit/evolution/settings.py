@@ -7,15 +7,13 @@ derive from it. All fields but ``generations`` must match to resume a checkpoint
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
-import numpy as np
-
 from swarmkit.errors import SwarmkitError
-from swarmkit.settings import setting
+from swarmkit.settings import check_settings, setting
+from swarmkit.sim.plan import parse_robots
 
 VARIANTS = ("standard", "model-based")
 DESIRED_METHODS = ("auto", "exhaustive", "ga")
@@ -51,38 +49,73 @@ class EvolutionSettings:
         None,
         "generations to run (None: the case's, paper Fig. 11: A and C 100, B1 and B2 300)",
         config="evolution.generations.{case}",
+        minimum=1,
     )
-    population: int = setting(100, "population size", config="evolution.population")
-    reruns: int = setting(5, "simulations per individual and generation", config="evolution.reruns")
+    population: int = setting(100, "population size", config="evolution.population", minimum=2)
+    reruns: int = setting(
+        5, "simulations per individual and generation", config="evolution.reruns", minimum=1
+    )
     robots: tuple[int, int] = setting(
-        (10, 19), "swarm sizes LO-HI drawn uniformly per simulation", config="evolution.robots", cli=False
+        (10, 19),
+        "swarm sizes LO-HI drawn uniformly per simulation (the original's np.random.randint(10, 20))",
+        config="evolution.robots",
+        minimum=1,
+        metavar="LO-HI",
+        parse=parse_robots,
+        show=lambda lo_hi: "-".join(str(int(n)) for n in lo_hi),
     )
-    duration: float | None = setting(None, "simulated time T [s]")
+    duration: float | None = setting(
+        None, "simulated time T [s]", config="case_overrides.{case}.duration", exclusive_minimum=0
+    )
     arena: str = setting("square20", "square20 | square10 | random | wall file", config="evolution.arena")
-    root_seed: int = setting(0, "root seed", flag="--seed")
-    rep: int = setting(0, "repetition index K")
-    pr_population: int = setting(20, "PageRank GA population", config="evolution.pr_population")
-    pr_generations: int = setting(500, "PageRank GA generations", config="evolution.pr_generations")
-    pr_method: str = setting(
-        "exact", "PageRank optimiser of the hybrid", config="evolution.pr_method", choices=PR_METHODS
+    root_seed: int = setting(0, "root seed", flag="--seed", config="root_seed", minimum=0)
+    rep: int = setting(0, "repetition index K", minimum=0)
+    pr_population: int = setting(
+        20, "the hybrid's PageRank GA population", config="evolution.pr_population", minimum=2
     )
-    desired_method: str = setting("auto", "S_des search", choices=DESIRED_METHODS)
+    pr_generations: int = setting(
+        500, "the hybrid's PageRank GA generations", config="evolution.pr_generations", minimum=0
+    )
+    pr_method: str = setting(
+        "exact", "the hybrid's PageRank optimiser", config="evolution.pr_method", choices=PR_METHODS
+    )
+    desired_method: str = setting(
+        "auto", "the hybrid's S_des search", config="evolution.desired_method", choices=DESIRED_METHODS
+    )
     desired_generations: int = setting(
         100,
-        "generations of the S_des GA (where it is used: N > 20, case C)",
+        "generations of the hybrid's S_des GA (where it is used: N > 20, case C)",
         config="evolution.desired_generations",
+        minimum=0,
     )
-    model1_batch_size: int = setting(256, "Model 1 mini-batch size", config="evolution.model1_batch_size")
-    model1_epochs: int = setting(1, "Model 1 passes over each new batch of runs")
-    model1_lr: float | None = setting(1e-3, "Model 1 Adam learning rate", config="evolution.model1_lr")
+    model1_batch_size: int = setting(
+        256, "the hybrid's Model 1 mini-batch size", config="evolution.model1_batch_size", minimum=1
+    )
+    model1_epochs: int = setting(
+        1,
+        "the hybrid's Model 1 passes over each new batch of runs",
+        config="evolution.model1_epochs",
+        minimum=1,
+    )
+    model1_lr: float | None = setting(
+        1e-3,
+        "the hybrid's Model 1 Adam learning rate (None: the case's, paper Table 1)",
+        config="evolution.model1_lr",
+        exclusive_minimum=0,
+    )
     model1_max_samples: int = setting(
-        50_000, "Model 1 samples per pass, at most", config="evolution.model1_max_samples"
+        50_000,
+        "the hybrid's Model 1 samples per pass, at most",
+        config="evolution.model1_max_samples",
+        minimum=1,
     )
     trig_resync: int = setting(
         20,
-        "steps between exact recomputations of the headings' cos/sin (1: every step, the exact path; "
-        "N > 1: rotated in between, faster for B and C, other bits, same statistics)",
+        "steps between exact recomputations of the headings' cos/sin in the evolutions (1: every step, the "
+        "exact path; N > 1: rotated in between, about 10 % faster for B and C, other bits, same statistics: "
+        "docs/fidelity.md, V10)",
         config="evolution.trig_resync",
+        minimum=1,
     )
 
     def __post_init__(self) -> None:
@@ -90,48 +123,13 @@ class EvolutionSettings:
         self.validate()
 
     def validate(self) -> None:
-        """A SwarmkitError naming the first setting that is out of range."""
-        if self.variant not in VARIANTS:
-            raise SwarmkitError(f"variant {self.variant!r}: expected one of {', '.join(VARIANTS)}")
-        if self.generations is not None and (
-            isinstance(self.generations, bool)
-            or not isinstance(self.generations, int | np.integer)
-            or self.generations < 0
-        ):
-            raise SwarmkitError(
-                f"evolution setting generations={self.generations!r}: expected an integer >= 0"
-            )
-        for name, low in (
-            ("population", 2),
-            ("reruns", 1),
-            ("rep", 0),
-            ("root_seed", 0),
-            ("pr_population", 2),
-            ("pr_generations", 0),
-            ("desired_generations", 0),
-            ("model1_batch_size", 1),
-            ("model1_epochs", 1),
-            ("model1_max_samples", 1),
-            ("trig_resync", 1),
-        ):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < low:
-                raise SwarmkitError(f"evolution setting {name}={value!r}: expected an integer >= {low}")
-        if len(self.robots) != 2 or not 1 <= self.robots[0] <= self.robots[1]:
+        """A SwarmkitError naming the first setting that is out of range: the types, choices and ranges
+        declared with each field (:func:`swarmkit.settings.check_settings`), and LO <= HI."""
+        check_settings(self, "evolution setting")
+        if not self.robots[0] <= self.robots[1]:
             raise SwarmkitError(
                 f"evolution setting robots={self.robots!r}: expected LO-HI with 1 <= LO <= HI"
             )
-        for name in ("duration", "model1_lr"):
-            value = getattr(self, name)
-            if value is not None and not (
-                isinstance(value, int | float) and math.isfinite(value) and value > 0
-            ):
-                raise SwarmkitError(f"evolution setting {name}={value!r}: expected a positive number")
-        for name, allowed in (("desired_method", DESIRED_METHODS), ("pr_method", PR_METHODS)):
-            if getattr(self, name) not in allowed:
-                raise SwarmkitError(
-                    f"evolution setting {name}={getattr(self, name)!r}: expected one of {', '.join(allowed)}"
-                )
 
     @property
     def dataset(self) -> str:
@@ -147,8 +145,9 @@ class EvolutionSettings:
     def from_json(cls, d: Mapping[str, Any]) -> EvolutionSettings:
         known = {f.name for f in fields(cls)}
         kw = {k: v for k, v in d.items() if k in known}
-        # settings saved before trig_resync existed ran with the exact headings (so a checkpoint from then
-        # is not resumed with other numerics: check_resumable compares them)
+        # A file-format rule, not a default: settings saved before trig_resync existed ran with the exact
+        # headings, which is trig_resync 1 (so a checkpoint from then is not resumed with other numerics:
+        # check_resumable compares them). The setting's default is the field's, above.
         kw.setdefault("trig_resync", 1)
         if "robots" in kw:
             kw["robots"] = tuple(kw["robots"])

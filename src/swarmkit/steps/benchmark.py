@@ -22,14 +22,20 @@ Path_ = str | os.PathLike[str]
 @dataclass(frozen=True)
 class Settings:
     series: str | None = setting(None, "series name in the table (None: Random, or Policy for a file)")
-    runs: int = setting(100, "runs per policy", config="benchmark.runs")
-    random_policies: int = setting(
-        100, "number of random policies with --policy random", config="benchmark.random_policies"
+    runs: int = setting(
+        100, "runs of the PR-optimised (and evolved) policy", config="benchmark.runs", minimum=1
     )
-    robots: int | None = setting(None, "swarm size", config="case_overrides.{case}.benchmark_robots")
-    duration: float | None = setting(None, "simulated time T [s]", config="case_overrides.{case}.duration")
-    arena: str = setting("square20", "square20 | square10 | random | wall file")
-    seed: int = setting(0, "root seed", config="root_seed")
+    random_policies: int = setting(
+        100, "number of random policies with --policy random", config="benchmark.random_policies", minimum=1
+    )
+    robots: int | None = setting(
+        None, "swarm size", config="case_overrides.{case}.benchmark_robots", minimum=1
+    )
+    duration: float | None = setting(
+        None, "simulated time T [s]", config="case_overrides.{case}.duration", exclusive_minimum=0
+    )
+    arena: str = setting("square20", "square20 | square10 | random | wall file", config="benchmark.arena")
+    seed: int = setting(0, "root seed", config="root_seed", minimum=0)
     engine: str = setting("numba", "simulation engine", choices=("numba", "pymunk"))
     progress: bool = setting(True, "a progress bar on stderr")
 
@@ -39,7 +45,7 @@ class RandomSeries:
     """``benchmark.runs_per_random_policy`` of the workflow: the random series' ``--runs``."""
 
     runs_per_random_policy: int = setting(
-        1, "runs of each random policy", config="benchmark.runs_per_random_policy", cli=False
+        1, "runs of each random policy", config="benchmark.runs_per_random_policy", cli=False, minimum=1
     )
 
 
@@ -49,7 +55,15 @@ class Resources:
     worker processes). 1, so that on -j2 two benchmarks run side by side between the 1-thread evolutions
     (a 2-thread job waits for two free cores at once); a run's result does not depend on it."""
 
-    threads: int = setting(1, "threads of each benchmark job", config="benchmark.threads", cli=False)
+    threads: int = setting(
+        1,
+        "threads of each benchmark job (numba threads, or pymunk worker processes); results do not depend on "
+        "it. 1: on -j2 a 2-thread job waits for two free cores at once, which the 1-thread evolutions rarely "
+        "leave",
+        config="benchmark.threads",
+        cli=False,
+        minimum=1,
+    )
 
 
 @dataclass(frozen=True)

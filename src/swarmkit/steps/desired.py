@@ -31,13 +31,18 @@ class Settings:
         choices=("fractions", "binary", "mixture"),
     )
     seed: int = setting(
-        0, "root seed (the GA's seed is seeding.step_seed(root, case, 'desired'))", config="root_seed"
+        0,
+        "root seed (the GA's seed is seeding.step_seed(root, case, 'desired'))",
+        config="root_seed",
+        minimum=0,
     )
-    top: int = setting(10, "how many best sets to report")
+    top: int = setting(10, "how many best sets to report", config="desired.top", minimum=1)
     confidence: float = setting(
         0.99,
         "with --members: one-sided level at which a state's effect must be positive over the networks",
         config="desired.confidence",
+        minimum=0.5,
+        exclusive_maximum=1,
     )
 
 

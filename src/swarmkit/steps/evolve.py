@@ -33,9 +33,19 @@ class WorkflowSettings:
     two threads each, the hybrid's serial parts (Model 1's pass, the S_des search, planning the runs) left
     one core idle. The results do not depend on the thread count (tests/test_evolve.py)."""
 
-    standard_reps: int = setting(3, "standard evolutions per case", config="evolution.standard_reps")
-    model_based_reps: int = setting(3, "model-based evolutions per case", config="evolution.model_based_reps")
-    threads: int = setting(1, "threads of each evolution job", config="evolution.threads")
+    standard_reps: int = setting(
+        3, "standard evolutions per case", config="evolution.standard_reps", cli=False, minimum=1
+    )
+    model_based_reps: int = setting(
+        3, "hybrid evolutions per case", config="evolution.model_based_reps", cli=False, minimum=0
+    )
+    threads: int = setting(
+        1,
+        "threads of each evolution job (results do not depend on them)",
+        config="evolution.threads",
+        cli=False,
+        minimum=1,
+    )
 
 
 @dataclass(frozen=True)

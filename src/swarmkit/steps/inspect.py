@@ -29,10 +29,29 @@ Path_ = str | os.PathLike[str]
 LAYOUTS = ("circular", "shell", "spring", "kamada-kawai")
 
 
+#: An edge threshold is a probability below 1 (the range of Settings.threshold and of each case's default).
+THRESHOLD_RANGE = {"minimum": 0, "exclusive_maximum": 1}
+
+
 @dataclass(frozen=True)
 class Settings:
-    threshold: float = setting(0.02, "draw transitions more likely than this")
+    threshold: float = setting(
+        0.02,
+        "draw transitions more likely than this (the workflow's default is the case's, Thresholds)",
+        config="inspect.threshold.{case}",
+        **THRESHOLD_RANGE,
+    )
     layout: str = setting("circular", "node layout (networkx)", config="inspect.layout", choices=LAYOUTS)
+
+
+def _case_threshold(default: float, case: str) -> Any:
+    return setting(
+        default,
+        f"edge threshold of case {case}",
+        config=f"inspect.threshold.{case}",
+        cli=False,
+        **THRESHOLD_RANGE,
+    )
 
 
 @dataclass(frozen=True)
@@ -41,10 +60,10 @@ class Thresholds:
     rarely leave a state (its transitions are small); C's environment graph is dense (at 0.02 it has about
     450 edges)."""
 
-    A: float = setting(0.01, "edge threshold of case A", config="inspect.threshold.A", cli=False)
-    B1: float = setting(0.02, "edge threshold of case B1", config="inspect.threshold.B1", cli=False)
-    B2: float = setting(0.02, "edge threshold of case B2", config="inspect.threshold.B2", cli=False)
-    C: float = setting(0.05, "edge threshold of case C", config="inspect.threshold.C", cli=False)
+    A: float = _case_threshold(0.01, "A")
+    B1: float = _case_threshold(0.02, "B1")
+    B2: float = _case_threshold(0.02, "B2")
+    C: float = _case_threshold(0.05, "C")
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ this module is the only code that reads the datasets and writes the weights, the
 from __future__ import annotations
 
 import contextlib
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -15,7 +15,7 @@ import numpy as np
 
 from swarmkit import seeding
 from swarmkit.errors import SwarmkitError
-from swarmkit.settings import setting
+from swarmkit.settings import same_as, setting
 
 if TYPE_CHECKING:  # torch and pandas load when a function runs, not for --help (swarmkit.commands)
     import pandas as pd
@@ -26,23 +26,43 @@ if TYPE_CHECKING:  # torch and pandas load when a function runs, not for --help 
 
 @dataclass(frozen=True)
 class Settings:
-    """The settings of ``train-model1`` (hidden and lr: None is the case's, paper Table 1)."""
+    """The settings of ``train-model1`` (hidden and lr: None is the case's, paper Table 1: the case module
+    holds those, ``CaseStudy.model1_hidden`` and ``model1_lr``)."""
 
-    epochs: int = setting(10, "passes over each training run before the next", config="model1.epochs")
-    batch_size: int = setting(32, "samples per Adam step", config="model1.batch_size")
+    epochs: int = setting(
+        10,
+        "passes over each training run before the next (streaming; docs/fidelity.md M2)",
+        config="model1.epochs",
+        minimum=1,
+    )
+    batch_size: int = setting(32, "samples per Adam step", config="model1.batch_size", minimum=1)
     record_every: int = setting(
-        10, "learning-curve point every this many training runs", config="model1.record_every"
+        10, "learning-curve point every this many training runs", config="model1.record_every", minimum=1
     )
     threads: int = setting(
-        1, "torch CPU threads (more is slower for this small network)", config="model1.threads"
+        1, "torch CPU threads (more is slower for this small network)", config="model1.threads", minimum=1
     )
-    hidden: int | None = setting(None, "hidden layer width")
-    lr: float | None = setting(None, "Adam learning rate")
-    layers: int = setting(3, "hidden H x H layers")
-    target_scaling: str = setting("standardize", "target scaling", choices=("standardize", "none"))
-    tied_hidden: bool = setting(False, "share the hidden layers' weights (the original's network)")
+    hidden: int | None = setting(
+        None, "hidden layer width (None: the case's, paper Table 1)", config="model1.hidden", minimum=1
+    )
+    lr: float | None = setting(
+        None,
+        "Adam learning rate (None: the case's, paper Table 1)",
+        config="model1.lr",
+        exclusive_minimum=0,
+    )
+    layers: int = setting(3, "hidden H x H layers", config="model1.layers", minimum=0)
+    target_scaling: str = setting(
+        "standardize", "target scaling", config="model1.target_scaling", choices=("standardize", "none")
+    )
+    tied_hidden: bool = setting(
+        False, "share the hidden layers' weights (the original's network)", config="model1.tied_hidden"
+    )
     seed: int = setting(
-        0, "root seed; the network's own seed is seeding.step_seed(root seed, case, 'model1')"
+        0,
+        "root seed; the network's own seed is seeding.step_seed(root seed, case, 'model1')",
+        config="root_seed",
+        minimum=0,
     )
     case: str | None = setting(None, "refuse training data that is not of this case")
     cross_case: bool = setting(False, "allow validation sets of another case")
@@ -139,21 +159,35 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel
 @dataclass(frozen=True)
 class MembersSettings:
     """The settings of ``train-model1-members``: how many networks the S_des confidence rule uses; the
-    recipe is Model 1's (``Settings``), so the members differ from Model 1 in their seed only."""
+    recipe is Model 1's (``Settings``: its fields, declared there once, :func:`swarmkit.settings.same_as`),
+    so the members differ from Model 1 in their seed only."""
 
     members: int = setting(
-        15, "networks of the S_des confidence rule, Model 1 included", config="desired.members"
+        15,
+        "networks of the S_des confidence rule, Model 1 included (1: Model 1 alone)",
+        config="desired.members",
+        minimum=1,
     )
-    # Model 1's own defaults (one home: Settings), so that the members are trained to its recipe.
-    epochs: int = setting(
-        Settings.epochs, "passes over each training run before the next", config="model1.epochs"
-    )
-    batch_size: int = setting(Settings.batch_size, "samples per Adam step", config="model1.batch_size")
-    threads: int = setting(Settings.threads, "torch CPU threads", config="model1.threads")
+    epochs: int = same_as(Settings, "epochs")
+    batch_size: int = same_as(Settings, "batch_size")
+    threads: int = same_as(Settings, "threads")
+    hidden: int | None = same_as(Settings, "hidden")
+    lr: float | None = same_as(Settings, "lr")
+    layers: int = same_as(Settings, "layers")
+    target_scaling: str = same_as(Settings, "target_scaling")
+    tied_hidden: bool = same_as(Settings, "tied_hidden")
     seed: int = setting(
-        0, "root seed; member k's seed is seeding.step_seed(root seed, case, 'model1', k)", config="root_seed"
+        0,
+        "root seed; member k's seed is seeding.step_seed(root seed, case, 'model1', k)",
+        config="root_seed",
+        minimum=0,
     )
     case: str | None = setting(None, "refuse training data that is not of this case")
+
+    def recipe(self) -> Settings:
+        """Model 1's settings that the members share (every field of both classes but the member count)."""
+        shared = {f.name for f in fields(Settings)} & {f.name for f in fields(self)}
+        return Settings(**{name: getattr(self, name) for name in sorted(shared)})
 
 
 @dataclass(frozen=True)
@@ -193,7 +227,7 @@ def train_members(settings: MembersSettings, inputs: MembersInputs, out_dir: Pat
                 f"{inputs.train} is case {train.case!r}"
             )
         vsets["VS1"] = vs
-    recipe = Settings(epochs=settings.epochs, batch_size=settings.batch_size, threads=settings.threads)
+    recipe = settings.recipe()
     models = []
     for k in range(1, settings.members):
         params = {**recipe.hyperparameters(case), "seed": model1_seed(settings.seed, case, k)}

@@ -20,7 +20,7 @@ Path_ = str | os.PathLike[str]
 
 @dataclass(frozen=True)
 class Settings:
-    seed: int = setting(0, "root seed of the evidence bootstrap", config="root_seed")
+    seed: int = setting(0, "root seed of the evidence bootstrap", config="root_seed", minimum=0)
 
 
 @dataclass(frozen=True)

@@ -22,22 +22,31 @@ class Settings:
     variant: str = setting(
         "local", "local (one model per robot) or shared (one per swarm)", choices=("local", "shared")
     )
-    runs: int = setting(10, "independent runs", config="online.runs")
-    robots: int = setting(30, "robots per run", config="online.robots")
-    duration: float = setting(200.0, "simulated time per run [s]", config="online.duration")
+    runs: int = setting(10, "runs per variant", config="online.runs", minimum=1)
+    robots: int = setting(30, "robots per run", config="online.robots", minimum=1)
+    duration: float = setting(
+        200.0, "simulated time per run [s]", config="online.duration", exclusive_minimum=0
+    )
     arena: str = setting("square20", "arena", config="online.arena", choices=("square20", "square10"))
     iterations: int = setting(
         10,
         "Nelder-Mead iterations per optimisation (the original's ITER_MAX)",
         config="online.nelder_mead.iterations",
+        minimum=1,
     )
     xatol: float = setting(
-        1e-8, "Nelder-Mead: stop when the simplex is this small", config="online.nelder_mead.xatol"
+        1e-8,
+        "Nelder-Mead: stop when the simplex is this small",
+        config="online.nelder_mead.xatol",
+        minimum=0,
     )
     fatol: float = setting(
-        1e-8, "Nelder-Mead: ... and its values differ by at most this", config="online.nelder_mead.fatol"
+        1e-8,
+        "Nelder-Mead: ... and its values differ by at most this",
+        config="online.nelder_mead.fatol",
+        minimum=0,
     )
-    seed: int = setting(0, "root seed", config="root_seed")
+    seed: int = setting(0, "root seed", config="root_seed", minimum=0)
     threads: int | None = setting(None, "numba threads (default: all cores)")
 
 

@@ -22,13 +22,22 @@ Path_ = str | os.PathLike[str]
 @dataclass(frozen=True)
 class Settings:
     seed: int = setting(
-        0, "root seed (the GA's seed is seeding.step_seed(root, case, 'optimize'))", config="root_seed"
+        0,
+        "root seed (the GA's seed is seeding.step_seed(root, case, 'optimize'))",
+        config="root_seed",
+        minimum=0,
     )
     epsilon: float = setting(
-        0.0, "lower bound on every policy entry (the paper's Remark; 0: none)", config="optimize.epsilon"
+        0.0,
+        "lower bound on every policy entry (the paper's Remark; 0: none)",
+        config="optimize.epsilon",
+        minimum=0,
+        maximum=0.125,
     )
-    population: int = setting(20, "GA population (the original's)", config="optimize.population")
-    generations: int = setting(500, "GA generations (the original's)", config="optimize.generations")
+    population: int = setting(20, "GA population (the original's)", config="optimize.population", minimum=2)
+    generations: int = setting(
+        500, "GA generations (the original's)", config="optimize.generations", minimum=1
+    )
     method: str = setting(
         "ga",
         "ga: the paper's genetic algorithm; exact: policy iteration on F_pr's MDP",
@@ -46,12 +55,19 @@ class Settings:
 class BlindSpots:
     """``optimize.blind_spots`` of the workflow: the rule passes ``--blind-spot-delta delta`` when ``pin``."""
 
-    pin: bool = setting(True, "pin the blind-spot states", config="optimize.blind_spots.pin", cli=False)
+    pin: bool = setting(
+        True,
+        "keep the training policy in the states where Model 2 shows no effect of the action",
+        config="optimize.blind_spots.pin",
+        cli=False,
+    )
     delta: float = setting(
         0.05,
         "threshold on the bootstrap upper bound of max_k TV(A_k(s,.), pooled row)",
         config="optimize.blind_spots.delta",
         cli=False,
+        minimum=0,
+        maximum=1,
     )
 
 

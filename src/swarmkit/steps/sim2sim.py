@@ -31,7 +31,7 @@ class Settings:
     runs: int = setting(100, "runs per policy and engine")
     robots: int | None = setting(None, "swarm size")
     duration: float | None = setting(None, "simulated time T [s]")
-    seed: int = setting(0, "root seed", config="root_seed")
+    seed: int = setting(0, "root seed", config="root_seed", minimum=0)
 
 
 def run_case(case: str, benchmarks: Sequence[Path_], table: Path_, figure: Path_ | None = None) -> list[Path]:

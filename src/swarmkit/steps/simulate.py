@@ -28,14 +28,16 @@ Path_ = str | os.PathLike[str]
 @dataclass(frozen=True)
 class Settings:
     dataset: str = setting("train", "dataset name, part of every run's seed")
-    runs: int = setting(500, "runs in the whole dataset", config="datasets.{dataset}.runs")
+    runs: int = setting(500, "runs in the whole dataset", config="datasets.{dataset}.runs", minimum=1)
     robots: str | None = setting(None, "swarm size N, or a range LO-HI drawn uniformly (None: 1-<case max>)")
-    duration: float | None = setting(None, "simulated time T [s]", config="case_overrides.{case}.duration")
+    duration: float | None = setting(
+        None, "simulated time T [s]", config="case_overrides.{case}.duration", exclusive_minimum=0
+    )
     arena: str = setting(
         "square20", "square20 | square10 | random | wall file", config="datasets.{dataset}.arena"
     )
     policy: str = setting("random", "'random' (one per run) or a policy file")
-    seed: int = setting(0, "root seed", config="root_seed")
+    seed: int = setting(0, "root seed", config="root_seed", minimum=0)
     shard: str | None = setting(
         None, "write only shard I (0-based) of K (None: the whole dataset)", metavar="I/K"
     )
@@ -52,7 +54,9 @@ class Settings:
 class Sharding:
     """``datasets.<name>.shards`` of the workflow: jobs a dataset is split into (never changes the bytes)."""
 
-    shards: int = setting(1, "jobs the dataset is split into", config="datasets.{dataset}.shards", cli=False)
+    shards: int = setting(
+        1, "jobs the dataset is split into", config="datasets.{dataset}.shards", cli=False, minimum=1
+    )
 
 
 @dataclass(frozen=True)

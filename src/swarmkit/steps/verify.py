@@ -18,8 +18,12 @@ Path_ = str | os.PathLike[str]
 
 @dataclass(frozen=True)
 class Settings:
-    static_tol: float = setting(1e-3, "S_static: raw row sum of H_pi <= this")
-    edge_tol: float = setting(1e-8, "graph edge threshold")
+    static_tol: float = setting(
+        1e-3, "S_static: raw row sum of H_pi <= this", config="verify.static_tol", minimum=0
+    )
+    edge_tol: float = setting(
+        1e-8, "graph edge threshold (edges of H_pi and E above this)", config="verify.edge_tol", minimum=0
+    )
 
 
 @dataclass(frozen=True)
