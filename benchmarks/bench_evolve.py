@@ -175,21 +175,19 @@ def compare(generations: int, population: int, seeds: int, first: int, threads: 
 
 
 def evolution_threads(config: dict) -> int:
-    """The config's ``evolution.threads``, or its one default (``swarmkit.steps.evolve.WorkflowSettings``)."""
-    from swarmkit.steps.evolve import WorkflowSettings
-
-    return int(config.get("evolution", {}).get("threads", WorkflowSettings().threads))
+    """``evolution.threads`` of a validated config (:func:`swarmkit.workflow_config.load_config`: the
+    setting's one default, ``swarmkit.steps.evolve.WorkflowSettings``, filled in where it is not set)."""
+    return int(config["evolution"]["threads"])
 
 
 def workflow_evolution_threads() -> int:
     """``evolution.threads`` of the paper-scale config (``config/config.yaml``): the main job's setting."""
     import os
 
-    import yaml
+    from swarmkit.workflow_config import load_config
 
     root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    with open(os.path.join(root, "config", "config.yaml")) as fh:
-        return evolution_threads(yaml.safe_load(fh))
+    return evolution_threads(load_config([os.path.join(root, "config", "config.yaml")]))
 
 
 def main() -> None:

@@ -72,7 +72,9 @@ from dataclasses import dataclass
 
 from bench_evolve import evolution_threads, generation_times
 
+from swarmkit.cases import get_case
 from swarmkit.eta.schedule import Job, dag_jobs, schedule, without_evolution
+from swarmkit.workflow_config import config_value, load_config
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLE_RUNS = 64  # runs of a sample dataset / benchmark (cheap: the per-run cost must beat start-up noise)
@@ -156,7 +158,7 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
     out["pymunk_per_run"] = (r2 - r1).scaled(2.0 / 4)
     data = f"{tmp}/{case_name}-data"
     val = ["--validate", data, data, data, "--names", "V1", "V2", "V3", "--seed", "1", "--threads", "1"]
-    train = ["train-model1", *val, "--epochs", str(config["model1"].get("epochs", 1))]
+    train = ["train-model1", *val, "--epochs", str(config["model1"]["epochs"])]
     n = SAMPLE_RUNS // 8  # training runs of the larger sample (the network's cost per run is not small)
     data_n = f"{tmp}/{case_name}-data-n"
     child([*sim, "--runs", str(n), "--threads", "2", "--out", data_n])
@@ -165,10 +167,10 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
     t_c = child([*train, "--train", data_n, "--record-every", str(n // 2), "--out", f"{tmp}/c.pt"])
     out["model1_train_per_run"] = (t_b - t_a).scaled(1.0 / (n - 1))
     out["model1_point_per_val_run"] = (t_c - t_b).scaled(1.0 / (3 * SAMPLE_RUNS))
-    k = int(config.get("desired", {}).get("members", 15))
+    k = int(config["desired"]["members"])
     if k > 1:  # the S_des confidence rule's K - 1 extra networks, trained together
         mem = ["train-model1-members", "--members", str(k), "--seed", "1", "--threads", "1"]
-        mem += ["--epochs", str(config["model1"].get("epochs", 1))]
+        mem += ["--epochs", str(config["model1"]["epochs"])]
         m_a = child([*mem, "--train", f"{tmp}/{case_name}-one", "--out-dir", f"{tmp}/ma"])
         m_b = child([*mem, "--train", data_n, "--out-dir", f"{tmp}/mb"])
         out["members_per_run"] = (m_b - m_a).scaled(1.0 / (n - 1))
@@ -227,8 +229,8 @@ def job_cost(
         return light, False
     if job.rule == "simulate_shard":
         d = ds[job.wildcards["dataset"]]
-        runs = d["runs"] / d.get("shards", 1)
-        if d.get("engine", "numba") == "pymunk":
+        runs = d["runs"] / d["shards"]
+        if d["engine"] == "pymunk":
             return u["sim_one"] + _workers(u["pymunk_per_run"].scaled(runs), job.threads), True
         return u["sim_one"] + u["sim_per_run"].scaled(runs - 1), True
     if job.rule == "combine_dataset":
@@ -237,7 +239,7 @@ def job_cost(
         m = config["model1"]
         n_train = ds["train"]["runs"]
         val = sum(ds[v]["runs"] for v in ("vs1", "vs2", "vs3") if v in ds)
-        points = n_train / m.get("record_every", 10)
+        points = n_train / m["record_every"]
         return (
             u["sim_one"]
             + u["model1_train_per_run"].scaled(n_train)
@@ -247,31 +249,25 @@ def job_cost(
     if job.rule == "train_model1_members" and "members_per_run" in u:
         return u["sim_one"] + u["members_per_run"].scaled(ds["train"]["runs"]), True
     if job.rule == "evolve":
-        ev = config["evolution"]
         variant = job.wildcards["variant"]
-        gens = ev["generations"][c] if isinstance(ev["generations"], dict) else ev["generations"]
+        gens = config_value(config, "evolution.generations.{case}", case=c)
+        gens = get_case(c).evolution_generations if gens is None else gens
         k = (growth or {}).get(c, {}).get(variant, 1.0)
         return u[f"init_{variant}"] + u[f"gen_{variant}"].scaled(gens * k), True
     b = config["benchmark"]
     if job.rule in ("benchmark_pr", "benchmark_pr_paper", "benchmark_evolved"):
-        return u["bench_one"] + u["bench_per_run"].scaled(b.get("runs", 100) - 1), True
+        return u["bench_one"] + u["bench_per_run"].scaled(b["runs"] - 1), True
     if job.rule == "benchmark_random":
-        runs = b.get("random_policies", 100) * b.get("runs_per_random_policy", 1)
+        runs = b["random_policies"] * b["runs_per_random_policy"]
         return u["bench_one"] + u["bench_per_run"].scaled(runs - 1), True
     if job.rule == "benchmark_pymunk":
         series = job.wildcards.get("series", "")
-        runs = (
-            b.get("random_policies", 100) * b.get("runs_per_random_policy", 1)
-            if series == "random"
-            else b.get("runs", 100)
-        )
+        runs = b["random_policies"] * b["runs_per_random_policy"] if series == "random" else b["runs"]
         return u["bench_one"] + _workers(u["bench_pymunk_per_run"].scaled(runs), job.threads), True
     return light, False
 
 
 def main() -> int:
-    import yaml
-
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--configfile", default=os.path.join(ROOT, "config", "config.yaml"))
     p.add_argument("--cases", default=None, help="cases to measure (default: the config's)")
@@ -292,8 +288,11 @@ def main() -> int:
         help="price later generations from a finished run's logbooks under DIR (e.g. results)",
     )
     args = p.parse_args()
-    with open(args.configfile) as fh:
-        config = yaml.safe_load(fh)
+    # The config the workflow sees from the repository root: config/config.yaml updated by --configfile,
+    # validated, every setting's default filled in (swarmkit.workflow_config).
+    paper = os.path.join(ROOT, "config", "config.yaml")
+    files = [paper] + ([args.configfile] if os.path.abspath(args.configfile) != paper else [])
+    config = load_config(files)
     cases = args.cases.split(",") if args.cases else list(config["cases"])
     if min(args.cores) < 1:
         p.error(f"--cores: expected positive core counts, got {args.cores}")

@@ -82,6 +82,37 @@ def test_the_validated_config_gives_every_setting_its_default(cls: type) -> None
             assert got == (list(want) if isinstance(want, tuple) else want), (path, case)
 
 
+def test_config_yaml_holds_only_values_that_differ_from_a_default() -> None:
+    """Every leaf of config/config.yaml that has a schema default differs from it (a copy of a default is a
+    second declaration); what the workflow needs to see stays (the ``evolution`` section's presence)."""
+    schema = wc.config_schema()
+    config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+
+    def node_at(path: list[str]) -> dict:
+        node: dict = schema
+        for key in path:
+            while "$ref" in node:
+                node = schema["$defs"][node["$ref"].rsplit("/", 1)[1]]
+            props = node.get("properties", {})
+            node = props[key] if key in props else node.get("additionalProperties", {})
+        while isinstance(node, dict) and "$ref" in node:
+            node = schema["$defs"][node["$ref"].rsplit("/", 1)[1]]
+        return node
+
+    copies = []
+
+    def walk(value: object, path: list[str]) -> None:
+        node = node_at(path) if path else schema
+        if isinstance(value, dict) and value and "oneOf" not in node:
+            for key, sub in value.items():
+                walk(sub, [*path, key])
+        elif "default" in node and node["default"] == value and value != {}:
+            copies.append(".".join(path))
+
+    walk(config, [])
+    assert not copies, f"config/config.yaml repeats schema defaults: {copies}"
+
+
 @pytest.mark.parametrize("config_file", ["config/config.yaml", "config/test.yaml"])
 @pytest.mark.parametrize("cls", [c for c in CLASSES if wc.option_flags(c)], ids=_ids)
 def test_rule_arguments_parse_back_into_the_config_values(config_file: str, cls: type) -> None:
