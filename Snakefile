@@ -8,7 +8,10 @@
 #   snakemake -j2 reproduce-paper --configfile config/test.yaml    the tiny CI configuration
 #
 # Rules are thin: each calls one `swarmkit <step>` command, and each rule file mirrors one module of
-# swarmkit.steps (its Settings hold the defaults that workflow/schemas/config.schema.yaml repeats, tested equal).
+# swarmkit.steps, whose Settings are the one declaration of its settings: the config schema is generated from
+# them (`swarmkit config-schema`) and a rule's arguments are built from them (workflow/rules/args.smk).
+# The shared files, by job: common.smk (config validation, start-up checks), paths.smk (paths and outputs),
+# args.smk (rule arguments), priorities.smk (priorities).
 # See README.md, docs/design.md (module layout, how to add a figure / a case / a step) and docs/architecture.md.
 
 from snakemake.utils import min_version
@@ -20,6 +23,9 @@ configfile: "config/config.yaml"
 
 
 include: "workflow/rules/common.smk"
+include: "workflow/rules/paths.smk"
+include: "workflow/rules/args.smk"
+include: "workflow/rules/priorities.smk"
 include: "workflow/rules/simulate.smk"
 include: "workflow/rules/model1.smk"
 include: "workflow/rules/desired.smk"

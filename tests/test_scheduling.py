@@ -1,4 +1,4 @@
-"""The main job's schedule on -j2 (workflow/rules/common.smk, "CHAIN_PRIORITY"; docs/performance.md) and the
+"""The main job's schedule on -j2 (workflow/rules/priorities.smk, CHAIN_PRIORITY; docs/performance.md) and the
 list scheduler that ``benchmarks/bench_reproduce.py`` projects it with (:mod:`swarmkit.eta.schedule`).
 
 Why it matters: snakemake starts, among the jobs that fit the free cores, the set with the largest sum of

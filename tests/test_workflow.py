@@ -96,6 +96,31 @@ def test_workflow_figure_list_is_the_registrys(tmp_path: Path) -> None:
         assert got == want, (case, got ^ want)
 
 
+@pytest.mark.parametrize("config_file", ["config/config.yaml", "config/test.yaml"])
+def test_every_rule_command_parses_with_the_cli(tmp_path: Path, config_file: str) -> None:
+    """Each job's `swarmkit` command (a dry run's shell lines) is accepted by the CLI's own parser: the flags
+    workflow/rules/args.smk builds from the Settings are the commands' options."""
+    import shlex
+
+    from swarmkit.cli import build_parser
+
+    res = snakemake("-n", "-p", "reproduce-paper", "--configfile", str(ROOT / config_file), workdir=tmp_path)
+    assert res.returncode == 0, res.stderr
+    commands = [line[line.index("swarmkit ") :] for line in res.stdout.splitlines() if "swarmkit " in line]
+    commands = [c for c in commands if not c.startswith("swarmkit config")]
+    assert len(commands) > 100
+    seen = set()
+    for command in commands:
+        words = shlex.split(command)
+        for redirect in ("2>", ">"):
+            if redirect in words:
+                words = words[: words.index(redirect)]
+        argv = [w for w in words[1:] if w != "$resume"]
+        build_parser([argv[0]]).parse_args(argv)  # exits (SystemExit) on an unknown flag or a bad value
+        seen.add(argv[0])
+    assert {"simulate", "train-model1", "optimize", "evolve", "online", "benchmark", "inspect"} <= seen
+
+
 def test_mistyped_case_parameter_fails_at_start_up(tmp_path: Path) -> None:
     """A controller-parameter name the case module does not know fails before any job runs, naming it."""
     config = yaml.safe_load((ROOT / "config/test.yaml").read_text())

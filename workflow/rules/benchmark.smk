@@ -11,14 +11,14 @@ rule benchmark_pr:
     log:
         f"{RESULTS}/{{case}}/logs/benchmark_pr.log",
     params:
-        runs=lookup(dpath="benchmark/runs", within=config),
-        case=benchmark_case_args,
-    threads: lookup(dpath="benchmark/threads", within=config)
+        settings=step_args(BenchmarkSettings),
+        case=lambda w: case_params_args(w.case),
+    threads: setting_value("benchmark.threads")
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit benchmark {wildcards.case} --policy {input} --series PR-based --runs {params.runs}"
+        "swarmkit benchmark {wildcards.case} --policy {input} --series PR-based {params.settings}"
         " {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
 
 
@@ -31,15 +31,15 @@ rule benchmark_pr_paper:
     log:
         f"{RESULTS}/{{case}}/logs/benchmark_pr_paper.log",
     params:
-        runs=lookup(dpath="benchmark/runs", within=config),
-        case=benchmark_case_args,
-    threads: lookup(dpath="benchmark/threads", within=config)
+        settings=step_args(BenchmarkSettings),
+        case=lambda w: case_params_args(w.case),
+    threads: setting_value("benchmark.threads")
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit benchmark {wildcards.case} --policy {input} --series \"PR-based (paper's method)\""
-        " --runs {params.runs} {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
+        " {params.settings} {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
 
 
 rule benchmark_random:
@@ -49,16 +49,16 @@ rule benchmark_random:
     log:
         f"{RESULTS}/{{case}}/logs/benchmark_random.log",
     params:
-        policies=lookup(dpath="benchmark/random_policies", within=config),
-        per=lookup(dpath="benchmark/runs_per_random_policy", within=config),
-        case=benchmark_case_args,
-    threads: lookup(dpath="benchmark/threads", within=config)
+        settings=step_args(BenchmarkSettings, skip=("runs",)),
+        per=setting_value("benchmark.runs_per_random_policy"),
+        case=lambda w: case_params_args(w.case),
+    threads: setting_value("benchmark.threads")
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit benchmark {wildcards.case} --policy random --series Random"
-        " --random-policies {params.policies} --runs {params.per}"
+        " {params.settings} --runs {params.per}"
         " {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
 
 
@@ -72,11 +72,11 @@ rule benchmark_evolved:
     log:
         f"{RESULTS}/{{case}}/logs/benchmark_evolved.log",
     params:
-        runs=lookup(dpath="benchmark/runs", within=config),
-        case=benchmark_case_args,
-    threads: lookup(dpath="benchmark/threads", within=config)
+        settings=step_args(BenchmarkSettings),
+        case=lambda w: case_params_args(w.case),
+    threads: setting_value("benchmark.threads")
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit benchmark {wildcards.case} --policy {input} --series Simulation-based --runs {params.runs}"
+        "swarmkit benchmark {wildcards.case} --policy {input} --series Simulation-based {params.settings}"
         " {params.case} --threads {threads} --no-progress --out {output} 2> {log}"

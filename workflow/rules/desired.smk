@@ -14,15 +14,11 @@ rule desired_states:
         f"{RESULTS}/{{case}}/logs/desired_states.log",
     params:
         train=lambda w: dataset_dir(w.case, "train"),
-        method=lookup(dpath="desired/method", within=config),
-        query=lookup(dpath="desired/query", within=config),
-        seed=lookup(dpath="root_seed", within=config),
-        confidence=lookup(dpath="desired/confidence", within=config),
+        settings=step_args(DesiredSettings),
         members=lambda w, input: f"--members {' '.join(input.members)}" if input.members else "",
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit desired-states --model {input.model} --train {params.train} --method {params.method}"
-        " --query {params.query} {params.members} --confidence {params.confidence}"
-        " --seed {params.seed} --out {output} 2> {log}"
+        "swarmkit desired-states --model {input.model} --train {params.train} {params.settings}"
+        " {params.members} --out {output} 2> {log}"

@@ -17,8 +17,9 @@ rule evolve:
         f"{RESULTS}/{{case}}/logs/evolve_{{variant}}_{{rep}}.log",
     params:
         checkpoint=lambda w, output: str(Path(output.policy).with_suffix(".ckpt")),
-        args=evolve_args,
-    threads: lookup(dpath="evolution/threads", within=config)
+        settings=step_args(EvolutionSettings),
+        case=lambda w: case_params_args(w.case),
+    threads: setting_value("evolution.threads")
     priority: evolve_priority
     resources:
         mem_mb=4000,
@@ -26,5 +27,6 @@ rule evolve:
         "../envs/swarmkit.yaml"
     shell:
         "resume=''; if [ -f {params.checkpoint} ]; then resume=--resume; fi; swarmkit evolve {wildcards.case}"
-        " --variant {wildcards.variant} --rep {wildcards.rep} {params.args} --checkpoint {params.checkpoint}"
+        " --variant {wildcards.variant} --rep {wildcards.rep} {params.settings} {params.case}"
+        " --checkpoint {params.checkpoint}"
         " $resume --out-logbook {output.logbook} --out-policy {output.policy} --threads {threads} --no-progress 2> {log}"

@@ -20,15 +20,14 @@ rule inspect_policy:
         f"{RESULTS}/{{case}}/logs/inspect.log",
     params:
         out=lambda w, output: str(Path(output.dot).parent),
-        threshold=lambda w: per_case("inspect/threshold", w.case),
-        layout=lookup(dpath="inspect/layout", within=config),
+        settings=step_args(InspectSettings),
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit inspect {wildcards.case} --policy {input.policy} --model2 {input.model2}"
-        " --desired {input.desired} --verification {input.verification} --threshold {params.threshold}"
-        " --layout {params.layout} --out {params.out} > {log} 2>&1"
+        " --desired {input.desired} --verification {input.verification} {params.settings}"
+        " --out {params.out} > {log} 2>&1"
 
 
 # One target over every configured case: `snakemake -j2 inspect`.

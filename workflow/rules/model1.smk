@@ -16,11 +16,8 @@ rule train_model1:
     params:
         train=lambda w: dataset_dir(w.case, "train"),
         validate=lambda w: " ".join(dataset_dir(w.case, vs) for vs in VALIDATION_SETS),
-        epochs=lookup(dpath="model1/epochs", within=config),
-        batch=lookup(dpath="model1/batch_size", within=config),
-        every=lookup(dpath="model1/record_every", within=config),
-        seed=lookup(dpath="root_seed", within=config),
-    threads: lookup(dpath="model1/threads", within=config)
+        settings=step_args(Model1Settings, skip=("threads",)),
+    threads: setting_value("model1.threads")
     priority: CHAIN_PRIORITY
     resources:
         mem_mb=4000,
@@ -28,8 +25,7 @@ rule train_model1:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit train-model1 --train {params.train} --validate {params.validate} --names VS1 VS2 VS3"
-        " --epochs {params.epochs} --batch-size {params.batch} --record-every {params.every}"
-        " --seed {params.seed} --threads {threads} --out {output.model} 2> {log}"
+        " {params.settings} --threads {threads} --out {output.model} 2> {log}"
 
 
 if DESIRED_MEMBERS > 1:  # a rule needs an output; with one network there is none
@@ -48,11 +44,8 @@ if DESIRED_MEMBERS > 1:  # a rule needs an output; with one network there is non
             train=lambda w: dataset_dir(w.case, "train"),
             vs1=lambda w: dataset_dir(w.case, "vs1"),
             out_dir=lambda w: f"{RESULTS}/{w.case}/model1/members",
-            members=lookup(dpath="desired/members", within=config),
-            epochs=lookup(dpath="model1/epochs", within=config),
-            batch=lookup(dpath="model1/batch_size", within=config),
-            seed=lookup(dpath="root_seed", within=config),
-        threads: lookup(dpath="model1/threads", within=config)
+            settings=step_args(Model1MembersSettings, skip=("threads",)),
+        threads: setting_value("model1.threads")
         priority: CHAIN_PRIORITY
         resources:
             mem_mb=4000,
@@ -60,8 +53,7 @@ if DESIRED_MEMBERS > 1:  # a rule needs an output; with one network there is non
             "../envs/swarmkit.yaml"
         shell:
             "swarmkit train-model1-members --train {params.train} --validate {params.vs1}"
-            " --members {params.members} --epochs {params.epochs} --batch-size {params.batch}"
-            " --seed {params.seed} --threads {threads} --out-dir {params.out_dir} > {log} 2>&1"
+            " {params.settings} --threads {threads} --out-dir {params.out_dir} > {log} 2>&1"
 
 
 rule evaluate_model1:

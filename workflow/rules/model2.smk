@@ -14,11 +14,11 @@ rule model2:
         f"{RESULTS}/{{case}}/logs/model2.log",
     params:
         data=lambda w: dataset_dir(w.case, "train"),
-        seed=lookup(dpath="root_seed", within=config),
+        settings=step_args(Model2Settings),
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit model2 --dataset {params.data} --out {output.model}"
-        " --convergence-out {output.convergence} --evidence-out {output.evidence} --seed {params.seed}"
+        " --convergence-out {output.convergence} --evidence-out {output.evidence} {params.settings}"
         " 2> {log}"

@@ -1,7 +1,7 @@
 # Online learning (swarmkit.steps.online; paper Fig. 12, section "Framework implementation with online
 # learning"): per case of `online.cases` and variant (local, shared), `online.runs` runs of `online.robots`
 # robots that learn Model 2 from a blank model and re-optimise their policies for S_des during the run.
-# Fig. 12 itself is drawn by the figure rule (workflow/rules/figures.smk; inputs: common.smk's
+# Fig. 12 itself is drawn by the figure rule (workflow/rules/figures.smk; inputs: paths.smk's
 # online_figure_inputs). Leave the `online` section out of the config to skip both.
 
 
@@ -15,11 +15,13 @@ rule online:
     log:
         f"{RESULTS}/{{case}}/logs/online_{{variant}}.log",
     params:
-        args=online_args,
-    threads: lookup(dpath="online/threads", within=config) if "online" in config else 1
+        settings=step_args(OnlineSettings),
+        case=lambda w: case_params_args(w.case),
+    threads: config["online"]["threads"] if "online" in config else 1
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit online {wildcards.case} --variant {wildcards.variant} {params.args} --threads {threads}"
+        "swarmkit online {wildcards.case} --variant {wildcards.variant} {params.settings} {params.case}"
+        " --threads {threads}"
         " --desired {input.desired} --out {output.table} --npz {output.npz} 2> {log}"

@@ -14,19 +14,14 @@ rule optimize_policy:
     log:
         f"{RESULTS}/{{case}}/logs/optimize.log",
     params:
-        population=lookup(dpath="optimize/population", within=config),
-        gens=lookup(dpath="optimize/generations", within=config),
-        eps=lookup(dpath="optimize/epsilon", within=config),
-        method=lookup(dpath="optimize/method", within=config),
+        settings=step_args(OptimizeSettings),
         pin=blind_spot_args,
-        seed=lookup(dpath="root_seed", within=config),
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit optimize --model2 {input.model2} --desired {input.desired} --method {params.method}"
-        " --population {params.population} --generations {params.gens} --epsilon {params.eps}"
-        " --evidence {input.evidence} {params.pin} --seed {params.seed} --no-progress --out {output} 2> {log}"
+        "swarmkit optimize --model2 {input.model2} --desired {input.desired} {params.settings}"
+        " --evidence {input.evidence} {params.pin} --no-progress --out {output} 2> {log}"
 
 
 rule optimize_policy_paper:
@@ -39,14 +34,10 @@ rule optimize_policy_paper:
     log:
         f"{RESULTS}/{{case}}/logs/optimize_paper.log",
     params:
-        population=lookup(dpath="optimize/population", within=config),
-        gens=lookup(dpath="optimize/generations", within=config),
-        eps=lookup(dpath="optimize/epsilon", within=config),
-        seed=lookup(dpath="root_seed", within=config),
+        settings=step_args(OptimizeSettings, skip=("method",)),
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit optimize --model2 {input.model2} --desired {input.desired} --method ga"
-        " --population {params.population} --generations {params.gens} --epsilon {params.eps}"
-        " --seed {params.seed} --no-progress --out {output} 2> {log}"
+        "swarmkit optimize --model2 {input.model2} --desired {input.desired} --method ga {params.settings}"
+        " --no-progress --out {output} 2> {log}"

@@ -17,7 +17,7 @@ rule reproduction_report:
     params:
         results=lambda w, output: str(Path(output[0]).parent),
         cases=" ".join(CASES),
-        seed=lookup(dpath="root_seed", within=config),
+        seed=ROOT_SEED,
     conda:
         "../envs/swarmkit.yaml"
     shell:
@@ -40,7 +40,7 @@ rule reproduction_report_standalone:
     params:
         results=lambda w, output: str(Path(output[0]).parent),
         cases=" ".join(CASES),
-        seed=lookup(dpath="root_seed", within=config),
+        seed=ROOT_SEED,
     conda:
         "../envs/swarmkit.yaml"
     shell:

@@ -8,7 +8,7 @@
 # case, one for all cases (results/sim2sim.csv) and a box-plot figure per case.
 
 #: Datasets simulated with the pymunk engine (config `datasets.<name>.engine: pymunk`).
-PYMUNK_DATASETS = [d for d in config["datasets"] if lookup(dpath=f"datasets/{d}/engine", within=config) == "pymunk"]
+PYMUNK_DATASETS = [d for d in config["datasets"] if config["datasets"][d]["engine"] == "pymunk"]
 #: Series benchmarked under both engines: file stem (benchmark/<stem>.parquet) -> series name.
 SIM2SIM_SERIES = {"pr": "PR-based", "random": "Random"}
 if EVOLUTION_CONFIGURED:
@@ -60,19 +60,18 @@ rule benchmark_pymunk:
     params:
         policy=lambda w, input: input[0] if input else "random",
         name=lambda w: SIM2SIM_SERIES[w.series],
-        runs=lambda w: lookup(
-            dpath="benchmark/runs_per_random_policy" if w.series == "random" else "benchmark/runs", within=config
+        runs=lambda w: setting_value(
+            "benchmark.runs_per_random_policy" if w.series == "random" else "benchmark.runs"
         ),
-        policies=lookup(dpath="benchmark/random_policies", within=config),
-        case=benchmark_case_args,
-    threads: lookup(dpath="benchmark/threads", within=config)
+        settings=step_args(BenchmarkSettings, skip=("runs",)),
+        case=lambda w: case_params_args(w.case),
+    threads: setting_value("benchmark.threads")
     priority: lambda w: 0 if w.series == "evolved" else CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit benchmark {wildcards.case} --engine pymunk --policy {params.policy} --series '{params.name}'"
-        " --runs {params.runs} --random-policies {params.policies}"
-        " {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
+        " --runs {params.runs} {params.settings} {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
 
 
 rule sim2sim_case:

@@ -8,26 +8,12 @@ ONE_SHARD = [d for d in DATASETS if n_shards(d) == 1]
 SHARDED = [d for d in DATASETS if n_shards(d) > 1]
 
 
-def dataset_choice(names):
-    """A wildcard pattern matching exactly these dataset names (none: a pattern that matches nothing)."""
-    return "|".join(names) if names else "(?!)"
-
-
-#: What a simulation job needs from the config and the case module, shared by both rules below.
-SIMULATE_PARAMS = dict(
-    runs=lookup(dpath="datasets/{dataset}/runs", within=config),
-    arena=lookup(dpath="datasets/{dataset}/arena", within=config),
-    engine=lookup(dpath="datasets/{dataset}/engine", within=config),
-    duration=lambda w: case_setting(w.case, "duration"),
-    max_robots=lambda w: case_setting(w.case, "train_max_robots"),
-    extra=lambda w: case_params_args(w.case),
-    seed=lookup(dpath="root_seed", within=config),
-)
+#: What a simulation job takes from the config (the dataset's runs, arena, engine; the case's duration; the
+#: root seed) and from the case module (training swarm sizes, controller parameters), for both rules below.
+SIMULATE_PARAMS = dict(settings=step_args(SimulateSettings), case=simulate_args)
 SIMULATE_SHELL = (
-    "swarmkit simulate {wildcards.case} --engine {params.engine} --dataset {wildcards.dataset}"
-    " --runs {params.runs}"
-    " --robots 1-{params.max_robots} --duration {params.duration} --arena {params.arena}"
-    " --policy random --seed {params.seed} --threads {threads} --no-progress {params.extra}"
+    "swarmkit simulate {wildcards.case} --dataset {wildcards.dataset} {params.settings} {params.case}"
+    " --policy random --threads {threads} --no-progress"
 )
 
 
@@ -48,7 +34,7 @@ rule simulate_dataset:
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        SIMULATE_SHELL + " --out {params.out} 2> {log}"
+        f"{SIMULATE_SHELL} --out {{params.out}} 2> {{log}}"
 
 
 rule simulate_shard:
@@ -71,7 +57,7 @@ rule simulate_shard:
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        SIMULATE_SHELL + " --shard {wildcards.shard}/{params.k} --out {output} 2> {log}"
+        f"{SIMULATE_SHELL} --shard {{wildcards.shard}}/{{params.k}} --out {{output}} 2> {{log}}"
 
 
 rule combine_dataset:

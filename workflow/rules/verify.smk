@@ -18,12 +18,14 @@ rule verify_policy:
         pagerank=f"{RESULTS}/{{case}}/pagerank_analysis.csv",
     log:
         f"{RESULTS}/{{case}}/logs/verify.log",
+    params:
+        settings=step_args(VerifySettings),
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit verify --model2 {input.model2} --policy {input.policy} --desired {input.desired}"
-        " --out-md {output.md} --out-json {output.json} --pagerank-out {output.pagerank} 2> {log}"
+        " {params.settings} --out-md {output.md} --out-json {output.json} --pagerank-out {output.pagerank} 2> {log}"
 
 
 rule table2:

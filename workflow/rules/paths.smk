@@ -1,0 +1,149 @@
+# Output paths, and the products of a case that the targets collect (the Snakefile's, figures.smk's and
+# reproduction.smk's). The functions below that name `rules.<rule>.output` are called when the targets are
+# built or a job's inputs are resolved, after every rule file is included.
+
+
+def n_shards(dataset):
+    """Jobs a dataset is split into (`datasets.<name>.shards`)."""
+    return int(config["datasets"][dataset]["shards"])
+
+
+def dataset_choice(names):
+    """A wildcard pattern matching exactly these dataset names (none: a pattern that matches nothing)."""
+    return "|".join(names) if names else "(?!)"
+
+
+def dataset_dir(case, dataset):
+    return f"{RESULTS}/{case}/data/{dataset}"
+
+
+def dataset_tables(case, dataset):
+    return [f"{dataset_dir(case, dataset)}/{t}.parquet" for t in TABLES]
+
+
+#: Networks of the S_des confidence rule, Model 1 included (1: Model 1 alone; docs/optimisation.md §4).
+DESIRED_MEMBERS = int(config["desired"]["members"])
+
+
+def member_files(case):
+    """Model 1's extra networks 1..K-1 of the S_des confidence rule (none when desired.members is 1)."""
+    return [f"{RESULTS}/{case}/model1/members/member{k}.pt" for k in range(1, DESIRED_MEMBERS)]
+
+
+def cross_case(case):
+    other = CROSS_PAIRS.get(case)
+    return other if other in CASES else None
+
+
+#: Figures that need the evolutions (the "Simulation-based" series, Fig. 11, and Fig. 12's evolved reference
+#: line of A); Figs. 7-8 and 12 also have a `_standalone` variant without it.
+EVOLUTION_FIGURES = ("benchmark-box", "benchmark-curves", "evolution", "online")
+STANDALONE_VARIANTS = ("benchmark-box", "benchmark-curves", "online")
+
+
+def case_figures(case):
+    """The registry's figures of one case that the workflow draws (workflow/rules/figures.smk)."""
+    from swarmkit.plots.registry import expected_for
+
+    return [
+        spec
+        for spec in expected_for(case)
+        if spec.name in FIGURE_INPUTS and (spec.name != "online" or case in ONLINE_CASES)
+    ]
+
+
+def figure_files(case, spec, suffix=""):
+    """A figure's PNG and PDF (the figure rule of figures.smk)."""
+    return expand(rules.figure.output, case=case, stem=spec.stem, suffix=suffix)
+
+
+def sim2sim_outputs(case):
+    """The sim-to-sim products of one case (workflow/rules/sim2sim.smk), when VS4 is configured."""
+    if "vs4" not in config["datasets"]:
+        return []
+    return expand([rules.sim2sim_case.output.table, rules.sim2sim_case.output.png], case=case)
+
+
+def case_outputs(case):
+    """Every product of one case study."""
+    return (
+        [path for spec in case_figures(case) for path in figure_files(case, spec)]
+        + expand(
+            [rules.verify_policy.output.md, rules.verify_policy.output.json, rules.optimize_policy.output[0]],
+            case=case,
+        )
+        + inspect_outputs(case)
+        + sim2sim_outputs(case)
+    )
+
+
+#: The pictures of `swarmkit inspect` (inspect.smk): a PNG and a PDF each, in results/<case>/inspect/.
+INSPECT_PICTURES = ("policy_heatmap", "transition_graph", "counterexamples")
+
+
+def inspect_outputs(case):
+    """The policy and its transition graph as pictures (PNG, PDF) and the graph as DOT (inspect.smk)."""
+    return expand(list(rules.inspect_policy.output), case=case)
+
+
+def inspect_output(name, subcategory):
+    return report(
+        f"{RESULTS}/{{case}}/inspect/{name}.png",
+        caption=f"../report/inspect_{name}.rst",
+        category="{case}",
+        subcategory=f"Inspect: {subcategory}",
+    )
+
+
+def standalone_outputs(case):
+    """The standalone pipeline of one case (paper Figs. 4-6, 9-10, Table 2, PR and random benchmarks):
+    everything but the evolutions."""
+    figs = [p for spec in case_figures(case) if spec.name not in EVOLUTION_FIGURES for p in figure_files(case, spec)]
+    figs += [p for spec in case_figures(case) if spec.name in STANDALONE_VARIANTS for p in figure_files(case, spec, "_standalone")]
+    tables = [rules.verify_policy.output.md, rules.verify_policy.output.json]
+    tables += [rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0], rules.benchmark_random.output[0]]
+    return figs + expand(tables, case=case) + inspect_outputs(case)
+
+
+def all_case_outputs(cases):
+    return [path for case in cases for path in case_outputs(case)]
+
+
+# ---------------------------------------------------------------- the inputs of a figure (figures.smk)
+
+
+def evolution_logbooks(wildcards):
+    """Every evolution's logbook of one case (Fig. 11)."""
+    n = {"standard": config["evolution"]["standard_reps"], "model-based": config["evolution"]["model_based_reps"]}
+    return [
+        logbook
+        for variant in n
+        for logbook in expand(rules.evolve.output.logbook, case=wildcards.case, variant=variant, rep=range(n[variant]))
+    ]
+
+
+def learning_curve_inputs(wildcards):
+    curves = expand(rules.train_model1.output.curve, case=wildcards.case)
+    if cross_case(wildcards.case):
+        curves += expand(rules.cross_case_curve.output[0], case=wildcards.case, vs=VALIDATION_SETS)
+    if "vs4" in config["datasets"]:  # Model 1 on the pymunk validation set (workflow/rules/sim2sim.smk)
+        curves += expand(rules.model1_curve_pymunk.output[0], case=wildcards.case, dataset="vs4")
+    return curves
+
+
+def benchmark_inputs(wildcards):
+    """Random, PR-based, the paper's method (GA, no pins) and, but for `_standalone`, the evolved policy."""
+    tables = [rules.benchmark_random.output[0], rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0]]
+    if wildcards.suffix != "_standalone":
+        tables.append(rules.benchmark_evolved.output[0])
+    return expand(tables, case=wildcards.case)
+
+
+def online_figure_inputs(wildcards):
+    """Fig. 12's tables: both variants' runs, then the benchmarks drawn as reference lines (the PR-based
+    policy, and for A the evolved policy when the evolutions are configured)."""
+    tables = expand(rules.online.output.table, case=wildcards.case, variant=["local", "shared"])
+    tables += expand(rules.benchmark_pr.output[0], case=wildcards.case)
+    if wildcards.case == "A" and EVOLUTION_CONFIGURED and wildcards.suffix != "_standalone":
+        tables += expand(rules.benchmark_evolved.output[0], case=wildcards.case)
+    return tables
