@@ -157,11 +157,11 @@ def main(argv: list[str] | None = None) -> None:
         f"GA batch kernel: {batch / 20:.1f} us/genome (min {batch_min / 20:.1f})"
     )
 
-    optimize_policy(model, desired, seed=0, generations=2, progress=False)  # warm-up
+    optimize_policy(model, desired, seed=0, generations=2, method="ga", progress=False)  # warm-up
     times = []
     for seed in range(5):
         t0 = time.perf_counter()
-        res = optimize_policy(model, desired, seed=seed, progress=False)
+        res = optimize_policy(model, desired, seed=seed, method="ga", progress=False)
         times.append(time.perf_counter() - t0)
     t = statistics.median(times)
     print(
@@ -183,7 +183,7 @@ def main(argv: list[str] | None = None) -> None:
             t0 = time.perf_counter()
             ex = optimize_policy(model, desired, seed=0, method="exact", pinned=pinned, progress=False)
             times.append(time.perf_counter() - t0)
-        ga = optimize_policy(model, desired, seed=0, pinned=pinned, progress=False)
+        ga = optimize_policy(model, desired, seed=0, pinned=pinned, method="ga", progress=False)
         ms = statistics.median(times) * 1e3
         print(
             f"B1 exact PR optimisation{' (state 0 pinned)' if pinned else ''}: {ms:.1f} ms "

@@ -66,11 +66,19 @@ def load_sets(args):
     return train, vsets, None
 
 
+def _table1(case: str) -> dict[str, float]:
+    """Model 1's width and learning rate of ``case`` (paper Table 1: the case module's)."""
+    from swarmkit.cases import get_case
+
+    c = get_case(case)
+    return {"hidden": c.model1_hidden, "lr": c.model1_lr}
+
+
 def bench_train(train, vsets, case, threads: int):
     from swarmkit.model1.estimator import MicroMacroModel
 
-    if case is None:
-        model = MicroMacroModel(train.n_states, threads=threads)
+    if case is None:  # synthetic 16-state runs: B1's network width and rate (paper Table 1)
+        model = MicroMacroModel(train.n_states, **_table1("B1"), threads=threads)
     else:
         model = MicroMacroModel.for_case(case, threads=threads)
     t0, c0 = time.perf_counter(), time.process_time()
@@ -105,7 +113,7 @@ def bench_sdes(model, threads: int):
     if model.n_states != 16:  # e.g. case A data: time S_des on a 16-state network of the same width
         note = ", on an untrained 16-state network: the timing only"
         with torch.random.fork_rng(devices=[]):
-            model = MicroMacroModel(16, hidden=model.hidden, threads=threads)
+            model = MicroMacroModel(16, hidden=model.hidden, lr=model.lr, threads=threads)
             model.net_ = model._build()
             model.target_mean_, model.target_std_ = 0.0, 1.0
     desired_states(model, np.arange(4), method="exhaustive")  # warm-up
@@ -137,8 +145,8 @@ def study(train, vsets, case, threads: int) -> None:
     from swarmkit.model1.estimator import MicroMacroModel
 
     for name, params in RECIPES.items():
-        if case is None:
-            model = MicroMacroModel(train.n_states, threads=threads, **params)
+        if case is None:  # synthetic 16-state runs: B1's network width and rate (paper Table 1)
+            model = MicroMacroModel(train.n_states, **_table1("B1"), threads=threads, **params)
         else:
             model = MicroMacroModel.for_case(case, threads=threads, **params)
         t0 = time.perf_counter()

@@ -3,8 +3,9 @@
 Run: ``python benchmarks/bench_sim.py`` (options: ``--runs``, ``--repeat``, ``--skip-compile``,
 ``--baseline REF``, ``--evo-only``).
 
-B-evo also shows the engine's optional heading rotation (``trig_resync=20``, bits-changing: the engine's
-default is the exact 1; the evolutions use 20, ``evolution.trig_resync``, so that line is theirs).
+B-evo also shows the engine's optional heading rotation (``trig_resync=20``, bits-changing: without the
+option the engine takes the exact path; the evolutions use 20, ``evolution.trig_resync``, so that line is
+theirs).
 
 Evolution conditions (B-evo, the figure the evolution's wall time depends on): the fitness-only path
 (:func:`swarmkit.sim.fitness.simulate_fitness`, i.e. ``Batch(..., log=False)``), one thread, swarm sizes

@@ -121,7 +121,7 @@ def test_pinned_genes_never_change_in_the_ga(monkeypatch):
         return original(pop)
 
     monkeypatch.setattr(ga, "offspring", spy)
-    optimize_policy(model, [2], seed=4, generations=15, pinned=[0], progress=False)
+    optimize_policy(model, [2], seed=4, generations=15, pinned=[0], method="ga", progress=False)
     assert len(seen) == 15
     for pop in seen:  # populations after evaluation: pinned genes reset to 1/M
         np.testing.assert_array_equal(pop[:, 0:3], 1.0 / 3)

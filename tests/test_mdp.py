@@ -73,7 +73,7 @@ def test_exact_is_at_least_the_ga(m):
     for _ in range(5):
         model = random_model(rng, 6, m, dense=True)
         desired = [4, 5]
-        ga = optimize_policy(model, desired, seed=1, generations=80, progress=False)
+        ga = optimize_policy(model, desired, seed=1, generations=80, method="ga", progress=False)
         ex = optimize_policy(model, desired, seed=1, method="exact", progress=False)
         assert ex.method == "exact" and not ex.caveats and ex.logbook == []
         assert ex.fitness >= ga.fitness - 1e-9

@@ -321,7 +321,7 @@ def test_wrong_input_width_and_bad_hyperparameters():
     with pytest.raises(SwarmkitError, match="8 local states, expected 16"):
         fast_model(16).fit(planted_runs(2))
     with pytest.raises(SwarmkitError, match="batch_size"):
-        MicroMacroModel(8, batch_size=0)
+        MicroMacroModel(8, hidden=30, lr=1e-5, batch_size=0)
     with pytest.raises(SwarmkitError, match="no samples"):
         fast_model().fit([])
 

@@ -185,6 +185,8 @@ def _case(n_states: int, n_actions: int):
         policy_kind="bernoulli" if n_actions == 1 else "categorical",
         policy_meaning="test",
         fitness="clusters",
+        model1_hidden=30,
+        model1_lr=1e-5,
     )
 
 

@@ -46,8 +46,10 @@ class CaseStudy:
         duration: default simulated time T [s] of training and benchmark runs.
         train_max_robots: training swarm sizes are uniform on 1..train_max_robots.
         benchmark_robots: swarm size of the benchmark runs.
-        model1_hidden: hidden-layer width of Model 1 (paper Table 1).
-        model1_lr: Adam learning rate of Model 1 (paper Table 1).
+        model1_hidden: hidden-layer width of Model 1 (paper Table 1; no default: each case module says).
+        model1_lr: Adam learning rate of Model 1 (paper Table 1; no default: each case module says). The
+            one default of Model 1's rate in the workflow and the CLI (``model1.lr``, ``--lr``) is None,
+            which means this value.
         evolution_generations: generations of the evolutions of Fig. 11 (paper: A and C 100, B1 and B2 300).
     """
 
@@ -64,8 +66,8 @@ class CaseStudy:
     duration: float = 200.0
     train_max_robots: int = 30
     benchmark_robots: int = 30
-    model1_hidden: int = 30
-    model1_lr: float = 1e-5
+    model1_hidden: int = field(kw_only=True)
+    model1_lr: float = field(kw_only=True)
     evolution_generations: int = 100
 
     def __post_init__(self) -> None:

@@ -83,8 +83,8 @@ class OptimizationResult:
     population: int
     generations: int
     epsilon: float
+    method: str
     case: str | None = None
-    method: str = "ga"
     blind_spots: list[int] = field(default_factory=list)
     caveats: list[str] = field(default_factory=list)
 
@@ -126,13 +126,15 @@ def optimize_policy(
     population: int = POPULATION,
     generations: int = GENERATIONS,
     epsilon: float = 0.0,
-    method: str = "ga",
+    method: str,
     pinned: Sequence[int] = (),
     progress: bool = True,
 ) -> OptimizationResult:
     """Find the policy that maximises F_pr under ``model`` for ``desired``.
 
-    ``method="ga"``: the original's GA + hall of fame; ``"exact"``: policy iteration
+    ``method`` (no default of its own: the one default is the ``optimize`` step's setting,
+    ``swarmkit.steps.optimize.Settings.method``): ``"ga"``, the original's GA + hall of fame; ``"exact"``,
+    policy iteration
     (:mod:`swarmkit.optimize.mdp`; the GA settings and the seed are then unused but recorded). ``epsilon`` > 0
     bounds every policy entry from below (bernoulli: genes clipped to [ε, 1]; categorical: normalised rows
     mixed with the uniform row, ``(1 − Mε)·row + ε``). ``pinned`` states keep the training policy's row. Same

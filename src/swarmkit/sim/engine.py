@@ -134,7 +134,7 @@ def _pack_params(case: CaseStudy) -> np.ndarray:
     packed = np.zeros(K.N_PARAMS)
     packed[K.P_RANDOM_PHASE] = 1.0  # B and C always draw a random initial timer phase
     packed[K.P_STRAIGHT_AFTER] = -1.0
-    packed[K.P_TRIG_RESYNC] = 1.0  # exact cos/sin of the headings every step (Batch's trig_resync)
+    packed[K.P_TRIG_RESYNC] = 1.0  # the kernel's code for exact cos/sin every step (Batch's trig_resync None)
     for key, (idx, default) in keys.items():
         if key in case.params:
             value = float(case.params[key])
@@ -212,9 +212,13 @@ class Batch:
     only); ``fitness_log=True`` then still records F_g(t) at the log times, and ``state_hist=True`` (implies
     ``fitness_log``) the number of robots in each state at the log times (:meth:`state_histogram`: Model 1's
     samples without the robot log). None of these changes a run's result.
-    ``trig_resync`` > 1 (B, C) rotates the headings' cos and sin between exact recomputations every that many
-    steps (:func:`swarmkit.sim.kernels.rotate`): faster, not bit-identical to the default 1 (same statistics;
-    tests/test_sim_fitness.py), still deterministic and independent of chunking and threads.
+    ``trig_resync`` N (B, C) rotates the headings' cos and sin between exact recomputations every N steps
+    (:func:`swarmkit.sim.kernels.rotate`): faster, not bit-identical to the exact path (same statistics;
+    tests/test_sim_fitness.py), still deterministic and independent of chunking and threads. None, the
+    engine's behaviour without the option (datasets, benchmarks, online learning), is the exact path, which
+    the kernel's slot encodes as 1 (N = 1 is the same path). Not a number of its own: the one default of the
+    setting is the evolutions' (``EvolutionSettings.trig_resync``, ``evolution.trig_resync``). The range is
+    checked here too, because the compiled kernel divides by it whoever the caller.
     """
 
     def __init__(
@@ -227,7 +231,7 @@ class Batch:
         robot_counts: bool = False,
         fitness_log: bool = False,
         state_hist: bool = False,
-        trig_resync: int = 1,
+        trig_resync: int | None = None,
     ):
         if case.controller not in _CONTROLLERS:
             raise SwarmkitError(
@@ -262,9 +266,14 @@ class Batch:
         self._ctrl = ctrl
         self._oriented = agent == "oriented"
         self._params = _pack_params(case)
-        if isinstance(trig_resync, bool) or not isinstance(trig_resync, int | np.integer) or trig_resync < 1:
-            raise SwarmkitError(f"trig_resync={trig_resync!r} must be a whole number of steps >= 1")
-        self._params[K.P_TRIG_RESYNC] = float(trig_resync)
+        if trig_resync is not None:  # else _pack_params' exact path
+            if (
+                isinstance(trig_resync, bool)
+                or not isinstance(trig_resync, int | np.integer)
+                or trig_resync < 1
+            ):
+                raise SwarmkitError(f"trig_resync={trig_resync!r} must be a whole number of steps >= 1")
+            self._params[K.P_TRIG_RESYNC] = float(trig_resync)
         self._yaw = np.asarray(YAW_RATES if case.controller == "pfsm" else [0.0], dtype=np.float64)
         self._log = bool(log)
         self._fitness_log = bool(log or fitness_log or state_hist)

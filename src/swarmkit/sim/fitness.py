@@ -65,12 +65,12 @@ def simulate_fitness(
     fitness_log: bool = False,
     counts: bool = False,
     state_hist: bool = False,
-    trig_resync: int = 1,
+    trig_resync: int | None = None,
 ) -> FitnessResult:
     """Run a whole batch to the end without per-robot logs: F_g(T) per run, and on request F_g(t)
     (``fitness_log``), the transition counts (``counts``) and the robots per state at the log times with
-    F_g(t) (``state_hist``). ``trig_resync``: see
-    :class:`swarmkit.sim.engine.Batch` (1, the default, keeps results bit-identical to the full log's)."""
+    F_g(t) (``state_hist``). ``trig_resync``: see :class:`swarmkit.sim.engine.Batch` (None: the exact path,
+    bit-identical to the full log's)."""
     batch = Batch(
         case,
         runs,
