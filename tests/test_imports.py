@@ -16,8 +16,10 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
-#: The layers allowed to import ``swarmkit.steps``: the steps themselves, the CLI's commands and the CLI.
-ABOVE_STEPS = ("swarmkit.steps", "swarmkit.commands", "swarmkit.cli")
+#: The layers allowed to import ``swarmkit.steps``: the steps themselves, the CLI's commands and the CLI, and
+#: the workflow's view of the steps (``swarmkit.workflow_config``: the config schema and the rules' arguments
+#: from every step's Settings).
+ABOVE_STEPS = ("swarmkit.steps", "swarmkit.commands", "swarmkit.cli", "swarmkit.workflow_config")
 
 
 def _module_name(path: Path, base: Path) -> str:
