@@ -1,8 +1,20 @@
 # Simulation datasets (swarmkit.steps.simulate): a dataset of several shards is simulated shard by shard
 # (independent jobs of many runs), then combined; a dataset of one shard is simulated straight into its folder
 # (one job, not two: every job pays its start-up). A run's result depends only on (root_seed, case, dataset,
-# run index), so the dataset is byte-identical whatever the number of shards. The rules' shared parameters,
-# ONE_SHARD and SHARDED are in common.smk.
+# run index), so the dataset is byte-identical whatever the number of shards.
+
+#: Datasets simulated in one job, and those simulated by shards (`datasets.<name>.shards`).
+ONE_SHARD = [d for d in DATASETS if n_shards(d) == 1]
+SHARDED = [d for d in DATASETS if n_shards(d) > 1]
+
+
+#: What a simulation job takes from the config (the dataset's runs, arena, engine; the case's duration; the
+#: root seed) and from the case module (training swarm sizes, controller parameters), for both rules below.
+SIMULATE_PARAMS = dict(settings=step_args(SimulateSettings), case=simulate_args)
+SIMULATE_SHELL = (
+    "swarmkit simulate {wildcards.case} --dataset {wildcards.dataset} {params.settings} {params.case}"
+    " --policy random --threads {threads} --no-progress"
+)
 
 
 rule simulate_dataset:
