@@ -61,25 +61,6 @@ def test_dry_run_builds_the_whole_dag(tmp_path: Path) -> None:
         assert rule in out  # VS4 and the sim-to-sim products
 
 
-@pytest.mark.parametrize(
-    ("edit", "needle"),
-    [
-        (lambda c: c["optimize"].update(populaton=20), "populaton"),
-        (lambda c: c["datasets"]["train"].update(runs="many"), "many"),
-        (lambda c: c.update(cases=["A", "Z"]), "Z"),
-    ],
-)
-def test_bad_config_fails_before_any_job_naming_the_key(tmp_path: Path, edit, needle: str) -> None:
-    config = yaml.safe_load((ROOT / "config/test.yaml").read_text())
-    edit(config)
-    bad = tmp_path / "bad.yaml"
-    bad.write_text(yaml.safe_dump(config))
-    res = snakemake("-j1", "reproduce-paper", "--configfile", str(bad), workdir=tmp_path, budget_s=600)
-    assert res.returncode != 0
-    assert needle in res.stdout + res.stderr
-    assert not (tmp_path / "results").exists()
-
-
 def test_workflow_figure_list_is_the_registrys(tmp_path: Path) -> None:
     """The figure jobs of a dry run are exactly the registry's figures of each case (PDFs declared)."""
     from swarmkit.plots.registry import expected_for
@@ -122,7 +103,8 @@ def test_every_rule_command_parses_with_the_cli(tmp_path: Path, config_file: str
 
 
 def test_mistyped_case_parameter_fails_at_start_up(tmp_path: Path) -> None:
-    """A controller-parameter name the case module does not know fails before any job runs, naming it."""
+    """The workflow runs the config checks at start-up: a controller-parameter name the case module does not
+    know fails before any job runs, naming it (the checks themselves: tests/test_workflow_config.py)."""
     config = yaml.safe_load((ROOT / "config/test.yaml").read_text())
     config["case_overrides"]["B1"]["params"] = {"decison_period": 41}
     bad = tmp_path / "bad.yaml"

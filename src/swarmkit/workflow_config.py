@@ -457,6 +457,40 @@ def validate_config(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
     return data
 
 
+def check_cases(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
+    """The checks of a validated config that need the case modules, made at start-up before any job runs.
+
+    ``known`` maps case names to case studies. A ``ValueError`` names the config key: a case that is not
+    known (``cases``, ``case_overrides``), a controller parameter its case module does not have
+    (``case_overrides.<case>.params``), or a per-case mapping (``inspect.threshold``,
+    ``evolution.generations``) that leaves out a configured case -- there is no fallback value, which would be
+    a second default.
+    """
+    cases = list(config["cases"])
+    unknown = [c for c in cases if c not in known]
+    if unknown:
+        raise ValueError(
+            f"config key 'cases': unknown case(s) {', '.join(unknown)}; expected some of {', '.join(known)}"
+        )
+    for case, override in config.get("case_overrides", {}).items():
+        if case not in known:
+            raise ValueError(
+                f"config key 'case_overrides.{case}': unknown case; expected one of {', '.join(known)}"
+            )
+        try:
+            known[case].with_params(**override.get("params", {}))
+        except SwarmkitError as err:
+            raise ValueError(f"config key 'case_overrides.{case}.params': {err}") from None
+    for section, key in (("inspect", "threshold"), ("evolution", "generations")):
+        value = config.get(section, {}).get(key)  # absent (evolution.generations): the case modules' values
+        missing = [c for c in cases if isinstance(value, dict) and c not in value]
+        if missing:
+            raise ValueError(
+                f"config key '{section}.{key}': no value for case(s) {', '.join(missing)}; "
+                "give one number for every case or a mapping that names every configured case"
+            )
+
+
 def load_config(paths: Iterable[str | Path]) -> dict[str, Any]:
     """The config files merged in order (later ones update earlier ones), validated, defaults filled."""
     import yaml

@@ -18,7 +18,7 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from swarmkit.cases import CASES as KNOWN_CASES
-from swarmkit.errors import SwarmkitError
+from swarmkit.workflow_config import check_cases
 from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 
 #: Whether the config has an `evolution` section of its own (validation adds an empty one with defaults): the
@@ -40,29 +40,8 @@ if _bin not in os.environ.get("PATH", "").split(os.pathsep):
 
 RESULTS = "results"
 CASES = list(config["cases"])
-_unknown = [c for c in CASES if c not in KNOWN_CASES]
-if _unknown:
-    raise ValueError(
-        f"config key 'cases': unknown case(s) {', '.join(_unknown)}; expected some of {', '.join(KNOWN_CASES)}"
-    )
-# Controller-parameter names are checked against the case modules here, at start-up, before any job runs.
-for _c, _override in config["case_overrides"].items():
-    if _c not in KNOWN_CASES:
-        raise ValueError(f"config key 'case_overrides.{_c}': unknown case; expected one of {', '.join(KNOWN_CASES)}")
-    try:
-        KNOWN_CASES[_c].with_params(**_override.get("params", {}))
-    except SwarmkitError as _err:
-        raise ValueError(f"config key 'case_overrides.{_c}.params': {_err}") from None
-
-# A per-case mapping must name every configured case (no fallback value: that would be a second default).
-for _section, _key in (("inspect", "threshold"), ("evolution", "generations")):
-    _value = config[_section].get(_key)  # absent (evolution.generations): the case modules' values
-    _missing = [c for c in CASES if isinstance(_value, dict) and c not in _value]
-    if _missing:
-        raise ValueError(
-            f"config key '{_section}.{_key}': no value for case(s) {', '.join(_missing)}; "
-            "give one number for every case or a mapping that names every configured case"
-        )
+# Unknown cases, controller parameters the case modules lack, per-case mappings that leave a case out.
+check_cases(config, KNOWN_CASES)
 
 DATASETS = ["train", "vs1", "vs2", "vs3"] + (["vs4"] if "vs4" in config["datasets"] else [])
 VALIDATION_SETS = ["vs1", "vs2", "vs3"]
