@@ -194,11 +194,11 @@ def test_a_setting_declared_twice_must_agree() -> None:
 def test_the_skeleton_cannot_hold_a_default_or_describe_a_missing_setting(monkeypatch) -> None:
     skeleton = yaml.safe_load(wc.SKELETON)
     skeleton["properties"]["benchmark"]["properties"] = {"runs": {"default": 7}}
-    monkeypatch.setattr(wc, "SKELETON", yaml.safe_dump(skeleton))
+    monkeypatch.setattr(wc.schema, "SKELETON", yaml.safe_dump(skeleton))  # where config_schema reads it
     with pytest.raises(SwarmkitError, match="benchmark.runs.*holds default"):
         wc.config_schema()
     skeleton["properties"]["benchmark"]["properties"] = {"runz": {"description": "a typo"}}
-    monkeypatch.setattr(wc, "SKELETON", yaml.safe_dump(skeleton))
+    monkeypatch.setattr(wc.schema, "SKELETON", yaml.safe_dump(skeleton))  # where config_schema reads it
     with pytest.raises(SwarmkitError, match="benchmark.runz.*no Settings field"):
         wc.config_schema()
 

@@ -1,0 +1,202 @@
+"""A workflow config read as the workflow reads it: merged, validated against the generated schema (its
+defaults filled in), checked against the case modules, and turned into each rule's ``swarmkit`` arguments.
+The schema itself: :mod:`swarmkit.workflow_config.schema`.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from swarmkit.errors import SwarmkitError
+from swarmkit.settings import flag_of, meta_of, settings_argv
+from swarmkit.workflow_config.schema import config_schema
+
+
+# ------------------------------------------------------------------------------------------ the config
+def merge_config(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:
+    """``base`` updated by ``update`` key by key, mappings recursively (Snakemake's rule for a
+    ``--configfile`` given over the Snakefile's ``configfile:``)."""
+    out = copy.deepcopy(dict(base))
+    for key, value in update.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), Mapping):
+            out[key] = merge_config(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def validate_config(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """A copy of ``config`` checked against the schema with its defaults filled in, as the workflow's
+    ``validate(config, schema, set_default=True)`` does; a SwarmkitError naming the key otherwise."""
+    import jsonschema
+    from jsonschema import Draft202012Validator, validators
+
+    schema = copy.deepcopy(dict(config_schema() if schema is None else schema))
+    base = Draft202012Validator.VALIDATORS["properties"]
+
+    def set_defaults(validator, properties, instance, sub):  # jsonschema's FAQ recipe, as Snakemake's
+        if isinstance(instance, dict):
+            for key, node in properties.items():
+                if "default" in node:
+                    instance.setdefault(key, copy.deepcopy(node["default"]))
+        yield from base(validator, properties, instance, sub)
+
+    checker = validators.extend(Draft202012Validator, {"properties": set_defaults})
+    data = copy.deepcopy(dict(config))
+    try:
+        checker(schema).validate(data)
+    except jsonschema.ValidationError as exc:
+        key = ".".join(map(str, exc.absolute_path)) or "(top level)"
+        raise SwarmkitError(f"config key {key}: {exc.message}") from None
+    return data
+
+
+def check_cases(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
+    """The checks of a validated config that need the case modules, made at start-up before any job runs.
+
+    ``known`` maps case names to case studies. A ``ValueError`` names the config key: a case that is not
+    known (``cases``, ``case_overrides``), a controller parameter its case module does not have
+    (``case_overrides.<case>.params``), or a per-case mapping (``inspect.threshold``,
+    ``evolution.generations``) that leaves out a configured case -- there is no fallback value, which would be
+    a second default.
+    """
+    cases = list(config["cases"])
+    unknown = [c for c in cases if c not in known]
+    if unknown:
+        raise ValueError(
+            f"config key 'cases': unknown case(s) {', '.join(unknown)}; expected some of {', '.join(known)}"
+        )
+    for case, override in config.get("case_overrides", {}).items():
+        if case not in known:
+            raise ValueError(
+                f"config key 'case_overrides.{case}': unknown case; expected one of {', '.join(known)}"
+            )
+        try:
+            known[case].with_params(**override.get("params", {}))
+        except SwarmkitError as err:
+            raise ValueError(f"config key 'case_overrides.{case}.params': {err}") from None
+    for section, key in (("inspect", "threshold"), ("evolution", "generations")):
+        value = config.get(section, {}).get(key)  # absent (evolution.generations): the case modules' values
+        missing = [c for c in cases if isinstance(value, dict) and c not in value]
+        if missing:
+            raise ValueError(
+                f"config key '{section}.{key}': no value for case(s) {', '.join(missing)}; "
+                "give one number for every case or a mapping that names every configured case"
+            )
+
+
+def load_config(paths: Iterable[str | Path]) -> dict[str, Any]:
+    """The config files merged in order (later ones update earlier ones), validated, defaults filled."""
+    import yaml
+
+    merged: dict[str, Any] = {}
+    for path in paths:
+        try:
+            doc = yaml.safe_load(Path(path).read_text(encoding="utf-8")) or {}
+        except OSError as exc:
+            raise SwarmkitError(f"config file {path}: {exc.strerror}") from None
+        if not isinstance(doc, dict):
+            raise SwarmkitError(f"config file {path}: expected a mapping of keys")
+        merged = merge_config(merged, doc)
+    return validate_config(merged)
+
+
+def case_value(config: Mapping[str, Any], case: str, key: str) -> Any:
+    """A value the case module holds (``duration``, ``train_max_robots``, ``benchmark_robots``): the
+    config's ``case_overrides.<case>.<key>``, else the case module's."""
+    from swarmkit.cases import get_case
+
+    override = config.get("case_overrides", {}).get(case, {})
+    return override[key] if key in override else getattr(get_case(case), key)
+
+
+def config_value(
+    config: Mapping[str, Any], path: str, *, case: str | None = None, dataset: str | None = None
+) -> Any:
+    """The value at a setting's config path in a validated config; None where it is absent (a setting whose
+    default is None, "the case's"). ``{dataset}`` is ``dataset``; ``case_overrides.{case}.<key>`` is
+    :func:`case_value`; a last segment ``{case}`` picks ``case``'s entry of a per-case mapping (or the one
+    value given for every case)."""
+    segments = path.split(".")
+    if segments[:2] == ["case_overrides", "{case}"] and len(segments) == 3:
+        if case is None:
+            raise SwarmkitError(f"config path {path!r} needs a case")
+        return case_value(config, case, segments[2])
+    node: Any = config
+    for i, seg in enumerate(segments):
+        if seg == "{case}" and i == len(segments) - 1:
+            if case is None:
+                raise SwarmkitError(f"config path {path!r} needs a case")
+            if isinstance(node, Mapping):
+                if case not in node:
+                    raise SwarmkitError(f"config key {'.'.join(segments[:i])!r}: no value for case {case}")
+                return node[case]
+            return node
+        if seg == "{dataset}":
+            if dataset is None:
+                raise SwarmkitError(f"config path {path!r} needs a dataset")
+            seg = dataset
+        elif seg.startswith("{"):
+            raise SwarmkitError(f"config path {path!r}: unknown placeholder {seg}")
+        if not isinstance(node, Mapping) or seg not in node:
+            return None
+        node = node[seg]
+    return node
+
+
+def step_values(
+    settings_cls: type,
+    config: Mapping[str, Any],
+    *,
+    case: str | None = None,
+    dataset: str | None = None,
+    skip: Sequence[str] = (),
+) -> dict[str, Any]:
+    """``{field: value}`` of every command option of ``settings_cls`` that has a config path (but ``skip``),
+    read from the validated ``config`` (None: absent)."""
+    names = {f.name for f in dataclasses.fields(settings_cls)}
+    unknown = sorted(set(skip) - names)
+    if unknown:
+        raise TypeError(f"{settings_cls.__name__} has no setting(s) {', '.join(unknown)} to skip")
+    return {
+        f.name: config_value(config, meta_of(f)["config"], case=case, dataset=dataset)
+        for f in dataclasses.fields(settings_cls)
+        if meta_of(f)["config"] is not None and meta_of(f)["cli"] and f.name not in skip
+    }
+
+
+def step_argv(
+    settings_cls: type,
+    config: Mapping[str, Any],
+    *,
+    case: str | None = None,
+    dataset: str | None = None,
+    skip: Sequence[str] = (),
+) -> list[str]:
+    """A rule's options for ``settings_cls``'s command: ``--flag value`` for every option with a config path
+    (:func:`step_values`), absent values left out (the setting's default applies)."""
+    return settings_argv(
+        settings_cls, step_values(settings_cls, config, case=case, dataset=dataset, skip=skip)
+    )
+
+
+def option_flags(settings_cls: type) -> dict[str, str]:
+    """``{field: --flag}`` of the command options of ``settings_cls``."""
+    return {f.name: flag_of(f) for f in dataclasses.fields(settings_cls) if meta_of(f)["cli"]}
+
+
+__all__ = [
+    "case_value",
+    "check_cases",
+    "config_value",
+    "load_config",
+    "merge_config",
+    "option_flags",
+    "step_argv",
+    "step_values",
+    "validate_config",
+]
