@@ -12,11 +12,12 @@ measuring again (to compare configs' schedules, e.g. threads and priorities, on 
 2. Unit costs, per case, by the real code path (the ``swarmkit`` commands in child processes, where a job's
    start-up matters; the evolution through :func:`swarmkit.evolve.step`, as ``bench_evolve.py`` does):
 
-   - ``simulate_shard`` (numba): a dataset of 1 run (x + r: start-up and a run) and two shards of a
+   - ``simulate_shard`` and ``simulate_dataset`` (numba; the latter a one-shard dataset, VS1-VS3, priced at
+     start-up only before 2026-12-19): a dataset of 1 run (x + r: start-up and a run) and two shards of a
      ``SAMPLE_RUNS``-run dataset of the training set's distribution (2 x + SAMPLE_RUNS r); a job = x + r + the
      rest of its runs at r (VS1-VS3 at the training set's per-run cost: an approximation, VS2's denser
      arena and VS3's random walls differ a little);
-   - ``simulate_shard`` (pymunk, VS4) and ``benchmark_pymunk``: 4 runs (VS4: of the mean training swarm
+   - ``simulate_dataset`` (pymunk, VS4) and ``benchmark_pymunk``: 4 runs (VS4: of the mean training swarm
      size) over T/2 and over T, one worker process; the difference x 2 / 4 is a run's cost (start-up cancels);
    - ``combine_dataset``: combining the two sample shards, less a start-up, scaled by runs;
    - ``train_model1``: ``swarmkit train-model1`` trained on 1 run and on SAMPLE_RUNS / 8 runs (one curve
@@ -33,6 +34,8 @@ measuring again (to compare configs' schedules, e.g. threads and priorities, on 
    - every other job (figures, Model 2, S_des, optimisation, verification, reports): a start-up only (a
      child process importing the plotting, torch and data modules). Their compute is NOT measured: the
      projection says how many such jobs it has and what it assumed.
+   These unit costs become per-job costs in :mod:`swarmkit.eta.cost` (``job_cost``: the one costing that
+   ``swarmkit estimate`` also uses, there from a short calibration instead, :mod:`swarmkit.eta.calibrate`).
 3. The projection: list scheduling of the DAG's jobs on 2 cores (``-j2``), a job taking min(threads, 2)
    cores, ready jobs started as snakemake does, by their ``priority`` (the dry run prints it: the evolve
    rule's; snakemake maximises the sum of the priorities of the jobs it starts together, which with the
@@ -68,11 +71,11 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
 
 from bench_evolve import evolution_threads, generation_times
 
-from swarmkit.eta.schedule import Job, dag_jobs, schedule, without_evolution
+from swarmkit.eta.cost import Cost, generation_growth, job_costs, project
+from swarmkit.eta.schedule import Job, dag_jobs
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLE_RUNS = 64  # runs of a sample dataset / benchmark (cheap: the per-run cost must beat start-up noise)
@@ -80,23 +83,6 @@ CORES = 2  # this machine's, and the projection's default
 
 
 # ------------------------------------------------------------------------------------------ measurements
-@dataclass
-class Cost:
-    """Wall and CPU seconds of one measurement."""
-
-    wall: float
-    cpu: float
-
-    def scaled(self, k: float) -> Cost:
-        return Cost(self.wall * k, self.cpu * k)
-
-    def __add__(self, other: Cost) -> Cost:
-        return Cost(self.wall + other.wall, self.cpu + other.cpu)
-
-    def __sub__(self, other: Cost) -> Cost:
-        return Cost(max(self.wall - other.wall, 0.0), max(self.cpu - other.cpu, 0.0))
-
-
 def child(args: list[str]) -> Cost:
     """Wall and CPU (user + sys, of the child and its children) of ``python -m swarmkit <args>``."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -188,85 +174,6 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
         out[f"gen_{variant}"] = Cost(g["wall"], g["cpu_per_thread"] * threads)
         out[f"init_{variant}"] = Cost(g["init_wall"], g["init_wall"] * threads)
     return out
-
-
-# ---------------------------------------------------------------------------------------------- costing
-def _workers(one_process: Cost, threads: int) -> Cost:
-    """A cost measured with one pymunk worker, spread over the job's worker processes (CPU unchanged;
-    ``threads`` is already capped at the cores by the dry run)."""
-    return Cost(one_process.wall / max(threads, 1), one_process.cpu)
-
-
-def generation_growth(logbooks: str, cases: list[str], first: int) -> dict[str, dict[str, float]]:
-    """{case: {variant: mean wall_s of all generations / mean wall_s of the first ``first``}}, averaged over
-    the reps' logbooks under ``logbooks``; a case or variant without logbooks is left out (factor 1)."""
-    import glob
-
-    import pandas as pd
-
-    out: dict[str, dict[str, float]] = {}
-    for c in cases:
-        for variant in ("standard", "model-based"):
-            files = sorted(glob.glob(os.path.join(logbooks, c, "evolution", f"{variant}_*.csv")))
-            walls = [pd.read_csv(f)["wall_s"].to_numpy() for f in files]
-            walls = [w for w in walls if len(w) > first]
-            if walls:
-                ratio = sum(w.mean() for w in walls) / sum(w[:first].mean() for w in walls)
-                out.setdefault(c, {})[variant] = float(ratio)
-    return out
-
-
-def job_cost(
-    job: Job, units: dict, light: Cost, config: dict, growth: dict | None = None
-) -> tuple[Cost, bool]:
-    """(Cost of one job, whether it is measured rather than a start-up-only assumption)."""
-    c = job.wildcards.get("case")
-    u = units.get(c) if c else None
-    ds = config["datasets"]
-    if u is None:
-        return light, False
-    if job.rule == "simulate_shard":
-        d = ds[job.wildcards["dataset"]]
-        runs = d["runs"] / d.get("shards", 1)
-        if d.get("engine", "numba") == "pymunk":
-            return u["sim_one"] + _workers(u["pymunk_per_run"].scaled(runs), job.threads), True
-        return u["sim_one"] + u["sim_per_run"].scaled(runs - 1), True
-    if job.rule == "combine_dataset":
-        return u["combine_one"] + u["combine_per_run"].scaled(ds[job.wildcards["dataset"]]["runs"]), True
-    if job.rule == "train_model1":
-        m = config["model1"]
-        n_train = ds["train"]["runs"]
-        val = sum(ds[v]["runs"] for v in ("vs1", "vs2", "vs3") if v in ds)
-        points = n_train / m.get("record_every", 10)
-        return (
-            u["sim_one"]
-            + u["model1_train_per_run"].scaled(n_train)
-            + u["model1_point_per_val_run"].scaled(points * val),
-            True,
-        )
-    if job.rule == "train_model1_members" and "members_per_run" in u:
-        return u["sim_one"] + u["members_per_run"].scaled(ds["train"]["runs"]), True
-    if job.rule == "evolve":
-        ev = config["evolution"]
-        variant = job.wildcards["variant"]
-        gens = ev["generations"][c] if isinstance(ev["generations"], dict) else ev["generations"]
-        k = (growth or {}).get(c, {}).get(variant, 1.0)
-        return u[f"init_{variant}"] + u[f"gen_{variant}"].scaled(gens * k), True
-    b = config["benchmark"]
-    if job.rule in ("benchmark_pr", "benchmark_pr_paper", "benchmark_evolved"):
-        return u["bench_one"] + u["bench_per_run"].scaled(b.get("runs", 100) - 1), True
-    if job.rule == "benchmark_random":
-        runs = b.get("random_policies", 100) * b.get("runs_per_random_policy", 1)
-        return u["bench_one"] + u["bench_per_run"].scaled(runs - 1), True
-    if job.rule == "benchmark_pymunk":
-        series = job.wildcards.get("series", "")
-        runs = (
-            b.get("random_policies", 100) * b.get("runs_per_random_policy", 1)
-            if series == "random"
-            else b.get("runs", 100)
-        )
-        return u["bench_one"] + _workers(u["bench_pymunk_per_run"].scaled(runs), job.threads), True
-    return light, False
 
 
 def main() -> int:
@@ -368,29 +275,11 @@ def report(
         for c, u in units.items():
             items = (f"{k} {v.cpu:.3g}/{v.wall:.3g}" for k, v in u.items() if not k.startswith("combine"))
             print(f"unit costs {c} [CPU s/wall s]: {', '.join(items)}")
-    costs = {}
-    unmeasured = collections.Counter()
-    for j in jobs:
-        cost, measured = job_cost(j, units, light, config, growth)
-        costs[j.jobid] = cost
-        if not measured:
-            unmeasured[j.rule] += 1
+    costs, unmeasured = job_costs(jobs, units, light, config, growth)
     results = {}
-    for clock in ("cpu", "wall"):
-        for j in jobs:  # cpu: CPU seconds / threads (an idle machine); wall: as measured here
-            cost = costs[j.jobid]
-            j.seconds = cost.cpu / min(j.threads, cores) if clock == "cpu" else cost.wall
-        core_s = collections.Counter()
-        for j in jobs:
-            core_s[j.rule] += j.seconds * min(j.threads, cores)
-        finish: dict[int, float] = {}
-        results[clock] = (
-            schedule(jobs, cores, finish=finish),
-            sum(core_s.values()),
-            core_s,
-            schedule(jobs, cores, priorities=False),
-            max((finish[j.jobid] for j in without_evolution(jobs)), default=0.0),
-        )
+    for clock in ("cpu", "wall"):  # cpu: CPU seconds / threads (an idle machine); wall: as measured here
+        p = project(jobs, costs, cores, clock)
+        results[clock] = (p.makespan, p.core_total, p.core_seconds, p.without_priorities, p.standalone)
     n_rule = collections.Counter(j.rule for j in jobs)
     if breakdown:
         _print_breakdown(results, n_rule, unmeasured)

@@ -9,7 +9,8 @@ content, and are compared without those times: the evolution logbooks (CSV with 
 other column must match exactly) and the evolution checkpoints (.ckpt zip archives: every member must be
 byte-identical except state.json, which must match once its `wall_s` and `seconds` entries are dropped).
 Figures (PNG/PDF/GIF/SVG) only have to exist in both: they carry metadata such as creation dates. Logs
-(the rules' *.log files, SLURM's logs) and Snakemake's markers are not compared. Prints what was compared
+(the rules' *.log files, the jobs' *.progress.json progress records beside them, SLURM's logs) and
+Snakemake's markers are not compared. Prints what was compared
 per kind and every difference; exit status 0 when the trees agree, 1 when they do not, 2 on a usage error.
 """
 
@@ -33,7 +34,8 @@ TIMING_KEYS = {"wall_s", "seconds"}  # measured wall-clock times (CSV columns, J
 
 def kind(path: Path) -> str | None:
     """'figure', 'skip' or the file's suffix (a kind that is byte-compared)."""
-    if path.name in SKIPPED_NAMES or path.suffix == ".log" or SKIPPED_DIRS & set(path.parts):
+    skipped = path.name in SKIPPED_NAMES or path.suffix == ".log" or path.name.endswith(".progress.json")
+    if skipped or SKIPPED_DIRS & set(path.parts):
         return "skip"
     if path.suffix.lower() in FIGURES:
         return "figure"

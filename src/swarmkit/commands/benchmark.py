@@ -18,14 +18,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from swarmkit.eta.record import job_progress
     from swarmkit.steps import benchmark as step
 
     case = resolve_case(args)
     set_threads(args.threads)
-    step.run(
-        settings_from_args(Settings, args),
-        step.Inputs(case=case, policy=args.policy),
-        step.Outputs(table=args.out),
-        threads=args.threads,
-    )
+    settings = settings_from_args(Settings, args)
+    name = f"benchmark {case.name} {settings.series or args.policy} ({settings.engine})"
+    with job_progress("benchmark", name, "run", 0) as record:
+        step.run(
+            settings,
+            step.Inputs(case=case, policy=args.policy),
+            step.Outputs(table=args.out),
+            threads=args.threads,
+            on_progress=record.callback(),
+        )
     return 0

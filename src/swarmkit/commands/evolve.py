@@ -31,6 +31,44 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
 
 
+def _reporter(case_name: str, settings, generations: int, log_lines: bool):
+    """The job's progress record (swarmkit.eta.record) and, without a progress bar, one line on stderr
+    (the job's log) per generation at most every 10 s: its generation and its expected end."""
+    import sys
+    import time
+
+    from swarmkit.eta.record import format_clock, format_duration, job_progress
+
+    name = f"evolve {case_name} {settings.variant} rep {settings.rep}"
+    record = job_progress("evolve", name, "generation", generations)
+    first = [True]
+    last_line = [float("-inf")]
+
+    def on_progress(done: int, total: int) -> None:
+        if first[0]:  # the initial population evaluated (or the checkpoint read): rates count from here
+            first[0] = False
+            record.rebase(done, total)
+            if log_lines:
+                what = "resumed at" if done else "initial population evaluated,"
+                print(f"{name}: {what} generation {done}/{total}", file=sys.stderr, flush=True)
+            return
+        record.update(done, total)
+        now = time.time()
+        if log_lines and (now - last_line[0] >= 10.0 or done >= total):
+            last_line[0] = now
+            rate = record.seconds_per_unit
+            end = record.expected_end
+            line = f"{name}: generation {done}/{total}"
+            if rate is not None and end is not None:
+                line += (
+                    f", {rate:.2f} s per generation, expected end {format_clock(end)} "
+                    f"(in {format_duration(end - now)})"
+                )
+            print(line, file=sys.stderr, flush=True)
+
+    return record, on_progress
+
+
 def run(args: argparse.Namespace) -> int:
     from swarmkit.sim.plan import parse_robots
     from swarmkit.steps import evolve as step
@@ -42,14 +80,19 @@ def run(args: argparse.Namespace) -> int:
         if not 1 <= lo <= hi:
             raise SwarmkitError(f"--robots {args.robots!r}: expected 1 <= LO <= HI")
         args.robots = (lo, hi)
-    step.run(
-        settings_from_args(step.Settings, args),
-        step.Inputs(case=case, resume=args.resume),
-        step.Outputs(
-            logbook=Path(args.out_logbook),
-            policy=Path(args.out_policy),
-            checkpoint=None if args.checkpoint is None else Path(args.checkpoint),
-        ),
-        progress=not args.no_progress,
-    )
+    settings = settings_from_args(step.Settings, args)
+    generations = settings.generations if settings.generations is not None else case.evolution_generations
+    record, on_progress = _reporter(case.name, settings, int(generations), log_lines=args.no_progress)
+    with record:
+        step.run(
+            settings,
+            step.Inputs(case=case, resume=args.resume),
+            step.Outputs(
+                logbook=Path(args.out_logbook),
+                policy=Path(args.out_policy),
+                checkpoint=None if args.checkpoint is None else Path(args.checkpoint),
+            ),
+            progress=not args.no_progress,
+            on_progress=on_progress,
+        )
     return 0

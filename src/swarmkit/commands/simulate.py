@@ -17,12 +17,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from swarmkit.eta.record import job_progress
     from swarmkit.steps import simulate as step
 
-    step.run(
-        settings_from_args(Settings, args),
-        step.Inputs(case=resolve_case(args)),
-        step.Outputs(folder=args.out),
-        threads=args.threads,
-    )
+    settings = settings_from_args(Settings, args)
+    shard = f" shard {settings.shard}" if settings.shard else ""
+    with job_progress("simulate", f"simulate {args.case} {settings.dataset}{shard}", "run", 0) as record:
+        step.run(
+            settings,
+            step.Inputs(case=resolve_case(args)),
+            step.Outputs(folder=args.out),
+            threads=args.threads,
+            on_progress=record.callback(),
+        )
     return 0

@@ -28,17 +28,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from swarmkit.eta.record import job_progress
     from swarmkit.steps import model1 as step
 
-    model = step.run(
-        settings_from_args(step.Settings, args),
-        step.Inputs(
-            train=Path(args.train),
-            validate=tuple(Path(p) for p in args.validate),
-            names=None if args.names is None else tuple(args.names),
-        ),
-        step.Outputs(model=Path(args.out), curve=None if args.curve_out is None else Path(args.curve_out)),
-    )
+    with job_progress("train-model1", f"train-model1 {args.train}", "training run", 0) as record:
+        model = step.run(
+            settings_from_args(step.Settings, args),
+            step.Inputs(
+                train=Path(args.train),
+                validate=tuple(Path(p) for p in args.validate),
+                names=None if args.names is None else tuple(args.names),
+            ),
+            step.Outputs(
+                model=Path(args.out), curve=None if args.curve_out is None else Path(args.curve_out)
+            ),
+            on_progress=record.callback(),
+        )
     for name, m in model.metrics_.items():
         print(
             f"{name}: mean correlation {m['mean']:.3f} over {m['n_runs']} runs "

@@ -20,15 +20,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from swarmkit.eta.record import job_progress
     from swarmkit.steps import model1 as step
 
-    models = step.train_members(
-        settings_from_args(step.MembersSettings, args),
-        step.MembersInputs(
-            train=Path(args.train), validate=None if args.validate is None else Path(args.validate)
-        ),
-        Path(args.out_dir),
-    )
+    name = f"train-model1-members {args.train}"
+    with job_progress("train-model1-members", name, "training run", 0) as record:
+        models = step.train_members(
+            settings_from_args(step.MembersSettings, args),
+            step.MembersInputs(
+                train=Path(args.train), validate=None if args.validate is None else Path(args.validate)
+            ),
+            Path(args.out_dir),
+            on_progress=record.callback(),
+        )
     for k, m in enumerate(models, start=1):
         vs1 = m.metrics_.get("VS1")
         extra = f", VS1 mean correlation {vs1['mean']:.3f}" if vs1 else ""

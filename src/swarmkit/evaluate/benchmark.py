@@ -9,7 +9,7 @@ and a series' runs do not depend on how many other series exist.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -50,6 +50,7 @@ def benchmark_policies(
     progress: bool = True,
     engine: str = "numba",
     processes: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> pd.DataFrame:
     """Simulate every policy ``runs_per_policy`` times; one row per (run, logged time).
 
@@ -57,6 +58,7 @@ def benchmark_policies(
     ``run_seed(root_seed, case, "benchmark/<series>", j)``, whichever the ``engine`` (``numba`` or
     ``pymunk``, :func:`swarmkit.sim.simulate`; ``processes`` is the pymunk engine's worker count): a series
     under both engines starts from the same spawns, so the engines are compared run by run.
+    ``on_progress`` is called with (runs done, runs in all) before the first batch and after each one.
     """
     from swarmkit.sim import check_engine, simulate
     from swarmkit.sim.fitness import simulate_fitness
@@ -76,6 +78,8 @@ def benchmark_policies(
     frames = []
     arenas = ArenaSource(arena)
     bar = tqdm(total=total, desc=f"benchmark {case.name} {series}", unit="run", disable=not progress)
+    if on_progress is not None:
+        on_progress(0, total)
     for start in range(0, total, BATCH_RUNS):
         indices = range(start, min(start + BATCH_RUNS, total))
         specs = plan(
@@ -106,6 +110,8 @@ def benchmark_policies(
             )
         )
         bar.update(idx.size)
+        if on_progress is not None:
+            on_progress(start + idx.size, total)
     bar.close()
     return pd.concat(frames, ignore_index=True)
 

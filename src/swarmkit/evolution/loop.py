@@ -82,13 +82,17 @@ def evolve(
     resume: bool = False,
     progress: bool = True,
     on_generation: Callable[[EvolutionState], None] | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> EvolutionResult:
     """Run (or, with ``resume``, continue) an evolution up to ``settings.generations`` generations.
 
     With ``checkpoint``, the state is written there after every generation (and after the initial
     evaluation); with ``resume`` the evolution continues from that file, whose settings must equal
     ``settings`` except ``generations`` (so an evolution can be extended, as the original's were).
-    ``on_generation`` is called with the state after each generation (tests, monitoring).
+    ``on_generation`` is called with the state after each generation (tests, monitoring);
+    ``on_progress`` with (generations done, generations in all) once the initial population is evaluated
+    (or the checkpoint read) and after each generation (the job's progress record, ``swarmkit.eta.record``).
+    Neither changes the evolution.
     """
     settings.validate()
     if settings.generations is None:
@@ -108,6 +112,8 @@ def evolve(
         if ckpt is not None:
             save_checkpoint(ckpt, state)
 
+    if on_progress is not None:
+        on_progress(state.generation, settings.generations)
     bar = None
     if progress and settings.generations > state.generation:
         from tqdm.auto import tqdm
@@ -124,6 +130,8 @@ def evolve(
             save_checkpoint(ckpt, state)
         if on_generation is not None:
             on_generation(state)
+        if on_progress is not None:
+            on_progress(state.generation, settings.generations)
         if bar is not None:
             bar.update(1)
             bar.set_postfix(mean=f"{state.logbook[-1]['mean']:.3f}", max=f"{state.logbook[-1]['max']:.3f}")

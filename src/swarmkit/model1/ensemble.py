@@ -17,7 +17,7 @@ so the weights agree to float32 rounding (the test compares them).
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 
 import pandas as pd
 import torch
@@ -57,6 +57,7 @@ def fit_ensemble(
     models: Sequence[MicroMacroModel],
     train_runs: RunSet | Iterable[RunSamples | tuple],
     validation_sets: Mapping[str, RunSet | Iterable] | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> list[MicroMacroModel]:
     """Train every model of ``models`` (one recipe, distinct seeds) on the same runs, together.
 
@@ -64,6 +65,7 @@ def fit_ensemble(
     training (no intermediate snapshots: a member serves the S_des query; Fig. 4 shows Model 1's own curve).
     ``validation_sets`` (name -> runs) gives each member its final correlations in ``metrics_``. A member
     can be trained further with ``partial_fit`` (it starts a fresh Adam, as a loaded model does).
+    ``on_progress`` is called with (training runs done, training runs) before the first and after each.
     """
     if not models:
         raise SwarmkitError("fit_ensemble: no models given; expected at least one")
@@ -88,7 +90,13 @@ def fit_ensemble(
         biases = [nn.Parameter(torch.stack([lin.bias.detach() for lin in group])) for group in layers]
         opt = torch.optim.Adam([*weights, *biases], lr=ref.lr, **adam_kwargs())
         gens = [m.gen_ for m in models]
-        n_steps = sum(_train_run(weights, biases, opt, gens, run, ref) for run in train.runs)
+        n_steps = 0
+        if on_progress is not None:
+            on_progress(0, train.n_runs)
+        for k, run in enumerate(train.runs, start=1):
+            n_steps += _train_run(weights, biases, opt, gens, run, ref)
+            if on_progress is not None:
+                on_progress(k, train.n_runs)
         for k, m in enumerate(models):
             with torch.no_grad():
                 for lin, w, b in zip(m.net_._linears(), weights, biases, strict=True):

@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 import os
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -250,13 +250,15 @@ class MicroMacroModel:
         train_runs: RunSet | Iterable[RunSamples | tuple],
         validation_sets: Mapping[str, RunSet | Iterable] | Sequence[RunSet] | None = None,
         record_every: int = 10,
+        on_progress: Callable[[int, int], None] | None = None,
     ) -> MicroMacroModel:
         """Train on the runs in order; record validation correlations at least every ``record_every`` runs.
 
         The learning curve has a point before training (0 runs seen), one every ``record_every`` runs and one
         after the last run. Each point holds, per validation set, the mean and standard deviation over its
         runs of the per-run Pearson correlation, the number of runs used and the number of constant-F_g runs
-        left out.
+        left out. ``on_progress`` is called with (training runs done, training runs) after the first point
+        and after each run's point, if any (the job's progress record; it changes nothing).
         """
         train = RunSet.of(train_runs, name="train", case=self.case)
         if train.n_runs == 0 or train.n_samples == 0:
@@ -277,10 +279,14 @@ class MicroMacroModel:
             curve: list[dict[str, Any]] = []
             self.snapshots_: dict[int, dict[str, torch.Tensor]] = {}
             self._record(0, vsets, curve)
+            if on_progress is not None:
+                on_progress(0, train.n_runs)
             for k, run in enumerate(train.runs, start=1):
                 self.partial_fit([run])
                 if k % record_every == 0 or k == train.n_runs:
                     self._record(k, vsets, curve)
+                if on_progress is not None:
+                    on_progress(k, train.n_runs)
             self.runs_seen_ = train.n_runs
         self.fit_seconds_ = time.perf_counter() - t0
         self.learning_curve_ = pd.DataFrame(curve, columns=list(CURVE_COLUMNS))

@@ -7,6 +7,7 @@ this module reads the policy file and writes the table with the settings that pr
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -66,8 +67,16 @@ class Outputs:
     table: Path_
 
 
-def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | None = None) -> Path:
-    """Benchmark the policy (or the random policies) and write the table atomically."""
+def run(
+    settings: Settings,
+    inputs: Inputs,
+    outputs: Outputs,
+    *,
+    threads: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Benchmark the policy (or the random policies) and write the table atomically (``on_progress``:
+    (runs done, runs in all), :func:`swarmkit.evaluate.benchmark.benchmark_policies`)."""
     from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
 
     s, case = settings, inputs.case
@@ -93,6 +102,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | 
         progress=s.progress,
         engine=s.engine,
         processes=threads,
+        on_progress=on_progress,
     )
     config = {
         "case": case.name,

@@ -6,6 +6,7 @@ atomically, and only once the last generation is done (the checkpoint is what su
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -92,15 +93,28 @@ def write_best_policy(path: str | Path, case: CaseStudy, result: EvolutionResult
     return Path(path)
 
 
-def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, progress: bool = True) -> EvolutionResult:
-    """Run (or resume) the evolution, then write its logbook and best policy."""
+def run(
+    settings: Settings,
+    inputs: Inputs,
+    outputs: Outputs,
+    *,
+    progress: bool = True,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> EvolutionResult:
+    """Run (or resume) the evolution, then write its logbook and best policy (``on_progress``: see
+    :func:`swarmkit.evolution.evolve`)."""
     from swarmkit.evolution import evolve
 
     for name, path in (("--out-logbook", outputs.logbook), ("--out-policy", outputs.policy)):
         if Path(path).is_dir():
             raise SwarmkitError(f"{name} {path} is a folder; expected a file path")
     result = evolve(
-        inputs.case, settings, checkpoint=outputs.checkpoint, resume=inputs.resume, progress=progress
+        inputs.case,
+        settings,
+        checkpoint=outputs.checkpoint,
+        resume=inputs.resume,
+        progress=progress,
+        on_progress=on_progress,
     )
     write_logbook(outputs.logbook, result.logbook)
     write_best_policy(outputs.policy, inputs.case, result)

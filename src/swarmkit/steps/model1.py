@@ -7,6 +7,7 @@ this module is the only code that reads the datasets and writes the weights, the
 from __future__ import annotations
 
 import contextlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -98,10 +99,17 @@ def curve_path(model_path: str | Path) -> Path:
     return Path(model_path).parent / "learning_curve.csv"
 
 
-def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel:
+def run(
+    settings: Settings,
+    inputs: Inputs,
+    outputs: Outputs,
+    *,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> MicroMacroModel:
     """Read the data, train, write the weights, the sidecar and the curve CSV.
 
-    All inputs are read and checked before anything is written.
+    All inputs are read and checked before anything is written. ``on_progress``: (training runs done,
+    training runs), :meth:`swarmkit.model1.estimator.MicroMacroModel.fit`.
     """
     from swarmkit.atomic import atomic_path
     from swarmkit.data.runs import load_runs
@@ -128,7 +136,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> MicroMacroModel
             )
         vsets[vs.name] = vs
     model = MicroMacroModel.for_case(str(train.case), **settings.hyperparameters(str(train.case)))
-    model.fit(train, vsets, record_every=settings.record_every)
+    model.fit(train, vsets, record_every=settings.record_every, on_progress=on_progress)
     curve_out = curve_path(outputs.model) if outputs.curve is None else outputs.curve
     with atomic_path(curve_out) as tmp:
         model.learning_curve_.to_csv(tmp, index=False)
@@ -169,10 +177,17 @@ def member_path(folder: str | Path, k: int) -> Path:
     return Path(folder) / f"member{k}.pt"
 
 
-def train_members(settings: MembersSettings, inputs: MembersInputs, out_dir: Path) -> list[MicroMacroModel]:
+def train_members(
+    settings: MembersSettings,
+    inputs: MembersInputs,
+    out_dir: Path,
+    *,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> list[MicroMacroModel]:
     """Train members 1..K-1 of the confidence rule on the training set, together
     (:func:`swarmkit.model1.ensemble.fit_ensemble`), and write ``member<k>.pt`` (+ sidecar) into
-    ``out_dir``. Everything is read and trained before anything is written."""
+    ``out_dir``. Everything is read and trained before anything is written. ``on_progress``: (training
+    runs done, training runs)."""
     from swarmkit.data.runs import load_runs
     from swarmkit.model1.ensemble import fit_ensemble
     from swarmkit.model1.estimator import MicroMacroModel
@@ -198,7 +213,7 @@ def train_members(settings: MembersSettings, inputs: MembersInputs, out_dir: Pat
     for k in range(1, settings.members):
         params = {**recipe.hyperparameters(case), "seed": model1_seed(settings.seed, case, k)}
         models.append(MicroMacroModel.for_case(case, **params, keep_snapshots=False))
-    fit_ensemble(models, train, vsets)
+    fit_ensemble(models, train, vsets, on_progress=on_progress)
     for k, m in enumerate(models, start=1):
         m.save(member_path(out_dir, k))
     return models

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import contextlib
 import os
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -67,8 +67,16 @@ class Outputs:
     folder: Path_
 
 
-def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | None = None) -> Path:
-    """Simulate the dataset (or the shard) of ``settings`` into ``outputs.folder``."""
+def run(
+    settings: Settings,
+    inputs: Inputs,
+    outputs: Outputs,
+    *,
+    threads: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> Path:
+    """Simulate the dataset (or the shard) of ``settings`` into ``outputs.folder`` (``on_progress``: see
+    :func:`simulate_dataset`)."""
     from swarmkit.data.dataset import parse_shard
     from swarmkit.sim.plan import parse_robots
 
@@ -87,6 +95,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs, *, threads: int | 
         threads=threads,
         progress=s.progress,
         engine=s.engine,
+        on_progress=on_progress,
     )
 
 
@@ -130,6 +139,7 @@ def simulate_dataset(
     progress: bool = True,
     batch_runs: int | None = None,
     engine: str = "numba",
+    on_progress: Callable[[int, int], None] | None = None,
 ) -> Path:
     """Simulate a dataset (or one shard of it) and write runs/log/transitions.parquet into ``out``.
 
@@ -153,6 +163,8 @@ def simulate_dataset(
         engine: ``"numba"`` (the batched engine) or ``"pymunk"`` (rigid discs, :mod:`swarmkit.sim.rigid`);
             recorded in the config (as ``engine``) only when it is not the default, so that numba datasets
             are the same files as before the choice existed.
+        on_progress: called with (runs done, runs of this job) before the first batch and after each one
+            (the job's progress record, :mod:`swarmkit.eta.record`); never changes the files.
 
     Every argument is checked before anything is written; on any error no table file is left in ``out``.
     """
@@ -215,6 +227,8 @@ def simulate_dataset(
             disable=not progress,
         ) as bar,
     ):
+        if on_progress is not None:
+            on_progress(0, len(run_ids))
         for start in range(0, len(run_ids), batch_runs):
             ids = run_ids[start : start + batch_runs]
             planned = plan_runs(
@@ -240,6 +254,8 @@ def simulate_dataset(
             for name, tbl in tables.items():
                 writers[name].write(tbl)
             bar.update(len(ids))
+            if on_progress is not None:
+                on_progress(start + len(ids), len(run_ids))
     return out_dir
 
 

@@ -1,0 +1,266 @@
+"""A long job's own progress record: a small JSON file beside its log, rewritten atomically as it works.
+
+Why a file of its own: Snakemake's progress line counts jobs, not work, and an evolution's log said nothing
+until it ended. A job that writes ``done``/``total`` units with timestamps lets ``swarmkit progress`` (which
+reads only files, so it works for a run someone else started, and under SLURM) weight the run by work and
+tell a healthy job from one that stopped. The record is never an input of anything: no result's bytes
+depend on it (docs/formats.md, "Progress records").
+
+Where it goes (:func:`progress_path`): ``$SWARMKIT_PROGRESS_FILE`` if set (empty or ``off``: none); else, when
+the process's stderr is a regular file named ``*.log`` -- every workflow rule runs ``swarmkit ... 2> {log}``
+-- ``<that log without .log>.progress.json`` beside it (``results/A/logs/evolve_standard_0.log`` ->
+``results/A/logs/evolve_standard_0.progress.json``); else none (a command run by hand in a terminal writes no
+record: its progress bar is on the screen). Deriving the place from stderr keeps the rules' shell commands
+as they were, so an existing ``results/`` is not rerun for "code has changed".
+
+This module needs only the standard library (a command imports it before its heavy modules).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import stat
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from swarmkit.atomic import atomic_write_text
+
+#: The ``format`` field of every progress record, and its version.
+FORMAT = "swarmkit.progress"
+VERSION = 1
+#: Overrides where a command writes its record (empty or "off": none).
+ENV = "SWARMKIT_PROGRESS_FILE"
+#: A record's suffix, replacing the log's ``.log``.
+SUFFIX = ".progress.json"
+STATES = ("running", "done", "failed")
+
+
+def record_path_for_log(log: str | os.PathLike[str]) -> Path:
+    """Where the job whose stderr is ``log`` writes its record: ``x.log`` -> ``x.progress.json``."""
+    p = Path(log)
+    return p.with_name((p.name[: -len(".log")] if p.name.endswith(".log") else p.name) + SUFFIX)
+
+
+def _stderr_log() -> Path | None:
+    """The file stderr is redirected to, when it is a regular file named ``*.log`` (Linux: /proc)."""
+    try:
+        st = os.fstat(2)
+    except OSError:
+        return None
+    if not stat.S_ISREG(st.st_mode):
+        return None
+    try:
+        target = Path(os.readlink("/proc/self/fd/2"))
+    except OSError:  # no /proc (macOS): no record unless $SWARMKIT_PROGRESS_FILE says where
+        return None
+    if not target.name.endswith(".log") or not target.is_absolute():
+        return None
+    try:
+        same = os.stat(target).st_ino == st.st_ino
+    except OSError:  # deleted, or renamed since
+        return None
+    return target if same else None
+
+
+def progress_path() -> Path | None:
+    """Where this process's job writes its progress record (see the module docstring), or None."""
+    value = os.environ.get(ENV)
+    if value is not None:
+        return Path(value) if value.strip() and value.strip().lower() not in ("off", "none", "0") else None
+    log = _stderr_log()
+    return None if log is None else record_path_for_log(log)
+
+
+class JobProgress:
+    """The progress record of one job: ``done`` of ``total`` units (generations, runs...), rewritten
+    atomically at most every ``min_interval`` seconds and whenever the job starts, ends or fails.
+
+    Without a path (no log to write beside) every method does nothing, so a command can always use one.
+    ``done_at_start`` is what was already done when the rate starts to be measured, at ``since`` (a
+    resumed evolution's generations, once its checkpoint is read: :meth:`rebase`): the rate, and the
+    expected end, count only what this process did after that.
+    """
+
+    def __init__(
+        self,
+        path: str | os.PathLike[str] | None,
+        *,
+        command: str,
+        job: str,
+        unit: str,
+        total: int,
+        done: int = 0,
+        min_interval: float = 1.0,
+        clock: Callable[[], float] = time.time,
+    ) -> None:
+        self.path = None if path is None else Path(path)
+        self.command = command
+        self.job = job
+        self.unit = unit
+        self.total = max(int(total), 0)
+        self.done = int(done)
+        self.done_at_start = int(done)
+        self.min_interval = float(min_interval)
+        self._clock = clock
+        self.started = clock()
+        self.since = self.started
+        self.updated = self.started
+        self.state = "running"
+        self._written = float("-inf")
+        self.write()
+
+    # ------------------------------------------------------------------------------------------ state
+    @property
+    def seconds_per_unit(self) -> float | None:
+        """Seconds per unit done by this process (None before its first unit)."""
+        n = self.done - self.done_at_start
+        return (self.updated - self.since) / n if n > 0 else None
+
+    @property
+    def expected_end(self) -> float | None:
+        """When the job should end at this process's rate so far (Unix time), or None before a unit."""
+        if self.state == "done":
+            return self.updated
+        rate = self.seconds_per_unit
+        return None if rate is None else self.updated + rate * max(self.total - self.done, 0)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "version": VERSION,
+            "command": self.command,
+            "job": self.job,
+            "unit": self.unit,
+            "done": self.done,
+            "total": self.total,
+            "done_at_start": self.done_at_start,
+            "started": round(self.started, 3),
+            "since": round(self.since, 3),
+            "updated": round(self.updated, 3),
+            "expected_end": None if self.expected_end is None else round(self.expected_end, 3),
+            "state": self.state,
+            "pid": os.getpid(),
+            "host": socket.gethostname(),
+        }
+
+    # ------------------------------------------------------------------------------------------ writes
+    def write(self) -> None:
+        if self.path is None:
+            return
+        try:
+            atomic_write_text(self.path, json.dumps(self.as_dict(), indent=1) + "\n")
+        except OSError as exc:  # progress is a courtesy: never fail the job for it
+            print(f"swarmkit: progress record {self.path} not written: {exc}", file=sys.stderr)
+            self.path = None
+        self._written = self._clock()
+
+    def update(self, done: int, total: int | None = None, *, force: bool = False) -> None:
+        """``done`` units of ``total`` (unchanged if None) are done now."""
+        self.done = int(done)
+        if total is not None:
+            self.total = int(total)
+        self.updated = self._clock()
+        if force or self.done >= self.total or self.updated - self._written >= self.min_interval:
+            self.write()
+
+    def rebase(self, done: int, total: int | None = None) -> None:
+        """``done`` units are done now and the rate is measured from here (e.g. after a resumed
+        evolution's checkpoint is read, or its initial population evaluated)."""
+        self.done = self.done_at_start = int(done)
+        if total is not None:
+            self.total = int(total)
+        self.since = self.updated = self._clock()
+        self.write()
+
+    def callback(self) -> Callable[[int, int], None]:
+        """``on_progress(done, total)`` for a step: its first call is the baseline (:meth:`rebase`: the
+        work starts, or resumes, there), every later one an :meth:`update`."""
+        first = [True]
+
+        def on_progress(done: int, total: int) -> None:
+            if first[0]:
+                first[0] = False
+                self.rebase(done, total)
+            else:
+                self.update(done, total)
+
+        return on_progress
+
+    def advance(self, n: int = 1) -> None:
+        self.update(self.done + n)
+
+    def finish(self, ok: bool = True) -> None:
+        """The job ended (``ok``) or failed: the record says so."""
+        self.updated = self._clock()
+        self.state = "done" if ok else "failed"
+        if ok:
+            self.done = max(self.done, self.total)
+        self.write()
+
+    def __enter__(self) -> JobProgress:
+        return self
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        self.finish(ok=exc_type is None)
+
+
+def job_progress(command: str, job: str, unit: str, total: int, done: int = 0) -> JobProgress:
+    """This process's :class:`JobProgress`, at :func:`progress_path` (none: a record that writes nothing)."""
+    return JobProgress(progress_path(), command=command, job=job, unit=unit, total=total, done=done)
+
+
+def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """A progress record as a dict, or None when it is missing, unreadable or not one (never raises)."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        return None
+    try:
+        data["done"] = int(data["done"])
+        data["total"] = int(data["total"])
+        data["started"] = float(data["started"])
+        data["updated"] = float(data["updated"])
+    except (KeyError, TypeError, ValueError):
+        return None
+    return data
+
+
+def format_duration(seconds: float) -> str:
+    """``1 h 05 min``, ``4 min 33 s``, ``12 s``."""
+    s = max(int(round(seconds)), 0)
+    if s >= 3600:
+        return f"{s // 3600} h {s % 3600 // 60:02d} min"
+    if s >= 60:
+        return f"{s // 60} min {s % 60:02d} s"
+    return f"{s} s"
+
+
+def format_clock(when: float) -> str:
+    """A Unix time as local ``HH:MM:SS`` (with the date when it is not today)."""
+    t = time.localtime(when)
+    today = time.localtime()
+    if (t.tm_year, t.tm_yday) == (today.tm_year, today.tm_yday):
+        return time.strftime("%H:%M:%S", t)
+    return time.strftime("%Y-%m-%d %H:%M:%S", t)
+
+
+__all__ = [
+    "ENV",
+    "FORMAT",
+    "SUFFIX",
+    "VERSION",
+    "JobProgress",
+    "format_clock",
+    "format_duration",
+    "job_progress",
+    "progress_path",
+    "read_record",
+    "record_path_for_log",
+]
