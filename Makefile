@@ -1,5 +1,6 @@
 # Two entry points for a fresh machine (see README.md):
-#   make reproduce   set up .venv and run the main job (snakemake -j2 reproduce-paper, config/config.yaml)
+#   make reproduce   set up .venv, print this machine's projection (swarmkit estimate), run the main job
+#                    (snakemake -j2 reproduce-paper, config/config.yaml)
 #   make test        set up .venv and run the test suite
 #   make test-slurm  the SLURM profile end to end on a local single-node SLURM cluster (root, Debian; README
 #                    "On a cluster")
@@ -35,7 +36,11 @@ $(VENV)/.installed-cluster: $(VENV)/.installed
 test-slurm: $(VENV)/.installed-cluster
 	PATH=$(abspath $(VENV))/bin:$$PATH SNAKEMAKE=$(abspath $(VENV))/bin/snakemake scripts/test-slurm.sh
 
+# The projection for this machine first (a calibration of under a minute, cached per machine and code):
+# a failed estimate says so and the run goes on.
 reproduce: setup
+	-PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/swarmkit estimate reproduce-paper -j $(JOBS) \
+		|| echo "make reproduce: the estimate failed (above); running the workflow anyway"
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) reproduce-paper
 
 tiny: setup

@@ -87,6 +87,14 @@ COMMANDS: dict[str, Command] = {
     "summary": Command(
         "summary", "write the summary page (results/index.md) listing every figure and verification report"
     ),
+    "estimate": Command(
+        "estimate",
+        "project a workflow target's wall time on this machine (a short calibration, cached), before it runs",
+    ),
+    "progress": Command(
+        "progress",
+        "a running workflow's progress weighted by each job's projected cost, with an ETA (reads its files)",
+    ),
     "reproduction": Command(
         "reproduction",
         "write the reproduction report (results/reproduction.md): every claim of the paper, ours, a verdict",

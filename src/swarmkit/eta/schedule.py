@@ -9,12 +9,19 @@ order snakemake would start them in.
 from __future__ import annotations
 
 import collections
+import hashlib
 import heapq
+import json
 import os
 import re
+import shutil
 import subprocess
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
+
+from swarmkit.errors import SwarmkitError
 
 
 @dataclass
@@ -31,20 +38,56 @@ class Job:
     deps: set[int] = field(default_factory=set)
     seconds: float = 0.0
     measured: bool = True
+    logs: list[str] = field(default_factory=list)
+
+    def as_dict(self) -> dict:
+        """The job as JSON data (what the dry run gave: no cost)."""
+        return {
+            "rule": self.rule,
+            "wildcards": self.wildcards,
+            "inputs": self.inputs,
+            "outputs": self.outputs,
+            "threads": self.threads,
+            "jobid": self.jobid,
+            "priority": self.priority,
+            "deps": sorted(self.deps),
+            "logs": self.logs,
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Job:
+        return cls(**{**d, "deps": set(d.get("deps", ()))})
+
+
+def _snakemake() -> str:
+    """The snakemake beside this interpreter (the venv's), else the one on PATH."""
+    here = os.path.join(os.path.dirname(sys.executable), "snakemake")
+    return here if os.path.exists(here) else (shutil.which("snakemake") or "snakemake")
 
 
 def dag_jobs(
-    configfile: str | os.PathLike[str],
+    configfile: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     cores: int = 2,
     *,
     workdir: str | os.PathLike[str],
     target: str = "reproduce-paper",
 ) -> list[Job]:
     """Every job of ``target`` (forced: as from an empty results/) in the workflow of ``workdir``, from
-    snakemake's dry run with ``--cores cores`` (which caps each job's threads)."""
-    cmd = [os.path.join(os.path.dirname(sys.executable), "snakemake"), "-n", "-F", target]
-    cmd += ["--cores", str(cores), "--configfile", str(configfile)]
-    text = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True, check=True).stdout
+    snakemake's dry run with ``--cores cores`` (which caps each job's threads); ``configfile`` one file or
+    several (layered, as snakemake's ``--configfile a b``)."""
+    files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
+    cmd = [_snakemake(), "-n", "-F", target, "--cores", str(cores), "--configfile", *map(str, files)]
+    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SwarmkitError(
+            f"snakemake's dry run of {target} failed (in {workdir}):\n"
+            + (proc.stderr or proc.stdout).strip()[-2000:]
+        )
+    return parse_dry_run(proc.stdout)
+
+
+def parse_dry_run(text: str) -> list[Job]:
+    """The jobs of a ``snakemake -n`` listing, with their dependencies."""
     jobs: list[Job] = []
     cur: dict[str, str] | None = None
     for line in text.splitlines() + ["rule end:"]:
@@ -61,6 +104,7 @@ def dag_jobs(
                         threads=int(cur.get("threads", "1")),
                         jobid=int(cur["jobid"]),
                         priority=float(cur.get("priority", "0")),
+                        logs=[p for p in cur.get("log", "").split(", ") if p],
                     )
                 )
             cur = {"rule": m.group(1)} if m else None
@@ -80,6 +124,54 @@ def dag_jobs(
                     if p.startswith(o + "/"):
                         j.deps.add(producer[o])
                         break
+    return jobs
+
+
+#: Version of the cached DAG files (bump when Job's fields change).
+DAG_CACHE_VERSION = 1
+
+
+def _workflow_digest(workdir: Path, files: Sequence[str | os.PathLike[str]], extra: str) -> str:
+    """A hash of what the DAG depends on: the Snakefile, the workflow folder's files, the config files."""
+    h = hashlib.sha256(f"{DAG_CACHE_VERSION} {extra}".encode())
+    paths = [workdir / "Snakefile", *sorted((workdir / "workflow").rglob("*"))]
+    paths += [workdir / f if not Path(f).is_absolute() else Path(f) for f in files]
+    for p in paths:
+        if p.is_file():
+            h.update(str(p.relative_to(workdir) if p.is_relative_to(workdir) else p).encode())
+            h.update(p.read_bytes())
+    return h.hexdigest()[:20]
+
+
+def cached_dag_jobs(
+    configfile: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
+    cores: int = 2,
+    *,
+    workdir: str | os.PathLike[str],
+    target: str = "reproduce-paper",
+    cache: str | os.PathLike[str] | None = None,
+) -> list[Job]:
+    """:func:`dag_jobs`, kept in ``cache`` (a folder; None: :func:`swarmkit.eta.calibrate.cache_dir`) under
+    a hash of the workflow's files, the config files, the target and the cores, so that reading a run's
+    progress every minute does not repeat the dry run (a few seconds)."""
+    from swarmkit.eta.calibrate import cache_dir, source_digest
+
+    files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
+    work = Path(workdir).resolve()
+    # the rules read the case modules (swarmkit.cases) too: the package's source is part of the key
+    key = _workflow_digest(work, files, f"{target} {cores} {work} {_snakemake()} {source_digest()}")
+    path = Path(cache if cache is not None else cache_dir()) / "dags" / f"{target}-j{cores}-{key}.json"
+    try:
+        return [Job.from_dict(d) for d in json.loads(path.read_text())]
+    except (OSError, ValueError, TypeError, KeyError):
+        pass
+    jobs = dag_jobs(files, cores, workdir=work, target=target)
+    from swarmkit.atomic import atomic_write_text
+
+    try:
+        atomic_write_text(path, json.dumps([j.as_dict() for j in jobs]))
+    except OSError:  # a read-only cache only costs the next call its dry run
+        pass
     return jobs
 
 

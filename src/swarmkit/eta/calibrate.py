@@ -1,0 +1,532 @@
+"""This machine's unit costs from a short calibration (well under a minute), cached per machine and code.
+
+``swarmkit estimate`` projects a run's wall time on the machine it runs on: the same DAG and scheduler as
+``benchmarks/bench_reproduce.py`` (:mod:`swarmkit.eta.schedule`, :mod:`swarmkit.eta.cost`), but with unit
+costs from a few seconds of each stage's real code path instead of minutes of whole commands.
+
+What is measured (:func:`calibrate`), per case, in this process on one thread, after a warm-up that compiles
+the kernels (a cold numba cache compiles them here once; the run then finds them cached), as CPU seconds
+(so that another user's load on a shared machine slows the calibration, not its figures):
+
+- ``data``: 2 shards of a 16-run training dataset (U{1..max} robots, the case's T) and their combination:
+  seconds per robot-step of a dataset job (engine, log, tables) and per combined run;
+- ``model1``: one epoch of Model 1 over that dataset (per sample), a learning-curve point on it (per
+  sample), and the ensemble of 2 and of 14 networks (per sample, linear in the networks);
+- ``evolve``: the initial population of an evolution (about 6e6 robot-steps: A and B 20 individuals x 5 runs
+  of U{10..19} robots over the case's T, C 8 x 5), simulated fitness only (the standard evolution's) and
+  with the models' counts and histograms (the hybrid's), alternately, best of two each: seconds per
+  robot-step under evolution conditions;
+- ``hybrid``: one model-based generation of half that population after its initial one: Model 1's pass
+  (per sample) and S_des + the optimiser (per generation);
+- ``benchmark``: 4 random policies at the benchmark swarm size (per robot-step);
+- ``pymunk``: one run of the mean training swarm under pymunk over 20 s (per robot-step);
+
+and once: the start-up of a light job (a child importing the plotting, torch and data modules) and of a
+numba job (``swarmkit simulate`` of one 1-s run in a child).
+
+The cache (:func:`cache_dir`: ``$SWARMKIT_CACHE_DIR``, else ``$XDG_CACHE_HOME/swarmkit``, else
+``~/.cache/swarmkit``) holds one file per :func:`machine_key`: the CPU model, the cores this process may use,
+swarmkit's version and a hash of the package's source. Another machine, or changed code, calibrates again;
+a rerun on the same machine and code does not.
+
+The probes are config-independent (each case at its module's size); :func:`units_for_config` scales them
+to a config's datasets, swarm sizes, durations, populations and generations, into the unit costs of
+:func:`swarmkit.eta.cost.job_cost`. Two corrections measured on full runs are applied there, and printed:
+:data:`GENERATION_GROWTH` (learned populations cost more per generation than random ones) and
+:data:`SIDE_BY_SIDE` (jobs sharing the machine slow each other).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import hashlib
+import json
+import os
+import platform
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+#: Version of the calibration file (bump when the probes change meaning).
+CALIBRATION_FORMAT = 1
+#: Relocates the cache (calibrations, DAGs).
+ENV_CACHE = "SWARMKIT_CACHE_DIR"
+
+#: What a light job imports at start-up (figures, Model 2, S_des, reports...): its cost is a start-up.
+LIGHT_IMPORTS = (
+    "import matplotlib; matplotlib.use('Agg'); import matplotlib.pyplot, pandas, pyarrow.parquet, torch; "
+    "import swarmkit.plots, swarmkit.model1.estimator, swarmkit.model2.estimator, swarmkit.cli"
+)
+
+DATA_RUNS = 16  # runs of the probe dataset (2 shards)
+MODEL1_RUNS = 8  # of which Model 1 and the ensembles train on
+EVO_ROBOT_STEPS = 6e6  # the probe evolution's population is sized to about this (A, B: 20 x 5 runs; C: 8 x 5)
+EVO_POPULATION = (4, 20)
+EVO_RERUNS = 5
+EVO_ROBOTS = (10, 19)
+BENCH_POLICIES = 4
+PYMUNK_SECONDS = 20.0
+MEMBERS = (2, 14)  # ensemble sizes measured (the paper config's K - 1 = 14)
+SEED = 1
+
+#: A generation's cost over a whole paper-scale evolution against its first generations, from the measured
+#: run of 46f8181 (docs/performance.md, "The arithmetic"): learned B1 swarms decide more per step. Applied in
+#: proportion to the config's generations over the case's paper-scale ones.
+GENERATION_GROWTH = {"B1": {"standard": 1.09, "model-based": 1.29}, "B2": {"standard": 1.09}}
+#: Jobs running side by side (``-j`` >= 2) slow each other: two evolutions together took about 10 % longer
+#: than one alone (docs/performance.md; bench_evolve: B1 1.45 s against 1.27 s per generation).
+SIDE_BY_SIDE = 1.10
+
+
+# ------------------------------------------------------------------------------------------ the key
+def cache_dir() -> Path:
+    """``$SWARMKIT_CACHE_DIR``, else ``$XDG_CACHE_HOME/swarmkit``, else ``~/.cache/swarmkit``."""
+    value = os.environ.get(ENV_CACHE)
+    if value:
+        return Path(value)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "swarmkit"
+
+
+def cpu_model() -> str:
+    """The CPU's model name (Linux: /proc/cpuinfo), else what the platform says."""
+    with contextlib.suppress(OSError):
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.lower().startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    return platform.processor() or platform.machine() or "unknown CPU"
+
+
+def core_count() -> int:
+    """The cores this process may run on (its affinity; a SLURM allocation's, a container's)."""
+    with contextlib.suppress(AttributeError, OSError):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+@functools.cache
+def source_digest() -> str:
+    """A hash of the package's Python source (paths and bytes): changed code calibrates again."""
+    root = Path(__file__).resolve().parents[1]
+    h = hashlib.sha256()
+    for p in sorted(root.rglob("*.py")):
+        h.update(str(p.relative_to(root)).encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def machine_key() -> dict[str, Any]:
+    """What a calibration is valid for: this CPU model and core count, this swarmkit version and source."""
+    from swarmkit import __version__
+
+    return {
+        "format": CALIBRATION_FORMAT,
+        "cpu": cpu_model(),
+        "cores": core_count(),
+        "swarmkit": __version__,
+        "source": source_digest(),
+    }
+
+
+def cache_file(key: dict[str, Any], cache: str | os.PathLike[str] | None = None) -> Path:
+    digest = hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
+    return Path(cache if cache is not None else cache_dir()) / f"calibration-{digest}.json"
+
+
+def load_calibration(
+    key: dict[str, Any], cache: str | os.PathLike[str] | None = None
+) -> dict[str, Any] | None:
+    """The cached calibration of ``key``, or None (missing, unreadable, or another key's)."""
+    try:
+        data = json.loads(cache_file(key, cache).read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(data, dict) or data.get("key") != key or not isinstance(data.get("cases"), dict):
+        return None
+    return data
+
+
+def save_calibration(cal: dict[str, Any], cache: str | os.PathLike[str] | None = None) -> Path | None:
+    """Write ``cal`` to its key's file (atomically); None when the cache cannot be written."""
+    from swarmkit.atomic import atomic_write_text
+
+    path = cache_file(cal["key"], cache)
+    try:
+        atomic_write_text(path, json.dumps(cal, indent=1, sort_keys=True) + "\n")
+    except OSError:
+        return None
+    return path
+
+
+# ------------------------------------------------------------------------------------------ measuring
+@contextlib.contextmanager
+def _timer(out: dict[str, float]) -> Iterator[None]:
+    """CPU seconds of this process and its waited-for children, and wall seconds, into ``out``."""
+    c0 = time.process_time()
+    ch0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    yield
+    ch1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    out["wall"] = time.perf_counter() - t0
+    out["cpu"] = time.process_time() - c0 + (ch1.ru_utime - ch0.ru_utime) + (ch1.ru_stime - ch0.ru_stime)
+
+
+def _timed(fn: Callable[[], Any]) -> tuple[dict[str, float], Any]:
+    t: dict[str, float] = {}
+    with _timer(t):
+        value = fn()
+    return t, value
+
+
+def _per(t: dict[str, float], n: float) -> dict[str, float]:
+    return {k: v / max(n, 1e-12) for k, v in t.items()}
+
+
+def _child(argv: list[str]) -> dict[str, float]:
+    """CPU (the child's) and wall seconds of a child process."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run(argv, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(argv)} failed:\n{proc.stderr[-2000:]}")
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return {"wall": wall, "cpu": cpu}
+
+
+def _robot_steps(specs, duration: float) -> float:
+    from swarmkit.sim.engine import STEPS_PER_SECOND
+
+    return float(sum(int(s.n_robots) for s in specs)) * round(duration * STEPS_PER_SECOND)
+
+
+def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
+    """One case's probes (see the module docstring); ``small``: a warm-up of every code path (1-s runs)."""
+    import pyarrow.parquet as pq
+
+    from swarmkit.cases import get_case
+    from swarmkit.data.runs import RunSet, load_runs
+    from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
+    from swarmkit.evolution import EvolutionSettings, Simulator, new_state, start, step
+    from swarmkit.model1.ensemble import fit_ensemble
+    from swarmkit.model1.estimator import MicroMacroModel
+    from swarmkit.optimize.pagerank import decode_genome
+    from swarmkit.sim.engine import STEPS_PER_SECOND
+    from swarmkit.steps.simulate import combine_datasets, simulate_dataset
+
+    case = get_case(name)
+    T = 2.0 if small else float(case.duration)
+    runs = 4 if small else DATA_RUNS
+    tag = f"{name}-{'w' if small else 'p'}"
+    out: dict[str, Any] = {"duration": T}
+
+    # a dataset job: engine with the log, the tables; and combining shards
+    common = dict(dataset="train", n_runs=runs, robots=(1, case.train_max_robots), duration=T, root_seed=SEED)
+    shards = [tmp / f"{tag}-shard{k}" for k in range(2)]
+    t_sim = {"wall": 0.0, "cpu": 0.0}
+    for k, folder in enumerate(shards):
+        t, _ = _timed(
+            lambda k=k, folder=folder: simulate_dataset(
+                case, **common, shard=(k, 2), out=folder, threads=1, progress=False
+            )
+        )
+        t_sim = {c: t_sim[c] + t[c] for c in t}
+    data = tmp / f"{tag}-data"
+    t_comb, _ = _timed(lambda: combine_datasets(data, shards))
+    n_robots = pq.read_table(data / "runs.parquet", columns=["n_robots"]).column(0).to_numpy()
+    steps = float(n_robots.sum()) * round(T * STEPS_PER_SECOND)
+    out["data_per_robot_step"] = _per(t_sim, steps)
+    out["combine_per_run"] = _per(t_comb, runs)
+
+    # Model 1: an epoch (per sample), a curve point (per sample), ensembles of 2 and 14 networks
+    full = load_runs(data, name="train")
+    out["samples_per_run"] = float(full.n_samples) / runs
+    train = RunSet(name="train", runs=full.runs[:MODEL1_RUNS], case=full.case)
+    samples = float(train.n_samples)
+    model = MicroMacroModel.for_case(name, epochs=1, threads=1, keep_snapshots=False)
+    t, _ = _timed(lambda: model.fit(train, None, record_every=runs))
+    out["model1_epoch_per_sample"] = _per(t, samples)
+    t, _ = _timed(lambda: model.correlations(train))
+    out["model1_point_per_sample"] = _per(t, samples)
+    for k in (2,) if small else MEMBERS:
+        members = [
+            MicroMacroModel.for_case(name, epochs=1, threads=1, seed=SEED + i, keep_snapshots=False)
+            for i in range(k)
+        ]
+        t, _ = _timed(lambda members=members: fit_ensemble(members, train))
+        out[f"members{k}_epoch_per_sample"] = _per(t, samples)
+
+    # evolution conditions: the initial population's simulations (fitness only)
+    lo, hi = EVO_POPULATION
+    per_individual = EVO_RERUNS * sum(EVO_ROBOTS) / 2 * round(T * STEPS_PER_SECOND)
+    pop = 2 if small else max(lo, min(hi, int(EVO_ROBOT_STEPS / per_individual)))
+    s = EvolutionSettings(
+        variant="standard", population=pop, reruns=EVO_RERUNS, robots=EVO_ROBOTS, root_seed=SEED, duration=T
+    )
+    sim = Simulator(case, s)
+    state = new_state(case, s)
+    policies = [decode_genome(g, case.n_states, case.n_actions) for g in state.genes]
+    robot_steps = _robot_steps(sim.specs(policies, 0), T)
+    # the same runs fitness only (standard) and with the models' counts and histograms (the hybrid's),
+    # alternately, best of 2 each: another process on the machine only ever adds time
+    best: dict[bool, dict[str, float]] = {}
+    for _ in range(1 if small else 2):
+        for with_models in (False, True):
+            t, _ = _timed(lambda with_models=with_models: sim.evaluate(state.genes, 0, models=with_models))
+            if with_models not in best or t["cpu"] < best[with_models]["cpu"]:
+                best[with_models] = t
+    out["evolve_per_robot_step"] = _per(best[False], robot_steps)
+    out["hybrid_per_robot_step"] = _per(best[True], robot_steps)
+
+    # the hybrid's models: the initial population, then one measured generation (the warm-up ran one
+    # first: the optimisers compile on their first call)
+    mb = EvolutionSettings(
+        variant="model-based",
+        population=2 if small else max(lo, pop // 2),
+        reruns=EVO_RERUNS,
+        robots=EVO_ROBOTS,
+        root_seed=SEED,
+        duration=T,
+    )
+    sim = Simulator(case, mb)
+    state = new_state(case, mb)
+    start(state, sim)
+    if small:
+        step(state, sim)
+    models = state.models
+    models.seconds = dict.fromkeys(models.seconds, 0.0)
+    n0 = models.n_samples
+    step(state, sim)
+    m1 = models.seconds["model1"]
+    out["hybrid_model1_per_sample"] = {"wall": m1 / max(models.n_samples - n0, 1)}
+    out["hybrid_model1_per_sample"]["cpu"] = out["hybrid_model1_per_sample"]["wall"]
+    fixed = models.seconds["desired"] + models.seconds["optimize"] + models.seconds["model2"]
+    out["hybrid_fixed_per_generation"] = {"wall": fixed, "cpu": fixed}
+    out["log_instants_per_run"] = round(T * STEPS_PER_SECOND) / 10.0  # the engine logs every 0.5 s
+
+    # benchmarks: random policies at the benchmark swarm size (fitness and F_g(t) only)
+    pols = random_policies(case, 1 if small else BENCH_POLICIES, SEED)
+    t, _ = _timed(
+        lambda: benchmark_policies(
+            case,
+            pols,
+            runs_per_policy=1,
+            n_robots=case.benchmark_robots,
+            duration=T,
+            root_seed=SEED,
+            series="calibration",
+            progress=False,
+        )
+    )
+    out["bench_per_robot_step"] = _per(t, len(pols) * case.benchmark_robots * round(T * STEPS_PER_SECOND))
+
+    # pymunk: one run of the mean training swarm, in this process
+    n_mean = (1 + case.train_max_robots + 1) // 2
+    T_rigid = 1.0 if small else min(PYMUNK_SECONDS, T)
+    t, _ = _timed(
+        lambda: simulate_dataset(
+            case,
+            dataset="vs4",
+            n_runs=1,
+            robots=(n_mean, n_mean),
+            duration=T_rigid,
+            root_seed=SEED,
+            out=tmp / f"{tag}-rigid",
+            threads=1,
+            progress=False,
+            engine="pymunk",
+        )
+    )
+    out["pymunk_per_robot_step"] = _per(t, n_mean * round(T_rigid * STEPS_PER_SECOND))
+    return out
+
+
+def calibrate(cases: list[str], *, log: Callable[[str], None] | None = None) -> dict[str, Any]:
+    """Measure this machine's probes for ``cases`` (see the module docstring); a calibration dict."""
+    import numba
+    import torch
+
+    from swarmkit.sim.threads import limit_threads
+
+    say = log or (lambda _msg: None)
+    t_start = time.perf_counter()
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    out: dict[str, Any] = {
+        "key": machine_key(),
+        "when": time.strftime("%Y-%m-%d %H:%M:%S"),
+        "load_before": load,
+        "cases": {},
+    }
+    torch_threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with tempfile.TemporaryDirectory(prefix="swarmkit-calibrate-") as tmp, limit_threads(1):
+            numba.set_num_threads(1)
+            t0 = time.perf_counter()
+            for c in cases:  # compiles the kernels on a cold numba cache (once per machine)
+                probe_case(c, Path(tmp), small=True)
+            out["warmup_seconds"] = time.perf_counter() - t0
+            say(f"warm-up (compiling what the numba cache lacks) {out['warmup_seconds']:.0f} s")
+            for c in cases:
+                t0 = time.perf_counter()
+                out["cases"][c] = probe_case(c, Path(tmp))
+                say(f"case {c} measured in {time.perf_counter() - t0:.1f} s")
+            py = sys.executable
+            out["startup_light"] = _child([py, "-c", LIGHT_IMPORTS])
+            sim = [py, "-m", "swarmkit", "simulate", cases[0], "--runs", "1", "--duration", "1"]
+            sim += ["--no-progress", "--threads", "1", "--out", str(Path(tmp) / "startup")]
+            out["startup_numba"] = _child(sim)
+    finally:
+        torch.set_num_threads(torch_threads)
+    out["seconds"] = time.perf_counter() - t_start
+    return out
+
+
+def load_or_calibrate(
+    cases: list[str],
+    *,
+    cache: str | os.PathLike[str] | None = None,
+    refresh: bool = False,
+    log: Callable[[str], None] | None = None,
+    measure: Callable[..., dict[str, Any]] | None = None,
+) -> tuple[dict[str, Any], bool]:
+    """(The calibration of this machine and code for ``cases``, whether it came from the cache). Cases the
+    cache lacks are measured and added (``measure``: :func:`calibrate`, replaceable in tests)."""
+    key = machine_key()
+    cal = None if refresh else load_calibration(key, cache)
+    missing = list(cases) if cal is None else [c for c in cases if c not in cal["cases"]]
+    if not missing:
+        return cal, True
+    fresh = (measure or calibrate)(missing, log=log)
+    if cal is not None:  # the cached cases stay; the new ones join them
+        fresh = {**cal, "cases": {**cal["cases"], **fresh["cases"]}, "seconds": fresh["seconds"]}
+    fresh["key"] = key
+    save_calibration(fresh, cache)
+    return fresh, False
+
+
+# ------------------------------------------------------------------------------------------ unit costs
+def _case_value(config: dict, case: Any, key: str) -> Any:
+    return config.get("case_overrides", {}).get(case.name, {}).get(key, getattr(case, key))
+
+
+def growth_for(config: dict, cases: list[str]) -> dict[str, dict[str, float]]:
+    """:data:`GENERATION_GROWTH` in proportion to the config's generations over the case's paper scale."""
+    from swarmkit.cases import get_case
+    from swarmkit.eta.cost import generations_of
+
+    out: dict[str, dict[str, float]] = {}
+    for c in cases:
+        share = min(generations_of(config, c) / get_case(c).evolution_generations, 1.0)
+        for variant, k in GENERATION_GROWTH.get(c, {}).items():
+            out.setdefault(c, {})[variant] = 1.0 + (k - 1.0) * share
+    return out
+
+
+def units_for_config(cal: dict[str, Any], config: dict, cores: int = 2) -> tuple[Any, dict[str, dict]]:
+    """(light, units): the calibration scaled to ``config``, in :func:`swarmkit.eta.cost.job_cost`'s terms
+    (every cost x :data:`SIDE_BY_SIDE` when ``cores`` >= 2)."""
+    from swarmkit.cases import get_case
+    from swarmkit.eta.cost import Cost
+    from swarmkit.sim.engine import STEPS_PER_SECOND
+
+    side = SIDE_BY_SIDE if cores >= 2 else 1.0
+
+    def cost(d: dict[str, float], k: float = 1.0) -> Cost:
+        return Cost(d["wall"] * k * side, d["cpu"] * k * side)
+
+    light = cost(cal["startup_light"])
+    start_numba = cost(cal["startup_numba"])
+    ev = config.get("evolution", {})
+    pop = int(ev.get("population", 100))
+    reruns = int(ev.get("reruns", 5))
+    lo, hi = ev.get("robots", EVO_ROBOTS)
+    cap = int(ev.get("model1_max_samples", 50000))
+    epochs = int(config.get("model1", {}).get("epochs", 10))
+    k_members = int(config.get("desired", {}).get("members", 15)) - 1
+    units: dict[str, dict] = {}
+    for c in config["cases"]:
+        p = cal["cases"].get(c)
+        if p is None:
+            continue
+        case = get_case(c)
+        T = float(_case_value(config, case, "duration"))
+        steps = round(T * STEPS_PER_SECOND)
+        scale_t = T / p["duration"]
+        train_mean = (1 + int(_case_value(config, case, "train_max_robots"))) / 2
+        bench_n = int(_case_value(config, case, "benchmark_robots"))
+        samples = p["samples_per_run"] * scale_t
+        u: dict[str, Cost] = {}
+        u["sim_per_run"] = cost(p["data_per_robot_step"], train_mean * steps)
+        u["sim_one"] = start_numba + u["sim_per_run"]
+        u["combine_one"] = start_numba
+        u["combine_per_run"] = cost(p["combine_per_run"], scale_t)
+        u["pymunk_per_run"] = cost(p["pymunk_per_robot_step"], round(train_mean) * steps)
+        u["startup_torch"] = light
+        u["model1_train_per_run"] = cost(p["model1_epoch_per_sample"], samples * epochs)
+        u["model1_point_per_val_run"] = cost(p["model1_point_per_sample"], samples)
+        if k_members >= 1:
+            a, b = (p[f"members{k}_epoch_per_sample"] for k in MEMBERS)
+            w = (k_members - MEMBERS[0]) / (MEMBERS[1] - MEMBERS[0])  # linear in the networks
+            per = {x: max(a[x] + w * (b[x] - a[x]), 0.0) for x in ("wall", "cpu")}
+            u["members_per_run"] = cost(per, samples * epochs)
+        u["bench_per_run"] = cost(p["bench_per_robot_step"], bench_n * steps)
+        u["bench_one"] = start_numba + u["bench_per_run"]
+        u["bench_pymunk_per_run"] = cost(p["pymunk_per_robot_step"], bench_n * steps)
+        runs = pop * reruns
+        run_steps = (lo + hi) / 2 * steps
+        instants = p["log_instants_per_run"] * scale_t
+
+        def passed(n_runs: int, instants: float = instants) -> float:  # Model 1's samples of one pass
+            return min(float(cap), n_runs * instants)
+
+        sim_std = cost(p["evolve_per_robot_step"], runs * run_steps)
+        u["init_standard"] = light + sim_std
+        u["gen_standard"] = sim_std
+        hyb = cost(p["hybrid_per_robot_step"], runs * run_steps)
+        m1 = p["hybrid_model1_per_sample"]
+        u["init_model-based"] = light + hyb + cost(m1, passed(runs))
+        u["gen_model-based"] = (
+            hyb
+            + cost(p["hybrid_per_robot_step"], reruns * run_steps)
+            + cost(m1, passed(runs) + passed(reruns))
+            + cost(p["hybrid_fixed_per_generation"])
+        )
+        units[c] = u
+    return light, units
+
+
+def describe(cal: dict[str, Any]) -> str:
+    """One line: the engine's throughput per case under evolution conditions (robot-steps per CPU-second)."""
+    parts = [f"{c} {1.0 / p['evolve_per_robot_step']['cpu']:.2g}" for c, p in cal["cases"].items()]
+    return ", ".join(parts)
+
+
+__all__ = [
+    "CALIBRATION_FORMAT",
+    "ENV_CACHE",
+    "GENERATION_GROWTH",
+    "LIGHT_IMPORTS",
+    "SIDE_BY_SIDE",
+    "cache_dir",
+    "cache_file",
+    "calibrate",
+    "core_count",
+    "cpu_model",
+    "describe",
+    "growth_for",
+    "load_calibration",
+    "load_or_calibrate",
+    "machine_key",
+    "probe_case",
+    "save_calibration",
+    "source_digest",
+    "units_for_config",
+]

@@ -1,0 +1,339 @@
+"""A running workflow's progress, weighted by work, read only from the files its jobs write.
+
+``swarmkit progress results/`` takes the DAG's jobs from the config (:func:`swarmkit.eta.schedule.dag_jobs`,
+forced: every job of the target, as from an empty ``results/``), prices each with the costing of
+``swarmkit estimate`` (:mod:`swarmkit.eta.cost`), and reads, per job:
+
+- its outputs: all present (a folder output non-empty), the job is **done**;
+- else its progress record (:mod:`swarmkit.eta.record`, beside its log): ``done``/``total`` units, the
+  time of its last update, its process and host. A record that stopped updating is **stalled** (no update
+  for :func:`stall_after`: ten minutes, or five times the job's own time per unit if longer), or
+  **stopped** at once when its process is gone from this host (the job was killed); ``failed`` when the job
+  said so;
+- else its log: present, the job has **started** (a job without a record: a figure, a report); an old log
+  with no outputs is stalled too;
+- else it is **pending**.
+
+The run's fraction done is each job's fraction (1, done/total units, or 0) weighted by its projected cost.
+The ETA schedules what is left (:func:`swarmkit.eta.schedule.schedule`) on the run's cores: the running
+jobs first, each for its own remaining time at its own rate; every other job for its projected cost times
+the run's **speed** (the running and finished jobs' observed time per unit over their projected time per
+unit, once they have done enough to tell). Nothing here reads Snakemake's own state, so it works for a run
+started by someone else, on another host, or under SLURM.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from swarmkit.errors import SwarmkitError
+from swarmkit.eta.record import read_record, record_path_for_log
+from swarmkit.eta.schedule import Job, schedule
+
+#: A record older than this (seconds) with no output is stalled, unless the job's own time per unit is longer.
+STALL_MIN_S = 600.0
+#: ... or than this many times its time per unit.
+STALL_UNITS = 5.0
+#: The speed is taken from the jobs once they have done this many projected seconds of work between them.
+SPEED_EVIDENCE_S = 60.0
+SPEED_RANGE = (0.25, 4.0)
+RESULTS = "results"  # the workflow's results folder (workflow/rules/common.smk)
+
+STATES = ("done", "running", "started", "stalled", "stopped", "failed", "pending")
+
+
+@dataclass
+class JobState:
+    """One job as its files show it."""
+
+    job: Job
+    cost: float  # projected seconds on its threads
+    state: str = "pending"
+    fraction: float = 0.0
+    record: dict[str, Any] | None = None
+    remaining: float = 0.0  # seconds left, as the ETA counts them
+    note: str = ""
+
+    @property
+    def name(self) -> str:
+        if self.record and self.record.get("job"):
+            return str(self.record["job"])
+        wild = " ".join(self.job.wildcards.values())
+        return f"{self.job.rule} {wild}".strip()
+
+
+@dataclass
+class RunProgress:
+    """The run: its jobs' states, the fraction of its work done, its speed and its ETA."""
+
+    jobs: list[JobState]
+    now: float
+    cores: int
+    fraction: float
+    speed: float
+    speed_from: float  # projected seconds of work the speed was measured on (0: none, speed 1 assumed)
+    eta: float  # seconds from now to the end, if every job not done runs (stalled ones rerun)
+    started: float | None = None  # the earliest record's start
+    counts: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def active(self) -> bool:
+        """Whether any job is running (by its record, or a recent log)."""
+        return any(j.state in ("running", "started") for j in self.jobs)
+
+    @property
+    def complete(self) -> bool:
+        return all(j.state == "done" for j in self.jobs)
+
+
+def run_path(results: Path, path: str) -> Path:
+    """Where a DAG path (relative to the workflow's folder, e.g. ``results/A/...``) is for this run."""
+    if path == RESULTS or path.startswith(RESULTS + "/"):
+        return results / path[len(RESULTS) + 1 :]
+    return results.parent / path
+
+
+def _present(p: Path) -> bool:
+    if p.is_dir():
+        return any(not c.name.startswith(".") for c in p.iterdir())
+    return p.is_file()
+
+
+def _process_gone(record: dict[str, Any]) -> bool:
+    """Whether the record's process ran on this host and is no longer there."""
+    if record.get("host") != socket.gethostname():
+        return False
+    try:
+        pid = int(record.get("pid", 0))
+    except (TypeError, ValueError):
+        return False
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return True
+    except PermissionError:  # another user's process: alive
+        return False
+    cmdline = Path(f"/proc/{pid}/cmdline")
+    if cmdline.exists():  # a pid reused by another program is not our job
+        try:
+            return b"swarmkit" not in cmdline.read_bytes()
+        except OSError:
+            return False
+    return False
+
+
+def seconds_per_unit(record: dict[str, Any]) -> float | None:
+    """The record's own time per unit since its baseline, or None before its first unit."""
+    n = record["done"] - int(record.get("done_at_start", 0))
+    since = float(record.get("since", record["started"]))
+    return (record["updated"] - since) / n if n > 0 else None
+
+
+def stall_after(record: dict[str, Any] | None, per_unit: float | None) -> float:
+    """Seconds without an update after which a job with no output counts as stalled."""
+    rate = seconds_per_unit(record) if record else None
+    rate = rate if rate is not None else per_unit
+    return max(STALL_MIN_S, STALL_UNITS * rate) if rate else STALL_MIN_S
+
+
+def read_run(
+    results: str | os.PathLike[str],
+    jobs: list[Job],
+    costs: dict[int, float],
+    *,
+    cores: int,
+    now: float | None = None,
+) -> RunProgress:
+    """The progress of the run whose results folder is ``results`` (see the module docstring); ``costs``:
+    each job's projected seconds."""
+    res = Path(results)
+    if not res.exists():
+        raise SwarmkitError(f"results folder {res}: does not exist; expected the results/ folder of a run")
+    if not res.is_dir():
+        raise SwarmkitError(f"results folder {res}: is not a folder; expected the results/ folder of a run")
+    now = time.time() if now is None else now
+    states: list[JobState] = []
+    seen_any = False
+    for j in jobs:
+        cost = float(costs.get(j.jobid, 0.0))
+        st = JobState(j, cost)
+        outputs = [run_path(res, o) for o in j.outputs]
+        done = bool(outputs) and all(_present(p) for p in outputs)
+        logs = [run_path(res, p) for p in j.logs]
+        record = read_record(record_path_for_log(logs[0])) if logs else None
+        seen_any = seen_any or done or any(p.exists() for p in logs) or any(p.exists() for p in outputs)
+        st.record = record
+        if done and (record is None or record.get("state") != "running" or _process_gone(record)):
+            st.state, st.fraction = "done", 1.0
+        elif record is not None and record.get("state") == "done" and not done:
+            st.state = "pending"  # it ended, its outputs have gone since (removed to rerun)
+        elif record is not None:
+            total = max(record["total"], 1)
+            st.fraction = min(max(record["done"] / total, 0.0), 1.0)
+            per_unit = cost / total if cost else None
+            quiet = now - record["updated"]
+            if record.get("state") == "failed":
+                st.state, st.note = "failed", "the job reported an error (see its log)"
+            elif _process_gone(record):
+                st.state = "stopped"
+                st.note = f"its process {record.get('pid')} is gone from this host (killed?)"
+            elif quiet > stall_after(record, per_unit):
+                st.state = "stalled"
+                st.note = f"no update for {quiet / 60:.0f} min"
+            else:
+                st.state = "running"
+        elif any(p.exists() for p in logs):
+            quiet = now - max(p.stat().st_mtime for p in logs if p.exists())
+            if quiet > max(STALL_MIN_S, STALL_UNITS * cost):
+                st.state, st.note = "stalled", f"its log is {quiet / 60:.0f} min old and it has no output"
+            else:
+                st.state = "started"
+        states.append(st)
+    if jobs and not seen_any:
+        raise SwarmkitError(
+            f"results folder {res}: holds no output or log of any of the {len(jobs)} jobs of this "
+            "workflow; expected the results/ folder of a run (of this config: pass the run's --configfile)"
+        )
+    total_cost = sum(s.cost for s in states) or 1.0
+    fraction = sum(s.cost * s.fraction for s in states) / total_cost
+    speed, evidence = _speed(states)
+    eta = _eta(states, cores, speed, now)
+    started = [s.record["started"] for s in states if s.record is not None]
+    counts = {k: sum(1 for s in states if s.state == k) for k in STATES}
+    return RunProgress(states, now, cores, fraction, speed, evidence, eta, min(started, default=None), counts)
+
+
+def _speed(states: list[JobState]) -> tuple[float, float]:
+    """(observed / projected time per unit over the jobs with records, projected seconds it rests on)."""
+    observed = projected = 0.0
+    for s in states:
+        r = s.record
+        if r is None or not s.cost or not s.job.measured:
+            continue
+        n = r["done"] - int(r.get("done_at_start", 0))
+        if n <= 0 or r["total"] <= 0:
+            continue
+        observed += r["updated"] - float(r.get("since", r["started"]))
+        projected += s.cost * n / r["total"]
+    if projected < SPEED_EVIDENCE_S:
+        return 1.0, projected
+    lo, hi = SPEED_RANGE
+    return min(max(observed / projected, lo), hi), projected
+
+
+def _eta(states: list[JobState], cores: int, speed: float, now: float) -> float:
+    """Seconds from now until every job not done has run (see the module docstring)."""
+    left = {s.job.jobid: s for s in states if s.state != "done"}
+    jobs: list[Job] = []
+    for s in left.values():
+        j = s.job
+        if s.state == "running" and s.record is not None:
+            rate = seconds_per_unit(s.record)
+            units = max(s.record["total"] - s.record["done"], 0)
+            if rate is not None:  # its own rate, from its last update on
+                s.remaining = max(rate * units - max(now - s.record["updated"], 0.0), 0.0)
+            else:
+                s.remaining = s.cost * (1 - s.fraction) * speed
+        elif s.state in ("stalled", "stopped", "failed") and j.rule == "evolve":
+            s.remaining = s.cost * (1 - s.fraction) * speed  # resumes from its checkpoint
+        else:
+            s.remaining = s.cost * speed
+        running = s.state in ("running", "started")
+        jobs.append(
+            Job(
+                rule=j.rule,
+                wildcards=j.wildcards,
+                inputs=[],
+                outputs=[],
+                threads=j.threads,
+                jobid=j.jobid,
+                priority=j.priority + (1e12 if running else 0.0),
+                deps={d for d in j.deps if d in left} if not running else set(),
+                seconds=s.remaining,
+            )
+        )
+    return schedule(jobs, cores) if jobs else 0.0
+
+
+def bar(fraction: float, width: int = 40) -> str:
+    n = int(round(min(max(fraction, 0.0), 1.0) * width))
+    return "[" + "#" * n + "-" * (width - n) + "]"
+
+
+def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -> list[str]:
+    """The printed report of :func:`read_run` (lines)."""
+    from swarmkit.eta.record import format_clock, format_duration
+
+    c = p.counts
+    lines = [
+        f"{target} in {results}, read {format_clock(p.now)}: {100 * p.fraction:.1f} % of the work done "
+        f"(weighted by projected cost; jobs: {c['done']} of {len(p.jobs)} done, "
+        f"{c['running'] + c['started']} running)",
+        f"{bar(p.fraction)} {100 * p.fraction:5.1f} %",
+    ]
+    if p.started is not None:
+        lines.append(
+            f"first job record started {format_clock(p.started)} ({format_duration(p.now - p.started)} ago)"
+        )
+    if p.complete:
+        lines.append("every job is done")
+        return lines
+    speed = (
+        f"jobs taking x{p.speed:.2f} their projected time"
+        if p.speed_from
+        else "speed: as projected (too little done yet to measure it)"
+    )
+    trouble = [s for s in p.jobs if s.state in ("stalled", "stopped", "failed")]
+    if p.active:
+        lines.append(
+            f"ETA {format_clock(p.now + p.eta)} (in {format_duration(p.eta)}) at -j {p.cores}; {speed}"
+        )
+    else:
+        lines.append(
+            f"nothing is running: the run has stopped. Restarted now at -j {p.cores} it would end about "
+            f"{format_clock(p.now + p.eta)} (in {format_duration(p.eta)}); {speed}"
+        )
+    if trouble and p.active:
+        lines.append(f"  (the ETA counts the {len(trouble)} stalled/stopped job(s) below as rerun)")
+    running = [s for s in p.jobs if s.state in ("running", "started")]
+    if running:
+        lines.append("running:")
+        lines += [_job_line(s, p.now) for s in sorted(running, key=lambda s: -s.remaining)]
+    if trouble:
+        lines.append(
+            "stalled, stopped or failed (rerun the workflow: finished jobs are kept, evolutions resume):"
+        )
+        lines += [_job_line(s, p.now) for s in trouble]
+    if detail:
+        pending = [s for s in p.jobs if s.state == "pending"]
+        lines.append(
+            f"pending: {len(pending)} jobs, {sum(s.cost for s in pending) / 60:.1f} projected minutes"
+        )
+    return lines
+
+
+def _job_line(s: JobState, now: float) -> str:
+    from swarmkit.eta.record import format_clock, format_duration
+
+    r = s.record
+    text = f"  {s.name}"
+    if r is not None:
+        text += f": {r.get('unit', 'unit')} {r['done']}/{r['total']}"
+        if s.state == "running" and r.get("expected_end"):
+            end = float(r["expected_end"])
+            text += f", expected end {format_clock(end)} (in {format_duration(end - now)})"
+    elif s.state == "started":
+        text += ": started (this job writes no progress record)"
+    if s.note:
+        text += f" -- {s.state}: {s.note}"
+    return text
+
+
+__all__ = ["JobState", "RunProgress", "bar", "read_run", "render", "run_path", "stall_after"]
