@@ -43,11 +43,12 @@ def run(args: argparse.Namespace) -> int:
     from swarmkit.errors import SwarmkitError
     from swarmkit.eta.calibrate import core_count, load_calibration, machine_key
     from swarmkit.eta.estimate import config_files, estimate, read_config, workflow_dir
-    from swarmkit.eta.progress import read_run, render
+    from swarmkit.eta.progress import check_results_folder, read_run, render
 
     cores = core_count() if args.cores is None else args.cores
     if cores < 1:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
+    check_results_folder(args.results)
     workflow = workflow_dir(args.workflow)
     files = config_files(args.configfile, workflow)
     config = read_config(files, workflow)

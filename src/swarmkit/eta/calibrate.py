@@ -8,8 +8,9 @@ What is measured (:func:`calibrate`), per case, in this process on one thread, a
 the kernels (a cold numba cache compiles them here once; the run then finds them cached), as CPU seconds
 (so that another user's load on a shared machine slows the calibration, not its figures):
 
-- ``data``: 2 shards of a 16-run training dataset (U{1..max} robots, the case's T) and their combination:
-  seconds per robot-step of a dataset job (engine, log, tables) and per combined run;
+- ``data``: a 16-run training dataset (U{1..max} robots, the case's T; the engine with its log, the three
+  tables, their Parquet files): seconds per robot-step of a dataset job, and per run of writing the tables
+  once more (what combining shards does);
 - ``model1``: one epoch of Model 1 over that dataset (per sample), a learning-curve point on it (per
   sample), and the ensemble of 2 and of 14 networks (per sample, linear in the networks);
 - ``evolve``: the initial population of an evolution (about 6e6 robot-steps: A and B 20 individuals x 5 runs
@@ -39,11 +40,9 @@ to a config's datasets, swarm sizes, durations, populations and generations, int
 from __future__ import annotations
 
 import contextlib
-import functools
 import hashlib
 import json
 import os
-import platform
 import resource
 import subprocess
 import sys
@@ -53,10 +52,10 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+from swarmkit.eta.cache import ENV_CACHE, cache_dir, core_count, cpu_model, source_digest
+
 #: Version of the calibration file (bump when the probes change meaning).
 CALIBRATION_FORMAT = 1
-#: Relocates the cache (calibrations, DAGs).
-ENV_CACHE = "SWARMKIT_CACHE_DIR"
 
 #: What a light job imports at start-up (figures, Model 2, S_des, reports...): its cost is a start-up.
 LIGHT_IMPORTS = (
@@ -85,42 +84,6 @@ SIDE_BY_SIDE = 1.10
 
 
 # ------------------------------------------------------------------------------------------ the key
-def cache_dir() -> Path:
-    """``$SWARMKIT_CACHE_DIR``, else ``$XDG_CACHE_HOME/swarmkit``, else ``~/.cache/swarmkit``."""
-    value = os.environ.get(ENV_CACHE)
-    if value:
-        return Path(value)
-    xdg = os.environ.get("XDG_CACHE_HOME")
-    return (Path(xdg) if xdg else Path.home() / ".cache") / "swarmkit"
-
-
-def cpu_model() -> str:
-    """The CPU's model name (Linux: /proc/cpuinfo), else what the platform says."""
-    with contextlib.suppress(OSError):
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.lower().startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    return platform.processor() or platform.machine() or "unknown CPU"
-
-
-def core_count() -> int:
-    """The cores this process may run on (its affinity; a SLURM allocation's, a container's)."""
-    with contextlib.suppress(AttributeError, OSError):
-        return len(os.sched_getaffinity(0))
-    return os.cpu_count() or 1
-
-
-@functools.cache
-def source_digest() -> str:
-    """A hash of the package's Python source (paths and bytes): changed code calibrates again."""
-    root = Path(__file__).resolve().parents[1]
-    h = hashlib.sha256()
-    for p in sorted(root.rglob("*.py")):
-        h.update(str(p.relative_to(root)).encode())
-        h.update(p.read_bytes())
-    return h.hexdigest()[:16]
-
-
 def machine_key() -> dict[str, Any]:
     """What a calibration is valid for: this CPU model and core count, this swarmkit version and source."""
     from swarmkit import __version__
@@ -212,14 +175,16 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     import pyarrow.parquet as pq
 
     from swarmkit.cases import get_case
-    from swarmkit.data.runs import RunSet, load_runs
+    from swarmkit.data.dataset import plan_runs, result_tables
+    from swarmkit.data.runs import RunSet
+    from swarmkit.data.samples import state_fractions
     from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
     from swarmkit.evolution import EvolutionSettings, Simulator, new_state, start, step
     from swarmkit.model1.ensemble import fit_ensemble
     from swarmkit.model1.estimator import MicroMacroModel
     from swarmkit.optimize.pagerank import decode_genome
+    from swarmkit.sim import simulate
     from swarmkit.sim.engine import STEPS_PER_SECOND
-    from swarmkit.steps.simulate import combine_datasets, simulate_dataset
 
     case = get_case(name)
     T = 2.0 if small else float(case.duration)
@@ -227,28 +192,39 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     tag = f"{name}-{'w' if small else 'p'}"
     out: dict[str, Any] = {"duration": T}
 
-    # a dataset job: engine with the log, the tables; and combining shards
-    common = dict(dataset="train", n_runs=runs, robots=(1, case.train_max_robots), duration=T, root_seed=SEED)
-    shards = [tmp / f"{tag}-shard{k}" for k in range(2)]
-    t_sim = {"wall": 0.0, "cpu": 0.0}
-    for k, folder in enumerate(shards):
-        t, _ = _timed(
-            lambda k=k, folder=folder: simulate_dataset(
-                case, **common, shard=(k, 2), out=folder, threads=1, progress=False
-            )
+    # a dataset job: the engine with its log, the rows of the three tables, the Parquet files (the same
+    # calls as swarmkit.steps.simulate, which lies above this layer); writing the tables once more stands
+    # for combining shards (read and written again)
+    planned = plan_runs(
+        case,
+        dataset="train",
+        run_ids=range(runs),
+        robots=(1, case.train_max_robots),
+        arena="square20",
+        policy=None,
+        root_seed=SEED,
+    )
+
+    def dataset() -> dict[str, Any]:
+        result = simulate(case, [p.spec for p in planned], T)
+        tables = result_tables(
+            result, planned, case=name, dataset="train", root_seed=SEED, policy_source="random", duration=T
         )
-        t_sim = {c: t_sim[c] + t[c] for c in t}
-    data = tmp / f"{tag}-data"
-    t_comb, _ = _timed(lambda: combine_datasets(data, shards))
-    n_robots = pq.read_table(data / "runs.parquet", columns=["n_robots"]).column(0).to_numpy()
-    steps = float(n_robots.sum()) * round(T * STEPS_PER_SECOND)
-    out["data_per_robot_step"] = _per(t_sim, steps)
-    out["combine_per_run"] = _per(t_comb, runs)
+        for table_name, table in tables.items():
+            pq.write_table(table, tmp / f"{tag}-{table_name}.parquet")
+        return tables
+
+    t_sim, tables = _timed(dataset)
+    t_write, _ = _timed(
+        lambda: [pq.write_table(t, tmp / f"{tag}-{k}-again.parquet") for k, t in tables.items()]
+    )
+    out["data_per_robot_step"] = _per(t_sim, _robot_steps([p.spec for p in planned], T))
+    out["combine_per_run"] = _per(t_write, runs)
 
     # Model 1: an epoch (per sample), a curve point (per sample), ensembles of 2 and 14 networks
-    full = load_runs(data, name="train")
-    out["samples_per_run"] = float(full.n_samples) / runs
-    train = RunSet(name="train", runs=full.runs[:MODEL1_RUNS], case=full.case)
+    fractions = [r for r in state_fractions(tables["log"], case.n_states) if len(r.F_g) > 0]
+    out["samples_per_run"] = float(sum(len(r.F_g) for r in fractions)) / runs
+    train = RunSet(name="train", runs=tuple(fractions[:MODEL1_RUNS]), case=name)
     samples = float(train.n_samples)
     model = MicroMacroModel.for_case(name, epochs=1, threads=1, keep_snapshots=False)
     t, _ = _timed(lambda: model.fit(train, None, record_every=runs))
@@ -330,20 +306,16 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     # pymunk: one run of the mean training swarm, in this process
     n_mean = (1 + case.train_max_robots + 1) // 2
     T_rigid = 1.0 if small else min(PYMUNK_SECONDS, T)
-    t, _ = _timed(
-        lambda: simulate_dataset(
-            case,
-            dataset="vs4",
-            n_runs=1,
-            robots=(n_mean, n_mean),
-            duration=T_rigid,
-            root_seed=SEED,
-            out=tmp / f"{tag}-rigid",
-            threads=1,
-            progress=False,
-            engine="pymunk",
-        )
+    rigid = plan_runs(
+        case,
+        dataset="vs4",
+        run_ids=[0],
+        robots=(n_mean, n_mean),
+        arena="square20",
+        policy=None,
+        root_seed=SEED,
     )
+    t, _ = _timed(lambda: simulate(case, [p.spec for p in rigid], T_rigid, engine="pymunk", processes=1))
     out["pymunk_per_robot_step"] = _per(t, n_mean * round(T_rigid * STEPS_PER_SECOND))
     return out
 

@@ -16,10 +16,12 @@ forced: every job of the target, as from an empty ``results/``), prices each wit
 
 The run's fraction done is each job's fraction (1, done/total units, or 0) weighted by its projected cost.
 The ETA schedules what is left (:func:`swarmkit.eta.schedule.schedule`) on the run's cores: the running
-jobs first, each for its own remaining time at its own rate; every other job for its projected cost times
-the run's **speed** (the running and finished jobs' observed time per unit over their projected time per
-unit, once they have done enough to tell). Nothing here reads Snakemake's own state, so it works for a run
-started by someone else, on another host, or under SLURM.
+jobs first, each for its own remaining time at its own rate (a job without a record: its projected cost);
+every other job for its projected cost times the run's **speed**: the time since the run's first record
+over the time the projected schedule takes to do the work done so far (so a machine busy with other work,
+or slower than the calibration, shows; a run stopped and restarted counts its pause too). Nothing here
+reads Snakemake's own state, so it works for a run started by someone else, on another host, or under
+SLURM.
 """
 
 from __future__ import annotations
@@ -39,8 +41,8 @@ from swarmkit.eta.schedule import Job, schedule
 STALL_MIN_S = 600.0
 #: ... or than this many times its time per unit.
 STALL_UNITS = 5.0
-#: The speed is taken from the jobs once they have done this many projected seconds of work between them.
-SPEED_EVIDENCE_S = 60.0
+#: The run's speed is measured once it has reached this many seconds into its projected schedule.
+SPEED_EVIDENCE_S = 30.0
 SPEED_RANGE = (0.25, 4.0)
 RESULTS = "results"  # the workflow's results folder (workflow/rules/common.smk)
 
@@ -153,11 +155,7 @@ def read_run(
 ) -> RunProgress:
     """The progress of the run whose results folder is ``results`` (see the module docstring); ``costs``:
     each job's projected seconds."""
-    res = Path(results)
-    if not res.exists():
-        raise SwarmkitError(f"results folder {res}: does not exist; expected the results/ folder of a run")
-    if not res.is_dir():
-        raise SwarmkitError(f"results folder {res}: is not a folder; expected the results/ folder of a run")
+    res = check_results_folder(results)
     now = time.time() if now is None else now
     states: list[JobState] = []
     seen_any = False
@@ -203,29 +201,73 @@ def read_run(
         )
     total_cost = sum(s.cost for s in states) or 1.0
     fraction = sum(s.cost * s.fraction for s in states) / total_cost
-    speed, evidence = _speed(states)
+    timeline = projected_timeline(jobs, costs, cores)
+    speed, evidence = _speed(states, timeline, {j.jobid: float(costs.get(j.jobid, 0.0)) for j in jobs}, now)
     eta = _eta(states, cores, speed, now)
     started = [s.record["started"] for s in states if s.record is not None]
     counts = {k: sum(1 for s in states if s.state == k) for k in STATES}
     return RunProgress(states, now, cores, fraction, speed, evidence, eta, min(started, default=None), counts)
 
 
-def _speed(states: list[JobState]) -> tuple[float, float]:
-    """(observed / projected time per unit over the jobs with records, projected seconds it rests on)."""
-    observed = projected = 0.0
-    for s in states:
-        r = s.record
-        if r is None or not s.cost or not s.job.measured:
-            continue
-        n = r["done"] - int(r.get("done_at_start", 0))
-        if n <= 0 or r["total"] <= 0:
-            continue
-        observed += r["updated"] - float(r.get("since", r["started"]))
-        projected += s.cost * n / r["total"]
-    if projected < SPEED_EVIDENCE_S:
+def projected_timeline(
+    jobs: list[Job], costs: dict[int, float], cores: int
+) -> dict[int, tuple[float, float]]:
+    """{jobid: (start, end)} of each job in the projected schedule (seconds from the run's start)."""
+    copies = [
+        Job(
+            rule=j.rule,
+            wildcards=j.wildcards,
+            inputs=[],
+            outputs=[],
+            threads=j.threads,
+            jobid=j.jobid,
+            priority=j.priority,
+            deps=set(j.deps),
+            seconds=float(costs.get(j.jobid, 0.0)),
+        )
+        for j in jobs
+    ]
+    finish: dict[int, float] = {}
+    schedule(copies, cores, finish=finish)
+    return {c.jobid: (finish[c.jobid] - c.seconds, finish[c.jobid]) for c in copies}
+
+
+def projected_time_of(
+    work: float, timeline: dict[int, tuple[float, float]], costs: dict[int, float]
+) -> float:
+    """When the projected schedule has done ``work`` (cost-weighted, as the run's fraction is): the point of
+    the projection the run has reached."""
+
+    def done_by(t: float) -> float:
+        total = 0.0
+        for i, (a, b) in timeline.items():
+            c = costs.get(i, 0.0)
+            total += c if t >= b else (c * (t - a) / (b - a) if t > a and b > a else 0.0)
+        return total
+
+    lo, hi = 0.0, max((b for _, b in timeline.values()), default=0.0)
+    for _ in range(60):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if done_by(mid) < work else (lo, mid)
+    return hi
+
+
+def _speed(
+    states: list[JobState], timeline: dict[int, tuple[float, float]], costs: dict[int, float], now: float
+) -> tuple[float, float]:
+    """(The run's speed: its elapsed time over the projected time of the work it has done, the projected
+    seconds that rests on). The elapsed time runs from the earliest record's start (the first jobs, the
+    datasets', write one); before enough work is done to tell, 1."""
+    starts = [s.record["started"] for s in states if s.record is not None]
+    if not starts:
+        return 1.0, 0.0
+    work = sum(s.cost * s.fraction for s in states)
+    projected = projected_time_of(work, timeline, costs)
+    elapsed = now - min(starts)
+    if projected < SPEED_EVIDENCE_S or elapsed <= 0:
         return 1.0, projected
     lo, hi = SPEED_RANGE
-    return min(max(observed / projected, lo), hi), projected
+    return min(max(elapsed / projected, lo), hi), projected
 
 
 def _eta(states: list[JobState], cores: int, speed: float, now: float) -> float:
@@ -286,8 +328,8 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
         lines.append("every job is done")
         return lines
     speed = (
-        f"jobs taking x{p.speed:.2f} their projected time"
-        if p.speed_from
+        f"running at x{p.speed:.2f} the projected time"
+        if p.speed_from >= SPEED_EVIDENCE_S
         else "speed: as projected (too little done yet to measure it)"
     )
     trouble = [s for s in p.jobs if s.state in ("stalled", "stopped", "failed")]
@@ -324,7 +366,9 @@ def _job_line(s: JobState, now: float) -> str:
 
     r = s.record
     text = f"  {s.name}"
-    if r is not None:
+    if r is not None and r["total"] <= 0:
+        text += ": starting"
+    elif r is not None:
         text += f": {r.get('unit', 'unit')} {r['done']}/{r['total']}"
         if s.state == "running" and r.get("expected_end"):
             end = float(r["expected_end"])
@@ -336,4 +380,25 @@ def _job_line(s: JobState, now: float) -> str:
     return text
 
 
-__all__ = ["JobState", "RunProgress", "bar", "read_run", "render", "run_path", "stall_after"]
+def check_results_folder(results: str | os.PathLike[str]) -> Path:
+    """``results`` as a Path, if it is a folder (a clear error otherwise)."""
+    res = Path(results)
+    if not res.exists():
+        raise SwarmkitError(f"results folder {res}: does not exist; expected the results/ folder of a run")
+    if not res.is_dir():
+        raise SwarmkitError(f"results folder {res}: is not a folder; expected the results/ folder of a run")
+    return res
+
+
+__all__ = [
+    "JobState",
+    "RunProgress",
+    "bar",
+    "check_results_folder",
+    "projected_time_of",
+    "projected_timeline",
+    "read_run",
+    "render",
+    "run_path",
+    "stall_after",
+]

@@ -154,7 +154,7 @@ def cached_dag_jobs(
     """:func:`dag_jobs`, kept in ``cache`` (a folder; None: :func:`swarmkit.eta.calibrate.cache_dir`) under
     a hash of the workflow's files, the config files, the target and the cores, so that reading a run's
     progress every minute does not repeat the dry run (a few seconds)."""
-    from swarmkit.eta.calibrate import cache_dir, source_digest
+    from swarmkit.eta.cache import cache_dir, source_digest
 
     files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
     work = Path(workdir).resolve()

@@ -1,0 +1,455 @@
+"""The run-time projection and the progress reader (swarmkit.eta): the weighting of jobs by their projected
+cost, the jobs' progress records, the reader on synthetic and on the tiny config's results trees (a running,
+a stalled and a killed job), the calibration cache, and the commands' errors. Nothing here times anything:
+the costs are given."""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from swarmkit.cli import main
+from swarmkit.eta import calibrate as cal_mod
+from swarmkit.eta.cost import Cost, job_cost, job_costs, project
+from swarmkit.eta.progress import SPEED_RANGE, read_run, render, stall_after
+from swarmkit.eta.record import JobProgress, progress_path, read_record, record_path_for_log
+from swarmkit.eta.schedule import Job, cached_dag_jobs, schedule
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+# ------------------------------------------------------------------------------------------ the weighting
+def _job(jobid, rule, deps=(), threads=1, priority=0.0, **wild):
+    return Job(
+        rule=rule,
+        wildcards={k: str(v) for k, v in wild.items()},
+        inputs=[],
+        outputs=[f"results/out{jobid}"],
+        threads=threads,
+        jobid=jobid,
+        priority=priority,
+        deps=set(deps),
+        logs=[f"results/logs/job{jobid}.log"],
+    )
+
+
+UNITS = {
+    "A": {
+        "sim_one": Cost(3.0, 3.0),
+        "sim_per_run": Cost(0.5, 0.5),
+        "init_standard": Cost(10.0, 10.0),
+        "gen_standard": Cost(2.0, 2.0),
+        "init_model-based": Cost(12.0, 12.0),
+        "gen_model-based": Cost(3.0, 3.0),
+    }
+}
+CONFIG = {
+    "cases": ["A"],
+    "datasets": {"train": {"runs": 9, "shards": 3}},
+    "model1": {},
+    "benchmark": {},
+    "evolution": {"generations": {"A": 10}},
+}
+LIGHT = Cost(1.0, 1.0)
+
+
+def test_job_cost_scales_by_work_and_growth() -> None:
+    shard = _job(1, "simulate_shard", case="A", dataset="train", shard=0)
+    assert job_cost(shard, UNITS, LIGHT, CONFIG)[0].cpu == pytest.approx(3.0 + 0.5 * 2)  # 3 runs a shard
+    evo = _job(2, "evolve", case="A", variant="model-based", rep=0)
+    assert job_cost(evo, UNITS, LIGHT, CONFIG)[0].cpu == pytest.approx(12.0 + 10 * 3.0)
+    grown = job_cost(evo, UNITS, LIGHT, CONFIG, {"A": {"model-based": 1.5}})[0]
+    assert grown.cpu == pytest.approx(12.0 + 10 * 3.0 * 1.5)
+    figure = _job(3, "figure", case="A", stem="fig4")
+    assert job_cost(figure, UNITS, LIGHT, CONFIG) == (LIGHT, False)
+
+
+def test_projection_schedules_the_weighted_jobs() -> None:
+    """Two shards, then two evolutions and a figure that needs neither: on 2 cores the shards run side by
+    side, then the evolutions; the job that needs no evolution is done with the shards' successor."""
+    jobs = [
+        _job(1, "simulate_shard", case="A", dataset="train", shard=0, priority=100),
+        _job(2, "simulate_shard", case="A", dataset="train", shard=1, priority=100),
+        _job(3, "evolve", deps=[1, 2], case="A", variant="standard", rep=0, priority=2),
+        _job(4, "evolve", deps=[1, 2], case="A", variant="model-based", rep=0, priority=3),
+        _job(5, "figure", deps=[1], case="A", stem="fig4", priority=100),
+    ]
+    costs, unmeasured = job_costs(jobs, UNITS, LIGHT, CONFIG)
+    assert unmeasured == {"figure": 1}
+    p = project(jobs, costs, cores=2)
+    # shards 4 s each side by side; then the figure (1 s) and the model-based evolution (42 s) start, the
+    # standard one (30 s) when the figure ends
+    assert p.finish[5] == pytest.approx(5.0)
+    assert p.makespan == pytest.approx(max(4 + 42, 5 + 30))
+    assert p.standalone == pytest.approx(5.0)
+    assert p.core_seconds["evolve"] == pytest.approx(72.0)
+    # the CPU clock divides a job's CPU seconds by its threads
+    jobs[3].threads = 2
+    assert project(jobs, costs, cores=2).core_seconds["evolve"] == pytest.approx(72.0)
+
+
+# ------------------------------------------------------------------------------------------ the records
+def test_record_is_written_atomically_and_rated(tmp_path: Path) -> None:
+    clock = [1000.0]
+    path = tmp_path / "logs" / "evolve_standard_0.progress.json"
+    rec = JobProgress(
+        path, command="evolve", job="evolve A", unit="generation", total=10, clock=lambda: clock[0]
+    )
+    assert read_record(path)["state"] == "running" and read_record(path)["done"] == 0
+    clock[0] = 1010.0
+    rec.rebase(2, 10)  # resumed at generation 2: the rate counts from here
+    for g in (3, 4):
+        clock[0] += 5.0
+        rec.update(g)
+    data = read_record(path)
+    assert data["done"] == 4 and data["done_at_start"] == 2
+    assert rec.seconds_per_unit == pytest.approx(5.0)
+    assert data["expected_end"] == pytest.approx(1020.0 + 6 * 5.0)
+    assert not list(path.parent.glob(".*.tmp"))  # atomic: no temporary file left behind
+    rec.finish(ok=False)
+    assert read_record(path)["state"] == "failed"
+    with JobProgress(path, command="x", job="x", unit="run", total=3, clock=lambda: clock[0]) as r:
+        r.update(3)
+    assert read_record(path)["state"] == "done"
+
+
+def test_record_updates_are_throttled(tmp_path: Path) -> None:
+    clock = [0.0]
+    path = tmp_path / "r.progress.json"
+    rec = JobProgress(
+        path, command="c", job="j", unit="run", total=100, min_interval=10, clock=lambda: clock[0]
+    )
+    clock[0] = 1.0
+    rec.update(1)
+    assert read_record(path)["done"] == 0  # too soon after the last write
+    clock[0] = 11.0
+    rec.update(2)
+    assert read_record(path)["done"] == 2
+    rec.update(100)  # the last unit is always written
+    assert read_record(path)["done"] == 100
+
+
+def test_record_without_a_place_writes_nothing(tmp_path: Path) -> None:
+    rec = JobProgress(None, command="c", job="j", unit="run", total=2)
+    rec.update(1)
+    rec.finish()
+    assert not list(tmp_path.iterdir())
+    assert read_record(tmp_path / "missing.progress.json") is None
+    (tmp_path / "bad.progress.json").write_text("{not json")
+    assert read_record(tmp_path / "bad.progress.json") is None
+
+
+def test_record_path_from_env_and_from_stderr(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    assert record_path_for_log("results/A/logs/evolve_standard_0.log") == Path(
+        "results/A/logs/evolve_standard_0.progress.json"
+    )
+    monkeypatch.setenv("SWARMKIT_PROGRESS_FILE", str(tmp_path / "x.json"))
+    assert progress_path() == tmp_path / "x.json"
+    monkeypatch.setenv("SWARMKIT_PROGRESS_FILE", "off")
+    assert progress_path() is None
+    monkeypatch.delenv("SWARMKIT_PROGRESS_FILE")
+    if not Path("/proc/self/fd").is_dir():
+        pytest.skip("no /proc: the record's place comes from $SWARMKIT_PROGRESS_FILE only")
+    log = tmp_path / "job.log"
+    code = "from swarmkit.eta.record import progress_path; print(progress_path())"
+    env = {k: v for k, v in os.environ.items() if k != "SWARMKIT_PROGRESS_FILE"}
+    with log.open("w") as err:  # what a rule's `2> {log}` does
+        out = subprocess.run(
+            [sys.executable, "-c", code],
+            stderr=err,
+            capture_output=False,
+            text=True,
+            env=env,
+            stdout=subprocess.PIPE,
+            check=True,
+        ).stdout
+    assert out.strip() == str(tmp_path / "job.progress.json")
+    out = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+    ).stdout
+    assert out.strip() == "None"  # stderr a pipe: no record
+
+
+# ------------------------------------------------------------------------------------------ the reader
+def _write_record(path: Path, **fields) -> None:
+    now = time.time()
+    rec = {
+        "format": "swarmkit.progress",
+        "version": 1,
+        "command": "evolve",
+        "job": fields.pop("job", "a job"),
+        "unit": "generation",
+        "done": 0,
+        "total": 10,
+        "done_at_start": 0,
+        "started": now - 100,
+        "since": now - 100,
+        "updated": now,
+        "expected_end": None,
+        "state": "running",
+        "pid": os.getpid(),
+        "host": socket.gethostname(),
+    }
+    rec.update(fields)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(rec))
+
+
+@pytest.fixture
+def live_pid():
+    """A running process whose command line names swarmkit, as a job's does (a reused pid would not)."""
+    proc = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(300)", "swarmkit-job"])
+    yield proc.pid
+    proc.kill()
+    proc.wait()
+
+
+def _dead_pid() -> int:
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return proc.pid
+
+
+def _synthetic_run(tmp_path: Path, live_pid: int):
+    """Six jobs of 100 projected seconds: one done, one running (half), one killed, one stalled on another
+    host, one failed, one pending after the running one."""
+    jobs = [_job(i, "evolve", case="A", variant="standard", rep=i) for i in range(1, 6)]
+    jobs.append(_job(6, "figure", deps=[2], case="A", stem="fig11"))
+    res = tmp_path / "results"
+    (res / "logs").mkdir(parents=True)
+    (res / "out1").write_text("done")
+    now = time.time()
+    logs = {j.jobid: res / "logs" / f"job{j.jobid}.log" for j in jobs}
+    for i in (2, 3, 4, 5):
+        logs[i].write_text("")
+    _write_record(
+        record_path_for_log(logs[2]), done=5, started=now - 50, since=now - 50, updated=now, pid=live_pid
+    )
+    _write_record(record_path_for_log(logs[3]), done=3, pid=_dead_pid())
+    _write_record(
+        record_path_for_log(logs[4]),
+        done=7,
+        host="elsewhere",
+        started=now - 9000,
+        since=now - 9000,
+        updated=now - 7200,
+    )
+    _write_record(record_path_for_log(logs[5]), done=1, state="failed", updated=now - 10)
+    return res, jobs, {j.jobid: 100.0 for j in jobs}, now
+
+
+def test_reader_weights_jobs_and_finds_stalled_and_killed_ones(tmp_path: Path, live_pid: int) -> None:
+    res, jobs, costs, now = _synthetic_run(tmp_path, live_pid)
+    p = read_run(res, jobs, costs, cores=2, now=now)
+    state = {s.job.jobid: s.state for s in p.jobs}
+    assert state == {1: "done", 2: "running", 3: "stopped", 4: "stalled", 5: "failed", 6: "pending"}
+    # weighted by cost: 1 + 0.5 + 0.3 + 0.7 + 0.1 + 0 of 6 equal jobs
+    assert p.fraction == pytest.approx((1 + 0.5 + 0.3 + 0.7 + 0.1) / 6)
+    assert p.active and not p.complete
+    # the speed: the run has gone on since the stalled job's record started (2 h 30 min ago), for 280
+    # projected seconds of work: as slow as the reader counts (4 x)
+    assert p.speed == SPEED_RANGE[1]
+    # the running job: 5 more generations at its own 10 s each; the rest at 4 x their projected cost (the
+    # stopped, stalled and failed evolutions resume: 0.7, 0.3, 0.9 of 100 s left; the figure, 100 s, after
+    # the running job): on 2 cores, the failed one (360 s) beside the running one, then the figure (400 s),
+    # then the stopped one (280 s) when the failed one ends, the stalled one (120 s) after the figure
+    running = next(s for s in p.jobs if s.job.jobid == 2)
+    assert running.remaining == pytest.approx(50.0)
+    assert p.eta == pytest.approx(360 + 280)
+    text = "\n".join(render(p, target="reproduce-paper", results=str(res)))
+    assert "stopped: its process" in text and "stalled: no update for 120 min" in text
+    assert "failed" in text and "ETA" in text
+
+
+def test_reader_weights_by_cost_not_by_jobs(tmp_path: Path, live_pid: int) -> None:
+    res, jobs, costs, now = _synthetic_run(tmp_path, live_pid)
+    costs = {**costs, 1: 1000.0}  # the one done job is the dear one
+    p = read_run(res, jobs, costs, cores=2, now=now)
+    assert p.fraction == pytest.approx((1000 + 50 + 30 + 70 + 10) / 1500)
+
+
+def test_reader_speed_from_the_jobs_rates(tmp_path: Path, live_pid: int) -> None:
+    """Jobs taking twice their projected time per unit: the pending work is priced twice as dear."""
+    res = tmp_path / "results"
+    jobs = [_job(1, "evolve", case="A", variant="standard", rep=0), _job(2, "evolve", deps=[1], case="A")]
+    now = time.time()
+    log = res / "logs" / "job1.log"
+    log.parent.mkdir(parents=True)
+    log.write_text("")
+    # 5 of 10 units in 200 s; projected 200 s for all 10
+    _write_record(
+        record_path_for_log(log), done=5, started=now - 200, since=now - 200, updated=now, pid=live_pid
+    )
+    p = read_run(res, jobs, {1: 200.0, 2: 200.0}, cores=2, now=now)
+    assert p.speed == pytest.approx(2.0)
+    assert p.eta == pytest.approx(200.0 + 400.0)
+
+
+def test_stall_threshold() -> None:
+    assert stall_after(None, None) == 600.0
+    assert stall_after(None, 300.0) == 1500.0  # five times the job's time per unit
+    rec = {"done": 2, "done_at_start": 0, "started": 0.0, "since": 0.0, "updated": 400.0}
+    assert stall_after(rec, 1.0) == 1000.0  # its own rate wins over the projection
+
+
+def test_reader_refuses_what_is_not_a_results_folder(tmp_path: Path) -> None:
+    jobs = [_job(1, "evolve", case="A")]
+    from swarmkit.errors import SwarmkitError
+
+    with pytest.raises(SwarmkitError, match="does not exist"):
+        read_run(tmp_path / "nope", jobs, {1: 1.0}, cores=2)
+    (tmp_path / "file").write_text("x")
+    with pytest.raises(SwarmkitError, match="is not a folder"):
+        read_run(tmp_path / "file", jobs, {1: 1.0}, cores=2)
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(SwarmkitError, match="holds no output or log"):
+        read_run(tmp_path / "empty", jobs, {1: 1.0}, cores=2)
+
+
+def test_schedule_starts_running_jobs_first() -> None:
+    a = _job(1, "x", priority=1e12)
+    b = _job(2, "y", priority=5)
+    a.seconds, b.seconds = 10.0, 3.0
+    finish: dict[int, float] = {}
+    assert schedule([a, b], cores=1, finish=finish) == 13.0 and finish[1] == 10.0
+
+
+# ------------------------------------------------------------------------------------------ the tiny run
+@pytest.fixture(scope="module")
+def tiny_jobs(tmp_path_factory: pytest.TempPathFactory) -> list[Job]:
+    """The tiny config's DAG (snakemake's dry run, a few seconds)."""
+    cache = tmp_path_factory.mktemp("cache")
+    return cached_dag_jobs(str(ROOT / "config" / "test.yaml"), 2, workdir=ROOT, cache=cache)
+
+
+def test_reader_on_the_tiny_configs_run_with_a_killed_evolution(
+    tiny_jobs: list[Job], tmp_path: Path, live_pid: int
+) -> None:
+    """A results tree laid out as the tiny run's: every job that needs no evolution done, one evolution
+    killed halfway (its process gone), one running, the rest pending."""
+    res = tmp_path / "run" / "results"
+    from swarmkit.eta.progress import run_path
+    from swarmkit.eta.schedule import without_evolution
+
+    early = {j.jobid for j in without_evolution(tiny_jobs)}
+    for j in tiny_jobs:
+        if j.jobid in early:
+            for o in j.outputs:
+                p = run_path(res, o)
+                p.parent.mkdir(parents=True, exist_ok=True)
+                if j.rule == "simulate_shard":  # a directory output
+                    p.mkdir(exist_ok=True)
+                    (p / "runs.parquet").write_text("")
+                else:
+                    p.write_text("")
+    evolutions = [j for j in tiny_jobs if j.rule == "evolve"]
+    assert len(evolutions) == 8 and all(j.logs for j in evolutions)
+    killed, running = evolutions[0], evolutions[1]
+    now = time.time()
+    for j, fields in ((killed, {"done": 1, "pid": _dead_pid()}), (running, {"done": 1, "pid": live_pid})):
+        log = run_path(res, j.logs[0])
+        log.parent.mkdir(parents=True, exist_ok=True)
+        log.write_text("")
+        _write_record(
+            record_path_for_log(log), total=2, started=now - 20, since=now - 20, updated=now, **fields
+        )
+    costs = {j.jobid: 10.0 if j.rule == "evolve" else 1.0 for j in tiny_jobs}
+    p = read_run(res, tiny_jobs, costs, cores=2, now=now)
+    states = {s.job.jobid: s.state for s in p.jobs}
+    assert states[killed.jobid] == "stopped" and states[running.jobid] == "running"
+    assert sum(s == "done" for s in states.values()) == len(early)
+    total = sum(costs.values())
+    assert p.fraction == pytest.approx((len(early) + 2 * 10 * 0.5) / total)
+    assert p.eta > 0
+    text = "\n".join(render(p, target="reproduce-paper", results=str(res)))
+    assert "gone from this host" in text
+
+
+# ------------------------------------------------------------------------------------------ calibration
+def _fake_measure(calls: list):
+    def measure(cases, *, log=None):
+        calls.append(list(cases))
+        return {"key": None, "when": "now", "seconds": 1.0, "cases": {c: {"probe": 1} for c in cases}}
+
+    return measure
+
+
+def test_calibration_cache_hit_and_miss_by_key(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list = []
+    measure = _fake_measure(calls)
+    cal, cached = cal_mod.load_or_calibrate(["A", "B1"], cache=tmp_path, measure=measure)
+    assert not cached and calls == [["A", "B1"]]
+    assert cal["key"] == cal_mod.machine_key()
+    cal, cached = cal_mod.load_or_calibrate(["A"], cache=tmp_path, measure=measure)
+    assert cached and len(calls) == 1  # a rerun does not repeat it
+    cal, cached = cal_mod.load_or_calibrate(["A", "C"], cache=tmp_path, measure=measure)
+    assert (
+        not cached and calls[-1] == ["C"] and set(cal["cases"]) == {"A", "B1", "C"}
+    )  # the missing case only
+    for name, value in (("cpu_model", "Another CPU"), ("core_count", 64), ("source_digest", "changed")):
+        with monkeypatch.context() as m:
+            m.setattr(cal_mod, name, lambda value=value: value)
+            _, cached = cal_mod.load_or_calibrate(["A"], cache=tmp_path, measure=measure)
+            assert not cached, name  # another machine, or other code: calibrated again
+    _, cached = cal_mod.load_or_calibrate(["A"], cache=tmp_path, measure=measure, refresh=True)
+    assert not cached
+
+
+def test_cache_dir_is_overridable(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    from swarmkit.eta.cache import cache_dir
+
+    monkeypatch.setenv("SWARMKIT_CACHE_DIR", str(tmp_path / "c"))
+    assert cache_dir() == tmp_path / "c"
+    monkeypatch.delenv("SWARMKIT_CACHE_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert cache_dir() == tmp_path / "xdg" / "swarmkit"
+
+
+def test_units_scale_with_the_config() -> None:
+    """The reference calibration scaled to the paper and the tiny config: a tiny evolution's generation costs
+    what its population x reruns x duration say, relative to the paper's."""
+    import yaml
+
+    from swarmkit.eta.reference import REFERENCE
+
+    paper = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    tiny = yaml.safe_load((ROOT / "config" / "test.yaml").read_text())
+    _, up = cal_mod.units_for_config(REFERENCE, paper, cores=1)
+    _, ut = cal_mod.units_for_config(REFERENCE, tiny, cores=1)
+    ratio = (6 * 2 * 20.0) / (100 * 5 * 200.0)  # population x reruns x T (robots the same)
+    assert ut["A"]["gen_standard"].cpu == pytest.approx(up["A"]["gen_standard"].cpu * ratio)
+    assert ut["A"]["sim_per_run"].cpu == pytest.approx(up["A"]["sim_per_run"].cpu * 20 / 200)
+    _, side = cal_mod.units_for_config(REFERENCE, paper, cores=2)
+    assert side["A"]["gen_standard"].cpu == pytest.approx(up["A"]["gen_standard"].cpu * cal_mod.SIDE_BY_SIDE)
+    growth = cal_mod.growth_for(paper, ["A", "B1"])
+    assert growth["B1"]["model-based"] == cal_mod.GENERATION_GROWTH["B1"]["model-based"]
+    assert cal_mod.growth_for(tiny, ["B1"])["B1"]["model-based"] < 1.01  # 2 generations: no learning yet
+
+
+# ------------------------------------------------------------------------------------------ the CLI
+def test_progress_cli_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["progress", str(tmp_path / "nope"), "--configfile", str(ROOT / "config" / "test.yaml")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    (tmp_path / "f").write_text("")
+    assert main(["progress", str(tmp_path / "f")]) == 2
+    assert "is not a folder" in capsys.readouterr().err
+    assert main(["progress", str(tmp_path), "-j", "0"]) == 2
+    assert "-j 0" in capsys.readouterr().err
+    assert main(["progress", str(tmp_path), "--workflow", str(tmp_path)]) == 2
+    assert "has no Snakefile" in capsys.readouterr().err
+    assert main(["progress", str(tmp_path), "--configfile", str(tmp_path / "no.yaml")]) == 2
+    assert "config file" in capsys.readouterr().err
+
+
+def test_estimate_cli_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["estimate", "-j", "0"]) == 2
+    assert "-j 0" in capsys.readouterr().err
+    assert main(["estimate", "--workflow", str(tmp_path)]) == 2
+    assert "has no Snakefile" in capsys.readouterr().err
