@@ -9,7 +9,7 @@ from swarmkit.cli import build_parser, main
 STEPS = {
     "simulate", "combine", "policy", "animate", "train-model1", "evaluate-model1", "desired-states", "model2",
     "optimize", "verify", "benchmark", "evolve", "figure", "summary", "reproduction", "inspect",
-    "compare-engines", "sim2sim", "online", "train-model1-members",
+    "compare-engines", "sim2sim", "online", "train-model1-members", "estimate", "progress",
 }  # fmt: skip
 
 

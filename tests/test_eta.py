@@ -254,15 +254,16 @@ def test_reader_weights_jobs_and_finds_stalled_and_killed_ones(tmp_path: Path, l
     assert p.fraction == pytest.approx((1 + 0.5 + 0.3 + 0.7 + 0.1) / 6)
     assert p.active and not p.complete
     # the speed: the run has gone on since the stalled job's record started (2 h 30 min ago), for 280
-    # projected seconds of work: as slow as the reader counts (4 x)
-    assert p.speed == SPEED_RANGE[1]
-    # the running job: 5 more generations at its own 10 s each; the rest at 4 x their projected cost (the
-    # stopped, stalled and failed evolutions resume: 0.7, 0.3, 0.9 of 100 s left; the figure, 100 s, after
-    # the running job): on 2 cores, the failed one (360 s) beside the running one, then the figure (400 s),
-    # then the stopped one (280 s) when the failed one ends, the stalled one (120 s) after the figure
+    # projected seconds of work: as slow as the reader counts
+    speed = SPEED_RANGE[1]
+    assert p.speed == speed
+    # the running job: 5 more generations at its own 10 s each; the rest at `speed` x their projected cost
+    # (the stopped, stalled and failed evolutions resume: 0.7, 0.3, 0.9 of 100 s left; the figure, 100 s,
+    # after the running job): on 2 cores the failed one beside the running one, then the figure, then the
+    # stopped one when the failed one ends, the stalled one after the figure
     running = next(s for s in p.jobs if s.job.jobid == 2)
     assert running.remaining == pytest.approx(50.0)
-    assert p.eta == pytest.approx(360 + 280)
+    assert p.eta == pytest.approx((90 + 70) * speed)
     text = "\n".join(render(p, target="reproduce-paper", results=str(res)))
     assert "stopped: its process" in text and "stalled: no update for 120 min" in text
     assert "failed" in text and "ETA" in text
@@ -453,3 +454,41 @@ def test_estimate_cli_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert "-j 0" in capsys.readouterr().err
     assert main(["estimate", "--workflow", str(tmp_path)]) == 2
     assert "has no Snakefile" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------------------ a real job
+def test_evolve_writes_its_record_and_the_same_outputs(tmp_path: Path, monkeypatch, capsys) -> None:
+    """``swarmkit evolve`` with a progress record (and its log lines) writes the very outputs it writes
+    without one: the logbook but for its wall_s, the policy, the checkpoint's arrays."""
+    import zipfile
+
+    import pandas as pd
+
+    def run(folder: Path, record: Path | None) -> None:
+        monkeypatch.setenv("SWARMKIT_PROGRESS_FILE", str(record) if record else "off")
+        args = [
+            "evolve", "A", "--variant", "model-based", "--generations", "2", "--population", "4",
+            "--reruns", "2", "--robots", "10-12", "--duration", "10", "--seed", "5",
+            "--pr-generations", "5", "--checkpoint", str(folder / "ev.ckpt"), "--out-logbook",
+            str(folder / "lb.csv"), "--out-policy", str(folder / "best.yaml"), "--no-progress",
+            "--threads", "1",
+        ]  # fmt: skip
+        assert main(args) == 0
+
+    a, b = tmp_path / "a", tmp_path / "b"
+    record = a / "logs" / "evolve.progress.json"
+    run(a, record)
+    err = capsys.readouterr().err
+    assert "initial population evaluated, generation 0/2" in err and "generation 2/2" in err
+    run(b, None)
+    data = read_record(record)
+    assert data["state"] == "done" and (data["done"], data["total"]) == (2, 2)
+    assert data["unit"] == "generation" and data["job"] == "evolve A model-based rep 0"
+    assert not (b / "logs").exists()
+    cols = [c for c in pd.read_csv(a / "lb.csv").columns if c != "wall_s"]
+    pd.testing.assert_frame_equal(pd.read_csv(a / "lb.csv")[cols], pd.read_csv(b / "lb.csv")[cols])
+    assert (a / "best.yaml").read_bytes() == (b / "best.yaml").read_bytes()
+    with zipfile.ZipFile(a / "ev.ckpt") as za, zipfile.ZipFile(b / "ev.ckpt") as zb:
+        names = [n for n in za.namelist() if n != "state.json"]
+        assert names == [n for n in zb.namelist() if n != "state.json"]
+        assert all(za.read(n) == zb.read(n) for n in names)

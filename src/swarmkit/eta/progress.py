@@ -41,9 +41,10 @@ from swarmkit.eta.schedule import Job, schedule
 STALL_MIN_S = 600.0
 #: ... or than this many times its time per unit.
 STALL_UNITS = 5.0
-#: The run's speed is measured once it has reached this many seconds into its projected schedule.
-SPEED_EVIDENCE_S = 30.0
-SPEED_RANGE = (0.25, 4.0)
+#: The run's speed is measured once it has run this long (seconds) and done this many projected seconds.
+SPEED_ELAPSED_S = 30.0
+SPEED_EVIDENCE_S = 10.0
+SPEED_RANGE = (0.1, 10.0)
 RESULTS = "results"  # the workflow's results folder (workflow/rules/common.smk)
 
 STATES = ("done", "running", "started", "stalled", "stopped", "failed", "pending")
@@ -264,8 +265,8 @@ def _speed(
     work = sum(s.cost * s.fraction for s in states)
     projected = projected_time_of(work, timeline, costs)
     elapsed = now - min(starts)
-    if projected < SPEED_EVIDENCE_S or elapsed <= 0:
-        return 1.0, projected
+    if projected < SPEED_EVIDENCE_S or elapsed < SPEED_ELAPSED_S:
+        return 1.0, 0.0
     lo, hi = SPEED_RANGE
     return min(max(elapsed / projected, lo), hi), projected
 
@@ -329,7 +330,7 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
         return lines
     speed = (
         f"running at x{p.speed:.2f} the projected time"
-        if p.speed_from >= SPEED_EVIDENCE_S
+        if p.speed_from > 0
         else "speed: as projected (too little done yet to measure it)"
     )
     trouble = [s for s in p.jobs if s.state in ("stalled", "stopped", "failed")]
