@@ -293,6 +293,15 @@ def test_reader_speed_from_the_jobs_rates(tmp_path: Path, live_pid: int) -> None
     assert p.eta == pytest.approx(200.0 + 400.0)
 
 
+def test_active_time_leaves_out_pauses() -> None:
+    from swarmkit.eta.progress import active_time
+
+    # a job at work 0-100 s, files written at 150 and 400 s, then nothing until a restart at 2000 s
+    spans = [(0.0, 100.0), (150.0, 150.0), (400.0, 400.0), (2000.0, 2000.0), (2000.0, 2050.0)]
+    assert active_time(spans, pause=600) == pytest.approx(400 + 50)
+    assert active_time([]) == 0.0
+
+
 def test_stall_threshold() -> None:
     assert stall_after(None, None) == 600.0
     assert stall_after(None, 300.0) == 1500.0  # five times the job's time per unit

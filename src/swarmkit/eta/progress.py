@@ -17,9 +17,10 @@ forced: every job of the target, as from an empty ``results/``), prices each wit
 The run's fraction done is each job's fraction (1, done/total units, or 0) weighted by its projected cost.
 The ETA schedules what is left (:func:`swarmkit.eta.schedule.schedule`) on the run's cores: the running
 jobs first, each for its own remaining time at its own rate (a job without a record: its projected cost);
-every other job for its projected cost times the run's **speed**: the time since the run's first record
-over the time the projected schedule takes to do the work done so far (so a machine busy with other work,
-or slower than the calibration, shows; a run stopped and restarted counts its pause too). Nothing here
+every other job for its projected cost times the run's **speed**: the time the run was at work (from the
+first file its jobs wrote to the last, or to now while it runs, less every pause of over ten minutes with
+nothing written, such as a killed run's before its restart) over the time the projected schedule takes to do
+the work done so far (so a machine busy with other work, or slower than the calibration, shows). Nothing here
 reads Snakemake's own state, so it works for a run started by someone else, on another host, or under
 SLURM.
 """
@@ -160,6 +161,8 @@ def read_run(
     now = time.time() if now is None else now
     states: list[JobState] = []
     seen_any = False
+    # when the run was at work: each record's span (started to updated), each log and output written
+    spans: list[tuple[float, float]] = []
     for j in jobs:
         cost = float(costs.get(j.jobid, 0.0))
         st = JobState(j, cost)
@@ -169,6 +172,11 @@ def read_run(
         record = read_record(record_path_for_log(logs[0])) if logs else None
         seen_any = seen_any or done or any(p.exists() for p in logs) or any(p.exists() for p in outputs)
         st.record = record
+        if record is not None:
+            spans.append((record["started"], max(record["updated"], record["started"])))
+        spans += [
+            (t, t) for p in [*logs, *(outputs if done else [])] if p.exists() for t in [p.stat().st_mtime]
+        ]
         if done and (record is None or record.get("state") != "running" or _process_gone(record)):
             st.state, st.fraction = "done", 1.0
         elif record is not None and record.get("state") == "done" and not done:
@@ -203,7 +211,11 @@ def read_run(
     total_cost = sum(s.cost for s in states) or 1.0
     fraction = sum(s.cost * s.fraction for s in states) / total_cost
     timeline = projected_timeline(jobs, costs, cores)
-    speed, evidence = _speed(states, timeline, {j.jobid: float(costs.get(j.jobid, 0.0)) for j in jobs}, now)
+    active = any(s.state in ("running", "started") for s in states)
+    elapsed = active_time(spans + ([(now, now)] if active else []))
+    speed, evidence = _speed(
+        states, timeline, {j.jobid: float(costs.get(j.jobid, 0.0)) for j in jobs}, elapsed
+    )
     eta = _eta(states, cores, speed, now)
     started = [s.record["started"] for s in states if s.record is not None]
     counts = {k: sum(1 for s in states if s.state == k) for k in STATES}
@@ -253,18 +265,31 @@ def projected_time_of(
     return hi
 
 
+def active_time(spans: list[tuple[float, float]], pause: float | None = None) -> float:
+    """Seconds the run was at work: the union of ``spans`` (start, end), each gap of at most ``pause``
+    (default :data:`STALL_MIN_S`) between them counted as work too; a longer one, nothing written for that
+    long (a killed run before its restart), is a pause."""
+    pause = STALL_MIN_S if pause is None else pause
+    total = 0.0
+    cur: list[float] | None = None
+    for a, b in sorted(spans):
+        if cur is not None and a - cur[1] <= pause:
+            cur[1] = max(cur[1], b)
+            continue
+        if cur is not None:
+            total += cur[1] - cur[0]
+        cur = [a, b]
+    return total + (cur[1] - cur[0] if cur is not None else 0.0)
+
+
 def _speed(
-    states: list[JobState], timeline: dict[int, tuple[float, float]], costs: dict[int, float], now: float
+    states: list[JobState], timeline: dict[int, tuple[float, float]], costs: dict[int, float], elapsed: float
 ) -> tuple[float, float]:
-    """(The run's speed: its elapsed time over the projected time of the work it has done, the projected
-    seconds that rests on). The elapsed time runs from the earliest record's start (the first jobs, the
-    datasets', write one); before enough work is done to tell, 1."""
-    starts = [s.record["started"] for s in states if s.record is not None]
-    if not starts:
-        return 1.0, 0.0
+    """(The run's speed: the time it was at work over the projected time of the work it has done, the
+    projected seconds that rests on); 1 before it has worked :data:`SPEED_ELAPSED_S` and done
+    :data:`SPEED_EVIDENCE_S` projected seconds."""
     work = sum(s.cost * s.fraction for s in states)
     projected = projected_time_of(work, timeline, costs)
-    elapsed = now - min(starts)
     if projected < SPEED_EVIDENCE_S or elapsed < SPEED_ELAPSED_S:
         return 1.0, 0.0
     lo, hi = SPEED_RANGE
@@ -396,6 +421,7 @@ __all__ = [
     "RunProgress",
     "bar",
     "check_results_folder",
+    "active_time",
     "projected_time_of",
     "projected_timeline",
     "read_run",
