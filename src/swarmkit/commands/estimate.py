@@ -91,12 +91,18 @@ def run(args: argparse.Namespace) -> int:
             f"{cal.get('warmup_seconds', 0):.0f} s warm-up, compiling what the numba cache lacked); "
             f"cached in {cache_file(cal['key'])}"
         )
+    # the load before, and after less the calibration's own process (one, busy all along)
+    after = cal.get("load_after")
+    loads = [x for x in (cal.get("load_before"), None if after is None else after - 1.0) if x is not None]
+    load = max(loads) if loads else None
+    if load is not None:
+        how += f"; load average {load:.1f} on {key['cores']} cores while calibrating"
     print(f"calibration: {how}")
-    load = cal.get("load_before")
     if load is not None and load > 0.5 * key["cores"]:
         print(
-            f"  note: the machine was busy while calibrating (load average {load:.1f} on {key['cores']} "
-            "cores); CPU times were measured, so the figures are an idle machine's: a busy one runs slower"
+            "  note: the machine was busy while calibrating; CPU time is measured, but processes sharing the "
+            "cores still slow it (caches, hyper-threads): the projection is then a busy machine's. "
+            "`swarmkit estimate --refresh` on an idle machine measures again"
         )
     print(f"engine under evolution conditions (robot-steps per CPU-second, one core): {describe(cal)}")
     if cores > key["cores"]:
@@ -129,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
         f"  included: {n_light} jobs at a start-up only ({est.light.cpu:.1f} CPU-s each: figures, Model 2, "
         "S_des, optimisers, reports, online learning; their compute is not measured)"
         + (f"; +{100 * (SIDE_BY_SIDE - 1):.0f} % for jobs side by side" if cores >= 2 else "")
-        + (f"; later generations dearer ({growth})" if growth else "")
+        + (f"; later generations dearer ({growth})" if growth and n_evo else "")
     )
     print(
         "  a projection: measured runs came out 5-15 % above bench_reproduce's (docs/performance.md); "

@@ -358,6 +358,7 @@ def calibrate(cases: list[str], *, log: Callable[[str], None] | None = None) -> 
     finally:
         torch.set_num_threads(torch_threads)
     out["seconds"] = time.perf_counter() - t_start
+    out["load_after"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     return out
 
 
