@@ -60,7 +60,7 @@ def run(args: argparse.Namespace) -> int:
         load_or_calibrate,
         machine_key,
     )
-    from swarmkit.eta.estimate import config_files, estimate, workflow_dir
+    from swarmkit.eta.estimate import config_files, estimate, read_config, workflow_dir
     from swarmkit.eta.record import format_clock, format_duration
 
     cores = core_count() if args.cores is None else args.cores
@@ -68,8 +68,6 @@ def run(args: argparse.Namespace) -> int:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
     workflow = workflow_dir(args.workflow)
     files = config_files(args.configfile, workflow)
-    from swarmkit.eta.estimate import read_config
-
     config = read_config(files, workflow)
     key = machine_key()
     print(
@@ -82,7 +80,12 @@ def run(args: argparse.Namespace) -> int:
         print(f"  calibrating: {msg}", file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
-    cal, cached = load_or_calibrate(list(config["cases"]), refresh=args.refresh, log=log)
+    try:
+        cal, cached = load_or_calibrate(list(config["cases"]), refresh=args.refresh, log=log)
+    except (SwarmkitError, KeyboardInterrupt):
+        raise
+    except Exception as exc:  # a probe that cannot run here: one line, as the CLI's other errors
+        raise SwarmkitError(f"the calibration failed ({type(exc).__name__}: {exc})") from exc
     if cached:
         how = f"cached (measured {cal['when']} in {cal['seconds']:.0f} s; {cache_file(cal['key'])})"
     else:

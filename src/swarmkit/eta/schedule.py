@@ -77,7 +77,10 @@ def dag_jobs(
     several (layered, as snakemake's ``--configfile a b``)."""
     files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
     cmd = [_snakemake(), "-n", "-F", target, "--cores", str(cores), "--configfile", *map(str, files)]
-    proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    try:
+        proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+    except FileNotFoundError:
+        raise SwarmkitError(f"{cmd[0]}: not found; the DAG comes from snakemake's dry run") from None
     if proc.returncode != 0:
         raise SwarmkitError(
             f"snakemake's dry run of {target} failed (in {workdir}):\n"
