@@ -288,6 +288,7 @@ def test_reader_speed_from_the_jobs_rates(tmp_path: Path, live_pid: int) -> None
     _write_record(
         record_path_for_log(log), done=5, started=now - 200, since=now - 200, updated=now, pid=live_pid
     )
+    os.utime(log, (now, now))  # written as the record was (a loaded machine may take a while here)
     p = read_run(res, jobs, {1: 200.0, 2: 200.0}, cores=2, now=now)
     assert p.speed == pytest.approx(2.0)
     assert p.eta == pytest.approx(200.0 + 400.0)
