@@ -1,0 +1,93 @@
+"""A target's projection on this machine: the DAG, this machine's calibration, the costing, the schedule.
+
+What ``swarmkit estimate`` prints and ``swarmkit progress`` weights by (both commands are thin over this).
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from swarmkit.errors import SwarmkitError
+
+
+def workflow_dir(given: str | os.PathLike[str] | None = None) -> Path:
+    """The workflow's folder (its Snakefile): ``given``, else the current folder if it has a Snakefile,
+    else the repository this package was installed from (an editable install)."""
+    candidates = [Path(given)] if given is not None else [Path.cwd(), Path(__file__).resolve().parents[3]]
+    for c in candidates:
+        if (c / "Snakefile").is_file():
+            return c.resolve()
+    where = given if given is not None else f"{Path.cwd()} (nor the package's repository)"
+    raise SwarmkitError(
+        f"workflow folder {where}: has no Snakefile; pass --workflow DIR (the repository root)"
+    )
+
+
+def read_config(configfiles: list[Path], workflow: Path) -> dict:
+    """The config files layered as snakemake does (later ones win, mappings merged), validated against the
+    config schema with its defaults filled in (:func:`swarmkit.workflow_config.load_config`: every setting's
+    one default is its Settings declaration). ``workflow`` is where the workflow lives (unused: the schema
+    is generated from the installed package's Settings, the same the workflow's file is)."""
+    from swarmkit.workflow_config import load_config
+
+    return load_config(configfiles)
+
+
+def config_files(given: list[str] | None, workflow: Path) -> list[Path]:
+    """The config files (default: the workflow's config/config.yaml), relative to the current folder, else
+    to the workflow's."""
+    if not given:
+        return [workflow / "config" / "config.yaml"]
+    out = []
+    for g in given:
+        p = Path(g)
+        if not p.is_file() and not p.is_absolute() and (workflow / p).is_file():
+            p = workflow / p
+        if not p.is_file():
+            raise SwarmkitError(f"config file {g}: does not exist")
+        out.append(p.resolve())
+    return out
+
+
+@dataclass
+class Estimate:
+    """A target's jobs with their costs on this machine, and its projection."""
+
+    target: str
+    cores: int
+    config: dict
+    jobs: list
+    costs: dict  # jobid -> Cost
+    seconds: dict  # jobid -> projected wall seconds on the job's threads
+    projection: Any  # swarmkit.eta.cost.Projection
+    unmeasured: Any  # Counter: rule -> jobs priced at a start-up only
+    growth: dict
+    light: Any  # the light job's Cost
+
+
+def estimate(
+    target: str,
+    cores: int,
+    configfiles: list[Path],
+    workflow: Path,
+    calibration: dict,
+) -> Estimate:
+    """Project ``target`` at ``-j cores`` with ``calibration`` (:mod:`swarmkit.eta.calibrate`)."""
+    from swarmkit.eta.calibrate import growth_for, units_for_config
+    from swarmkit.eta.cost import job_costs, job_seconds, project
+    from swarmkit.eta.schedule import cached_dag_jobs
+
+    config = read_config(configfiles, workflow)
+    jobs = cached_dag_jobs([str(f) for f in configfiles], cores, workdir=workflow, target=target)
+    light, units = units_for_config(calibration, config, cores)
+    growth = growth_for(config, list(units))
+    costs, unmeasured = job_costs(jobs, units, light, config, growth)
+    proj = project(jobs, costs, cores)
+    seconds = {j.jobid: job_seconds(j, costs[j.jobid], cores) for j in jobs}
+    return Estimate(target, cores, config, jobs, costs, seconds, proj, unmeasured, growth, light)
+
+
+__all__ = ["Estimate", "config_files", "estimate", "read_config", "workflow_dir"]
