@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
     workflow = workflow_dir(args.workflow)
     files = config_files(args.configfile, workflow)
-    config = read_config(files, workflow)
+    config = read_config(files)
     key = machine_key()
     print(
         f"swarmkit estimate: {args.target} at -j {cores}, {', '.join(_rel(f, workflow) for f in files)}; "

@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
     check_results_folder(args.results)
     workflow = workflow_dir(args.workflow)
     files = config_files(args.configfile, workflow)
-    config = read_config(files, workflow)
+    config = read_config(files)
     cal = load_calibration(machine_key())
     source = "this machine's calibration"
     if cal is None or any(c not in cal["cases"] for c in config["cases"]):

@@ -26,11 +26,11 @@ def workflow_dir(given: str | os.PathLike[str] | None = None) -> Path:
     )
 
 
-def read_config(configfiles: list[Path], workflow: Path) -> dict:
+def read_config(configfiles: list[Path]) -> dict:
     """The config files layered as snakemake does (later ones win, mappings merged), validated against the
     config schema with its defaults filled in (:func:`swarmkit.workflow_config.load_config`: every setting's
-    one default is its Settings declaration). ``workflow`` is where the workflow lives (unused: the schema
-    is generated from the installed package's Settings, the same the workflow's file is)."""
+    one default is its Settings declaration; the schema is generated from the same Settings as the
+    workflow's file)."""
     from swarmkit.workflow_config import load_config
 
     return load_config(configfiles)
@@ -80,7 +80,7 @@ def estimate(
     from swarmkit.eta.cost import job_costs, job_seconds, project
     from swarmkit.eta.schedule import cached_dag_jobs
 
-    config = read_config(configfiles, workflow)
+    config = read_config(configfiles)
     jobs = cached_dag_jobs([str(f) for f in configfiles], cores, workdir=workflow, target=target)
     light, units = units_for_config(calibration, config, cores)
     growth = growth_for(config, list(units))

@@ -30,7 +30,7 @@ from __future__ import annotations
 import os
 import socket
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -227,17 +227,7 @@ def projected_timeline(
 ) -> dict[int, tuple[float, float]]:
     """{jobid: (start, end)} of each job in the projected schedule (seconds from the run's start)."""
     copies = [
-        Job(
-            rule=j.rule,
-            wildcards=j.wildcards,
-            inputs=[],
-            outputs=[],
-            threads=j.threads,
-            jobid=j.jobid,
-            priority=j.priority,
-            deps=set(j.deps),
-            seconds=float(costs.get(j.jobid, 0.0)),
-        )
+        replace(j, inputs=[], outputs=[], deps=set(j.deps), seconds=float(costs.get(j.jobid, 0.0)))
         for j in jobs
     ]
     finish: dict[int, float] = {}
@@ -315,13 +305,10 @@ def _eta(states: list[JobState], cores: int, speed: float, now: float) -> float:
             s.remaining = s.cost * speed
         running = s.state in ("running", "started")
         jobs.append(
-            Job(
-                rule=j.rule,
-                wildcards=j.wildcards,
+            replace(
+                j,
                 inputs=[],
                 outputs=[],
-                threads=j.threads,
-                jobid=j.jobid,
                 priority=j.priority + (1e12 if running else 0.0),
                 deps={d for d in j.deps if d in left} if not running else set(),
                 seconds=s.remaining,
