@@ -55,13 +55,13 @@ class CaseStudy:
 
     name: str
     title: str
-    controller: str
-    agent: Agent
+    controller: str | None
+    agent: Agent | None
     state_labels: tuple[str, ...]
     action_labels: tuple[str, ...]
     policy_kind: PolicyKind
     policy_meaning: str
-    fitness: Fitness
+    fitness: Fitness | None
     params: Mapping[str, float] = field(default_factory=dict)
     duration: float = 200.0
     train_max_robots: int = 30
@@ -74,6 +74,11 @@ class CaseStudy:
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
         if self.policy_kind == "bernoulli" and self.n_actions != 1:
             raise ValueError(f"case {self.name}: a bernoulli policy has exactly one action")
+
+    @property
+    def simulable(self) -> bool:
+        """Whether swarmkit can simulate this case (False: a data-only case, whose datasets are imported)."""
+        return self.controller is not None
 
     @property
     def n_states(self) -> int:
