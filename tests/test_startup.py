@@ -49,6 +49,17 @@ def test_a_commands_help_loads_no_torch_numba_or_pandas(name: str) -> None:
     assert not {"torch", "numba", "pandas", "matplotlib"} & loaded
 
 
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_a_commands_help_prints(name: str) -> None:
+    """Every command's ``--help`` prints (a literal "%" in a help text once crashed argparse's formatting)."""
+    from swarmkit.cli import build_parser
+
+    parser = build_parser([name])
+    with pytest.raises(SystemExit) as stop:
+        parser.parse_args([name, "--help"])
+    assert stop.value.code == 0
+
+
 def test_non_learning_steps_do_not_import_torch() -> None:
     """The CLI and the steps that do not run Model 1, with what they import when they run, leave torch out."""
     modules = [

@@ -182,7 +182,8 @@ def add_settings_arguments(
         # A None default that does not mean "the case's" says what it means in its help ("(None: ...)").
         explained = default is None and "(None:" in meta["help"]
         help_text = meta["help"] if explained else f"{meta['help']} (default: {shown})"
-        kwargs: dict[str, Any] = {"dest": f.name, "default": None, "help": help_text}
+        # argparse %-formats help strings: a literal "%" in a setting's help must reach it as "%%"
+        kwargs: dict[str, Any] = {"dest": f.name, "default": None, "help": help_text.replace("%", "%%")}
         if meta["metavar"]:
             kwargs["metavar"] = meta["metavar"]
         if meta["choices"] is not None:
