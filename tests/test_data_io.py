@@ -169,10 +169,14 @@ def test_reader_errors_name_the_file_and_the_problem(tmp_path):
     write_table(runs, "runs", _runs())
     with pytest.raises(SwarmkitError, match=f"{runs}: holds the runs table; expected the log table"):
         read_table(runs, "log")
-    # A Parquet file written by someone else: no swarmkit metadata.
+    # A Parquet file written by someone else: no swarmkit metadata; read as the table asked for, and checked.
     foreign = tmp_path / "foreign.parquet"
     pq.write_table(pa.table({"run_id": [1]}), foreign)
-    with pytest.raises(SwarmkitError, match="not a swarmkit table"):
+    with pytest.raises(
+        SwarmkitError,
+        match=rf"{foreign}: missing column\(s\) time, robot, x, y, heading, state, fitness of the log table "
+        r"\(a file without swarmkit metadata, read as the log table\)",
+    ):
         read_table(foreign, "log")
 
 
@@ -187,11 +191,18 @@ def test_reader_rejects_missing_column_wrong_type_and_version(tmp_path):
     _rewrite(path, good.drop_columns(["heading"]), good.schema)
     with pytest.raises(SwarmkitError, match=f"{path}: missing column.*heading"):
         read_table(path, "log")
-    wrong = good.set_column(
-        good.schema.get_field_index("state"), "state", good.column("state").cast(pa.int64())
-    )
+    state = good.schema.get_field_index("state")
+    wrong = good.set_column(state, "state", good.column("state").cast(pa.string()))
     _rewrite(path, wrong, good.schema)
-    with pytest.raises(SwarmkitError, match=f"{path}: column state has type int64; expected int8"):
+    with pytest.raises(SwarmkitError, match=f"{path}: column state has type string; expected int8"):
+        read_table(path, "log")
+    # Another integer width is cast (safely: a value that does not fit int8 is an error naming the file).
+    wider = good.set_column(state, "state", good.column("state").cast(pa.int64()))
+    _rewrite(path, wider, good.schema)
+    assert read_table(path, "log").equals(good)
+    too_big = wider.set_column(state, "state", pa.array(np.full(good.num_rows, 300), pa.int64()))
+    _rewrite(path, too_big, good.schema)
+    with pytest.raises(SwarmkitError, match=f"{path}: column state of type int64 cannot be stored as int8"):
         read_table(path, "log")
     meta = dict(good.schema.metadata)
     meta[schemas.KEY_VERSION] = b"999"
@@ -253,3 +264,25 @@ def test_empty_table_round_trip(tmp_path):
     empty = {k: [] for k in schemas.TRANSITIONS.names}
     write_table(tmp_path / "t.parquet", "transitions", empty)
     assert read_table(tmp_path / "t.parquet", "transitions").num_rows == 0
+
+
+def test_a_plain_pandas_dataset_is_read_and_cast(tmp_path):
+    """Three files written by pandas (pandas 3 stores strings as large_string, numbers as int64/float64) and
+    without swarmkit metadata: read as a dataset, cast to the schemas (docs/formats.md)."""
+    pd = pytest.importorskip("pandas")
+    for name, table in (("runs", _runs()), ("log", _log()), ("transitions", _transitions())):
+        frame = pd.DataFrame(table)
+        if name == "runs":
+            frame["case"] = frame["case"].astype("string[pyarrow]")
+        frame.to_parquet(tmp_path / f"{name}.parquet", index=False)
+    assert pq.read_schema(tmp_path / "runs.parquet").field("case").type in (pa.large_string(), pa.string())
+    ds = read_dataset(tmp_path)
+    assert ds.case == "A"
+    assert ds.config == {}
+    assert ds.log["state"].dtype == np.int8
+    assert ds.runs["n_robots"].dtype == np.int16
+    # large_string explicitly (what pandas 3 writes by default): cast, not rejected.
+    runs = pa.table(_runs())
+    runs = runs.set_column(1, "case", runs.column("case").cast(pa.large_string()))
+    pq.write_table(runs, tmp_path / "runs.parquet")
+    assert read_dataset(tmp_path).runs["case"].tolist() == ["A", "A", "A"]

@@ -17,6 +17,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +35,9 @@ from swarmkit.errors import SwarmkitError
 #: Rows per Parquet row group. Fixed (not "whatever batch the producer had") so that the bytes of a file
 #: depend only on its rows. About 32 MB of log rows; readers stream row group by row group.
 ROW_GROUP_ROWS = 1 << 20
+
+#: The columns pandas adds for a DataFrame's index (``to_parquet`` without ``index=False``): ignored.
+_PANDAS_INDEX = re.compile(r"__index_level_\d+__")
 
 #: Writer options; every one is fixed so the bytes are reproducible (pyarrow writes no timestamps).
 #: Dictionary encoding only for string columns (see :func:`_dictionary_columns`): on the log's float columns
@@ -62,14 +66,44 @@ def _as_table(table: TableLike) -> pa.Table:
     raise TypeError(f"expected a pyarrow Table, DataFrame or mapping of columns, got {type(table)}")
 
 
-def conform(table_name: str, table: TableLike) -> pa.Table:
+def _kind(t: pa.DataType) -> str:
+    if pa.types.is_dictionary(t):
+        return _kind(t.value_type)
+    if pa.types.is_string(t) or pa.types.is_large_string(t) or pa.types.is_string_view(t):
+        return "string"
+    if pa.types.is_integer(t):
+        return "integer"
+    if pa.types.is_floating(t):
+        return "float"
+    if pa.types.is_list(t) or pa.types.is_large_list(t) or pa.types.is_list_view(t):
+        return f"list<{_kind(t.value_type)}>"
+    return str(t)
+
+
+def compatible_type(got: pa.DataType, expected: pa.DataType) -> bool:
+    """Whether a column of type ``got`` may be cast to the schema's ``expected`` type: the same kind of
+    value in another width or encoding. Other writers (pandas, hand-written files) store strings as
+    ``large_string`` or dictionaries, integers as int64 and floats as float64; those are cast, safely (an
+    integer that does not fit, or a float with a fraction where an integer is expected, is an error), while a
+    string where a number is expected, or a number where a string is, is rejected by its type (pyarrow would
+    parse ``"3"`` into a number). The null type (an empty column built from an empty list) fits any type."""
+    numeric = {"integer", "float"}
+    kg, ke = _kind(got), _kind(expected)
+    if kg == ke or kg == "null" or (kg in numeric and ke in numeric):
+        return True
+    return ke.startswith("list<") and kg.startswith("list<") and {kg[5:-1], ke[5:-1]} <= numeric
+
+
+def conform(table_name: str, table: TableLike, *, where: str | None = None) -> pa.Table:
     """Cast ``table`` to the schema of ``table_name`` (column order, types, no nulls) or raise SwarmkitError.
 
     Casts are *safe*: an integer that does not fit its compact type, or a float with a fraction where an
-    integer is expected, is an error rather than silently wrapped.
+    integer is expected, is an error rather than silently wrapped. ``where`` starts the messages (a file's
+    path; default: "<table> table").
     """
     schema = schemas.TABLES[table_name]
     tbl = _as_table(table)
+    where = where or f"{table_name} table"
     names = set(tbl.column_names)
     missing = [f.name for f in schema if f.name not in names]
     extra = sorted(names - set(schema.names))
@@ -79,19 +113,19 @@ def conform(table_name: str, table: TableLike) -> pa.Table:
             parts.append(f"missing column(s) {', '.join(missing)}")
         if extra:
             parts.append(f"unexpected column(s) {', '.join(extra)}")
-        raise SwarmkitError(
-            f"{table_name} table: {'; '.join(parts)}; expected columns {', '.join(schema.names)}"
-        )
+        raise SwarmkitError(f"{where}: {'; '.join(parts)}; expected columns {', '.join(schema.names)}")
     columns = []
     for f in schema:
         col = tbl.column(f.name)
         if col.null_count:
-            raise SwarmkitError(f"{table_name} table: column {f.name} has {col.null_count} missing value(s)")
+            raise SwarmkitError(f"{where}: column {f.name} has {col.null_count} missing value(s)")
+        if not compatible_type(col.type, f.type):
+            raise SwarmkitError(f"{where}: column {f.name} has type {col.type}; expected {f.type}")
         try:
             columns.append(col.cast(f.type, safe=True))
         except (pa.ArrowInvalid, pa.ArrowNotImplementedError) as exc:
             raise SwarmkitError(
-                f"{table_name} table: column {f.name} of type {col.type} cannot be stored as {f.type} ({exc})"
+                f"{where}: column {f.name} of type {col.type} cannot be stored as {f.type} ({exc})"
             ) from None
     return pa.Table.from_arrays(columns, schema=schema)
 
@@ -214,25 +248,30 @@ def _open(path: str | os.PathLike[str], table_name: str) -> tuple[pq.ParquetFile
         raise SwarmkitError(f"{p}: not a Parquet file ({exc})") from None
     meta = file_schema.metadata or {}
     found_table = meta.get(schemas.KEY_TABLE)
-    if found_table is None:
-        raise SwarmkitError(f"{p}: not a swarmkit table (no swarmkit.table in its schema metadata)")
-    if found_table.decode() != table_name:
+    # A file without swarmkit metadata (written by pandas, pyarrow or by hand from docs/formats.md) is read as
+    # the table the caller asks for: its columns are checked and cast like any other; it has no config.
+    if found_table is not None and found_table.decode() != table_name:
         raise SwarmkitError(f"{p}: holds the {found_table.decode()} table; expected the {table_name} table")
-    version = meta.get(schemas.KEY_VERSION, b"?").decode()
+    version = meta.get(schemas.KEY_VERSION, str(schemas.SCHEMA_VERSION).encode()).decode()
     if version != str(schemas.SCHEMA_VERSION):
         raise SwarmkitError(
             f"{p}: schema version {version}; this swarmkit reads version {schemas.SCHEMA_VERSION} "
             "(regenerate the dataset)"
         )
     expected = schemas.TABLES[table_name]
+    plain = (
+        ""
+        if found_table is not None
+        else f" (a file without swarmkit metadata, read as the {table_name} table)"
+    )
     missing = [f.name for f in expected if f.name not in file_schema.names]
     if missing:
-        raise SwarmkitError(f"{p}: missing column(s) {', '.join(missing)} of the {table_name} table")
+        raise SwarmkitError(f"{p}: missing column(s) {', '.join(missing)} of the {table_name} table{plain}")
     for f in expected:
         got = file_schema.field(f.name).type
-        if not got.equals(f.type, check_metadata=False) and not _same_list_type(got, f.type):
+        if not compatible_type(got, f.type):
             raise SwarmkitError(f"{p}: column {f.name} has type {got}; expected {f.type}")
-    extra = [n for n in file_schema.names if n not in expected.names]
+    extra = [n for n in file_schema.names if n not in expected.names and not _PANDAS_INDEX.fullmatch(n)]
     if extra:
         raise SwarmkitError(f"{p}: unexpected column(s) {', '.join(extra)} in the {table_name} table")
     try:
@@ -247,11 +286,6 @@ def _open(path: str | os.PathLike[str], table_name: str) -> tuple[pq.ParquetFile
     return pf, TableInfo(p, table_name, config, shard, pf.metadata.num_rows)
 
 
-def _same_list_type(a: pa.DataType, b: pa.DataType) -> bool:
-    # Writers of other tools may not keep the item's non-null flag; the value type is what matters.
-    return pa.types.is_list(a) and pa.types.is_list(b) and a.value_type.equals(b.value_type)
-
-
 def table_info(path: str | os.PathLike[str], table_name: str) -> TableInfo:
     """Validate a table file's schema and return its metadata, without reading the data."""
     return _open(path, table_name)[1]
@@ -260,10 +294,11 @@ def table_info(path: str | os.PathLike[str], table_name: str) -> TableInfo:
 def _read(path: str | os.PathLike[str], table_name: str) -> tuple[pa.Table, TableInfo]:
     pf, info = _open(path, table_name)
     try:
-        tbl = pf.read()
+        tbl = pf.read(columns=schemas.TABLES[table_name].names)
     except (pa.ArrowInvalid, OSError) as exc:
         raise SwarmkitError(f"{info.path}: unreadable Parquet data ({exc})") from None
-    return conform(table_name, tbl).replace_schema_metadata(pf.schema_arrow.metadata), info
+    tbl = conform(table_name, tbl, where=str(info.path))
+    return tbl.replace_schema_metadata(pf.schema_arrow.metadata), info
 
 
 def read_table(path: str | os.PathLike[str], table_name: str) -> pa.Table:
@@ -280,7 +315,11 @@ def iter_table(path: str | os.PathLike[str], table_name: str) -> Iterator[pa.Tab
     pf, info = _open(path, table_name)
     for i in range(pf.num_row_groups):
         try:
-            yield conform(table_name, pf.read_row_group(i))
+            yield conform(
+                table_name,
+                pf.read_row_group(i, columns=schemas.TABLES[table_name].names),
+                where=str(info.path),
+            )
         except (pa.ArrowInvalid, OSError) as exc:
             raise SwarmkitError(f"{info.path}: unreadable Parquet data ({exc})") from None
 
