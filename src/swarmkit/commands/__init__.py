@@ -23,6 +23,10 @@ COMMANDS: dict[str, Command] = {
     "simulate": Command(
         "simulate", "simulate a dataset of runs (random or fixed policy) into a folder of Parquet tables"
     ),
+    "import": Command(
+        "import_data",
+        "import one's own runs (a CSV or Parquet table of another simulator or of robots) as a dataset",
+    ),
     "combine": Command(
         "combine",
         "combine the shard folders of one dataset into a dataset (byte-identical to a single job's)",

@@ -26,8 +26,13 @@ def add_case_arguments(parser: argparse.ArgumentParser, *, positional: bool = Tr
 
 
 def resolve_case(args: argparse.Namespace) -> CaseStudy:
-    """The case named by ``args.case`` with ``args.param`` overrides applied."""
-    case = get_case(args.case)
+    """The case named by ``args.case`` with ``args.param`` overrides applied.
+
+    Every command that calls this simulates the case, so a data-only case (no controller) is refused here,
+    before the command writes anything (``swarmkit.cases._simulable``)."""
+    from swarmkit.cases._simulable import require_simulable
+
+    case = require_simulable(get_case(args.case))
     overrides: dict[str, float] = {}
     for item in args.param or []:
         name, sep, value = item.partition("=")

@@ -20,12 +20,13 @@ def run(args: argparse.Namespace) -> int:
     from swarmkit.eta.record import job_progress
     from swarmkit.steps import simulate as step
 
+    case = resolve_case(args)  # before the progress record: a data-only case writes nothing
     settings = settings_from_args(Settings, args)
     shard = f" shard {settings.shard}" if settings.shard else ""
     with job_progress("simulate", f"simulate {args.case} {settings.dataset}{shard}", "run", 0) as record:
         step.run(
             settings,
-            step.Inputs(case=resolve_case(args)),
+            step.Inputs(case=case),
             step.Outputs(folder=args.out),
             threads=args.threads,
             on_progress=record.callback(),

@@ -91,9 +91,11 @@ def run(
 ) -> Path:
     """Benchmark the policy (or the random policies) and write the table atomically (``on_progress``:
     (runs done, runs in all), :func:`swarmkit.evaluate.benchmark.benchmark_policies`)."""
+    from swarmkit.cases._simulable import require_simulable
     from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
 
     s, case = settings, inputs.case
+    require_simulable(case, "benchmark")
     if str(inputs.policy) == "random":
         policies = random_policies(case, s.random_policies, s.seed)
         series = s.series or "Random"

@@ -113,8 +113,10 @@ def run(
 ) -> EvolutionResult:
     """Run (or resume) the evolution, then write its logbook and best policy (``on_progress``: see
     :func:`swarmkit.evolution.evolve`)."""
+    from swarmkit.cases._simulable import require_simulable
     from swarmkit.evolution import evolve
 
+    require_simulable(inputs.case, "evolve")
     for name, path in (("--out-logbook", outputs.logbook), ("--out-policy", outputs.policy)):
         if Path(path).is_dir():
             raise SwarmkitError(f"{name} {path} is a folder; expected a file path")

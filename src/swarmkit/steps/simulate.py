@@ -174,13 +174,14 @@ def simulate_dataset(
     """
     from swarmkit import seeding
     from swarmkit.cases import get_case
+    from swarmkit.cases._simulable import require_simulable
     from swarmkit.data.dataset import _validate, plan_runs, result_tables, shard_range
     from swarmkit.errors import SwarmkitError
     from swarmkit.policy import read_policy
     from swarmkit.sim.plan import BATCH_RUNS, ArenaSource
     from swarmkit.sim.threads import limit_threads
 
-    study = get_case(case) if isinstance(case, str) else case
+    study = require_simulable(get_case(case) if isinstance(case, str) else case, "simulate")
     duration = float(study.duration if duration is None else duration)
     lo, hi = (1, study.train_max_robots) if robots is None else (int(robots[0]), int(robots[1]))
     _validate(study, dataset, n_runs, (lo, hi), duration, root_seed, shard)
