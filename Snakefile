@@ -27,6 +27,7 @@ include: "workflow/rules/paths.smk"
 include: "workflow/rules/args.smk"
 include: "workflow/rules/priorities.smk"
 include: "workflow/rules/simulate.smk"
+include: "workflow/rules/import.smk"
 include: "workflow/rules/model1.smk"
 include: "workflow/rules/desired.smk"
 include: "workflow/rules/model2.smk"
@@ -54,8 +55,8 @@ rule reproduce_paper:
     input:
         all_case_outputs(CASES),
         rules.summary.output[0],
-        rules.reproduction_report.output[0],
-        rules.sim2sim_all.output[0] if "vs4" in config["datasets"] else [],
+        rules.reproduction_report.output[0] if SIMULATED_CASES else [],
+        rules.sim2sim_all.output[0] if "vs4" in config["datasets"] and SIMULATED_CASES else [],
     output:
         touch("reproduce-paper"),
 
@@ -66,4 +67,4 @@ rule standalone:
     Figs. 4-6, 9-10 and Table 2."""
     input:
         [path for case in CASES for path in standalone_outputs(case)],
-        rules.reproduction_report_standalone.output[0],
+        rules.reproduction_report_standalone.output[0] if SIMULATED_CASES else [],

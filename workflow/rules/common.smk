@@ -18,7 +18,7 @@ from pathlib import Path
 from snakemake.utils import validate
 
 from swarmkit.cases import CASES as KNOWN_CASES
-from swarmkit.workflow_config import check_cases
+from swarmkit.workflow_config import check_cases, check_imports, import_table
 from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 
 #: Whether the config has an `evolution` section of its own (validation adds an empty one with defaults): the
@@ -42,6 +42,15 @@ RESULTS = "results"
 CASES = list(config["cases"])
 # Unknown cases, controller parameters the case modules lack, per-case mappings that leave a case out.
 check_cases(config, KNOWN_CASES)
+check_imports(config, KNOWN_CASES)  # `imports` of configured cases; every data-only case's datasets imported
+#: Cases whose datasets are imported (workflow/rules/import.smk), the data-only ones (no controller: the steps
+#: that need a simulator are left out for them, paths.smk) and the others.
+IMPORTED_CASES = [c for c in CASES if c in config["imports"]]
+DATA_ONLY_CASES = [c for c in CASES if not KNOWN_CASES[c].simulable]
+SIMULATED_CASES = [c for c in CASES if c not in DATA_ONLY_CASES]
+for _case in DATA_ONLY_CASES:
+    print(f"case {_case} is data-only (datasets imported): no benchmarks, evolutions, VS4 and sim-to-sim, "
+          "or online learning for it", file=sys.stderr)
 
 DATASETS = ["train", "vs1", "vs2", "vs3"] + (["vs4"] if "vs4" in config["datasets"] else [])
 VALIDATION_SETS = ["vs1", "vs2", "vs3"]

@@ -21,6 +21,24 @@ def dataset_tables(case, dataset):
     return [f"{dataset_dir(case, dataset)}/{t}.parquet" for t in TABLES]
 
 
+#: The datasets of an imported case (`imports.<case>`: train, vs1, vs2, vs3; workflow/rules/import.smk), and a
+#: wildcard pattern of the imported cases.
+IMPORTED_DATASETS = ["train"] + VALIDATION_SETS
+IMPORT_CASE_CHOICE = "|".join(IMPORTED_CASES) if IMPORTED_CASES else "(?!)"
+
+
+def import_inputs(wildcards):
+    """The input tables of one imported dataset: `table`, and `decisions` or `transitions` where given."""
+    keys = ("table", "decisions", "transitions")
+    paths = {k: import_table(config, wildcards.case, wildcards.dataset, k) for k in keys}
+    return {k: p for k, p in paths.items() if p is not None}
+
+
+def import_args(wildcards, input):
+    """`--decisions FILE` / `--transitions FILE` of `swarmkit import`, where the dataset has one."""
+    return " ".join(f"--{k} {shlex.quote(input[k])}" for k in ("decisions", "transitions") if k in input.keys())
+
+
 #: Networks of the S_des confidence rule, Model 1 included (1: Model 1 alone; docs/optimisation.md §4).
 DESIRED_MEMBERS = int(config["desired"]["members"])
 
@@ -38,6 +56,8 @@ def cross_case(case):
 #: Figures that need the evolutions (the "Simulation-based" series, Fig. 11, and Fig. 12's evolved reference
 #: line of A); Figs. 7-8 and 12 also have a `_standalone` variant without it.
 EVOLUTION_FIGURES = ("benchmark-box", "benchmark-curves", "evolution", "online")
+#: Figures drawn from simulations (benchmarks, evolutions, online runs): none for a data-only case.
+SIMULATION_FIGURES = EVOLUTION_FIGURES
 STANDALONE_VARIANTS = ("benchmark-box", "benchmark-curves", "online")
 
 
@@ -49,6 +69,7 @@ def case_figures(case):
         spec
         for spec in expected_for(case)
         if spec.name in FIGURE_INPUTS and (spec.name != "online" or case in ONLINE_CASES)
+        and (case in SIMULATED_CASES or spec.name not in SIMULATION_FIGURES)
     ]
 
 
@@ -59,7 +80,7 @@ def figure_files(case, spec, suffix=""):
 
 def sim2sim_outputs(case):
     """The sim-to-sim products of one case (workflow/rules/sim2sim.smk), when VS4 is configured."""
-    if "vs4" not in config["datasets"]:
+    if "vs4" not in config["datasets"] or case not in SIMULATED_CASES:
         return []
     return expand([rules.sim2sim_case.output.table, rules.sim2sim_case.output.png], case=case)
 
@@ -101,7 +122,8 @@ def standalone_outputs(case):
     figs = [p for spec in case_figures(case) if spec.name not in EVOLUTION_FIGURES for p in figure_files(case, spec)]
     figs += [p for spec in case_figures(case) if spec.name in STANDALONE_VARIANTS for p in figure_files(case, spec, "_standalone")]
     tables = [rules.verify_policy.output.md, rules.verify_policy.output.json]
-    tables += [rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0], rules.benchmark_random.output[0]]
+    if case in SIMULATED_CASES:
+        tables += [rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0], rules.benchmark_random.output[0]]
     return figs + expand(tables, case=case) + inspect_outputs(case)
 
 
@@ -126,7 +148,7 @@ def learning_curve_inputs(wildcards):
     curves = expand(rules.train_model1.output.curve, case=wildcards.case)
     if cross_case(wildcards.case):
         curves += expand(rules.cross_case_curve.output[0], case=wildcards.case, vs=VALIDATION_SETS)
-    if "vs4" in config["datasets"]:  # Model 1 on the pymunk validation set (workflow/rules/sim2sim.smk)
+    if "vs4" in config["datasets"] and wildcards.case in SIMULATED_CASES:  # Model 1 on the pymunk set (sim2sim.smk)
         curves += expand(rules.model1_curve_pymunk.output[0], case=wildcards.case, dataset="vs4")
     return curves
 

@@ -96,7 +96,7 @@ rule sim2sim_case:
 rule sim2sim_all:
     """The sim-to-sim tables of every configured case in one CSV (same columns, cases in config order)."""
     input:
-        expand(rules.sim2sim_case.output.table, case=CASES),
+        expand(rules.sim2sim_case.output.table, case=SIMULATED_CASES),
     output:
         f"{RESULTS}/sim2sim.csv",
     log:
@@ -111,5 +111,5 @@ rule sim2sim:
     """Every sim-to-sim product: `snakemake -j2 sim2sim`."""
     input:
         rules.sim2sim_all.output[0],
-        expand(rules.sim2sim_case.output.png, case=CASES),
-        expand(rules.model1_curve_pymunk.output[0], case=CASES, dataset=PYMUNK_DATASETS),
+        expand(rules.sim2sim_case.output.png, case=SIMULATED_CASES),
+        expand(rules.model1_curve_pymunk.output[0], case=SIMULATED_CASES, dataset=PYMUNK_DATASETS),

@@ -34,6 +34,42 @@ $defs:
         minimum: 1
         default: 1
         description: jobs the dataset is split into
+  import_table:
+    description: a table of one's own runs (CSV or Parquet, docs/formats.md "Importing your own runs"), or a mapping
+      with that table and a decisions table or transition counts
+    oneOf:
+    - type: string
+      minLength: 1
+    - type: object
+      additionalProperties: false
+      required: [table]
+      properties:
+        table:
+          type: string
+          minLength: 1
+          description: 'the table: one row per (run, time, robot)'
+        decisions:
+          type: string
+          minLength: 1
+          description: the robots' decisions (import --decisions)
+        transitions:
+          type: string
+          minLength: 1
+          description: transition counts (import --transitions)
+  case_imports:
+    type: object
+    additionalProperties: false
+    required: [train, vs1, vs2, vs3]
+    description: the case's datasets, imported by swarmkit import (workflow/rules/import.smk), not simulated
+    properties:
+      train:
+        $ref: '#/$defs/import_table'
+      vs1:
+        $ref: '#/$defs/import_table'
+      vs2:
+        $ref: '#/$defs/import_table'
+      vs3:
+        $ref: '#/$defs/import_table'
   case_override:
     type: object
     additionalProperties: false
@@ -74,6 +110,14 @@ properties:
     description: per case, what its case module holds (duration, swarm sizes, controller parameters)
     additionalProperties:
       $ref: '#/$defs/case_override'
+  imports:
+    type: object
+    default: {}
+    description: 'per case, its training and validation sets imported from tables of one''s own runs instead of
+      simulated (required for a data-only case, one without a controller; the steps that need a simulator are then
+      left out for it: benchmarks, evolutions, VS4 and sim-to-sim, online learning)'
+    additionalProperties:
+      $ref: '#/$defs/case_imports'
   datasets:
     type: object
     additionalProperties: false

@@ -89,6 +89,37 @@ def check_cases(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
             )
 
 
+def check_imports(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
+    """The start-up checks of ``imports`` (workflow/rules/import.smk): a ``ValueError`` naming the key for an
+    import of a case that is not configured, and for a data-only case (no controller) of ``cases`` whose
+    datasets are not imported: nothing could make them."""
+    from swarmkit.cases._simulable import data_only_message
+
+    cases = list(config["cases"])
+    imports = config.get("imports", {})
+    stray = [c for c in imports if c not in cases]
+    if stray:
+        raise ValueError(
+            f"config key 'imports.{stray[0]}': case {stray[0]} is not in 'cases'; expected some of "
+            f"{', '.join(cases)}"
+        )
+    for case in cases:
+        if case in known and not known[case].simulable and case not in imports:
+            raise ValueError(
+                f"config key 'imports': no datasets for case {case}: {data_only_message(case)} "
+                f"(imports: {{{case}: {{train: TABLE, vs1: TABLE, vs2: TABLE, vs3: TABLE}}}})"
+            )
+
+
+def import_table(config: Mapping[str, Any], case: str, dataset: str, key: str = "table") -> str | None:
+    """The path of an imported dataset's table (``key``: ``table``, ``decisions`` or ``transitions``) from
+    ``imports.<case>.<dataset>`` (a path, or a mapping with ``table``); None where it has none."""
+    entry = config["imports"][case][dataset]
+    if isinstance(entry, str):
+        return entry if key == "table" else None
+    return entry.get(key)
+
+
 def load_config(paths: Iterable[str | Path]) -> dict[str, Any]:
     """The config files merged in order (later ones update earlier ones), validated, defaults filled."""
     import yaml
@@ -192,7 +223,9 @@ def option_flags(settings_cls: type) -> dict[str, str]:
 __all__ = [
     "case_value",
     "check_cases",
+    "check_imports",
     "config_value",
+    "import_table",
     "load_config",
     "merge_config",
     "option_flags",
