@@ -51,6 +51,11 @@ class CaseStudy:
             one default of Model 1's rate in the workflow and the CLI (``model1.lr``, ``--lr``) is None,
             which means this value.
         evolution_generations: generations of the evolutions of Fig. 11 (paper: A and C 100, B1 and B2 300).
+        benchmark_arena: arena of the benchmark runs (Figs. 7-8; the workflow's ``benchmark.arena`` of this
+            case when the config names none): ``square20`` (the paper's), ``square10``, ``random`` or a wall
+            file.
+        edge_threshold: ``swarmkit inspect``'s edge threshold for this case when the workflow's
+            ``inspect.threshold`` names none (None: the inspect step's default).
     """
 
     name: str
@@ -69,6 +74,8 @@ class CaseStudy:
     model1_hidden: int = field(kw_only=True)
     model1_lr: float = field(kw_only=True)
     evolution_generations: int = 100
+    benchmark_arena: str = "square20"
+    edge_threshold: float | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
