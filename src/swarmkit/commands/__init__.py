@@ -99,6 +99,10 @@ COMMANDS: dict[str, Command] = {
         "reproduction",
         "write the reproduction report (results/reproduction.md): every claim of the paper, ours, a verdict",
     ),
+    "check-case": Command(
+        "check_case",
+        "check a case study (--case-module adds one): its declarations, then a short run in both engines",
+    ),
     "config-schema": Command(
         "config_schema",
         "write the workflow's config schema (workflow/schemas/config.schema.yaml) from the steps' Settings",
