@@ -12,37 +12,12 @@ import pandas as pd
 import pytest
 
 import swarmkit.cases
-from swarmkit.cases.base import CaseStudy
 from swarmkit.cli import main
 from swarmkit.data import read_dataset
 from swarmkit.data.samples import count_arrays, state_fractions
 
-TOY = CaseStudy(
-    name="Toy",
-    title="a data-only test case: three states, one action",
-    controller=None,
-    agent=None,
-    state_labels=("alone", "pair", "crowd"),
-    action_labels=("go",),
-    policy_kind="bernoulli",
-    policy_meaning="probability of going",
-    fitness=None,
-    model1_hidden=8,
-    model1_lr=1e-3,
-)
-TOY2 = CaseStudy(
-    name="Toy2",
-    title="a data-only test case: two states, two actions",
-    controller=None,
-    agent=None,
-    state_labels=("a", "b"),
-    action_labels=("left", "right"),
-    policy_kind="categorical",
-    policy_meaning="probability of each turn",
-    fitness=None,
-    model1_hidden=8,
-    model1_lr=1e-3,
-)
+#: The data-only cases Toy (3 states, one action) and Toy2 (2 states, 2 actions), from outside the package.
+TOY_MODULE = Path(__file__).parent / "cases" / "case_toy.py"
 
 #: A tiny table whose dataset is worked out by hand below: run 0 (robots 0 and 1, robot 1 without a state
 #: at t = 1) and run 5 (robot 0). Its transitions (module swarmkit.data.importing: consecutive decisions of a
@@ -71,9 +46,8 @@ DATA_ONLY = (
 
 @pytest.fixture(autouse=True)
 def toy_cases(monkeypatch):
-    """The test cases registered for the test only (a case module would be found by the case discovery)."""
-    monkeypatch.setitem(swarmkit.cases.CASES, "Toy", TOY)
-    monkeypatch.setitem(swarmkit.cases.CASES, "Toy2", TOY2)
+    """The test cases found by the case discovery, as a user's case module is (SWARMKIT_CASE_MODULES)."""
+    monkeypatch.setenv(swarmkit.cases.ENV_VAR, str(TOY_MODULE))
 
 
 def _cli(argv: list[str]) -> int:
@@ -315,7 +289,7 @@ def test_the_steps_refuse_a_data_only_case_too(tmp_path):
     from swarmkit.steps.simulate import simulate_dataset
 
     with pytest.raises(SwarmkitError, match=re.escape(f"simulate: {DATA_ONLY}")):
-        simulate_dataset(TOY, dataset="train", n_runs=2, out=tmp_path / "x")
+        simulate_dataset(swarmkit.cases.get_case("Toy"), dataset="train", n_runs=2, out=tmp_path / "x")
     assert not (tmp_path / "x").exists()
 
 
