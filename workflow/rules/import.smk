@@ -1,7 +1,8 @@
 # Imported datasets (swarmkit.steps.import_data): a case named in `imports` gets its training and validation
 # sets from tables of its own runs (another simulator's, or robots' logs; docs/formats.md, "Importing your own
-# runs") instead of from simulate.smk, and everything downstream reads them as it reads simulated ones. The
-# steps that need a simulator (benchmarks, evolutions, VS4 and sim-to-sim, online learning) are left out for a
+# runs") instead of from simulate.smk, whose rules leave the imported cases out (so a missing table is this
+# rule's error, never a simulation); everything downstream reads them as it reads simulated ones. The steps
+# that need a simulator (benchmarks, evolutions, VS4 and sim-to-sim, online learning) are left out for a
 # data-only case (paths.smk: SIMULATION_FIGURES, sim2sim_outputs, standalone_outputs).
 
 
@@ -29,7 +30,3 @@ rule import_dataset:
         "swarmkit import {input.table} --case {wildcards.case} --dataset {wildcards.dataset} {params.extra}"
         " --out {params.out} > {log} 2>&1"
 
-
-# An imported case's datasets come from the rule above, never from a simulation.
-ruleorder: import_dataset > simulate_dataset
-ruleorder: import_dataset > combine_dataset

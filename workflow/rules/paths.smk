@@ -25,6 +25,9 @@ def dataset_tables(case, dataset):
 #: wildcard pattern of the imported cases.
 IMPORTED_DATASETS = ["train"] + VALIDATION_SETS
 IMPORT_CASE_CHOICE = "|".join(IMPORTED_CASES) if IMPORTED_CASES else "(?!)"
+#: The cases whose datasets are simulated (simulate.smk): the others, so that a missing table of an imported
+#: case is an error of import_dataset, never a simulation.
+SIMULATED_CASE_CHOICE = "|".join(c for c in KNOWN_CASES if c not in IMPORTED_CASES) or "(?!)"
 
 
 def import_inputs(wildcards):

@@ -19,6 +19,8 @@ SIMULATE_SHELL = (
 
 rule simulate_dataset:
     """A dataset of one shard, simulated by its engine straight into its folder (runs, log, transitions)."""
+    wildcard_constraints:
+        case=SIMULATED_CASE_CHOICE,  # not the imported cases (import.smk)
     output:
         [f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(ONE_SHARD)}}}/{t}.parquet" for t in TABLES],
     log:
@@ -40,6 +42,8 @@ rule simulate_dataset:
 rule simulate_shard:
     """One shard of one dataset of one case: a contiguous block of run indices, simulated by the dataset's
     engine (`datasets.<name>.engine`: numba, or pymunk for VS4; with pymunk, threads are worker processes)."""
+    wildcard_constraints:
+        case=SIMULATED_CASE_CHOICE,  # not the imported cases (import.smk)
     output:
         directory(f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(SHARDED)}}}/shards/{{shard}}"),
     log:
@@ -69,6 +73,8 @@ rule combine_dataset:
             dataset=w.dataset,
             shard=range(n_shards(w.dataset)),
         ),
+    wildcard_constraints:
+        case=SIMULATED_CASE_CHOICE,  # not the imported cases (import.smk)
     output:
         [f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(SHARDED)}}}/{t}.parquet" for t in TABLES],
     log:
