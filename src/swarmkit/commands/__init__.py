@@ -23,6 +23,10 @@ COMMANDS: dict[str, Command] = {
     "simulate": Command(
         "simulate", "simulate a dataset of runs (random or fixed policy) into a folder of Parquet tables"
     ),
+    "import": Command(
+        "import_data",
+        "import one's own runs (a CSV or Parquet table of another simulator or of robots) as a dataset",
+    ),
     "combine": Command(
         "combine",
         "combine the shard folders of one dataset into a dataset (byte-identical to a single job's)",
@@ -98,6 +102,10 @@ COMMANDS: dict[str, Command] = {
     "reproduction": Command(
         "reproduction",
         "write the reproduction report (results/reproduction.md): every claim of the paper, ours, a verdict",
+    ),
+    "check-case": Command(
+        "check_case",
+        "check a case study (--case-module adds one): its declarations, then a short run in both engines",
     ),
     "config-schema": Command(
         "config_schema",
