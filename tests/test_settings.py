@@ -77,6 +77,8 @@ def test_the_validated_config_gives_every_setting_its_default(cls: type) -> None
                 want = getattr(get_case(case), path.rsplit(".", 1)[1])
             elif path == "inspect.threshold.{case}":
                 want = getattr(importlib.import_module("swarmkit.steps.inspect").Thresholds(), case)
+            elif path == "benchmark.arena.{case}":  # a per-case setting that the case module holds
+                want = get_case(case).benchmark_arena
             else:
                 want = f.default
             assert got == (list(want) if isinstance(want, tuple) else want), (path, case)
@@ -139,8 +141,7 @@ def test_per_case_values_are_one_number_or_a_mapping_naming_the_case() -> None:
     config = wc.validate_config({**MINIMAL, "evolution": {"generations": 4}})
     assert wc.config_value(config, "evolution.generations.{case}", case="C") == 4
     config = wc.validate_config({**MINIMAL, "evolution": {"generations": {"A": 7}}})
-    with pytest.raises(SwarmkitError, match="evolution.generations.*case C"):
-        wc.config_value(config, "evolution.generations.{case}", case="C")
+    assert wc.config_value(config, "evolution.generations.{case}", case="C") is None  # the case module's
     with pytest.raises(SwarmkitError, match="evolution.generations"):
         wc.validate_config({**MINIMAL, "evolution": {"generations": 0}})
 
@@ -193,11 +194,12 @@ def test_a_setting_declared_twice_must_agree() -> None:
 
 def test_the_skeleton_cannot_hold_a_default_or_describe_a_missing_setting(monkeypatch) -> None:
     skeleton = yaml.safe_load(wc.SKELETON)
-    skeleton["properties"]["benchmark"]["properties"] = {"runs": {"default": 7}}
+    skeleton["properties"]["benchmark"]["properties"]["runs"] = {"default": 7}
     monkeypatch.setattr(wc.schema, "SKELETON", yaml.safe_dump(skeleton))  # where config_schema reads it
     with pytest.raises(SwarmkitError, match="benchmark.runs.*holds default"):
         wc.config_schema()
-    skeleton["properties"]["benchmark"]["properties"] = {"runz": {"description": "a typo"}}
+    del skeleton["properties"]["benchmark"]["properties"]["runs"]
+    skeleton["properties"]["benchmark"]["properties"]["runz"] = {"description": "a typo"}
     monkeypatch.setattr(wc.schema, "SKELETON", yaml.safe_dump(skeleton))  # where config_schema reads it
     with pytest.raises(SwarmkitError, match="benchmark.runz.*no Settings field"):
         wc.config_schema()

@@ -60,12 +60,8 @@ def test_a_schema_violation_names_the_key_and_the_value(edit, key: str, needle: 
             "config key 'case_overrides.B1.params'",
         ),
         (
-            lambda c: c.setdefault("inspect", {}).update(threshold={"A": 0.01}),
-            "config key 'inspect.threshold': no value for case(s) B1, B2, C",
-        ),
-        (
-            lambda c: c["evolution"].update(generations={"A": 2, "B1": 2}),
-            "config key 'evolution.generations': no value for case(s) B2, C",
+            lambda c: c["online"].update(cases=["A", "Q"]),
+            "config key 'online.cases': unknown case(s) Q",
         ),
     ],
 )
@@ -77,3 +73,38 @@ def test_a_config_the_case_modules_refuse_names_the_key(edit, needle: str) -> No
     assert needle in str(err.value)
     if "params" in needle:
         assert "decison_period" in str(err.value)
+
+
+def test_unknown_case_says_how_to_add_one() -> None:
+    config = _tiny()
+    config["cases"] = ["A", "E"]
+    with pytest.raises(ValueError, match="add its module to case_modules"):
+        check_cases(validate_config(config), CASES)
+
+
+def test_a_per_case_mapping_may_leave_cases_out() -> None:
+    """A case a per-case mapping leaves out takes the schema's default for it, else its case module's value
+    (else the step's own default: the setting is left out of the rule)."""
+    from swarmkit.workflow_config import config_value
+
+    config = _tiny()
+    config.setdefault("inspect", {})["threshold"] = {"A": 0.03}
+    config["evolution"]["generations"] = {"A": 2}
+    config["benchmark"]["arena"] = {"B1": "square10"}
+    config = validate_config(config)
+    check_cases(config, CASES)
+    assert config_value(config, "inspect.threshold.{case}", case="A") == 0.03
+    assert config_value(config, "inspect.threshold.{case}", case="C") == 0.05  # the schema's default for C
+    assert config_value(config, "evolution.generations.{case}", case="A") == 2
+    assert config_value(config, "evolution.generations.{case}", case="B2") is None  # the step: the case's
+    assert config_value(config, "benchmark.arena.{case}", case="B1") == "square10"
+    assert config_value(config, "benchmark.arena.{case}", case="A") == "square20"  # CaseStudy.benchmark_arena
+    del config["benchmark"]["arena"]
+    assert config_value(config, "benchmark.arena.{case}", case="C") == "square20"
+
+
+def test_cross_case_partners_share_the_state_space() -> None:
+    from swarmkit.workflow_config import cross_case_partners
+
+    assert cross_case_partners(["A", "B1", "B2", "C"], CASES) == {"B1": "B2", "B2": "B1"}
+    assert cross_case_partners(["A", "B1", "C"], CASES) == {}

@@ -67,7 +67,17 @@ properties:
     uniqueItems: true
     items:
       type: string
-    description: case studies to run (each a module of swarmkit.cases)
+    description: 'case studies to run: built-in ones (A, B1, B2, C), those of installed packages (entry points swarmkit.cases)
+      and those of case_modules'
+  case_modules:
+    type: array
+    uniqueItems: true
+    items:
+      type: string
+      minLength: 1
+    description: 'extra case modules, each a dotted module name (mylab.cases) or a .py file (relative to the working
+      directory) defining CASE or CASES; loaded at start-up and exported to every job as SWARMKIT_CASE_MODULES (absent:
+      none)'
   case_overrides:
     type: object
     default: {}
@@ -217,6 +227,16 @@ properties:
     default: {}
     description: benchmarks of Figs. 7-8 (swarmkit benchmark; the case's benchmark_robots and duration)
     properties:
+      arena:
+        oneOf:
+        - type: string
+          minLength: 1
+        - type: object
+          additionalProperties:
+            type: string
+            minLength: 1
+        description: 'arena of the benchmark runs (a spec for every case, or a mapping case -> spec; absent, or
+          a case the mapping leaves out: the case module''s benchmark_arena, square20 for the paper''s cases)'
       runs:
         type: integer
         minimum: 1
@@ -227,11 +247,6 @@ properties:
         minimum: 1
         default: 100
         description: number of random policies with --policy random
-      arena:
-        type: string
-        minLength: 1
-        default: square20
-        description: square20 | square10 | random | wall file
       runs_per_random_policy:
         type: integer
         minimum: 1
@@ -281,7 +296,8 @@ properties:
           B1: 0.02
           B2: 0.02
           C: 0.05
-        description: edges drawn above this probability (a number for every case, or a mapping case -> number)
+        description: 'edges drawn above this probability (a number for every case, or a mapping case -> number;
+          a case the mapping leaves out: its case module''s edge_threshold, else the inspect step''s default)'
       layout:
         enum: [circular, shell, spring, kamada-kawai]
         default: circular
@@ -300,8 +316,9 @@ properties:
           additionalProperties:
             type: integer
             minimum: 1
-        description: 'generations per case (a number for every case, or a mapping case -> number; absent: the case
-          module''s, paper Fig. 11: A and C 100, B1 and B2 300)'
+        description: 'generations per case (a number for every case, or a mapping case -> number; absent, or a case
+          the mapping leaves out: the case module''s evolution_generations, paper Fig. 11: A and C 100, B1 and B2
+          300)'
       population:
         type: integer
         minimum: 2
@@ -399,10 +416,11 @@ properties:
     properties:
       cases:
         type: array
+        uniqueItems: true
         items:
           type: string
-          enum: [A, B1]
-        description: cases with online learning (the paper's A and B1)
+        description: cases with online learning (the paper's A and B1); each must be a case of `cases`, checked
+          at start-up
       threads:
         type: integer
         minimum: 1

@@ -35,7 +35,11 @@ class Settings:
     duration: float | None = setting(
         None, "simulated time T [s]", config="case_overrides.{case}.duration", exclusive_minimum=0
     )
-    arena: str = setting("square20", "square20 | square10 | random | wall file", config="benchmark.arena")
+    arena: str | None = setting(
+        None,
+        "square20 | square10 | random | wall file (None: the case's benchmark_arena; the paper's: square20)",
+        config="benchmark.arena.{case}",
+    )
     seed: int = setting(0, "root seed", config="root_seed", minimum=0)
     engine: str = setting("numba", "simulation engine", choices=("numba", "pymunk"))
     progress: bool = setting(True, "a progress bar on stderr")
@@ -104,6 +108,7 @@ def run(
         series = s.series or "Policy"
     robots = s.robots if s.robots is not None else case.benchmark_robots
     duration = s.duration if s.duration is not None else case.duration
+    arena = s.arena if s.arena is not None else case.benchmark_arena
     table = benchmark_policies(
         case,
         policies,
@@ -112,7 +117,7 @@ def run(
         duration=duration,
         root_seed=s.seed,
         series=series,
-        arena=s.arena,
+        arena=arena,
         progress=s.progress,
         engine=s.engine,
         processes=threads,
@@ -126,7 +131,7 @@ def run(
         "n_policies": len(policies),
         "robots": robots,
         "duration": duration,
-        "arena": s.arena,
+        "arena": arena,
         "seed": s.seed,
         "params": dict(case.params),
     }

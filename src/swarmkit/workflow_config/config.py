@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import functools
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -58,39 +59,55 @@ def validate_config(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
 def check_cases(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
     """The checks of a validated config that need the case modules, made at start-up before any job runs.
 
-    ``known`` maps case names to case studies. A ``ValueError`` names the config key: a case that is not
-    known (``cases``, ``case_overrides``), a controller parameter its case module does not have
-    (``case_overrides.<case>.params``), or a per-case mapping (``inspect.threshold``,
-    ``evolution.generations``) that leaves out a configured case -- there is no fallback value, which would be
-    a second default.
+    ``known`` maps case names to case studies (:data:`swarmkit.cases.CASES`, after the config's
+    ``case_modules`` are loaded). A ``ValueError`` names the config key: a case that is not known (``cases``,
+    ``case_overrides``, ``online.cases``), or a controller parameter its case module does not have
+    (``case_overrides.<case>.params``). A per-case mapping (``inspect.threshold``, ``evolution.generations``,
+    ``benchmark.arena``) may leave a case out: that case takes its case module's value
+    (:func:`config_value`).
     """
+    names = ", ".join(known)
+    how = "add its module to case_modules, or install a package that registers it"
     cases = list(config["cases"])
     unknown = [c for c in cases if c not in known]
     if unknown:
         raise ValueError(
-            f"config key 'cases': unknown case(s) {', '.join(unknown)}; expected some of {', '.join(known)}"
+            f"config key 'cases': unknown case(s) {', '.join(unknown)}; expected some of {names} ({how})"
         )
     for case, override in config.get("case_overrides", {}).items():
         if case not in known:
             raise ValueError(
-                f"config key 'case_overrides.{case}': unknown case; expected one of {', '.join(known)}"
+                f"config key 'case_overrides.{case}': unknown case; expected one of {names} ({how})"
             )
         try:
             known[case].with_params(**override.get("params", {}))
         except SwarmkitError as err:
             raise ValueError(f"config key 'case_overrides.{case}.params': {err}") from None
-    for section, key in (("inspect", "threshold"), ("evolution", "generations")):
-        value = config.get(section, {}).get(key)  # absent (evolution.generations): the case modules' values
-        missing = [c for c in cases if isinstance(value, dict) and c not in value]
-        if missing:
-            raise ValueError(
-                f"config key '{section}.{key}': no value for case(s) {', '.join(missing)}; "
-                "give one number for every case or a mapping that names every configured case"
-            )
+    online = config.get("online", {}).get("cases", [])
+    unknown = [c for c in online if c not in known]
+    if unknown:
+        raise ValueError(
+            f"config key 'online.cases': unknown case(s) {', '.join(unknown)}; expected some of {names}"
+        )
+
+
+def cross_case_partners(cases: Sequence[str], known: Mapping[str, Any]) -> dict[str, str]:
+    """``{case: partner}`` for the cross-case curves of Fig. 4: each configured case's partner is the first
+    other configured case with the same local-state space (the same ``state_labels``; the paper's B1 and
+    B2). A case whose state space no other configured case shares has none."""
+    out: dict[str, str] = {}
+    for case in cases:
+        labels = tuple(known[case].state_labels)
+        partner = next((o for o in cases if o != case and tuple(known[o].state_labels) == labels), None)
+        if partner is not None:
+            out[case] = partner
+    return out
 
 
 def load_config(paths: Iterable[str | Path]) -> dict[str, Any]:
-    """The config files merged in order (later ones update earlier ones), validated, defaults filled."""
+    """The config files merged in order (later ones update earlier ones), validated, defaults filled; its
+    ``case_modules`` loaded, as the workflow loads them at start-up
+    (:func:`swarmkit.cases.load_case_modules`)."""
     import yaml
 
     merged: dict[str, Any] = {}
@@ -102,7 +119,12 @@ def load_config(paths: Iterable[str | Path]) -> dict[str, Any]:
         if not isinstance(doc, dict):
             raise SwarmkitError(f"config file {path}: expected a mapping of keys")
         merged = merge_config(merged, doc)
-    return validate_config(merged)
+    config = validate_config(merged)
+    if config.get("case_modules"):
+        from swarmkit.cases import load_case_modules
+
+        load_case_modules(config["case_modules"])
+    return config
 
 
 def case_value(config: Mapping[str, Any], case: str, key: str) -> Any:
@@ -114,26 +136,58 @@ def case_value(config: Mapping[str, Any], case: str, key: str) -> Any:
     return override[key] if key in override else getattr(get_case(case), key)
 
 
+@functools.cache
+def _schema_default(path: str) -> Any:
+    """The generated schema's default at a dotted config path (None: none)."""
+    node: Any = config_schema()
+    for seg in path.split("."):
+        node = node.get("properties", {}).get(seg) if isinstance(node, Mapping) else None
+        if node is None:
+            return None
+    return node.get("default")
+
+
+def _case_fallback(prefix: str, case: str) -> Any:
+    """The value of per-case setting ``prefix`` for a case its config leaves out: the schema's default for
+    that case where it has one (``inspect.threshold``'s per-case defaults, when a config's own mapping
+    names other cases only), else the case module's attribute the skeleton names
+    (:func:`~swarmkit.workflow_config.schema.per_case_settings`), else None (the step reads the case module
+    itself)."""
+    from swarmkit.workflow_config.schema import per_case_settings
+
+    default = _schema_default(prefix)
+    if isinstance(default, Mapping) and case in default:
+        return default[case]
+    attr = per_case_settings().get(prefix)
+    if attr is None:
+        return None
+    from swarmkit.cases import get_case
+
+    return getattr(get_case(case), attr)
+
+
 def config_value(
     config: Mapping[str, Any], path: str, *, case: str | None = None, dataset: str | None = None
 ) -> Any:
     """The value at a setting's config path in a validated config; None where it is absent (a setting whose
     default is None, "the case's"). ``{dataset}`` is ``dataset``; ``case_overrides.{case}.<key>`` is
     :func:`case_value`; a last segment ``{case}`` picks ``case``'s entry of a per-case mapping (or the one
-    value given for every case)."""
+    value given for every case), and where the config has none, the case module's value
+    (:func:`_case_fallback`)."""
     segments = path.split(".")
     if segments[:2] == ["case_overrides", "{case}"] and len(segments) == 3:
         if case is None:
             raise SwarmkitError(f"config path {path!r} needs a case")
         return case_value(config, case, segments[2])
+    per_case = segments[-1] == "{case}"
+    if per_case and case is None:
+        raise SwarmkitError(f"config path {path!r} needs a case")
     node: Any = config
     for i, seg in enumerate(segments):
         if seg == "{case}" and i == len(segments) - 1:
-            if case is None:
-                raise SwarmkitError(f"config path {path!r} needs a case")
             if isinstance(node, Mapping):
                 if case not in node:
-                    raise SwarmkitError(f"config key {'.'.join(segments[:i])!r}: no value for case {case}")
+                    return _case_fallback(".".join(segments[:i]), case)
                 return node[case]
             return node
         if seg == "{dataset}":
@@ -143,7 +197,7 @@ def config_value(
         elif seg.startswith("{"):
             raise SwarmkitError(f"config path {path!r}: unknown placeholder {seg}")
         if not isinstance(node, Mapping) or seg not in node:
-            return None
+            return _case_fallback(".".join(segments[:-1]), case) if per_case else None
         node = node[seg]
     return node
 
@@ -192,6 +246,7 @@ def option_flags(settings_cls: type) -> dict[str, str]:
 __all__ = [
     "case_value",
     "check_cases",
+    "cross_case_partners",
     "config_value",
     "load_config",
     "merge_config",

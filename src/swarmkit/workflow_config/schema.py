@@ -4,6 +4,7 @@ package docstring, :mod:`swarmkit.workflow_config`, for the rules)."""
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import pkgutil
 import typing
@@ -69,7 +70,17 @@ properties:
     minItems: 1
     uniqueItems: true
     items: {type: string}
-    description: case studies to run (each a module of swarmkit.cases)
+    description: >-
+      case studies to run: built-in ones (A, B1, B2, C), those of installed packages (entry points
+      swarmkit.cases) and those of case_modules
+  case_modules:
+    type: array
+    uniqueItems: true
+    items: {type: string, minLength: 1}
+    description: >-
+      extra case modules, each a dotted module name (mylab.cases) or a .py file (relative to the working
+      directory) defining CASE or CASES; loaded at start-up and exported to every job as
+      SWARMKIT_CASE_MODULES (absent: none)
   case_overrides:
     type: object
     default: {}
@@ -114,6 +125,12 @@ properties:
     additionalProperties: false
     default: {}
     description: benchmarks of Figs. 7-8 (swarmkit benchmark; the case's benchmark_robots and duration)
+    properties:
+      arena:
+        x-per-case: benchmark_arena
+        description: >-
+          arena of the benchmark runs (a spec for every case, or a mapping case -> spec; absent, or a case
+          the mapping leaves out: the case module's benchmark_arena, square20 for the paper's cases)
   verify:
     type: object
     additionalProperties: false
@@ -126,8 +143,10 @@ properties:
     description: swarmkit inspect (policy heat map, transition graph); see docs/inspect.md
     properties:
       threshold:
-        x-per-case: true
-        description: edges drawn above this probability (a number for every case, or a mapping case -> number)
+        x-per-case: edge_threshold
+        description: >-
+          edges drawn above this probability (a number for every case, or a mapping case -> number; a case
+          the mapping leaves out: its case module's edge_threshold, else the inspect step's default)
   evolution:
     type: object
     additionalProperties: false
@@ -137,8 +156,9 @@ properties:
       generations:
         x-per-case: true
         description: >-
-          generations per case (a number for every case, or a mapping case -> number; absent: the case
-          module's, paper Fig. 11: A and C 100, B1 and B2 300)
+          generations per case (a number for every case, or a mapping case -> number; absent, or a case the
+          mapping leaves out: the case module's evolution_generations, paper Fig. 11: A and C 100, B1 and B2
+          300)
   online:
     type: object
     additionalProperties: false
@@ -147,8 +167,11 @@ properties:
     properties:
       cases:
         type: array
-        items: {type: string, enum: [A, B1]}
-        description: cases with online learning (the paper's A and B1)
+        uniqueItems: true
+        items: {type: string}
+        description: >-
+          cases with online learning (the paper's A and B1); each must be a case of `cases`, checked at
+          start-up
       threads: {type: integer, minimum: 1, description: threads of each online job}
 """
 
@@ -330,6 +353,26 @@ def _load_skeleton() -> dict[str, Any]:
     return yaml.safe_load(SKELETON)
 
 
+@functools.cache
+def per_case_settings() -> dict[str, str | None]:
+    """``{config path: CaseStudy attribute}`` of every per-case setting (``x-per-case`` in the skeleton): a
+    case that the setting's mapping leaves out takes that attribute of its case module; None: the setting is
+    left out of the rule, and the step falls back to the case module itself (``evolution.generations``)."""
+    out: dict[str, str | None] = {}
+
+    def walk(node: Any, where: str) -> None:
+        if not isinstance(node, dict):
+            return
+        if "x-per-case" in node:
+            mark = node["x-per-case"]
+            out[where] = mark if isinstance(mark, str) else None
+        for key, sub in node.get("properties", {}).items():
+            walk(sub, f"{where}.{key}".lstrip("."))
+
+    walk(_load_skeleton(), "")
+    return out
+
+
 def _strip_private(node: Any) -> Any:
     if isinstance(node, dict):
         return {k: _strip_private(v) for k, v in node.items() if not str(k).startswith("x-")}
@@ -386,4 +429,12 @@ def schema_text(classes: Sequence[type] | None = None) -> str:
     return HEADER + body
 
 
-__all__ = ["HEADER", "SCHEMA_PATH", "SKELETON", "config_schema", "schema_text", "settings_classes"]
+__all__ = [
+    "HEADER",
+    "SCHEMA_PATH",
+    "SKELETON",
+    "config_schema",
+    "per_case_settings",
+    "schema_text",
+    "settings_classes",
+]
