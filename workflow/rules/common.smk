@@ -10,15 +10,22 @@
 # workflow/schemas/config.schema.yaml is generated from those (`swarmkit config-schema`; a test fails when it
 # is stale), and validation fills its defaults into `config`. What a case module holds (duration, swarm sizes,
 # controller parameters) comes from the case module unless `case_overrides` names it.
+#
+# Case studies: the built-in ones, those of installed packages (entry points `swarmkit.cases`) and the config's
+# `case_modules`, loaded here and exported as SWARMKIT_CASE_MODULES to every job (local or SLURM: sbatch
+# exports the environment) and to the jobs' worker processes, so that they all find the same cases. A case
+# that is not built in is checked by `swarmkit check-case` before its first dataset (simulate.smk).
 
 import os
+import shlex
 import sys
 from pathlib import Path
 
 from snakemake.utils import validate
 
 from swarmkit.cases import CASES as KNOWN_CASES
-from swarmkit.workflow_config import check_cases
+from swarmkit.cases import is_builtin, load_case_modules
+from swarmkit.workflow_config import check_cases, cross_case_partners
 from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 
 #: Whether the config has an `evolution` section of its own (validation adds an empty one with defaults): the
@@ -28,8 +35,19 @@ EVOLUTION_CONFIGURED = "evolution" in config
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
 
 
+# The command that runs this workflow, as typed (the reproduction report's header; read from the environment
+# by its rule, so that it is no rule parameter and a rerun with other options reruns nothing).
+os.environ["SWARMKIT_WORKFLOW_COMMAND"] = shlex.join(["snakemake", *sys.argv[1:]])
+# The config's case modules, before anything looks a case up (an import error stops the run here, naming
+# it); load_case_modules exports them in SWARMKIT_CASE_MODULES (empty: none but the installed ones).
+load_case_modules(config.get("case_modules", []))
+os.environ.setdefault("SWARMKIT_CASE_MODULES", "")
+
+
 envvars:
     "PATH",
+    "SWARMKIT_CASE_MODULES",
+    "SWARMKIT_WORKFLOW_COMMAND",
 
 
 # The rules call `swarmkit`: make the one installed beside this Snakemake found even when Snakemake was started
@@ -40,14 +58,17 @@ if _bin not in os.environ.get("PATH", "").split(os.pathsep):
 
 RESULTS = "results"
 CASES = list(config["cases"])
-# Unknown cases, controller parameters the case modules lack, per-case mappings that leave a case out.
+# Unknown cases, controller parameters the case modules lack, online cases that are not cases.
 check_cases(config, KNOWN_CASES)
+#: The configured cases that swarmkit does not ship: `swarmkit check-case` runs before their datasets.
+EXTERNAL_CASES = [c for c in CASES if not is_builtin(c)]
 
 DATASETS = ["train", "vs1", "vs2", "vs3"] + (["vs4"] if "vs4" in config["datasets"] else [])
 VALIDATION_SETS = ["vs1", "vs2", "vs3"]
 TABLES = ["runs", "log", "transitions"]
-#: Pairs of cases with the same local-state space whose Model 1 is cross-validated (paper Fig. 4).
-CROSS_PAIRS = {"B1": "B2", "B2": "B1"}
+#: Each case's partner with the same local-state space, whose Model 1 is cross-validated on it (paper Fig. 4:
+#: B1 <-> B2): the first other configured case with the same state labels.
+CROSS_PAIRS = cross_case_partners(CASES, KNOWN_CASES)
 ROOT_SEED = config["root_seed"]
 #: Whether the config has an `online` section of its own (validation adds none): Fig. 12 is drawn only then.
 ONLINE_CASES = [c for c in config["online"]["cases"] if c in CASES] if "online" in config else []

@@ -30,6 +30,14 @@ def member_files(case):
     return [f"{RESULTS}/{case}/model1/members/member{k}.pt" for k in range(1, DESIRED_MEMBERS)]
 
 
+def case_check(wildcards):
+    """`swarmkit check-case`'s report of a case that swarmkit does not ship (none for a built-in case): an
+    input of the case's datasets, so that a faulty case module fails before anything is simulated."""
+    if wildcards.case not in EXTERNAL_CASES:
+        return []
+    return expand(rules.check_case.output[0], case=wildcards.case)
+
+
 def cross_case(case):
     other = CROSS_PAIRS.get(case)
     return other if other in CASES else None
@@ -42,13 +50,15 @@ STANDALONE_VARIANTS = ("benchmark-box", "benchmark-curves", "online")
 
 
 def case_figures(case):
-    """The registry's figures of one case that the workflow draws (workflow/rules/figures.smk)."""
+    """The registry's figures of one case that the workflow draws (workflow/rules/figures.smk): those the
+    paper shows for it (every one, for a case not in the paper), Fig. 12 for the cases of `online.cases`."""
     from swarmkit.plots.registry import expected_for
 
+    expected = {spec.name for spec in expected_for(case)}
     return [
         spec
-        for spec in expected_for(case)
-        if spec.name in FIGURE_INPUTS and (spec.name != "online" or case in ONLINE_CASES)
+        for spec in FIGURE_REGISTRY.values()
+        if spec.name in FIGURE_INPUTS and (case in ONLINE_CASES if spec.name == "online" else spec.name in expected)
     ]
 
 

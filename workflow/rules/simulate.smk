@@ -17,8 +17,27 @@ SIMULATE_SHELL = (
 )
 
 
+rule check_case:
+    """`swarmkit check-case` of a configured case that swarmkit does not ship (from `case_modules` or an
+    installed package's entry point), with its configured parameters: its declarations, then a short run in
+    both engines. Its report is an input of the case's datasets (paths.smk, case_check)."""
+    output:
+        f"{RESULTS}/{{case}}/check_case.txt",
+    log:
+        f"{RESULTS}/{{case}}/logs/check_case.log",
+    params:
+        case=lambda w: case_params_args(w.case),
+    priority: CHAIN_PRIORITY
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit check-case {wildcards.case} {params.case} > {log} 2>&1 && cp {log} {output}"
+
+
 rule simulate_dataset:
     """A dataset of one shard, simulated by its engine straight into its folder (runs, log, transitions)."""
+    input:
+        case_check,
     output:
         [f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(ONE_SHARD)}}}/{t}.parquet" for t in TABLES],
     log:
@@ -40,6 +59,8 @@ rule simulate_dataset:
 rule simulate_shard:
     """One shard of one dataset of one case: a contiguous block of run indices, simulated by the dataset's
     engine (`datasets.<name>.engine`: numba, or pymunk for VS4; with pymunk, threads are worker processes)."""
+    input:
+        case_check,
     output:
         directory(f"{RESULTS}/{{case}}/data/{{dataset,{dataset_choice(SHARDED)}}}/shards/{{shard}}"),
     log:
