@@ -8,6 +8,8 @@ reports, tables) must be byte-identical. Two kinds record measured wall-clock ti
 content, and are compared without those times: the evolution logbooks (CSV with a `wall_s` column: every
 other column must match exactly) and the evolution checkpoints (.ckpt zip archives: every member must be
 byte-identical except state.json, which must match once its `wall_s` and `seconds` entries are dropped).
+The reproduction reports (reproduction*.md) are compared without their `- command: ...` header line, which
+records how each run was started (`snakemake -j2 ...` locally, `--workflow-profile profiles/slurm` on SLURM).
 Figures (PNG/PDF/GIF/SVG) only have to exist in both: they carry metadata such as creation dates. Logs
 (the rules' *.log files, the jobs' *.progress.json progress records beside them, SLURM's logs) and
 Snakemake's markers are not compared. Prints what was compared
@@ -30,6 +32,7 @@ FIGURES = {".png", ".pdf", ".gif", ".svg"}
 SKIPPED_NAMES = {".snakemake_timestamp"}
 SKIPPED_DIRS = {"slurm-logs", ".snakemake"}
 TIMING_KEYS = {"wall_s", "seconds"}  # measured wall-clock times (CSV columns, JSON keys)
+COMMAND_LINE = b"- command: "  # the reproduction report's header line naming the command that ran
 
 
 def kind(path: Path) -> str | None:
@@ -76,6 +79,12 @@ def same(a: Path, b: Path) -> tuple[bool, bool]:
     """(equal, equal only once measured times are dropped)."""
     if digest(a) == digest(b):
         return True, False
+    if a.name.startswith("reproduction") and a.suffix.lower() == ".md":
+        la, lb = (
+            [line for line in p.read_bytes().splitlines() if not line.startswith(COMMAND_LINE)]
+            for p in (a, b)
+        )
+        return la == lb, True
     if a.suffix.lower() == ".csv":
         ra, rb = without_timing_csv(a.read_bytes()), without_timing_csv(b.read_bytes())
         if ra is None:
@@ -142,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
 
     print(f"compare-results: {args.a} vs {args.b}")
     print("  byte-identical: " + summary(identical))
-    print("  identical but for measured wall-clock times: " + summary(untimed))
+    print("  identical but for measured wall-clock times (reports: the command): " + summary(untimed))
     print("  present in both (not byte-compared): " + summary(present))
     for line in problems:
         print("  " + line)

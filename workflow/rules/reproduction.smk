@@ -1,5 +1,8 @@
 # The reproduction report (swarmkit.steps.reproduction): every claim of the paper, ours beside it, and a
-# verdict computed from the numbers.
+# verdict computed from the numbers (the paper's cases; a plain summary of the results for any other). Its
+# header names the command that ran the workflow: SWARMKIT_WORKFLOW_COMMAND, set by common.smk from this
+# Snakemake's own arguments (an environment variable, not a parameter: running the same workflow with other
+# options does not make the report out of date).
 
 
 rule reproduction_report:
@@ -22,7 +25,7 @@ rule reproduction_report:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit reproduction --results {params.results} --cases {params.cases} --out {output}"
-        " --header 'command=snakemake -j2 reproduce-paper' --header 'root seed={params.seed}' 2> {log}"
+        " --header \"command=$SWARMKIT_WORKFLOW_COMMAND\" --header 'root seed={params.seed}' 2> {log}"
 
 
 rule reproduction_report_standalone:
@@ -45,4 +48,4 @@ rule reproduction_report_standalone:
         "../envs/swarmkit.yaml"
     shell:
         "swarmkit reproduction --results {params.results} --cases {params.cases} --out {output}"
-        " --header 'command=snakemake -j2 standalone' --header 'root seed={params.seed}' 2> {log}"
+        " --header \"command=$SWARMKIT_WORKFLOW_COMMAND\" --header 'root seed={params.seed}' 2> {log}"

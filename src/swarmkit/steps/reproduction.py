@@ -49,16 +49,20 @@ def write_report(
     header: Mapping[str, Any] | None = None,
     json_out: Path_ | None = None,
 ) -> list[Row]:
-    """Read the results, judge every claim, write Markdown (and JSON) atomically; the rows."""
+    """Read the results, judge every claim of the paper's cases, summarise the others' results, write
+    Markdown (and JSON: the claims' rows) atomically; the rows."""
     import json
 
     from swarmkit.atomic import atomic_write_text
     from swarmkit.report.claims import build_rows
     from swarmkit.report.collect import collect
     from swarmkit.report.render import render
+    from swarmkit.report.results import is_paper_case, results_summary
 
-    rows = build_rows(collect(results_dir, cases))
-    text = render(rows, header=header)
+    results = collect(results_dir, cases)
+    rows = build_rows({c: r for c, r in results.items() if is_paper_case(c)})
+    others = {c: results_summary(r) for c, r in results.items() if not is_paper_case(c)}
+    text = render(rows, header=header, others=others)
     atomic_write_text(out, text)
     if json_out is not None:
         payload = [r.__dict__ for r in rows]
