@@ -45,8 +45,9 @@ def run(args: argparse.Namespace) -> int:
             on_progress=record.callback(),
         )
     for name, m in model.metrics_.items():
+        mean = "none" if m["mean"] is None else f"{m['mean']:.3f}"  # None: every run's F_g was constant
         print(
-            f"{name}: mean correlation {m['mean']:.3f} over {m['n_runs']} runs "
+            f"{name}: mean correlation {mean} over {m['n_runs']} runs "
             f"({m['n_constant_excluded']} constant-F_g runs left out)"
         )
     return 0
