@@ -186,3 +186,82 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     assert set(table["case"]) == set(CASES) and set(table["engine"]) == {"numba", "pymunk"}
     assert set(table["series"]) == {"PR-based", "Random", "Simulation-based"}
     assert "VS4, pymunk" in set(pd.read_csv(results / "A" / "model1" / "curve_vs4.csv")["set"])
+
+
+# ---------------------------------------------------------------- a case study from outside the package
+#: A tiny configuration for case D (tests/cases/case_d.py), whose module the config names by a path relative
+#: to the working directory (the module is copied there).
+D_CONFIG = {
+    "root_seed": 7,
+    "cases": ["D"],
+    "case_modules": ["cases/case_d.py"],
+    "datasets": {
+        "train": {"runs": 6, "arena": "square10"},  # robots meet in 20 s
+        "vs1": {"runs": 2, "arena": "square20"},
+        "vs2": {"runs": 2, "arena": "square10"},
+        "vs3": {"runs": 2, "arena": "random"},
+    },
+    "model1": {"epochs": 1, "batch_size": 16, "record_every": 4},
+    "desired": {"members": 1},  # Model 1 alone (the confidence rule needs more data than this)
+    "optimize": {"population": 8, "generations": 10},
+    "benchmark": {"runs": 2, "random_policies": 2},
+}
+
+
+def _outside_case_workdir(tmp_path: Path, **changes) -> Path:
+    (tmp_path / "cases").mkdir()
+    shutil.copy(ROOT / "tests" / "cases" / "case_d.py", tmp_path / "cases" / "case_d.py")
+    (tmp_path / "d.yaml").write_text(yaml.safe_dump({**D_CONFIG, **changes}))
+    return tmp_path / "d.yaml"
+
+
+def test_dry_run_of_a_case_from_a_case_module(tmp_path: Path) -> None:
+    """No inspect.threshold or evolution.generations entry for D, and its settings come from its module."""
+    config = _outside_case_workdir(tmp_path)
+    res = snakemake("-n", "-p", "reproduce-paper", "--configfile", str(config), workdir=tmp_path)
+    assert res.returncode == 0, res.stderr
+    out = res.stdout + res.stderr
+    assert "swarmkit check-case D" in out and "results/D/check_case.txt" in out
+    assert "swarmkit simulate D --dataset train" in out and "--robots 1-8" in out
+    benchmarks = [line for line in out.splitlines() if "swarmkit benchmark D" in line]
+    assert benchmarks and all("--arena square10" in line for line in benchmarks)  # D's benchmark_arena
+    assert "swarmkit inspect D" in out and "--threshold 0.05" in out  # D's edge_threshold
+    assert "--generations 2" not in out and "swarmkit evolve D" in out  # D's 2 generations: the step's
+    assert "cross_case_curve" not in out  # no other case shares D's states
+
+
+def test_a_case_module_that_fails_stops_the_workflow_at_start_up(tmp_path: Path) -> None:
+    config = _outside_case_workdir(tmp_path, case_modules=["cases/missing.py"])
+    res = snakemake("-n", "standalone", "--configfile", str(config), workdir=tmp_path)
+    assert res.returncode != 0
+    assert "case module 'cases/missing.py' failed to import: FileNotFoundError" in res.stdout + res.stderr
+    assert not (tmp_path / "results").exists()
+
+
+def test_a_case_from_a_case_module_checks_and_simulates(tmp_path: Path) -> None:
+    """One real run: `swarmkit check-case D` in a job, then D's training set, the module found by each job
+    through SWARMKIT_CASE_MODULES."""
+    config = _outside_case_workdir(tmp_path)
+    target = "results/D/data/train/runs.parquet"
+    res = snakemake("-j1", target, "--configfile", str(config), workdir=tmp_path, budget_s=600)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    report = (tmp_path / "results" / "D" / "check_case.txt").read_text()
+    assert "PASS engine pymunk" in report and report.splitlines()[-1] == "check-case D: all 10 checks passed"
+    from swarmkit.data import read_dataset
+
+    ds = read_dataset(tmp_path / "results" / "D" / "data" / "train")
+    assert ds.case == "D" and len(ds.runs) == 6 and ds.config["params"]["decision_period"] == 21.0
+
+
+@pytest.mark.slow
+def test_a_case_from_a_case_module_end_to_end(tmp_path: Path) -> None:
+    """The standalone framework for case D (about 80 s on 2 cores): its report is a plain summary and its
+    header names the command that ran."""
+    config = _outside_case_workdir(tmp_path)
+    res = snakemake("-j2", "standalone", "--configfile", str(config), workdir=tmp_path, budget_s=1200)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    report = (tmp_path / "results" / "reproduction_standalone.md").read_text()
+    assert f"- command: snakemake -s {ROOT / 'Snakefile'} --directory {tmp_path} -j2 standalone" in report
+    assert "Not a case study of the paper: its results, with no claim to check." in report
+    for pic in INSPECT:
+        assert (tmp_path / "results" / "D" / "inspect" / f"{pic}.png").is_file()
