@@ -9,13 +9,16 @@ from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 from swarmkit.sim.threads import set_threads  # noqa: F401  (the commands' --threads)
 
+#: The help of a case argument.
+CASE_HELP = "case study (A, B1, B2, C, or one added with swarmkit --case-module)"
+
 
 def add_case_arguments(parser: argparse.ArgumentParser, *, positional: bool = True) -> None:
     """CASE (positional, or ``--case``) and repeatable ``--param name=value`` parameter overrides."""
     if positional:
-        parser.add_argument("case", help="case study (A, B1, B2, C)")
+        parser.add_argument("case", help=CASE_HELP)
     else:
-        parser.add_argument("--case", required=True, help="case study (A, B1, B2, C)")
+        parser.add_argument("--case", required=True, help=CASE_HELP)
     parser.add_argument(
         "--param",
         action="append",

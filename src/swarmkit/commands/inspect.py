@@ -15,7 +15,7 @@ from swarmkit.steps.inspect import Settings
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("case", help="case study (A, B1, B2, C)")
+    parser.add_argument("case", help="case study (A, B1, B2, C, or one added with swarmkit --case-module)")
     parser.add_argument("--policy", required=True, help="policy file (YAML) to inspect")
     parser.add_argument("--model2", required=True, help="Model 2 file written by 'swarmkit model2'")
     parser.add_argument(
