@@ -90,3 +90,15 @@ def test_every_command_module_is_registered() -> None:
     for command in COMMANDS.values():
         module = importlib.import_module(f"swarmkit.commands.{command.module}")
         assert callable(module.add_arguments) and callable(module.run)
+
+
+def test_help_loads_no_case_module() -> None:
+    """``swarmkit --case-module MOD <step> --help`` names the module without loading it (nor numpy)."""
+    loaded = _modules_after(
+        "import contextlib, io\nfrom swarmkit.cli import main\n"
+        "with contextlib.suppress(SystemExit), contextlib.redirect_stdout(io.StringIO()):\n"
+        "    main(['--case-module', 'tests/cases/case_d.py', 'check-case', '--help'])"
+    )
+    assert "swarmkit.commands.check_case" in loaded
+    assert not {m for m in loaded if m.startswith("swarmkit.cases") or "case_d" in m}
+    assert not {"numpy", "numba", "pandas", "torch"} & loaded
