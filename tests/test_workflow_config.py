@@ -108,3 +108,15 @@ def test_cross_case_partners_share_the_state_space() -> None:
 
     assert cross_case_partners(["A", "B1", "B2", "C"], CASES) == {"B1": "B2", "B2": "B1"}
     assert cross_case_partners(["A", "B1", "C"], CASES) == {}
+
+
+def test_the_workflow_records_the_command_that_runs_it(monkeypatch) -> None:
+    """The reproduction report's header: the real invocation, not a fixed 'snakemake -j2 ...'."""
+    from swarmkit.workflow_config import COMMAND_VAR, export_workflow_command
+
+    monkeypatch.setenv(COMMAND_VAR, "")
+    argv = ["/venv/bin/snakemake", "-j1", "standalone", "--configfile", "my config.yaml"]
+    assert export_workflow_command(argv) == "snakemake -j1 standalone --configfile 'my config.yaml'"
+    import os
+
+    assert os.environ[COMMAND_VAR] == "snakemake -j1 standalone --configfile 'my config.yaml'"

@@ -17,7 +17,6 @@
 # that is not built in is checked by `swarmkit check-case` before its first dataset (simulate.smk).
 
 import os
-import shlex
 import sys
 from pathlib import Path
 
@@ -25,7 +24,7 @@ from snakemake.utils import validate
 
 from swarmkit.cases import CASES as KNOWN_CASES
 from swarmkit.cases import is_builtin, load_case_modules
-from swarmkit.workflow_config import check_cases, cross_case_partners
+from swarmkit.workflow_config import check_cases, cross_case_partners, export_workflow_command
 from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 
 #: Whether the config has an `evolution` section of its own (validation adds an empty one with defaults): the
@@ -35,9 +34,10 @@ EVOLUTION_CONFIGURED = "evolution" in config
 validate(config, schema="../schemas/config.schema.yaml", set_default=True)
 
 
-# The command that runs this workflow, as typed (the reproduction report's header; read from the environment
-# by its rule, so that it is no rule parameter and a rerun with other options reruns nothing).
-os.environ["SWARMKIT_WORKFLOW_COMMAND"] = shlex.join(["snakemake", *sys.argv[1:]])
+# The command that runs this workflow, as typed, in SWARMKIT_WORKFLOW_COMMAND: the reproduction report's
+# header (its rule is a local rule, run by this process; an environment variable and no rule parameter, so
+# that a rerun with other options reruns nothing).
+export_workflow_command(sys.argv)
 # The config's case modules, before anything looks a case up (an import error stops the run here, naming
 # it); load_case_modules exports them in SWARMKIT_CASE_MODULES (empty: none but the installed ones).
 load_case_modules(config.get("case_modules", []))
@@ -47,7 +47,6 @@ os.environ.setdefault("SWARMKIT_CASE_MODULES", "")
 envvars:
     "PATH",
     "SWARMKIT_CASE_MODULES",
-    "SWARMKIT_WORKFLOW_COMMAND",
 
 
 # The rules call `swarmkit`: make the one installed beside this Snakemake found even when Snakemake was started

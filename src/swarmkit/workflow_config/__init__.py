@@ -36,10 +36,12 @@ Both are light (the standard library, jsonschema and yaml when used, and the ste
 """
 
 from swarmkit.workflow_config.config import (
+    COMMAND_VAR,
     case_value,
     check_cases,
     config_value,
     cross_case_partners,
+    export_workflow_command,
     load_config,
     merge_config,
     option_flags,
@@ -58,6 +60,7 @@ from swarmkit.workflow_config.schema import (
 )
 
 __all__ = [
+    "COMMAND_VAR",
     "HEADER",
     "SCHEMA_PATH",
     "SKELETON",
@@ -66,6 +69,7 @@ __all__ = [
     "config_schema",
     "config_value",
     "cross_case_partners",
+    "export_workflow_command",
     "load_config",
     "merge_config",
     "option_flags",

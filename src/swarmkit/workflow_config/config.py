@@ -238,12 +238,30 @@ def step_argv(
     )
 
 
+#: The environment variable holding the command that runs the workflow (the reproduction report's header).
+COMMAND_VAR = "SWARMKIT_WORKFLOW_COMMAND"
+
+
+def export_workflow_command(argv: Sequence[str]) -> str:
+    """Record the command that runs the workflow (``snakemake`` and this process's arguments ``argv[1:]``)
+    in :data:`COMMAND_VAR` for the jobs this process runs itself (the reproduction report's rule, a local
+    rule, writes it in the report's header); the command. An environment variable and not a rule parameter,
+    so that running the same workflow with other options makes no output out of date."""
+    import os
+    import shlex
+
+    command = shlex.join(["snakemake", *argv[1:]])
+    os.environ[COMMAND_VAR] = command
+    return command
+
+
 def option_flags(settings_cls: type) -> dict[str, str]:
     """``{field: --flag}`` of the command options of ``settings_cls``."""
     return {f.name: flag_of(f) for f in dataclasses.fields(settings_cls) if meta_of(f)["cli"]}
 
 
 __all__ = [
+    "COMMAND_VAR",
     "case_value",
     "check_cases",
     "cross_case_partners",
