@@ -36,11 +36,14 @@ Both are light (the standard library, jsonschema and yaml when used, and the ste
 """
 
 from swarmkit.workflow_config.config import (
+    COMMAND_VAR,
     case_value,
     check_cases,
     check_imports,
     config_value,
     import_table,
+    cross_case_partners,
+    export_workflow_command,
     load_config,
     merge_config,
     option_flags,
@@ -53,11 +56,13 @@ from swarmkit.workflow_config.schema import (
     SCHEMA_PATH,
     SKELETON,
     config_schema,
+    per_case_settings,
     schema_text,
     settings_classes,
 )
 
 __all__ = [
+    "COMMAND_VAR",
     "HEADER",
     "SCHEMA_PATH",
     "SKELETON",
@@ -67,9 +72,12 @@ __all__ = [
     "config_schema",
     "config_value",
     "import_table",
+    "cross_case_partners",
+    "export_workflow_command",
     "load_config",
     "merge_config",
     "option_flags",
+    "per_case_settings",
     "schema_text",
     "settings_classes",
     "step_argv",
