@@ -24,7 +24,7 @@ import time
 
 import numpy as np
 
-from swarmkit.cases._pfsm import YAW_RATES
+from swarmkit.controllers.pfsm import YAW_RATES
 from swarmkit.model2.estimator import TransitionModel
 from swarmkit.optimize.optimizer import optimize_policy
 from swarmkit.optimize.pagerank import FprEvaluator, fpr, pagerank_iterations

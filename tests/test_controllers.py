@@ -1,8 +1,9 @@
 """Controllers A, B1/B2, C of the engine on hand-built configurations.
 
-Sensing and the small rules are tested by calling the compiled functions directly; decisions and the
-action-versus-environment attribution by placing robots in a one-run Batch and stepping it (the real code
-path), with robot state written through the documented layout of :mod:`swarmkit.sim.kernels`.
+Sensing and the small rules are tested by calling the compiled functions directly (the sensing sweep of a
+case's composed kernel, :mod:`swarmkit.sim.loop`); decisions and the action-versus-environment attribution
+by placing robots in a one-run Batch and stepping it (the real code path), with robot state written through
+the documented layout (:mod:`swarmkit.sim.kernels` for the engine's rows, the controller modules for theirs).
 """
 
 from __future__ import annotations
@@ -14,12 +15,29 @@ import numpy as np
 import pytest
 
 from swarmkit.cases import get_case
+from swarmkit.controllers import aggregation as AG
+from swarmkit.controllers import forage as FO
+from swarmkit.controllers import pfsm as PF
 from swarmkit.seeding import run_seed
 from swarmkit.sim import kernels as K
 from swarmkit.sim.arenas import square
+from swarmkit.sim.compose import kernel
 from swarmkit.sim.engine import Batch, RunSpec
 
 SQ20 = square(20.0, "square20")
+PFSM_KERNEL = kernel(PF.PFSM, AG.CLUSTERS)
+AGG_KERNEL = kernel(AG.AGGREGATION, AG.CLUSTERS)
+
+
+def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
+    """The pfsm cases' sensing (counts, lattice, sector codes), as the composed kernel runs it."""
+    PFSM_KERNEL.sense(x, y, c, s, n, cnt, lgx, lgy, code, order)
+
+
+def sense_neighbours(x, y, n, cnt, lgx, lgy, order):
+    """The aggregation case's sensing (counts and lattice only)."""
+    nil = np.zeros(n)
+    AGG_KERNEL.sense(x, y, nil, nil, n, cnt, lgx, lgy, np.zeros(n, np.int64), order)
 
 
 def one_run(case_name: str, n: int, policy: np.ndarray, duration: float = 10.0, **params: float) -> Batch:
@@ -33,12 +51,12 @@ def one_run(case_name: str, n: int, policy: np.ndarray, duration: float = 10.0, 
 def place(b: Batch, xs, ys, psis=None) -> None:
     """Put run 0's robots at given places, at rest."""
     n = len(xs)
-    b._F[0, K.F_X, :n] = xs
-    b._F[0, K.F_Y, :n] = ys
-    b._F[0, K.F_VX, :n] = 0.0
-    b._F[0, K.F_VY, :n] = 0.0
+    b.arrays.F[0, K.F_X, :n] = xs
+    b.arrays.F[0, K.F_Y, :n] = ys
+    b.arrays.F[0, K.F_VX, :n] = 0.0
+    b.arrays.F[0, K.F_VY, :n] = 0.0
     if psis is not None:
-        b._F[0, K.F_PSI, :n] = psis
+        b.arrays.F[0, K.F_PSI, :n] = psis
 
 
 def sense_codes(xs, ys, psis):
@@ -50,12 +68,12 @@ def sense_codes(xs, ys, psis):
     code = np.zeros(n, np.int64)
     lgx = np.zeros(n)
     lgy = np.zeros(n)
-    K.sense_pfsm(x, y, np.cos(psi), np.sin(psi), n, cnt, lgx, lgy, code, np.arange(n))
+    sense_pfsm(x, y, np.cos(psi), np.sin(psi), n, cnt, lgx, lgy, code, np.arange(n))
     return cnt, code, lgx, lgy
 
 
 def state_of_robot0(code: int, dropout: float = 0.0) -> int:
-    return K.pfsm_state(int(code), dropout, np.array([1, 2, 3, 4], np.uint64))
+    return PF.pfsm_state(int(code), dropout, np.array([1, 2, 3, 4], np.uint64))
 
 
 # --- sensing ---------------------------------------------------------------------------------------------
@@ -107,7 +125,7 @@ def test_front_dropout_drops_only_the_negative_half():
     assert state_of_robot0(code[0], 1.0) == 8
     rng = np.array([9, 8, 7, 6], np.uint64)
     _, code, _, _ = sense_codes([0.0, 1.0], [0.0, -0.5], [0.0, 0.0])
-    kept = np.mean([K.pfsm_state(int(code[0]), 0.5, rng) == 8 for _ in range(4000)])
+    kept = np.mean([PF.pfsm_state(int(code[0]), 0.5, rng) == 8 for _ in range(4000)])
     assert 0.45 < kept < 0.55
 
 
@@ -133,14 +151,14 @@ def test_lattice_vector_has_the_one_plus_one_over_n_factor():
     cnt = np.zeros(3, np.int64)
     lgx = np.zeros(3)
     lgy = np.zeros(3)
-    K.sense_neighbours(x, y, 3, cnt, lgx, lgy, np.arange(3))
+    sense_neighbours(x, y, 3, cnt, lgx, lgy, np.arange(3))
     assert list(cnt) == [2, 2, 2]  # 1.0, 1.2 and 1.56 m apart
     expect = 1.5 * np.array([K.lattice_gain(1.0), K.lattice_gain(1.2)])  # (1 + 1/2) * sum g * unit vector
     np.testing.assert_allclose([lgx[0], lgy[0]], expect, rtol=1e-12)
     cnt2 = np.zeros(2, np.int64)
     l2x = np.zeros(2)
     l2y = np.zeros(2)
-    K.sense_neighbours(np.array([0.0, 1.0]), np.array([0.0, 0.0]), 2, cnt2, l2x, l2y, np.arange(2))
+    sense_neighbours(np.array([0.0, 1.0]), np.array([0.0, 0.0]), 2, cnt2, l2x, l2y, np.arange(2))
     assert l2x[0] == pytest.approx(2.0 * K.lattice_gain(1.0)) and l2x[1] == pytest.approx(-l2x[0])
 
 
@@ -179,7 +197,7 @@ def test_sensing_does_not_depend_on_the_order_it_starts_from():
     for start in (np.arange(n), rng.permutation(n), np.arange(n)[::-1].copy()):
         order = start.copy()
         cnt, code, lgx, lgy = np.zeros(n, np.int64), np.zeros(n, np.int64), np.zeros(n), np.zeros(n)
-        K.sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order)
+        sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order)
         keys = list(zip(x[order], order, strict=True))
         assert keys == sorted(keys)  # sorted by (x, index)
         outs.append((cnt, code, lgx, lgy, order))
@@ -208,7 +226,7 @@ def test_sensing_does_not_depend_on_the_order_it_starts_from():
     ],
 )
 def test_forage_bin(delta, s):
-    assert K.forage_bin(delta, 3.0, 15.0, 30) == s
+    assert FO.forage_bin(delta, 3.0, 15.0, 30) == s
 
 
 def test_timer_cycles_with_the_decision_period():
@@ -228,7 +246,7 @@ def test_a_stopped_robot_sends_its_transitions_to_the_environment():
     c = b.counts()[0]
     assert 400 // 41 <= b.n_decisions[0] <= 400 // 41 + 2  # the first decision plus one per timer cycle
     assert c[0].sum() == 0 and c[1, 0, 0] == c.sum() == b.n_decisions[0] - 1 > 0
-    assert b._F[0, K.F_X, 0] == 0.0 and b._F[0, K.F_Y, 0] == 0.0  # never moved
+    assert b.arrays.F[0, K.F_X, 0] == 0.0 and b.arrays.F[0, K.F_Y, 0] == 0.0  # never moved
 
 
 def test_a_moving_robot_counts_under_the_action_until_a_bounce():
@@ -240,37 +258,39 @@ def test_a_moving_robot_counts_under_the_action_until_a_bounce():
     # near the wall at x = 20, moving towards it: the bounce clears `moving`, so the next decision goes to E
     b = one_run("A", 1, np.ones((8, 1)), duration=20.0)
     place(b, [19.0], [0.0])
-    b._I[0, K.I_ST, 0] = 0
-    b._I[0, K.I_MOVING, 0] = 1
-    b._I[0, K.I_TIMER, 0] = 1  # decide now (counted under "move"), next timer decision 41 steps later
-    b._F[0, K.F_REF0, 0] = 0.5
-    b._F[0, K.F_REF1, 0] = 0.0
-    b._rng[0] = [11, 12, 13, 14]
+    b.arrays.I[0, K.I_ST, 0] = 0
+    b.arrays.I[0, K.I_MOVING, 0] = 1
+    b.arrays.I[0, AG.I_TIMER, 0] = 1  # decide now (counted under "move"), next timer decision 41 steps later
+    b.arrays.F[0, AG.F_REF_X, 0] = 0.5
+    b.arrays.F[0, AG.F_REF_Y, 0] = 0.0
+    b.arrays.rng[0] = [11, 12, 13, 14]
     b.advance(1)
     # the decision drew a new direction around +x (0.5 rad noise); a probe into the wall re-randomises it
     assert b.counts()[0, 0, 0, 0] == 1
-    hit = b._I[0, K.I_MOVING, 0] == 0
+    hit = b.arrays.I[0, K.I_MOVING, 0] == 0
     b.advance(41)
     c = b.counts()[0]
     assert c.sum() == 2
     if hit:
         assert c[1, 0, 0] == 1  # the bounce diverted the next transition to E
-    assert b._F[0, K.F_X, 0] < 20.0
+    assert b.arrays.F[0, K.F_X, 0] < 20.0
 
 
 def test_a_bounce_fires_towards_a_near_wall_and_diverts_the_next_transition():
     for seed in range(10):
         b = one_run("A", 1, np.ones((8, 1)), duration=5.0)
         place(b, [19.5], [0.0])
-        b._I[0, K.I_ST, 0] = 0
-        b._I[0, K.I_MOVING, 0] = 1
-        b._I[0, K.I_TIMER, 0] = 5  # no decision in the first step
-        b._F[0, K.F_REF0, 0] = 0.5
-        b._F[0, K.F_REF1, 0] = 0.0
-        b._rng[0] = [seed + 1, 2, 3, 4]
+        b.arrays.I[0, K.I_ST, 0] = 0
+        b.arrays.I[0, K.I_MOVING, 0] = 1
+        b.arrays.I[0, AG.I_TIMER, 0] = 5  # no decision in the first step
+        b.arrays.F[0, AG.F_REF_X, 0] = 0.5
+        b.arrays.F[0, AG.F_REF_Y, 0] = 0.0
+        b.arrays.rng[0] = [seed + 1, 2, 3, 4]
         b.advance(1)
-        assert b._I[0, K.I_MOVING, 0] == 0  # probe 1.8 m along +x crosses x = 20
-        assert math.hypot(b._F[0, K.F_REF0, 0], b._F[0, K.F_REF1, 0]) == pytest.approx(0.5)  # same speed
+        assert b.arrays.I[0, K.I_MOVING, 0] == 0  # probe 1.8 m along +x crosses x = 20
+        assert math.hypot(b.arrays.F[0, AG.F_REF_X, 0], b.arrays.F[0, AG.F_REF_Y, 0]) == pytest.approx(
+            0.5
+        )  # same speed
         b.advance(40)  # the timer fires at T = 1, 37 steps later
         c = b.counts()[0]
         assert c.sum() == 1 and c[1, 0, 0] == 1
@@ -282,7 +302,7 @@ def test_a_state_is_clamped_to_7_and_counted():
     ang = np.linspace(0, 2 * np.pi, n, endpoint=False)
     place(b, 0.5 * np.cos(ang), 0.5 * np.sin(ang))  # everyone sees 11 neighbours
     b.advance(1)
-    assert np.all(b._I[0, K.I_ST, :n] == 7)
+    assert np.all(b.arrays.I[0, K.I_ST, :n] == 7)
     assert b.n_clamped[0] == n
 
 
@@ -305,14 +325,14 @@ def test_b1_transitions_go_to_the_action_in_force():
 def test_b1_decision_right_after_a_kill_goes_to_the_environment():
     b = one_run("B1", 1, _policy_one_action(2), duration=5.0)
     place(b, [19.7], [0.0], [0.0])
-    b._F[0, K.F_VX, 0] = 0.5  # heading into the wall at 0.5 m/s: look-ahead 0.5 m crosses x = 20
-    b._I[0, K.I_ST, 0] = 0
-    b._I[0, K.I_ACTION, 0] = 2
-    b._I[0, K.I_MOVING, 0] = 1
-    b._I[0, K.I_TIMER, 0] = 101  # wraps to 1: decision on step 2
+    b.arrays.F[0, K.F_VX, 0] = 0.5  # heading into the wall at 0.5 m/s: look-ahead 0.5 m crosses x = 20
+    b.arrays.I[0, K.I_ST, 0] = 0
+    b.arrays.I[0, PF.I_ACTION, 0] = 2
+    b.arrays.I[0, K.I_MOVING, 0] = 1
+    b.arrays.I[0, PF.I_TIMER, 0] = 101  # wraps to 1: decision on step 2
     b.advance(1)
-    assert b._F[0, K.F_X, 0] == 19.7 and b._F[0, K.F_VX, 0] == 0.0  # killed: position kept, v = 0
-    assert b._I[0, K.I_MOVING, 0] == 0
+    assert b.arrays.F[0, K.F_X, 0] == 19.7 and b.arrays.F[0, K.F_VX, 0] == 0.0  # killed: position kept, v = 0
+    assert b.arrays.I[0, K.I_MOVING, 0] == 0
     b.advance(1)
     c = b.counts()[0]
     assert c[8, 0, 0] == 1 and c.sum() == 1
@@ -321,72 +341,72 @@ def test_b1_decision_right_after_a_kill_goes_to_the_environment():
 def test_b1_turn_probes_stop_and_turn_positive():
     b = one_run("B1", 1, _policy_one_action(0), duration=5.0)
     place(b, [18.5], [0.0], [0.0])  # wall 1.5 m ahead: both +-45 deg probes (1.77 m forward) cross it
-    b._I[0, K.I_ST, 0] = 0
-    b._I[0, K.I_TIMER, 0] = 5
-    b._F[0, K.F_REF0, 0] = 0.5
-    b._F[0, K.F_REF1, 0] = -1.0
+    b.arrays.I[0, K.I_ST, 0] = 0
+    b.arrays.I[0, PF.I_TIMER, 0] = 5
+    b.arrays.F[0, PF.F_V, 0] = 0.5
+    b.arrays.F[0, PF.F_W, 0] = -1.0
     b.advance(1)
-    assert b._F[0, K.F_PSI, 0] == pytest.approx(0.4 * 0.05)  # omega = +0.4 whatever the action
-    assert b._F[0, K.F_VX, 0] == pytest.approx(0.0)  # v_cmd = 0 from rest
+    assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(0.4 * 0.05)  # omega = +0.4 whatever the action
+    assert b.arrays.F[0, K.F_VX, 0] == pytest.approx(0.0)  # v_cmd = 0 from rest
 
 
 def test_b2_speed_coupling_and_straight_window():
     b = one_run("B2", 1, _policy_one_action(2), duration=5.0)  # omega = -0.3: speed 0.15 m/s
     place(b, [0.0], [0.0], [0.0])
-    b._I[0, K.I_TIMER, 0] = 1
+    b.arrays.I[0, PF.I_TIMER, 0] = 1
     b.advance(1)  # decision at T = 1 (turning window)
-    assert b._F[0, K.F_REF0, 0] == pytest.approx(0.15)
-    assert b._F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05)
+    assert b.arrays.F[0, PF.F_V, 0] == pytest.approx(0.15)
+    assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05)
     b.advance(19)  # T = 2..20 still turn
-    assert b._F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05 * 20)
+    assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05 * 20)
     b.advance(10)  # T > 20: straight
-    assert b._F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05 * 20)
-    assert b._F[0, K.F_REF1, 0] == 0.0
+    assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05 * 20)
+    assert b.arrays.F[0, PF.F_W, 0] == 0.0
 
 
 # --- case C ----------------------------------------------------------------------------------------------
 def test_c_decision_at_the_nest_bins_the_food_difference():
     b = one_run("C", 1, np.zeros((30, 1)), duration=5.0)
     place(b, [3.0], [0.0], [0.0])
-    nest0 = b._RS[0, K.R_NEST]
-    b._F[0, K.F_SREF, 0] = nest0 - 1.0  # the nest gained 1 food unit since this robot's last decision
-    b._I[0, K.I_ST, 0] = 5
-    b._I[0, K.I_EXPLORE, 0] = 1  # previous decision: explore -> action 0
-    b._I[0, K.I_CHOOSE, 0] = 0
-    b._I[0, K.I_TIMER, 0] = 7
+    nest0 = b.arrays.RS[0, FO.R_NEST]
+    b.arrays.F[0, FO.F_SREF, 0] = nest0 - 1.0  # the nest gained 1 food unit since this robot's last decision
+    b.arrays.I[0, K.I_ST, 0] = 5
+    b.arrays.I[0, FO.I_EXPLORE, 0] = 1  # previous decision: explore -> action 0
+    b.arrays.I[0, FO.I_CHOOSE, 0] = 0
+    b.arrays.I[0, FO.I_TIMER, 0] = 7
     b.advance(1)
-    assert b._I[0, K.I_ST, 0] == 18  # floor(3 * 1 + 15)
+    assert b.arrays.I[0, K.I_ST, 0] == 18  # floor(3 * 1 + 15)
     assert b.counts()[0, 0, 5, 18] == 1 and b.counts().sum() == 1
-    assert b._I[0, K.I_EXPLORE, 0] == 0  # policy 0: rest
+    assert b.arrays.I[0, FO.I_EXPLORE, 0] == 0  # policy 0: rest
     assert b.fitness()[0] == pytest.approx(-0.001)  # a resting robot at the nest eats 0.001 per step
 
 
 def test_c_previous_rest_decision_counts_in_the_environment():
     b = one_run("C", 1, np.ones((30, 1)), duration=5.0)
     place(b, [2.0], [1.0], [0.0])
-    b._F[0, K.F_SREF, 0] = b._RS[0, K.R_NEST] + 2.0  # lost 2 units: bin floor(-6 + 15) = 9
-    b._I[0, K.I_ST, 0] = 12
-    b._I[0, K.I_EXPLORE, 0] = 0
-    b._I[0, K.I_TIMER, 0] = 7
+    b.arrays.F[0, FO.F_SREF, 0] = b.arrays.RS[0, FO.R_NEST] + 2.0  # lost 2 units: bin floor(-6 + 15) = 9
+    b.arrays.I[0, K.I_ST, 0] = 12
+    b.arrays.I[0, FO.I_EXPLORE, 0] = 0
+    b.arrays.I[0, FO.I_TIMER, 0] = 7
     b.advance(1)
-    assert b._I[0, K.I_ST, 0] == 9 and b.counts()[0, 1, 12, 9] == 1
-    assert b._I[0, K.I_EXPLORE, 0] == 1
+    assert b.arrays.I[0, K.I_ST, 0] == 9 and b.counts()[0, 1, 12, 9] == 1
+    assert b.arrays.I[0, FO.I_EXPLORE, 0] == 1
 
 
 def test_c_delivery_adds_one_and_restarts_the_timer():
     b = one_run("C", 1, np.ones((30, 1)), duration=5.0)
     place(b, [3.0], [0.0], [math.pi])
-    b._I[0, K.I_CHOOSE, 0] = 1
-    b._I[0, K.I_EXPLORE, 0] = 1
-    b._I[0, K.I_HOLDS, 0] = 1
-    b._I[0, K.I_ST, 0] = 15
-    b._I[0, K.I_TIMER, 0] = 50
+    b.arrays.I[0, FO.I_CHOOSE, 0] = 1
+    b.arrays.I[0, FO.I_EXPLORE, 0] = 1
+    b.arrays.I[0, FO.I_HOLDS, 0] = 1
+    b.arrays.I[0, K.I_ST, 0] = 15
+    b.arrays.I[0, FO.I_TIMER, 0] = 50
     before = b.fitness()[0]
     b.advance(1)
     assert b.fitness()[0] - before == pytest.approx(1.0)
-    assert b._I[0, K.I_HOLDS, 0] == 0 and b._I[0, K.I_CHOOSE, 0] == 0
-    assert b._I[0, K.I_TIMER, 0] == 2  # T = 1, then advanced
-    b._F[0, K.F_SREF, 0] = b._RS[0, K.R_NEST] - 1.0
+    assert b.arrays.I[0, FO.I_HOLDS, 0] == 0 and b.arrays.I[0, FO.I_CHOOSE, 0] == 0
+    assert b.arrays.I[0, FO.I_TIMER, 0] == 2  # T = 1, then advanced
+    b.arrays.F[0, FO.F_SREF, 0] = b.arrays.RS[0, FO.R_NEST] - 1.0
     b.advance(1)  # back at the nest without a trip decision: decides now
     assert b.counts()[0, 0, 15].sum() == 1
 
@@ -394,17 +414,17 @@ def test_c_delivery_adds_one_and_restarts_the_timer():
 def test_c_explorer_grabs_the_first_food_in_range_and_it_respawns():
     b = one_run("C", 1, np.ones((30, 1)), duration=5.0)
     place(b, [10.0], [10.0], [0.0])
-    b._I[0, K.I_CHOOSE, 0] = 1
-    b._I[0, K.I_EXPLORE, 0] = 1
-    b._I[0, K.I_TIMER, 0] = 50
-    b._food[0, :, :] = 15.0  # all food far away ...
-    b._food[0, :, 7] = [10.5, 10.0]  # ... except items 7 and 3, both in range
-    b._food[0, :, 3] = [11.0, 10.5]
+    b.arrays.I[0, FO.I_CHOOSE, 0] = 1
+    b.arrays.I[0, FO.I_EXPLORE, 0] = 1
+    b.arrays.I[0, FO.I_TIMER, 0] = 50
+    b.arrays.items[0, :, :] = 15.0  # all food far away ...
+    b.arrays.items[0, :, 7] = [10.5, 10.0]  # ... except items 7 and 3, both in range
+    b.arrays.items[0, :, 3] = [11.0, 10.5]
     b.advance(1)
-    assert b._I[0, K.I_HOLDS, 0] == 1
-    assert np.all(b._food[0, :, 7] == [10.5, 10.0])  # item 3 (first in list order) was taken
-    assert not np.all(b._food[0, :, 3] == [11.0, 10.5])
-    assert b._food.shape[2] == 100
+    assert b.arrays.I[0, FO.I_HOLDS, 0] == 1
+    assert np.all(b.arrays.items[0, :, 7] == [10.5, 10.0])  # item 3 (first in list order) was taken
+    assert not np.all(b.arrays.items[0, :, 3] == [11.0, 10.5])
+    assert b.arrays.items.shape[2] == 100
 
 
 def test_c_explore_starts_as_a_bernoulli_draw():
@@ -412,9 +432,9 @@ def test_c_explore_starts_as_a_bernoulli_draw():
     p = np.zeros((30, 1))
     spec = RunSpec(n_robots=2000, policy=p, arena=SQ20, seed=run_seed(1, "C", "x", 0))
     b = Batch(case, [spec], 1.0)
-    assert 0.46 < b._I[0, K.I_EXPLORE].mean() < 0.54
+    assert 0.46 < b.arrays.I[0, FO.I_EXPLORE].mean() < 0.54
     b0 = Batch(case.with_params(explore_initial_prob=0.0), [spec], 1.0)
-    assert b0._I[0, K.I_EXPLORE].sum() == 0
+    assert b0.arrays.I[0, FO.I_EXPLORE].sum() == 0
 
 
 def test_c_all_robots_head_home_first():
@@ -422,8 +442,8 @@ def test_c_all_robots_head_home_first():
     xs = np.array([10.0, -10.0, 5.0, 0.0, 12.0])
     ys = np.array([0.0, 5.0, -12.0, 15.0, 12.0])
     place(b, xs, ys, np.arctan2(-ys, -xs) + np.array([0.9, -0.9, 0.5, 0.0, -0.3]))
-    b._I[0, K.I_EXPLORE, :5] = 0
-    r0 = np.hypot(b._F[0, K.F_X, :5], b._F[0, K.F_Y, :5])
+    b.arrays.I[0, FO.I_EXPLORE, :5] = 0
+    r0 = np.hypot(b.arrays.F[0, K.F_X, :5], b.arrays.F[0, K.F_Y, :5])
     b.advance(100)
-    r1 = np.hypot(b._F[0, K.F_X, :5], b._F[0, K.F_Y, :5])
+    r1 = np.hypot(b.arrays.F[0, K.F_X, :5], b.arrays.F[0, K.F_Y, :5])
     assert np.all(r1 < r0)

@@ -9,6 +9,9 @@ import numpy as np
 import pytest
 
 from swarmkit.cases import get_case
+from swarmkit.controllers import aggregation as AG
+from swarmkit.controllers import forage as FO
+from swarmkit.controllers import pfsm as PF
 from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import run_seed, run_streams
 from swarmkit.sim import _rng
@@ -50,20 +53,23 @@ def test_particle_constant_command_follows_the_first_order_response():
     case = get_case("A")
     spec = RunSpec(n_robots=1, policy=np.ones((8, 1)), arena=SQ20, seed=run_seed(1, "A", "kin", 0))
     b = Batch(case, [spec], 5.0)
-    b._F[0, K.F_X, 0] = 0.0
-    b._F[0, K.F_Y, 0] = 0.0
-    b._I[0, K.I_TIMER, 0] = 2  # first decision now (no state yet); the timer fires again at step 41
+    b.arrays.F[0, K.F_X, 0] = 0.0
+    b.arrays.F[0, K.F_Y, 0] = 0.0
+    b.arrays.I[0, AG.I_TIMER, 0] = 2  # first decision now (no state yet); the timer fires again at step 41
     x = y = vx = vy = 0.0
     ts, vs = [], []
     for k in range(1, 41):
         b.advance(1)
-        ux, uy = b._F[0, K.F_REF0, 0], b._F[0, K.F_REF1, 0]  # v_ref set at step 1, constant since
+        ux, uy = (
+            b.arrays.F[0, AG.F_REF_X, 0],
+            b.arrays.F[0, AG.F_REF_Y, 0],
+        )  # v_ref set at step 1, constant since
         ax, ay = 2.0 * (ux - vx), 2.0 * (uy - vy)
         vx, vy = vx + ax * 0.05, vy + ay * 0.05
         x, y = x + vx * 0.05 + 0.5 * ax * 0.05 * 0.05, y + vy * 0.05 + 0.5 * ay * 0.05 * 0.05
         # the discrete recursion, exactly
-        assert (b._F[0, K.F_X, 0], b._F[0, K.F_Y, 0]) == (x, y)
-        assert (b._F[0, K.F_VX, 0], b._F[0, K.F_VY, 0]) == (vx, vy)
+        assert (b.arrays.F[0, K.F_X, 0], b.arrays.F[0, K.F_Y, 0]) == (x, y)
+        assert (b.arrays.F[0, K.F_VX, 0], b.arrays.F[0, K.F_VY, 0]) == (vx, vy)
         ts.append(k * 0.05)
         vs.append(math.hypot(vx, vy))
     assert b.n_decisions[0] == 1
@@ -80,10 +86,10 @@ def test_oriented_robot_integrates_heading_after_using_it():
     pol[:, 6] = 1.0  # omega = +0.7 rad/s
     spec = RunSpec(n_robots=1, policy=pol, arena=SQ20, seed=run_seed(1, "B1", "kin", 0))
     b = Batch(case, [spec], 5.0)
-    b._F[0, K.F_X, 0] = b._F[0, K.F_Y, 0] = 0.0
+    b.arrays.F[0, K.F_X, 0] = b.arrays.F[0, K.F_Y, 0] = 0.0
     psi = 0.3
-    b._F[0, K.F_PSI, 0] = psi
-    b._I[0, K.I_TIMER, 0] = 2
+    b.arrays.F[0, K.F_PSI, 0] = psi
+    b.arrays.I[0, PF.I_TIMER, 0] = 2
     x = y = vx = vy = 0.0
     for _ in range(60):
         b.advance(1)
@@ -92,10 +98,10 @@ def test_oriented_robot_integrates_heading_after_using_it():
         vx, vy = vx + ax * 0.05, vy + ay * 0.05
         x, y = x + vx * 0.05 + 0.5 * ax * 0.05 * 0.05, y + vy * 0.05 + 0.5 * ay * 0.05 * 0.05
         psi = psi + 0.7 * 0.05
-        assert b._F[0, K.F_X, 0] == pytest.approx(x, abs=1e-12)
-        assert b._F[0, K.F_Y, 0] == pytest.approx(y, abs=1e-12)
-        assert b._F[0, K.F_PSI, 0] == pytest.approx(psi, abs=1e-12)
-    speed = math.hypot(b._F[0, K.F_VX, 0], b._F[0, K.F_VY, 0])
+        assert b.arrays.F[0, K.F_X, 0] == pytest.approx(x, abs=1e-12)
+        assert b.arrays.F[0, K.F_Y, 0] == pytest.approx(y, abs=1e-12)
+        assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(psi, abs=1e-12)
+    speed = math.hypot(b.arrays.F[0, K.F_VX, 0], b.arrays.F[0, K.F_VY, 0])
     assert speed < 0.5  # the velocity lags the turning heading ("skid"): never the full 0.5 m/s
 
 
@@ -106,7 +112,7 @@ def test_counts_equal_decisions_minus_first_decisions(name):
     sizes = [1, 7, 15]
     b = Batch(get_case(name), specs(name, sizes), duration)
     b.advance()
-    decided = np.array([(b._I[r, K.I_ST, :n] >= 0).sum() for r, n in enumerate(sizes)])
+    decided = np.array([(b.arrays.I[r, K.I_ST, :n] >= 0).sum() for r, n in enumerate(sizes)])
     c = b.counts()
     assert c.dtype == np.int64 and c.shape == (
         3,
@@ -192,7 +198,7 @@ def test_forage_logs_minus_one_before_the_first_nest_decision_and_food_change():
         col = st[:, i]
         first = np.argmax(col >= 0) if np.any(col >= 0) else len(col)
         assert np.all(col[:first] == -1) and np.all(col[first:] >= 0)
-    assert res.fitness[0] == pytest.approx(b._RS[0, K.R_NEST] - 8.0)
+    assert res.fitness[0] == pytest.approx(b.arrays.RS[0, FO.R_NEST] - 8.0)
 
 
 def test_result_before_the_end_has_the_samples_so_far():
@@ -237,8 +243,8 @@ def test_n_clamped_counts_crowded_decisions():
     spec = RunSpec(n_robots=40, policy=np.zeros((8, 1)), arena=SQ10, seed=run_seed(0, "A", "crowd", 0))
     b = Batch(case, [spec], 5.0)
     ang = np.linspace(0, 2 * np.pi, 40, endpoint=False)
-    b._F[0, K.F_X] = 0.6 * np.cos(ang)
-    b._F[0, K.F_Y] = 0.6 * np.sin(ang)
+    b.arrays.F[0, K.F_X] = 0.6 * np.cos(ang)
+    b.arrays.F[0, K.F_Y] = 0.6 * np.sin(ang)
     b.advance()
     assert b.n_clamped[0] > 0 and b.result().log_state.max() == 7
 

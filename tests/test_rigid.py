@@ -15,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from swarmkit.cases import get_case
+from swarmkit.controllers import forage as FO
 from swarmkit.seeding import rng, run_seed, run_streams
 from swarmkit.sim import ENGINES, check_engine, rigid
 from swarmkit.sim import kernels as K
@@ -93,11 +94,13 @@ def test_spawn_overlaps_are_redrawn_and_other_draws_kept() -> None:
     spec = _spec("B1", 30, SQ10, seed=11)
     b = Batch(get_case("B1"), [spec], 1.0)
     run = rigid.RigidRun(get_case("B1"), spec, 1.0)
-    same = (b._F[0, K.F_X, :30] == run._F[K.F_X, :30]) & (b._F[0, K.F_Y, :30] == run._F[K.F_Y, :30])
+    same = (b.arrays.F[0, K.F_X, :30] == run._F[K.F_X, :30]) & (
+        b.arrays.F[0, K.F_Y, :30] == run._F[K.F_Y, :30]
+    )
     assert 0 < (~same).sum() <= run.spawn_redrawn  # this seed has overlapping spawns
-    np.testing.assert_array_equal(b._F[0, K.F_PSI, :30], run._F[K.F_PSI, :30])
-    np.testing.assert_array_equal(b._I[0], run._I)
-    np.testing.assert_array_equal(b._rng[0], run._rng)
+    np.testing.assert_array_equal(b.arrays.F[0, K.F_PSI, :30], run._F[K.F_PSI, :30])
+    np.testing.assert_array_equal(b.arrays.I[0], run._I)
+    np.testing.assert_array_equal(b.arrays.rng[0], run.batch.arrays.rng[0])
     assert run.overlaps() == (0.0, 0.0)
 
 
@@ -162,32 +165,37 @@ def _twin(case_name: str, n: int, policy: np.ndarray, **params: float):
 
 def _set_scene(b: Batch, run: rigid.RigidRun, x, y, psi, **int_fields) -> None:
     n = len(x)
-    b._F[0, K.F_X, :n] = x
-    b._F[0, K.F_Y, :n] = y
-    b._F[0, K.F_VX, :n] = 0.0
-    b._F[0, K.F_VY, :n] = 0.0
-    b._F[0, K.F_PSI, :n] = psi
+    b.arrays.F[0, K.F_X, :n] = x
+    b.arrays.F[0, K.F_Y, :n] = y
+    b.arrays.F[0, K.F_VX, :n] = 0.0
+    b.arrays.F[0, K.F_VY, :n] = 0.0
+    b.arrays.F[0, K.F_PSI, :n] = psi
     for name, values in int_fields.items():
-        b._I[0, getattr(K, name), :n] = values
-        run._I[getattr(K, name), :n] = values
+        b.arrays.I[0, _row(run, name), :n] = values
+        run._I[_row(run, name), :n] = values
     run.place(x, y, psi)
+
+
+def _row(run: rigid.RigidRun, name: str) -> int:
+    """Row index ``name`` of the run layout: the engine's (kernels) or the case's controller module's."""
+    module = sys.modules[run.case.controller.control.py_func.__module__]
+    return getattr(module, name) if hasattr(module, name) else getattr(K, name)
 
 
 def _assert_same_decisions(b: Batch, run: rigid.RigidRun, steps: int = 1) -> None:
     b.advance(steps)
     run.advance(steps)
     n = run.n
-    for name in ("I_ST", "I_TIMER", "I_ACTION", "I_CHOOSE", "I_EXPLORE", "I_HOLDS"):
-        idx = getattr(K, name)
-        np.testing.assert_array_equal(b._I[0, idx, :n], run._I[idx, :n], err_msg=name)
-    for name in ("F_REF0", "F_REF1", "F_SREF", "F_PSI"):
-        idx = getattr(K, name)
-        np.testing.assert_array_equal(b._F[0, idx, :n], run._F[idx, :n], err_msg=name)
-    np.testing.assert_array_equal(b._counts[0], run._counts)
-    np.testing.assert_array_equal(b._stats[0], run._stats)
-    np.testing.assert_array_equal(b._rng[0], run._rng)  # the same random draws were made
-    np.testing.assert_array_equal(b._RS[0], run._RS)
-    np.testing.assert_array_equal(b._food[0], run._food)
+    mine, theirs = b.arrays, run.batch.arrays
+    np.testing.assert_array_equal(mine.I[0, :, :n], theirs.I[0, :, :n])  # every controller field
+    controller_rows = slice(K.F_FREE, None)
+    np.testing.assert_array_equal(mine.F[0, controller_rows, :n], theirs.F[0, controller_rows, :n])
+    np.testing.assert_array_equal(mine.F[0, K.F_PSI, :n], theirs.F[0, K.F_PSI, :n])
+    np.testing.assert_array_equal(mine.counts[0], theirs.counts[0])
+    np.testing.assert_array_equal(mine.stats[0], theirs.stats[0])
+    np.testing.assert_array_equal(mine.rng[0], theirs.rng[0])  # the same random draws were made
+    np.testing.assert_array_equal(mine.RS[0], theirs.RS[0])
+    np.testing.assert_array_equal(mine.items[0], theirs.items[0])
 
 
 def test_scene_a_decides_as_numba() -> None:
@@ -198,7 +206,7 @@ def test_scene_a_decides_as_numba() -> None:
     y = np.array([0.0, 0.0, 1.0, 1.0, 8.0, 8.0, 0.0])
     _set_scene(b, run, x, y, np.zeros(7), I_TIMER=[1, 5, 1, 7, 1, 1, 1], I_ST=[-1, 3, 2, 3, -1, 1, 0])
     _assert_same_decisions(b, run)
-    assert b._stats[0, K.S_NDEC] > 0
+    assert b.arrays.stats[0, K.S_NDEC] > 0
 
 
 def test_scene_b1_decides_as_numba() -> None:
@@ -231,7 +239,7 @@ def test_scene_c_decides_as_numba() -> None:
         I_HOLDS=[0, 1, 0, 0],
         I_TIMER=[4, 2, 1, 1],
     )
-    b._RS[0, K.R_NEST] = run._RS[K.R_NEST] = 9.5
+    b.arrays.RS[0, FO.R_NEST] = run._RS[FO.R_NEST] = 9.5
     _assert_same_decisions(b, run)
     assert run._I[K.I_ST, 0] >= 0  # robot 0 decided
 

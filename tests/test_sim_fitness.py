@@ -126,17 +126,17 @@ def test_food_grid_finds_the_same_item_as_a_full_scan(rf):
     fy = gen.uniform(-9.0, 9.0, n_food)
     fx[:10] = np.round(fx[:10] / 1.8) * 1.8  # items on cell boundaries
     fg = np.zeros(5)
-    head = np.empty(K.FOOD_GRID_MAX**2, np.int64)
+    head = np.empty(K.ITEM_GRID_MAX**2, np.int64)
     nxt = np.empty(n_food, np.int64)
     fcell = np.empty(n_food, np.int64)
-    K.food_grid_build(fx, fy, n_food, sbox, rf, fg, head, nxt, fcell)
+    K.item_grid_build(fx, fy, n_food, sbox, rf, fg, head, nxt, fcell)
     taken = np.zeros(n_food, np.int64)
     rf2 = rf * rf
     for k in range(3000):
         if k % 50 == 0:  # move some items, as respawns do
             for f in gen.integers(0, n_food, 5):
                 fx[f], fy[f] = gen.uniform(-9.0, 9.0, 2)
-                K.food_move(f, fx[f], fy[f], fg, head, nxt, fcell)
+                K.item_move(f, fx[f], fy[f], fg, head, nxt, fcell)
         taken[gen.integers(0, n_food, 20)] = k  # some items taken this step
         if k % 3 == 0:  # robots near an item, at about the pick-up distance
             f = int(gen.integers(0, n_food))
@@ -145,7 +145,7 @@ def test_food_grid_finds_the_same_item_as_a_full_scan(rf):
             x, y = fx[f] + d * np.cos(ang), fy[f] + d * np.sin(ang)
         else:
             x, y = gen.uniform(-12.0, 12.0, 2)  # also outside the box
-        got = K.food_first(x, y, fx, fy, rf2, taken, k, fg, head, nxt)
+        got = K.item_first(x, y, np.stack([fx, fy]), rf2, taken, k, fg, head, nxt)
         assert got == _brute_first(x, y, fx, fy, rf2, taken, k)
 
 

@@ -5,17 +5,17 @@ Local state: the number of neighbours within 1.8 m, clamped to 7 (the original a
 """
 
 from swarmkit.cases.base import CaseStudy
+from swarmkit.controllers.aggregation import AGGREGATION, CLUSTERS
 
 CASE = CaseStudy(
     name="A",
     title="Aggregation, non-directional neighbour sensors",
-    controller="aggregation",
-    agent="particle",
+    controller=AGGREGATION,
     state_labels=tuple(f"{k} neighbour{'s' if k != 1 else ''}" for k in range(7)) + ("7+ neighbours",),
     action_labels=("move",),
     policy_kind="bernoulli",
     policy_meaning="policy[s, 0] = P(move at 0.5 m/s in a random direction | s neighbours); else stop",
-    fitness="clusters",
+    fitness=CLUSTERS,
     params={
         "decision_period": 41,  # steps between timer decisions (Tlim + 1 = 2 s * 20 Hz + 1)
         "speed": 0.5,  # m/s reference speed of a moving robot

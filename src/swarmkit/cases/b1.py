@@ -4,19 +4,19 @@ Local state: occupancy of four +-45 deg sectors (front, left, back, right), 16 s
 0.5 m/s with one of eight yaw rates. The policy's rows are distributions over actions. Oriented agent.
 """
 
-from swarmkit.cases._pfsm import ACTION_LABELS, STATE_LABELS
 from swarmkit.cases.base import CaseStudy
+from swarmkit.controllers.aggregation import CLUSTERS
+from swarmkit.controllers.pfsm import ACTION_LABELS, PFSM, STATE_LABELS
 
 CASE = CaseStudy(
     name="B1",
     title="Aggregation, directional neighbour sensors",
-    controller="pfsm",
-    agent="oriented",
+    controller=PFSM,
     state_labels=STATE_LABELS,
     action_labels=ACTION_LABELS,
     policy_kind="categorical",
     policy_meaning="policy[s, a] = P(choose yaw-rate action a | sector occupancy s)",
-    fitness="clusters",
+    fitness=CLUSTERS,
     params={
         "decision_period": 101,  # steps (5.05 s), as the original; the paper's text says 0.5 Hz
         "speed": 0.5,  # m/s forward reference

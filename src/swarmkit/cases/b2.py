@@ -4,19 +4,19 @@ Same sensors, states and actions as B1. Forward speed = 0.5 |omega_a|; the yaw r
 first 20 steps (1 s) of each 41-step decision cycle.
 """
 
-from swarmkit.cases._pfsm import ACTION_LABELS, STATE_LABELS
 from swarmkit.cases.base import CaseStudy
+from swarmkit.controllers.aggregation import CLUSTERS
+from swarmkit.controllers.pfsm import ACTION_LABELS, PFSM, STATE_LABELS
 
 CASE = CaseStudy(
     name="B2",
     title="Aggregation, directional sensors, speed coupled to turn rate",
-    controller="pfsm",
-    agent="oriented",
+    controller=PFSM,
     state_labels=STATE_LABELS,
     action_labels=ACTION_LABELS,
     policy_kind="categorical",
     policy_meaning="policy[s, a] = P(choose yaw-rate action a | sector occupancy s)",
-    fitness="clusters",
+    fitness=CLUSTERS,
     params={
         "decision_period": 41,
         "speed": 0.5,

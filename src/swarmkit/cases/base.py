@@ -1,10 +1,11 @@
 """What a case study is.
 
-A case study is declarative: it names its local-state space (with human-readable labels), its action set,
-the shape and meaning of its policy, how the original's data generation drew random policies, its controller
-(one of the engine's compiled controllers, with parameters) and its global fitness. The engine
-(:mod:`swarmkit.sim`) reads nothing else, so a new case study is one new module in this package that defines a
-module-level ``CASE``.
+A case study names its local-state space (with human-readable labels), its action set, the shape and meaning
+of its policy, how the original's data generation drew random policies, its controller (compiled functions:
+:class:`swarmkit.sim.controller.Controller`, with the case's parameter values) and its global fitness
+(:class:`swarmkit.sim.controller.Fitness`). The engines (:mod:`swarmkit.sim`) read nothing else, so a new case
+study is one module anywhere that defines a ``CASE`` (docs/own-task.md). A case without a controller is
+data-only: its datasets come from elsewhere (``swarmkit import``) and nothing simulates it.
 """
 
 from __future__ import annotations
@@ -12,15 +13,16 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from types import MappingProxyType
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
 from swarmkit.errors import SwarmkitError
 
+if TYPE_CHECKING:
+    from swarmkit.sim.controller import Controller, Fitness
+
 PolicyKind = Literal["bernoulli", "categorical"]
-Agent = Literal["particle", "oriented"]
-Fitness = Literal["clusters", "food"]
 
 
 @dataclass(frozen=True)
@@ -30,19 +32,17 @@ class CaseStudy:
     Attributes:
         name: short name used everywhere (``"A"``, ``"B1"``...).
         title: one-line description for reports.
-        controller: the engine's compiled controller this case runs (``"aggregation"``, ``"pfsm"``,
-            ``"forage"``).
-        agent: ``"particle"`` (global-frame velocity command, box-clipped at 1 m/s) or ``"oriented"``
-            (forward speed clipped at 0.5 m/s plus an unclipped yaw rate).
+        controller: the compiled controller this case runs (:mod:`swarmkit.controllers` has the paper's),
+            or None for a data-only case.
         state_labels: one label per local state, index = state id.
         action_labels: one label per action, index = action id.
         policy_kind: ``"bernoulli"`` when ``n_actions == 1`` and ``policy[s, 0]`` is the probability of taking
             the single action in state ``s`` (not taking it is the alternative); ``"categorical"`` when each
             row of the policy is a probability distribution over the actions.
         policy_meaning: what ``policy[s, a]`` means, in words.
-        fitness: global fitness F_g: ``"clusters"`` (n / number of connected clusters, link < 1.8 m) or
-            ``"food"`` (nest food level minus its initial value).
-        params: controller parameters (defaults; a config may override them with :meth:`with_params`).
+        fitness: global fitness F_g, compiled over the run's arrays (None for a data-only case).
+        params: the case's controller parameter values (they override the controller's defaults; a config
+            may override them with :meth:`with_params`).
         duration: default simulated time T [s] of training and benchmark runs.
         train_max_robots: training swarm sizes are uniform on 1..train_max_robots.
         benchmark_robots: swarm size of the benchmark runs.
@@ -55,8 +55,7 @@ class CaseStudy:
 
     name: str
     title: str
-    controller: str | None
-    agent: Agent | None
+    controller: Controller | None
     state_labels: tuple[str, ...]
     action_labels: tuple[str, ...]
     policy_kind: PolicyKind
@@ -74,6 +73,22 @@ class CaseStudy:
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
         if self.policy_kind == "bernoulli" and self.n_actions != 1:
             raise ValueError(f"case {self.name}: a bernoulli policy has exactly one action")
+        if (self.controller is None) != (self.fitness is None):
+            raise SwarmkitError(
+                f"case {self.name}: a controller and a fitness go together (both, or neither for a "
+                "data-only case)"
+            )
+        if self.controller is not None:
+            self.controller.pack(self.params, f"case {self.name}")  # unknown, missing or bad values fail here
+            problems = self.controller.case_check(self) if self.controller.case_check else []
+            if problems:
+                raise SwarmkitError(f"case {self.name}: " + "; ".join(problems))
+
+    @property
+    def agent(self) -> str | None:
+        """The controller's agent: ``"particle"`` (global-frame velocity command, box-clipped at 1 m/s) or
+        ``"oriented"`` (forward speed clipped at 0.5 m/s plus an unclipped yaw rate); None when data-only."""
+        return None if self.controller is None else self.controller.agent
 
     @property
     def simulable(self) -> bool:
@@ -105,10 +120,11 @@ class CaseStudy:
 
     def with_params(self, **overrides: float) -> CaseStudy:
         """A copy with some controller parameters changed; unknown names are rejected."""
-        unknown = sorted(set(overrides) - set(self.params))
+        known = set(self.params) | (set(self.controller.params) if self.controller is not None else set())
+        unknown = sorted(set(overrides) - known)
         if unknown:
             raise SwarmkitError(
                 f"case {self.name}: unknown controller parameter(s) {', '.join(unknown)}; "
-                f"expected one of {', '.join(sorted(self.params))}"
+                f"expected one of {', '.join(sorted(known))}"
             )
         return replace(self, params={**self.params, **overrides})

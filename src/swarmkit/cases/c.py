@@ -8,6 +8,7 @@ P(explore | s); otherwise the robot rests at the nest. Oriented agent.
 from fractions import Fraction
 
 from swarmkit.cases.base import CaseStudy
+from swarmkit.controllers.forage import FOOD, FORAGE
 
 
 def _third(k: int) -> str:
@@ -27,13 +28,12 @@ def state_label(s: int) -> str:
 CASE = CaseStudy(
     name="C",
     title="Foraging",
-    controller="forage",
-    agent="oriented",
+    controller=FORAGE,
     state_labels=tuple(state_label(s) for s in range(30)),
     action_labels=("explore",),
     policy_kind="bernoulli",
     policy_meaning="policy[s, 0] = P(explore | nest food changed by bin s since the last decision)",
-    fitness="food",
+    fitness=FOOD,
     params={
         "decision_period": 201,  # steps (10.05 s) of the explore/rest timer
         "speed": 0.5,  # m/s explore speed

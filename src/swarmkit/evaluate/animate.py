@@ -137,9 +137,12 @@ def state_colours(case: CaseStudy) -> np.ndarray:
 
 
 def _fitness_text(case: CaseStudy, value: float) -> str:
-    if case.fitness == "food":
+    name = case.fitness.name if case.fitness is not None else ""
+    if name == "food":
         return f"$F_g$ = {value:+.2f} (food at nest − f(0))"
-    return f"$F_g$ = {value:.2f} (robots / clusters)"
+    if name == "clusters":
+        return f"$F_g$ = {value:.2f} (robots / clusters)"
+    return f"$F_g$ = {value:.3g} ({case.fitness.label if case.fitness is not None else 'F_g'})"
 
 
 class _Painter:
@@ -175,7 +178,7 @@ class _Painter:
         extra_handles: list[Any] = []
         self.food = None
         self.carried = None
-        if case.fitness == "food":
+        if "nest_radius" in case.params:  # the forage controller's nest (its food comes with the snapshot)
             radius = float(case.params.get("nest_radius", 3.6))
             nest = Circle((0.0, 0.0), radius, fc=_NEST_COLOUR, ec="#b8860b", alpha=0.45, lw=1.2, zorder=2)
             ax.add_patch(nest)

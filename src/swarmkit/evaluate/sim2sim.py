@@ -59,7 +59,7 @@ def reference_policies(case: CaseStudy) -> dict[str, np.ndarray]:
     shape = case.policy_shape
     if case.policy_kind == "bernoulli":
         out = {"all-0.5": np.full(shape, 0.5), "always": np.ones(shape)}
-        if case.fitness == "food":
+        if case.fitness is not None and case.fitness.name == "food":
             grown = np.zeros(shape)
             offset = int(case.params.get("bin_offset", shape[0] // 2))
             grown[offset + 1 :, 0] = 1.0

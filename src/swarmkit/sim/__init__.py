@@ -1,6 +1,7 @@
 """The simulator: compiled, batched, deterministic (docs/architecture.md "Engine"; docs/fidelity.md S1-S28).
 
-Two engines run the same controller code (:func:`swarmkit.sim.kernels.run_steps`):
+Two engines run the same controller code (a case's controller composed with the step loop,
+:mod:`swarmkit.sim.loop`, by :mod:`swarmkit.sim.compose`):
 
 - ``numba`` (:mod:`swarmkit.sim.engine`): the original's world, point robots, lattice repulsion and the
   wall kill, many runs in lock-step in one compiled call;

@@ -34,52 +34,14 @@ from typing import Any
 import numba
 import numpy as np
 
-from swarmkit.cases._pfsm import YAW_RATES
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import engine_state, rng, run_streams
 from swarmkit.sim import kernels as K
+from swarmkit.sim.compose import kernel
 from swarmkit.sim.wallgrid import wall_grid
 
 STEPS_PER_SECOND = 20
-
-_CONTROLLERS = {
-    "aggregation": (K.CTRL_AGGREGATION, "particle"),
-    "pfsm": (K.CTRL_PFSM, "oriented"),
-    "forage": (K.CTRL_FORAGE, "oriented"),
-}
-
-# case.params key -> packed index, per controller; keys marked optional get the default when absent
-_PARAM_KEYS: dict[str, dict[str, tuple[int, float | None]]] = {
-    "aggregation": {
-        "decision_period": (K.P_PERIOD, None),
-        "speed": (K.P_SPEED, None),
-        "heading_noise": (K.P_HEADING_NOISE, None),
-        "random_timer_phase": (K.P_RANDOM_PHASE, 1.0),
-    },
-    "pfsm": {
-        "decision_period": (K.P_PERIOD, None),
-        "speed": (K.P_SPEED, None),
-        "speed_coupled": (K.P_SPEED_COUPLED, 0.0),
-        "straight_after": (K.P_STRAIGHT_AFTER, -1.0),
-        "front_dropout": (K.P_FRONT_DROPOUT, 0.0),
-    },
-    "forage": {
-        "decision_period": (K.P_PERIOD, None),
-        "speed": (K.P_SPEED, None),
-        "n_food": (K.P_N_FOOD, None),
-        "nest_radius": (K.P_NEST_RADIUS, None),
-        "food_radius": (K.P_FOOD_RADIUS, None),
-        "nest_initial": (K.P_NEST_INITIAL, None),
-        "explore_cost": (K.P_EXPLORE_COST, None),
-        "rest_cost": (K.P_REST_COST, None),
-        "explore_initial_prob": (K.P_EXPLORE_P0, None),
-        "explore_yaw_std": (K.P_YAW_STD, None),
-        "home_yaw_gain": (K.P_HOME_GAIN, None),
-        "bin_gain": (K.P_BIN_GAIN, None),
-        "bin_offset": (K.P_BIN_OFFSET, None),
-    },
-}
 
 
 @dataclass(frozen=True)
@@ -129,36 +91,14 @@ def _fresh(seq: np.random.SeedSequence) -> np.random.SeedSequence:
     return np.random.SeedSequence(seq.entropy, spawn_key=seq.spawn_key, pool_size=seq.pool_size)
 
 
-def _pack_params(case: CaseStudy) -> np.ndarray:
-    keys = _PARAM_KEYS[case.controller]
-    packed = np.zeros(K.N_PARAMS)
-    packed[K.P_RANDOM_PHASE] = 1.0  # B and C always draw a random initial timer phase
-    packed[K.P_STRAIGHT_AFTER] = -1.0
-    packed[K.P_TRIG_RESYNC] = 1.0  # the kernel's code for exact cos/sin every step (Batch's trig_resync None)
-    for key, (idx, default) in keys.items():
-        if key in case.params:
-            value = float(case.params[key])
-        elif default is not None:
-            value = default
-        else:
-            raise SwarmkitError(f"case {case.name}: controller parameter {key!r} is missing")
-        if not math.isfinite(value):
-            raise SwarmkitError(f"case {case.name}: parameter {key}={value} is not a finite number")
-        packed[idx] = value
-    period = packed[K.P_PERIOD]
-    if period < 1 or period != int(period):
+def simulable_case(case: CaseStudy) -> CaseStudy:
+    """``case`` if the engines can run it, else a SwarmkitError saying it is data-only."""
+    if case.controller is None or case.fitness is None:
         raise SwarmkitError(
-            f"case {case.name}: decision_period={period} must be a positive whole number of steps"
+            f"case {case.name!r} is data-only (no controller): it cannot be simulated; import its runs "
+            "with `swarmkit import` (docs/formats.md)"
         )
-    if case.controller == "forage":
-        n_food = packed[K.P_N_FOOD]
-        if n_food < 0 or n_food != int(n_food):
-            raise SwarmkitError(f"case {case.name}: n_food={n_food} must be a non-negative whole number")
-        if not 0.0 <= packed[K.P_EXPLORE_P0] <= 1.0:
-            raise SwarmkitError(f"case {case.name}: explore_initial_prob must lie in [0, 1]")
-    if case.controller == "pfsm" and not 0.0 <= packed[K.P_FRONT_DROPOUT] <= 1.0:
-        raise SwarmkitError(f"case {case.name}: front_dropout must lie in [0, 1]")
-    return packed
+    return case
 
 
 def validate_policy_for_engine(case: CaseStudy, policy: Any, where: str) -> np.ndarray:
@@ -233,19 +173,7 @@ class Batch:
         state_hist: bool = False,
         trig_resync: int | None = None,
     ):
-        if case.controller not in _CONTROLLERS:
-            raise SwarmkitError(
-                f"case {case.name}: controller {case.controller!r} is not one of {', '.join(_CONTROLLERS)}"
-            )
-        ctrl, agent = _CONTROLLERS[case.controller]
-        if case.agent != agent:
-            raise SwarmkitError(
-                f"case {case.name}: controller {case.controller} needs a {agent} agent, not {case.agent}"
-            )
-        if case.controller == "pfsm" and (case.n_actions != len(YAW_RATES) or case.n_states != 16):
-            raise SwarmkitError(
-                f"case {case.name}: the pfsm controller needs 16 states and {len(YAW_RATES)} actions"
-            )
+        controller = simulable_case(case).controller
         try:
             duration = float(duration)
         except (TypeError, ValueError):
@@ -263,18 +191,18 @@ class Batch:
         self.duration = duration
         self.n_steps = n_steps
         self.step = 0
-        self._ctrl = ctrl
-        self._oriented = agent == "oriented"
-        self._params = _pack_params(case)
-        if trig_resync is not None:  # else _pack_params' exact path
+        self.controller = controller
+        self._kernel = kernel(controller, case.fitness)
+        self._params = controller.pack(case.params, f"case {case.name}")
+        self._resync = 1  # the exact path (module docstring of swarmkit.sim.kernels, rotate)
+        if trig_resync is not None:
             if (
                 isinstance(trig_resync, bool)
                 or not isinstance(trig_resync, int | np.integer)
                 or trig_resync < 1
             ):
                 raise SwarmkitError(f"trig_resync={trig_resync!r} must be a whole number of steps >= 1")
-            self._params[K.P_TRIG_RESYNC] = float(trig_resync)
-        self._yaw = np.asarray(YAW_RATES if case.controller == "pfsm" else [0.0], dtype=np.float64)
+            self._resync = int(trig_resync)
         self._log = bool(log)
         self._fitness_log = bool(log or fitness_log or state_hist)
         self._state_hist = bool(state_hist)
@@ -293,37 +221,37 @@ class Batch:
         self._n = n_arr
         max_n = int(n_arr.max())
         self.max_robots = max_n
-        n_food = int(self._params[K.P_N_FOOD]) if ctrl == K.CTRL_FORAGE else 0
-        self._n_food = n_food
-        nf_alloc = max(n_food, 1)
+        n_items = controller.n_items(self._params)
+        self._n_items = n_items
+        ni_alloc = max(n_items, 1)
 
-        self._F = np.zeros((n_runs, K.NF, max_n))
-        self._I = np.zeros((n_runs, K.NI, max_n), np.int64)
-        self._RS = np.zeros((n_runs, K.NR))
-        self._stats = np.zeros((n_runs, K.NS), np.int64)
-        self._counts = np.zeros((n_runs, case.n_actions + 1, case.n_states, case.n_states), np.int64)
-        self._rng = np.zeros((n_runs, 4), np.uint64)
-        self._policy = np.zeros((n_runs, max_n, case.n_states, case.n_actions))
+        F = np.zeros((n_runs, K.F_FREE + controller.float_fields, max_n))
+        I = np.zeros((n_runs, K.I_FREE + controller.int_fields, max_n), np.int64)
+        RS = np.zeros((n_runs, max(controller.run_scalars, 1)))
+        stats = np.zeros((n_runs, K.S_FREE + len(controller.counters)), np.int64)
+        counts = np.zeros((n_runs, case.n_actions + 1, case.n_states, case.n_states), np.int64)
+        rngs = np.zeros((n_runs, 4), np.uint64)
+        policy = np.zeros((n_runs, max_n, case.n_states, case.n_actions))
         # per-robot counts: 0 robots when off (the kernel then skips them; one compiled version serves both)
         n_rc = max_n if robot_counts else 0
         self._robot_counts = bool(robot_counts)
-        self._rcounts = np.zeros((n_runs, n_rc, case.n_actions + 1, case.n_states, case.n_states), np.int64)
+        rcounts = np.zeros((n_runs, n_rc, case.n_actions + 1, case.n_states, case.n_states), np.int64)
         max_walls = max(1, max(len(w) for w in walls_list))
-        self._walls = np.zeros((n_runs, max_walls, 4))
-        self._n_walls = np.zeros(n_runs, np.int64)
-        self._sbox = np.zeros((n_runs, 4))
-        self._reach = np.zeros(n_runs)
-        self._food = np.zeros((n_runs, 2, nf_alloc))  # x row, y row (vectorised scans)
-        self._taken = np.zeros((n_runs, nf_alloc), np.int64)
+        walls_arr = np.zeros((n_runs, max_walls, 4))
+        n_walls = np.zeros(n_runs, np.int64)
+        sbox = np.zeros((n_runs, 4))
+        reach_arr = np.zeros(n_runs)
+        items = np.zeros((n_runs, 2, ni_alloc))  # x row, y row
+        taken = np.zeros((n_runs, ni_alloc), np.int64)
 
         grids: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         run_grids = []
         for r, spec in enumerate(runs):
             where = f"run {r}"
-            self._policy[r, :] = validate_policy_for_engine(case, spec.policy, where)
+            policy[r, :] = validate_policy_for_engine(case, spec.policy, where)
             walls = walls_list[r]
-            self._walls[r, : len(walls)] = walls
-            self._n_walls[r] = len(walls)
+            walls_arr[r, : len(walls)] = walls
+            n_walls[r] = len(walls)
             key = walls.tobytes()
             if key not in grids:
                 grids[key] = wall_grid(walls)
@@ -335,8 +263,8 @@ class Batch:
                 raise SwarmkitError(f"{where}: arena needs a spawn_box (4 numbers) and a reach") from None
             if not (np.all(np.isfinite(box)) and box[0] <= box[1] and box[2] <= box[3] and reach > 0):
                 raise SwarmkitError(f"{where}: arena spawn_box={tuple(box)} / reach={reach} are not valid")
-            self._sbox[r] = box
-            self._reach[r] = reach
+            sbox[r] = box
+            reach_arr[r] = reach
             if not isinstance(spec.seed, np.random.SeedSequence):
                 raise SwarmkitError(
                     f"{where}: seed must be a numpy SeedSequence (see swarmkit.seeding.run_seed)"
@@ -353,35 +281,54 @@ class Batch:
                 raise SwarmkitError(
                     f"{where}: arena.sample_points returned shape {pts.shape}, expected ({n}, 2)"
                 )
-            self._F[r, K.F_X, :n] = pts[:, 0]
-            self._F[r, K.F_Y, :n] = pts[:, 1]
-            self._F[r, K.F_PSI, :n] = spawn.uniform(-math.pi, math.pi, n)
-            if n_food:
-                food = np.asarray(spec.arena.sample_points(spawn, n_food), dtype=np.float64)
-                self._food[r, :, :n_food] = food.T
-            self._rng[r] = engine_state(streams["engine"])
+            F[r, K.F_X, :n] = pts[:, 0]
+            F[r, K.F_Y, :n] = pts[:, 1]
+            F[r, K.F_PSI, :n] = spawn.uniform(-math.pi, math.pi, n)
+            if n_items:
+                placed = np.asarray(spec.arena.sample_points(spawn, n_items), dtype=np.float64)
+                items[r, :, :n_items] = placed.T
+            rngs[r] = engine_state(streams["engine"])
 
         max_cells = max(len(g[1]) for g in run_grids)
         max_nnz = max(1, max(len(g[2]) for g in run_grids))
-        self._gm = np.zeros((n_runs, K.NG))
-        self._cptr = np.zeros((n_runs, max_cells), np.int32)
-        self._cidx = np.zeros((n_runs, max_nnz), np.int32)
+        gm = np.zeros((n_runs, K.NG))
+        cptr = np.zeros((n_runs, max_cells), np.int32)
+        cidx = np.zeros((n_runs, max_nnz), np.int32)
         for r, (meta, ptr, idx) in enumerate(run_grids):
-            self._gm[r] = meta
-            self._cptr[r, : len(ptr)] = ptr
-            self._cidx[r, : len(idx)] = idx
+            gm[r] = meta
+            cptr[r, : len(ptr)] = ptr
+            cidx[r, : len(idx)] = idx
 
         n_samples = n_steps // K.LOG_EVERY if self._fitness_log else 0
         self._n_samples = n_samples
         shape = (n_runs, n_samples if self._log else 0, max_n)  # empty: the kernel skips the robot log
-        self._lx = np.full(shape, np.nan, np.float32)
-        self._ly = np.full(shape, np.nan, np.float32)
-        self._lh = np.full(shape, np.nan, np.float32)
-        self._ls = np.full(shape, -1, np.int8)
-        self._lf = np.full((n_runs, n_samples), np.nan)
-        self._lhist = np.zeros((n_runs, n_samples if state_hist else 0, case.n_states), np.int32)
-
-        K.init_batch(self._ctrl, self._params, self._n, self._F, self._I, self._RS, self._rng)
+        self.arrays = K.Arrays(
+            F=F,
+            I=I,
+            RS=RS,
+            stats=stats,
+            counts=counts,
+            rng=rngs,
+            policy=policy,
+            walls=walls_arr,
+            n_walls=n_walls,
+            gm=gm,
+            cptr=cptr,
+            cidx=cidx,
+            sbox=sbox,
+            reach=reach_arr,
+            items=items,
+            taken=taken,
+            lx=np.full(shape, np.nan, np.float32),
+            ly=np.full(shape, np.nan, np.float32),
+            lh=np.full(shape, np.nan, np.float32),
+            ls=np.full(shape, -1, np.int8),
+            lf=np.full((n_runs, n_samples), np.nan),
+            rcounts=rcounts,
+            hist=np.zeros((n_runs, n_samples if state_hist else 0, case.n_states), np.int32),
+            n_items=n_items,
+        )
+        self._kernel.init_batch(self._params, self._n, self.arrays)
 
     # --- stepping ---------------------------------------------------------------------------------------
     @property
@@ -410,45 +357,14 @@ class Batch:
         self.step += n
 
     def _advance(self, n: int) -> None:
-        K.advance_batch(
-            n,
-            self.step,
-            self._ctrl,
-            self._oriented,
-            self._params,
-            self._yaw,
-            self._n,
-            self._F,
-            self._I,
-            self._RS,
-            self._stats,
-            self._counts,
-            self._rng,
-            self._policy,
-            self._walls,
-            self._n_walls,
-            self._gm,
-            self._cptr,
-            self._cidx,
-            self._sbox,
-            self._reach,
-            self._food,
-            self._taken,
-            self._n_food,
-            self._fitness_log,
-            self._lx,
-            self._ly,
-            self._lh,
-            self._ls,
-            self._lf,
-            self._rcounts,
-            self._lhist,
+        self._kernel.advance_batch(
+            n, self.step, self._resync, self._params, self._n, self.arrays, self._fitness_log
         )
 
     def set_policy(self, run: int, policy: np.ndarray) -> None:
         """Replace run ``run``'s policy (every robot's); it takes effect at that run's next decisions."""
         self._check_run(run)
-        self._policy[run, :] = validate_policy_for_engine(self.case, policy, f"run {run}")
+        self.arrays.policy[run, :] = validate_policy_for_engine(self.case, policy, f"run {run}")
 
     def set_robot_policies(self, run: int, policies: np.ndarray) -> None:
         """Give each robot of run ``run`` its own policy, ``policies`` (n_robots, n_states, n_actions)."""
@@ -463,12 +379,12 @@ class Batch:
         checked = [
             validate_policy_for_engine(self.case, p, f"run {run} robot {i}") for i, p in enumerate(arr)
         ]
-        self._policy[run, :n] = checked
+        self.arrays.policy[run, :n] = checked
 
     def robot_policies(self, run: int) -> np.ndarray:
         """Copy of each robot's policy in run ``run``, (n_robots, n_states, n_actions)."""
         self._check_run(run)
-        return self._policy[run, : int(self._n[run])].copy()
+        return self.arrays.policy[run, : int(self._n[run])].copy()
 
     def _check_run(self, run: int) -> None:
         if isinstance(run, bool) or not isinstance(run, int | np.integer) or not 0 <= run < self.n_runs:
@@ -477,19 +393,19 @@ class Batch:
     # --- reading ----------------------------------------------------------------------------------------
     def counts(self) -> np.ndarray:
         """Transition counts so far, int64 (n_runs, n_actions + 1, n_states, n_states), C[from, to]."""
-        return self._counts.copy()
+        return self.arrays.counts.copy()
 
     def robot_counts(self) -> np.ndarray:
         """Per-robot transition counts, int64 (n_runs, max_robots, n_actions + 1, n_states, n_states); rows
         of robots beyond a run's swarm size stay 0. Needs ``Batch(..., robot_counts=True)``."""
         if not self._robot_counts:
             raise SwarmkitError("per-robot counts are off: create the Batch with robot_counts=True")
-        return self._rcounts.copy()
+        return self.arrays.rcounts.copy()
 
     def fitness(self) -> np.ndarray:
-        """F_g of every run now (n / clusters, or the nest level's change)."""
+        """F_g of every run now (the case's fitness)."""
         out = np.zeros(self.n_runs)
-        K.batch_fitness(self._ctrl, self._params, self._n, self._F, self._RS, out)
+        self._kernel.batch_fitness(self._params, self._n, self.arrays, out)
         return out
 
     @property
@@ -500,19 +416,31 @@ class Batch:
     @property
     def n_decisions(self) -> np.ndarray:
         """Decisions taken so far per run (each robot's first one included)."""
-        return self._stats[:, K.S_NDEC].copy()
+        return self.arrays.stats[:, K.S_NDEC].copy()
+
+    def counter(self, name: str) -> np.ndarray:
+        """Per run: the controller's run counter ``name`` (one of ``controller.counters``)."""
+        if name not in self.controller.counters:
+            raise SwarmkitError(
+                f"controller {self.controller.name} keeps no counter {name!r}; it keeps "
+                f"{', '.join(self.controller.counters) or 'none'}"
+            )
+        return self.arrays.stats[:, K.S_FREE + self.controller.counters.index(name)].copy()
 
     @property
     def n_clamped(self) -> np.ndarray:
-        """Per run: decisions at which a case-A robot saw more neighbours than its last state (8+)."""
-        return self._stats[:, K.S_NCLAMP].copy()
+        """Per run: decisions at which a robot's state was clamped to the last one (the aggregation
+        controller's ``clamped`` counter; 0 for controllers without it)."""
+        if "clamped" not in self.controller.counters:
+            return np.zeros(self.n_runs, np.int64)
+        return self.counter("clamped")
 
     def snapshot(self, run: int) -> dict[str, Any]:
         """The current scene of one run, for animation: robots' x, y, heading (wrapped), state, and for
         foraging the food positions and the nest level (absolute, and its change)."""
         self._check_run(run)
         n = int(self._n[run])
-        F = self._F[run]
+        F = self.arrays.F[run]
         psi = F[K.F_PSI, :n]
         snap: dict[str, Any] = {
             "step": self.step,
@@ -520,13 +448,13 @@ class Batch:
             "x": F[K.F_X, :n].copy(),
             "y": F[K.F_Y, :n].copy(),
             "heading": np.angle(np.exp(1j * psi)),
-            "state": self._I[run, K.I_ST, :n].copy(),
+            "state": self.arrays.I[run, K.I_ST, :n].copy(),
         }
-        if self._ctrl == K.CTRL_FORAGE:
-            snap["food"] = self._food[run, :, : self._n_food].T.copy()
-            snap["nest"] = float(self._RS[run, K.R_NEST])
-            snap["food_delta"] = float(self._RS[run, K.R_NEST] - self._params[K.P_NEST_INITIAL])
-            snap["holds_food"] = self._I[run, K.I_HOLDS, :n].astype(bool)
+        if self._n_items:
+            snap["food"] = self.arrays.items[run, :, : self._n_items].T.copy()
+        if self.controller.describe is not None:
+            A = self.arrays
+            snap.update(self.controller.describe(A.F[run], A.I[run], A.RS[run], self._params, n))
         return snap
 
     def _done_samples(self) -> int:
@@ -537,7 +465,7 @@ class Batch:
         if not self._fitness_log:
             return None
         done = self._done_samples()
-        return self._log_time(done), self._lf[:, :done].copy()
+        return self._log_time(done), self.arrays.lf[:, :done].copy()
 
     @property
     def has_state_hist(self) -> bool:
@@ -549,7 +477,7 @@ class Batch:
         state yet are not counted. Needs ``Batch(..., state_hist=True)``."""
         if not self._state_hist:
             raise SwarmkitError("the state histogram is off: create the Batch with state_hist=True")
-        return self._lhist[:, : self._done_samples()].copy()
+        return self.arrays.hist[:, : self._done_samples()].copy()
 
     @staticmethod
     def _log_time(done: int) -> np.ndarray:
@@ -565,11 +493,11 @@ class Batch:
             n_robots=self._n.copy(),
             fitness=self.fitness(),
             log_time=self._log_time(done),
-            log_fitness=self._lf[:, :done].copy(),
-            log_x=self._lx[:, :done].copy(),
-            log_y=self._ly[:, :done].copy(),
-            log_heading=self._lh[:, :done].copy(),
-            log_state=self._ls[:, :done].copy(),
+            log_fitness=self.arrays.lf[:, :done].copy(),
+            log_x=self.arrays.lx[:, :done].copy(),
+            log_y=self.arrays.ly[:, :done].copy(),
+            log_heading=self.arrays.lh[:, :done].copy(),
+            log_state=self.arrays.ls[:, :done].copy(),
             counts=self.counts(),
             n_decisions=self.n_decisions,
             n_clamped=self.n_clamped,

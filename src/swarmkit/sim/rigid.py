@@ -5,9 +5,11 @@ apart only by the controllers' soft lattice repulsion, and a "kill" that freezes
 of motion would cross a wall (docs/fidelity.md, rows S1 and E1-E10). This engine keeps everything a robot
 *decides* and replaces what the world *does*:
 
-- the same controllers: every step calls :func:`swarmkit.sim.kernels.run_steps` with ``external=True``,
-  the function the numba engine runs (sensing ranges and sectors, decisions, timers, wall probes, the
-  lattice term, C's nest and food), so a case's behaviour is written once;
+- the same controllers: every step runs the case's composed kernel (:mod:`swarmkit.sim.loop`,
+  ``control_external``: the step loop the numba engine runs, with ``external=True``: sensing, decisions,
+  timers, wall probes, the lattice term, C's nest and food) on the same run arrays
+  (:class:`swarmkit.sim.kernels.Arrays` of a one-run :class:`swarmkit.sim.engine.Batch`), so a case's
+  behaviour is written once;
 - robots are rigid discs of radius :data:`ROBOT_RADIUS` (0.2 m: the disc the original draws for a robot,
   ``scale`` in its ``conf/parameters.xml``; its physics never used a body), walls static segments;
   contacts (robot-robot and robot-wall) are solved by pymunk (Chipmunk2D) instead of being allowed
@@ -147,17 +149,6 @@ def read_back(n, F, I, rec, rec_of, walls, n_walls, gm, cptr, cidx, touch):
 
 
 @nb.njit(**_JIT)
-def log_sample(smp, ctrl, params, n, F, I, RS, parent, order, lx, ly, lh, ls, lf):
-    """Log sample ``smp``: positions, wrapped headings, states and F_g (as the numba engine logs)."""
-    for i in range(n):
-        lx[smp, i] = F[K.F_X, i]
-        ly[smp, i] = F[K.F_Y, i]
-        lh[smp, i] = K.wrap_pi(F[K.F_PSI, i])
-        ls[smp, i] = I[K.I_ST, i]
-    lf[smp] = K.run_fitness(ctrl, params, n, F, RS, parent, order)
-
-
-@nb.njit(**_JIT)
 def overlaps(x, y, n, radius, walls, n_walls):
     """(largest robot-robot overlap, largest robot-wall overlap) [m] of discs at (x, y); 0 when none."""
     worst_rr = 0.0
@@ -223,41 +214,23 @@ class RigidRun:
         # draws the controllers' initial state from the run's streams: the pymunk run starts from it.
         b = Batch(case, [spec], duration, log=log)
         self.case = case
+        self.batch = b
         self.n_steps = b.n_steps
         self.duration = b.duration
         self.step = 0
         self._log = bool(log)
-        self._ctrl = b._ctrl
-        self._oriented = b._oriented
+        self._kernel = b._kernel
         self._params = b._params
-        self._yaw = b._yaw
-        n = int(b._n[0])
+        self._A = A = b.arrays
+        n = int(b.n_robots[0])
         self.n = n
-        self._n_food = b._n_food
-        self._F = b._F[0]
-        self._I = b._I[0]
-        self._RS = b._RS[0]
-        self._stats = b._stats[0]
-        self._counts = b._counts[0]
-        self._rng = b._rng[0]
-        self._policy = b._policy[0]
-        nw = int(b._n_walls[0])
-        self._walls = np.ascontiguousarray(b._walls[0])
+        nw = int(A.n_walls[0])
+        self._F = A.F[0]  # views of the batch's run 0: the controller state tests may set
+        self._I = A.I[0]
+        self._RS = A.RS[0]
+        self._walls = np.ascontiguousarray(A.walls[0])
         self._n_walls = nw
-        self._gm = b._gm[0]
-        self._cptr = b._cptr[0]
-        self._cidx = b._cidx[0]
-        self._sbox = b._sbox[0]
-        self._reach = float(b._reach[0])
-        self._food = b._food[0]
-        self._taken = b._taken[0]
-        n_samples = b._n_samples
-        self._lx = b._lx[0]
-        self._ly = b._ly[0]
-        self._lh = b._lh[0]
-        self._ls = b._ls[0]
-        self._lf = b._lf[0]
-        self._n_samples = n_samples
+        self._n_samples = A.lf.shape[1]
         self.spawn_redrawn = _resolve_spawn_overlaps(
             self._F[K.F_X, :n],
             self._F[K.F_Y, :n],
@@ -326,59 +299,11 @@ class RigidRun:
             if self._log and stepno % K.LOG_EVERY == 0:
                 smp = stepno // K.LOG_EVERY - 1
                 if smp < self._n_samples:
-                    log_sample(
-                        smp,
-                        self._ctrl,
-                        self._params,
-                        self.n,
-                        self._F,
-                        self._I,
-                        self._RS,
-                        self._parent,
-                        self._order,
-                        self._lx,
-                        self._ly,
-                        self._lh,
-                        self._ls,
-                        self._lf,
-                    )
+                    self._kernel.log_sample(smp, self._params, self.n, self._A, 0, self._parent, self._order)
 
     def _control(self, stepno: int) -> None:
         """Every robot's controller for step ``stepno`` (the numba engine's code): commands into ``_U``."""
-        K.run_steps(
-            1,
-            stepno - 1,
-            self._ctrl,
-            self._oriented,
-            self._params,
-            self._yaw,
-            self.n,
-            self._F,
-            self._I,
-            self._RS,
-            self._stats,
-            self._counts,
-            self._rng,
-            self._policy,
-            self._walls,
-            self._n_walls,
-            self._gm,
-            self._cptr,
-            self._cidx,
-            self._sbox,
-            self._reach,
-            self._food,
-            self._taken,
-            self._n_food,
-            False,
-            self._lx,
-            self._ly,
-            self._lh,
-            self._ls,
-            self._lf,
-            True,
-            self._U,
-        )
+        self._kernel.control_external(stepno, self._params, self.n, self._A, 0, self._U)
 
     def _move(self) -> None:
         """One 0.05 s step of the physics under the commands in ``_U`` (ux, uy, dpsi per robot)."""
@@ -398,9 +323,9 @@ class RigidRun:
             self._rec_of,
             self._walls,
             self._n_walls,
-            self._gm,
-            self._cptr,
-            self._cidx,
+            self._A.gm[0],
+            self._A.cptr[0],
+            self._A.cidx[0],
             ROBOT_RADIUS + CONTACT_TOL,
         )
 
@@ -427,23 +352,23 @@ class RigidRun:
         return np.stack([self._F[K.F_X, : self.n], self._F[K.F_Y, : self.n]], axis=1).copy()
 
     def fitness(self) -> float:
-        order = np.arange(self.n)
-        return float(K.run_fitness(self._ctrl, self._params, self.n, self._F, self._RS, self._parent, order))
+        return float(self._kernel.run_fitness(self._params, self.n, self._A, 0))
 
     def result(self) -> dict[str, Any]:
         """This run's arrays (unpadded robots axis), for :func:`simulate` to assemble."""
         done = min(self.step // K.LOG_EVERY, self._n_samples)
+        A = self._A
         return {
             "n": self.n,
             "fitness": self.fitness(),
-            "log_fitness": self._lf[:done].copy(),
-            "log_x": self._lx[:done, : self.n].copy(),
-            "log_y": self._ly[:done, : self.n].copy(),
-            "log_heading": self._lh[:done, : self.n].copy(),
-            "log_state": self._ls[:done, : self.n].copy(),
-            "counts": self._counts.copy(),
-            "n_decisions": int(self._stats[K.S_NDEC]),
-            "n_clamped": int(self._stats[K.S_NCLAMP]),
+            "log_fitness": A.lf[0, :done].copy(),
+            "log_x": A.lx[0, :done, : self.n].copy(),
+            "log_y": A.ly[0, :done, : self.n].copy(),
+            "log_heading": A.lh[0, :done, : self.n].copy(),
+            "log_state": A.ls[0, :done, : self.n].copy(),
+            "counts": A.counts[0].copy(),
+            "n_decisions": int(A.stats[0, K.S_NDEC]),
+            "n_clamped": int(self.batch.n_clamped[0]),
             "done_samples": done,
         }
 

@@ -1,0 +1,142 @@
+"""One compiled kernel per (controller, fitness): the step loop with a case's parts inlined.
+
+Why a module per pair rather than one kernel that switches on a controller code: the loop inlines a
+controller's functions (a real call per robot and step costs more than the physics), so each controller
+needs its own compiled loop, and numba caches compiled code per *source file*. :func:`kernel` therefore
+copies the loop's source (:mod:`swarmkit.sim.loop`, unchanged) to a file of its own, whose name holds a hash
+of every source the compiled code depends on (the loop, the engine's building blocks, the modules of the
+controller's and fitness's functions, numba's version): an edit to any of them gives a new file and a fresh
+compile, never a stale cache. The copy binds its parts by looking up its own module name here
+(:func:`parts_for`), so it imports nothing of the user's by name and works for a case module loaded from a
+file path.
+
+Where the copies live: ``$SWARMKIT_KERNEL_DIR``, else ``$NUMBA_CACHE_DIR/swarmkit-kernels`` when numba's cache
+is redirected, else ``~/.cache/swarmkit/kernels`` (``$XDG_CACHE_HOME``). Writes are atomic, so processes
+that compose the same kernel at once agree.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import inspect
+import os
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from swarmkit.atomic import atomic_write_text
+from swarmkit.sim.controller import Controller, Fitness
+
+
+@dataclass(frozen=True)
+class Parts:
+    """What one copy of the loop binds: the compiled parts and the compile-time constants."""
+
+    init: Any
+    control: Any
+    pair: Any
+    begin_step: Any
+    end_step: Any
+    fitness: Any
+    oriented: bool
+    n_acc: int
+    item_radius: int
+
+
+#: The loop module itself (imported by tools that walk the package) binds no controller.
+_UNBOUND = Parts(None, None, None, None, None, None, False, 0, -1)
+_BOUND: dict[str, Parts] = {}
+_SIM = Path(__file__).resolve().parent
+#: The engine sources every kernel depends on (beside the loop and the case's modules).
+_ENGINE_SOURCES = ("loop.py", "kernels.py", "_rng.py", "geometry.py")
+
+
+def parts_for(module_name: str) -> Parts:
+    """The parts a copy of the loop called ``module_name`` binds (the unbound placeholder for others)."""
+    return _BOUND.get(module_name, _UNBOUND)
+
+
+def kernel_dir() -> Path:
+    """Where the loop's copies are written (module docstring)."""
+    if os.environ.get("SWARMKIT_KERNEL_DIR"):
+        return Path(os.environ["SWARMKIT_KERNEL_DIR"])
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        return Path(os.environ["NUMBA_CACHE_DIR"]) / "swarmkit-kernels"
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "swarmkit" / "kernels"
+
+
+def _source_of(fn: Any) -> bytes:
+    py = getattr(fn, "py_func", fn)
+    try:
+        return Path(inspect.getsourcefile(py) or "").read_bytes()
+    except (OSError, TypeError):  # no file (defined interactively): its own source, or its code
+        try:
+            return inspect.getsource(py).encode()
+        except (OSError, TypeError):
+            return py.__code__.co_code
+
+
+def _parts(controller: Controller, fitness: Fitness) -> Parts:
+    from swarmkit.sim import kernels as K
+
+    return Parts(
+        init=controller.init,
+        control=controller.control,
+        pair=controller.pair if controller.pair is not None else K.no_pair,
+        begin_step=controller.begin_step if controller.begin_step is not None else K.no_step_hook,
+        end_step=controller.end_step if controller.end_step is not None else K.no_step_hook,
+        fitness=fitness.function,
+        oriented=controller.agent == "oriented",
+        n_acc=controller.n_acc,
+        item_radius=-1 if controller.item_radius is None else controller.index(controller.item_radius),
+    )
+
+
+def kernel_name(controller: Controller, fitness: Fitness) -> str:
+    """The module name of the pair's kernel: names for a reader, a hash of its sources for the cache."""
+    import numba
+
+    parts = _parts(controller, fitness)
+    h = hashlib.sha256()
+    for name in _ENGINE_SOURCES:
+        h.update((_SIM / name).read_bytes())
+    for fn in (parts.init, parts.control, parts.pair, parts.begin_step, parts.end_step, parts.fitness):
+        py = getattr(fn, "py_func", fn)
+        h.update(f"{py.__module__}.{py.__qualname__}".encode())
+        h.update(_source_of(fn))
+    h.update(repr((parts.oriented, parts.n_acc, parts.item_radius, numba.__version__)).encode())
+    slug = re.sub(r"[^0-9A-Za-z]+", "_", f"{controller.name}_{fitness.name}")
+    return f"swarmkit_kernel_{slug}_{h.hexdigest()[:16]}"
+
+
+def kernel(controller: Controller, fitness: Fitness) -> ModuleType:
+    """The compiled kernel module of (controller, fitness), composed on first use in this process.
+
+    Its functions (:mod:`swarmkit.sim.loop`): ``init_batch``, ``advance_batch``, ``batch_fitness``,
+    ``control_external``, ``log_sample``, ``run_fitness``.
+    """
+    name = kernel_name(controller, fitness)
+    module = sys.modules.get(name)
+    if module is not None:
+        return module
+    _BOUND[name] = _parts(controller, fitness)
+    path = kernel_dir() / f"{name}.py"
+    text = (_SIM / "loop.py").read_text()
+    if not path.is_file() or path.read_text() != text:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_text(path, text)
+    spec = importlib.util.spec_from_file_location(name, path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
