@@ -37,8 +37,8 @@ def _frames(case_name: str, n_frames: int = 3, n_robots: int = 6) -> list[Frame]
         y = np.full(n_robots, 2.0)
         state = np.arange(n_robots) % case.n_states
         state[-1] = -1
-        food = np.array([[5.0, -5.0], [-5.0, -5.0]]) if case.fitness == "food" else None
-        holds = (np.arange(n_robots) == 0) if case.fitness == "food" else None
+        food = np.array([[5.0, -5.0], [-5.0, -5.0]]) if case.fitness.name == "food" else None
+        holds = (np.arange(n_robots) == 0) if case.fitness.name == "food" else None
         frames.append(Frame(0.5 * i, x, y, np.zeros(n_robots), state, 1.0 + i, food, holds))
     return frames
 

@@ -309,7 +309,6 @@ def test_check_case_of_a_data_only_case_checks_declarations_only() -> None:
         name="Lab",
         title="real robots' logs",
         controller=None,
-        agent=None,
         state_labels=("alone", "in a group"),
         action_labels=("go left", "go right"),
         policy_kind="categorical",

@@ -1,7 +1,7 @@
 """The grid swarm of gridswarm.py as a swarmkit case study: a **data-only** case.
 
 It declares only what swarmkit's framework reads: the local states and their labels, the action, the kind
-of policy and Model 1's size. It has no controller, agent or fitness (``None``): swarmkit cannot simulate
+of policy and Model 1's size. It has no controller or fitness (``None``): swarmkit cannot simulate
 it, its datasets come from ``swarmkit import`` (docs/formats.md, "Importing your own runs"), and the
 commands that need a simulator refuse it with one message. Found by ``swarmkit --case-module
 examples/byod/byod_case.py ...`` (or ``SWARMKIT_CASE_MODULES``, or the workflow's ``case_modules``).
@@ -13,7 +13,6 @@ CASE = CaseStudy(
     name="BYOD",
     title="Grid aggregation in an external numpy simulator (examples/byod; data-only)",
     controller=None,
-    agent=None,
     state_labels=tuple(f"{k} neighbour{'s' if k != 1 else ''}" for k in range(5)),
     action_labels=("move",),
     policy_kind="bernoulli",

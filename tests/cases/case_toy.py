@@ -1,4 +1,4 @@
-"""Two data-only cases for the tests of ``swarmkit import`` (tests/test_import.py): no controller, agent or
+"""Two data-only cases for the tests of ``swarmkit import`` (tests/test_import.py): no controller or
 fitness, only what the framework reads (states, actions, labels, policy kind, Model 1's size). Loaded by
 path: ``swarmkit --case-module tests/cases/case_toy.py ...``."""
 
@@ -8,7 +8,6 @@ TOY = CaseStudy(
     name="Toy",
     title="a data-only test case: three states, one action",
     controller=None,
-    agent=None,
     state_labels=("alone", "pair", "crowd"),
     action_labels=("go",),
     policy_kind="bernoulli",
@@ -21,7 +20,6 @@ TOY2 = CaseStudy(
     name="Toy2",
     title="a data-only test case: two states, two actions",
     controller=None,
-    agent=None,
     state_labels=("a", "b"),
     action_labels=("left", "right"),
     policy_kind="categorical",

@@ -59,7 +59,7 @@ def reference_policies(case: CaseStudy) -> dict[str, np.ndarray]:
     is "0 neighbours", else ``only-in-state-0``); a categorical one uniform, and its first and its last
     action alone (``only-<label>``): swarmkit knows no meaning of its actions.
     """
-    from swarmkit.cases._pfsm import ACTION_LABELS as YAW_RATES
+    from swarmkit.controllers.pfsm import ACTION_LABELS as YAW_RATE_LABELS
 
     shape = case.policy_shape
     if case.policy_kind == "bernoulli":
@@ -75,7 +75,7 @@ def reference_policies(case: CaseStudy) -> dict[str, np.ndarray]:
             out["only-when-alone" if case.state_labels[0] == "0 neighbours" else "only-in-state-0"] = alone
         return out
     uniform = np.full(shape, 1.0 / shape[1])
-    if tuple(case.action_labels) == tuple(YAW_RATES):
+    if tuple(case.action_labels) == YAW_RATE_LABELS:  # the pfsm controller's eight yaw rates
         straight = np.zeros(shape)
         straight[:, [3, 4]] = 0.5
         turns = np.zeros(shape)

@@ -34,6 +34,7 @@ from typing import Any
 import numba
 import numpy as np
 
+from swarmkit.cases._simulable import require_simulable
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import engine_state, rng, run_streams
@@ -89,16 +90,6 @@ def _fresh(seq: np.random.SeedSequence) -> np.random.SeedSequence:
     spawn key makes the engine's streams a function of the run's seed alone.
     """
     return np.random.SeedSequence(seq.entropy, spawn_key=seq.spawn_key, pool_size=seq.pool_size)
-
-
-def simulable_case(case: CaseStudy) -> CaseStudy:
-    """``case`` if the engines can run it, else a SwarmkitError saying it is data-only."""
-    if case.controller is None or case.fitness is None:
-        raise SwarmkitError(
-            f"case {case.name!r} is data-only (no controller): it cannot be simulated; import its runs "
-            "with `swarmkit import` (docs/formats.md)"
-        )
-    return case
 
 
 def validate_policy_for_engine(case: CaseStudy, policy: Any, where: str) -> np.ndarray:
@@ -173,7 +164,7 @@ class Batch:
         state_hist: bool = False,
         trig_resync: int | None = None,
     ):
-        controller = simulable_case(case).controller
+        controller = require_simulable(case).controller
         try:
             duration = float(duration)
         except (TypeError, ValueError):

@@ -162,6 +162,7 @@ class RunArrays(NamedTuple):
 
 # --- small helpers --------------------------------------------------------------------------------------
 
+
 @nb.njit(inline="always", **_JIT)
 def wrap_pi(a: float) -> float:
     """Angle wrapped to (-pi, pi] (the logging convention)."""
@@ -223,6 +224,7 @@ def no_step_hook(RS, acc, params):
 
 # --- sensing --------------------------------------------------------------------------------------------
 
+
 @nb.njit(inline="always", **_JIT)
 def sort_by_x(x, n, order):
     """Sort ``order[:n]`` (a permutation of 0..n-1) by (x, index), in place.
@@ -242,6 +244,7 @@ def sort_by_x(x, n, order):
 
 
 # --- walls ----------------------------------------------------------------------------------------------
+
 
 @nb.njit(inline="always", **_JIT)
 def cell_range(px, py, gm, cptr):
@@ -448,6 +451,7 @@ def take_item(w, f, stepno, rng):
 
 # --- fitness building blocks ---------------------------------------------------------------------------
 
+
 @nb.njit(**_JIT)
 def _find(parent, i):
     while parent[i] != i:
@@ -482,4 +486,3 @@ def n_clusters(x, y, n, parent, order):
                     parent[ri] = rj
                     comps -= 1
     return comps
-

@@ -1,0 +1,124 @@
+"""examples/dispersion: a case study from outside the package with its own sensing, decisions and fitness
+(docs/own-task.md, level 3), run through the real code paths.
+
+The case module is loaded by file path, as ``case_modules`` or ``swarmkit --case-module`` would load it, so
+the test needs no ``pip install`` of the example.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from swarmkit.cases import get_case, load_case_modules
+from swarmkit.evaluate.check_case import FAIL, check_case
+from swarmkit.seeding import run_seed
+from swarmkit.sim import kernels as K
+from swarmkit.sim.arenas import square
+from swarmkit.sim.compose import kernel
+from swarmkit.sim.engine import Batch, RunSpec, simulate
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "dispersion" / "swarmkit_dispersion.py"
+
+
+@pytest.fixture(scope="module")
+def disp():
+    """The example's module (its parts) and its case, registered as the tools would register it."""
+    assert "Disp" in load_case_modules([str(EXAMPLE)])
+    case = get_case("Disp")
+    import sys
+
+    module = next(m for m in sys.modules.values() if getattr(m, "CASE", None) is case)
+    return module, case
+
+
+def _sense(module, xs, ys, psis):
+    """The composed kernel's sensing sweep, with the example's ``pair`` hook inlined."""
+    n = len(xs)
+    psi = np.asarray(psis, float)
+    cnt = np.zeros(n, np.int64)
+    sensed = np.zeros(n, np.int64)
+    lgx = np.zeros(n)
+    lgy = np.zeros(n)
+    k = kernel(module.HALFPLANE, module.ISOLATED)
+    k.sense(
+        np.asarray(xs, float), np.asarray(ys, float), np.cos(psi), np.sin(psi), n, cnt, lgx, lgy, sensed,
+        np.arange(n),
+    )  # fmt: skip
+    return cnt, sensed
+
+
+def test_half_plane_sensing(disp):
+    """Each robot of a pair in range marks the half-plane, front or back of its own heading, that the other
+    is in (the sign of the bearing's dot product with the heading); out of range, nothing."""
+    module, _ = disp
+    # ahead of robot 0 (1 m along its heading); robot 1 faces away (+x), so robot 0 is behind it
+    cnt, sensed = _sense(module, [0.0, 1.0], [0.0, 0.0], [0.0, 0.0])
+    assert cnt.tolist() == [1, 1]
+    assert sensed.tolist() == [module.FRONT, module.BACK]
+    # one ahead and one behind robot 0 (both out of each other's range: 3.0 m apart)
+    cnt, sensed = _sense(module, [0.0, 1.5, -1.5], [0.0, 0.0, 0.0], [0.0, math.pi, 0.0])
+    assert cnt.tolist() == [2, 1, 1]
+    assert sensed[0] == module.FRONT | module.BACK
+    assert sensed[1] == module.FRONT  # faces -x: robot 0 is ahead of it
+    assert sensed[2] == module.FRONT  # faces +x: robot 0 is ahead of it
+    # out of range (1.8 m, strict): nothing sensed
+    cnt, sensed = _sense(module, [0.0, 1.8], [0.0, 0.0], [0.0, 0.0])
+    assert cnt.tolist() == [0, 0] and sensed.tolist() == [0, 0]
+
+
+def test_isolated_fitness_counts_robots_without_a_neighbour(disp):
+    module, _ = disp
+    F = np.zeros((K.F_FREE + 2, 4))
+    F[K.F_X] = [0.0, 1.0, 5.0, 9.0]  # 0 and 1 are neighbours; 2 and 3 are alone
+    scratch = np.zeros(4, np.int64)
+    value = module.isolated(4, F, np.zeros((4, 4), np.int64), np.zeros(1), np.zeros(3), scratch, scratch)
+    assert value == pytest.approx(0.5)
+
+
+def test_check_case_passes_in_both_engines(disp):
+    _, case = disp
+    checks = check_case(case)
+    assert not [c.line() for c in checks if c.status == FAIL]
+    assert {c.name for c in checks} >= {"engine numba", "engine pymunk"}
+
+
+def test_the_engine_computes_the_declared_fitness_and_counts_its_own_states(disp):
+    """A short batch: the logged F_g is the case's fitness of the logged positions (no other fitness can
+    run: the kernel is composed from the declared one), the logged states are the example's four, and every
+    counted transition starts and ends in one of them."""
+    module, case = disp
+    policy = np.full(case.policy_shape, 0.5)
+    runs = [
+        RunSpec(n_robots=12, policy=policy, arena=square(20.0, "square20"), seed=run_seed(3, "Disp", "t", r))
+        for r in range(3)
+    ]
+    res = simulate(case, runs, 20.0)
+    for r in range(3):
+        for smp in range(res.log_fitness.shape[1]):
+            F = np.zeros((K.F_FREE + 2, 12))
+            F[K.F_X] = res.log_x[r, smp, :12]
+            F[K.F_Y] = res.log_y[r, smp, :12]
+            s = np.zeros(12, np.int64)
+            want = module.isolated(12, F, np.zeros((4, 12), np.int64), np.zeros(1), np.zeros(3), s, s)
+            assert res.log_fitness[r, smp] == pytest.approx(want)
+    states = res.log_state[:, :, :12]
+    assert states.min() >= -1 and states.max() <= 3
+    assert res.counts.sum() > 0
+
+
+def test_same_seed_same_run(disp):
+    _, case = disp
+    policy = np.full(case.policy_shape, 0.5)
+    spec = RunSpec(
+        n_robots=8, policy=policy, arena=square(20.0, "square20"), seed=run_seed(5, "Disp", "t", 0)
+    )
+    a = Batch(case, [spec], 10.0)
+    b = Batch(case, [spec], 10.0)
+    a.advance()
+    b.advance()
+    np.testing.assert_array_equal(a.arrays.F, b.arrays.F)
+    np.testing.assert_array_equal(a.arrays.counts, b.arrays.counts)
