@@ -67,7 +67,8 @@ SIGNATURES: dict[str, tuple[str, ...]] = {
 }
 
 
-def _where(fn: Any) -> str:
+def function_name(fn: Any) -> str:
+    """``module.qualname`` of a (compiled) function, for messages that name a user's code."""
     py = getattr(fn, "py_func", fn)
     return f"{getattr(py, '__module__', '?')}.{getattr(py, '__qualname__', repr(fn))}"
 
@@ -77,7 +78,7 @@ def check_compiled(owner: str, part: str, fn: Any) -> None:
     py = getattr(fn, "py_func", None)
     if py is None or not callable(getattr(fn, "compile", None)):
         raise SwarmkitError(
-            f"{owner}: {part} = {_where(fn)} is not a numba-compiled function; decorate it with "
+            f"{owner}: {part} = {function_name(fn)} is not a numba-compiled function; decorate it with "
             "@numba.njit (docs/own-task.md)"
         )
     expected = SIGNATURES[part]
@@ -88,7 +89,7 @@ def check_compiled(owner: str, part: str, fn: Any) -> None:
     ]
     if len(params) != len(expected):
         raise SwarmkitError(
-            f"{owner}: {part} = {_where(fn)} takes {len(params)} argument(s) "
+            f"{owner}: {part} = {function_name(fn)} takes {len(params)} argument(s) "
             f"({', '.join(p.name for p in params)}); expected {len(expected)}: ({', '.join(expected)})"
         )
 

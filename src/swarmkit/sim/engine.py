@@ -40,6 +40,7 @@ from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import engine_state, rng, run_streams
 from swarmkit.sim import kernels as K
 from swarmkit.sim.compose import kernel
+from swarmkit.sim.controller import function_name
 from swarmkit.sim.wallgrid import wall_grid
 
 STEPS_PER_SECOND = 20
@@ -90,6 +91,32 @@ def _fresh(seq: np.random.SeedSequence) -> np.random.SeedSequence:
     spawn key makes the engine's streams a function of the run's seed alone.
     """
     return np.random.SeedSequence(seq.entropy, spawn_key=seq.spawn_key, pool_size=seq.pool_size)
+
+
+def check_run_time(case: CaseStudy, stats: np.ndarray, fitness: np.ndarray) -> None:
+    """A SwarmkitError naming the case's compiled function when a run went wrong at run time: a decision
+    with a state or an action outside the case's (``stats[:, S_BAD]``, counted by
+    :func:`swarmkit.sim.kernels.transition`) or an F_g that is not a finite number. Called by both engines
+    after every step call, so a faulty controller stops the job before any table is written."""
+    bad = stats[:, K.S_BAD]
+    if bad.any():
+        r = int(np.flatnonzero(bad)[0])
+        control = case.controller.control if case.controller is not None else None
+        raise SwarmkitError(
+            f"case {case.name}: the controller's control function ({function_name(control)}) gave "
+            f"{int(bad.sum())} decision(s) a state outside 0..{case.n_states - 1} or an action outside "
+            f"0..{case.n_actions} (first in run {r}); its states must index state_labels and its actions "
+            "action_labels (the environment is n_actions). NUMBA_BOUNDSCHECK=1 finds an index out of range "
+            "inside it."
+        )
+    finite = np.isfinite(fitness)
+    if not finite.all():
+        where = np.argwhere(~finite)[0]
+        fn = case.fitness.function if case.fitness is not None else None
+        raise SwarmkitError(
+            f"case {case.name}: the fitness function ({function_name(fn)}) returned "
+            f"{fitness[tuple(where)]!r} (run {int(where[0])}); F_g must be a finite number"
+        )
 
 
 def validate_policy_for_engine(case: CaseStudy, policy: Any, where: str) -> np.ndarray:
@@ -346,6 +373,7 @@ class Batch:
         finally:
             numba.set_parallel_chunksize(previous)
         self.step += n
+        check_run_time(self.case, self.arrays.stats, self.arrays.lf[:, : self._done_samples()])
 
     def _advance(self, n: int) -> None:
         self._kernel.advance_batch(
@@ -397,6 +425,7 @@ class Batch:
         """F_g of every run now (the case's fitness)."""
         out = np.zeros(self.n_runs)
         self._kernel.batch_fitness(self._params, self._n, self.arrays, out)
+        check_run_time(self.case, self.arrays.stats, out)
         return out
 
     @property

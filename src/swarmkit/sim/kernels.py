@@ -64,7 +64,8 @@ I_MOVING = 1  # 1 while a move is in force; the engines clear it when a wall sto
 I_FREE = 2  # first int row of a controller's own fields
 
 S_NDEC = 0  # decisions so far (each robot's first one included)
-S_FREE = 1  # first of a controller's own counters
+S_BAD = 1  # decisions with a state or an action outside the case's (not counted; the engine raises)
+S_FREE = 2  # first of a controller's own counters
 
 G_X0 = 0
 G_Y0 = 1
@@ -200,10 +201,18 @@ def timer_advance(t: int, period: int) -> int:
 def transition(i, s, a, I, counts, stats, rcounts):
     """A decision in state ``s``: count the transition from the robot's previous decision's state under
     ``a`` (an action, or ``n_actions`` for the environment; a robot's first decision is not counted), also
-    per robot into ``rcounts[i]`` (None or 0 robots: off), and make ``s`` the robot's state."""
+    per robot into ``rcounts[i]`` (None or 0 robots: off), and make ``s`` the robot's state.
+
+    A state outside ``0..n_states-1`` or an action outside ``0..n_actions`` (a controller's bug) is
+    counted in ``stats[S_BAD]`` instead and leaves the robot without a state, so no array is written out of
+    bounds; the engine turns the count into an error naming the controller after the step call."""
+    stats[S_NDEC] += 1
+    if s < 0 or s >= counts.shape[1] or a < 0 or a >= counts.shape[0]:
+        stats[S_BAD] += 1
+        I[I_ST, i] = -1
+        return
     s_old = I[I_ST, i]
     I[I_ST, i] = s
-    stats[S_NDEC] += 1
     if s_old >= 0:
         counts[a, s_old, s] += 1
         if rcounts is not None and i < rcounts.shape[0]:

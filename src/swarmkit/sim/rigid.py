@@ -300,6 +300,10 @@ class RigidRun:
                 smp = stepno // K.LOG_EVERY - 1
                 if smp < self._n_samples:
                     self._kernel.log_sample(smp, self._params, self.n, self._A, 0, self._parent, self._order)
+        from swarmkit.sim.engine import check_run_time
+
+        done = min(self.step // K.LOG_EVERY, self._n_samples)
+        check_run_time(self.case, self._A.stats, self._A.lf[:, :done])
 
     def _control(self, stepno: int) -> None:
         """Every robot's controller for step ``stepno`` (the numba engine's code): commands into ``_U``."""
@@ -352,7 +356,11 @@ class RigidRun:
         return np.stack([self._F[K.F_X, : self.n], self._F[K.F_Y, : self.n]], axis=1).copy()
 
     def fitness(self) -> float:
-        return float(self._kernel.run_fitness(self._params, self.n, self._A, 0))
+        value = float(self._kernel.run_fitness(self._params, self.n, self._A, 0))
+        from swarmkit.sim.engine import check_run_time
+
+        check_run_time(self.case, self._A.stats, np.array([value]))
+        return value
 
     def result(self) -> dict[str, Any]:
         """This run's arrays (unpadded robots axis), for :func:`simulate` to assemble."""
