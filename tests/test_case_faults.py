@@ -53,7 +53,10 @@ def test_a_control_function_of_the_wrong_signature_is_named_at_creation():
 
 
 def test_a_function_that_is_not_compiled_is_named_at_creation():
-    with pytest.raises(SwarmkitError, match=r"control = .*_plain_control is not a numba-compiled function"):
+    with pytest.raises(
+        SwarmkitError,
+        match=r"control = .*_plain_control \(.*test_case_faults.py:\d+\) is not a numba-compiled",
+    ):
         Controller(name="mine", agent="particle", params={}, init=_init, control=_plain_control)
 
 
@@ -76,14 +79,15 @@ def test_a_state_outside_the_case_at_run_time_stops_the_engine_naming_the_contro
         b.advance()
     msg = str(err.value)
     assert "case Faulty: the controller's control function" in msg
-    assert ".control)" in msg and "a state outside 0..3" in msg
+    assert ".control (" in msg and "case_faulty.py:" in msg and "a state outside 0..3" in msg
     assert b.counts().sum() == 0  # nothing was counted out of bounds
 
 
 def test_a_nan_fitness_stops_the_engine_naming_the_fitness_function(faulty):
     b = _batch(faulty, 2.0)
     with pytest.raises(
-        SwarmkitError, match=r"case Faulty: the fitness function \(.*\.fitness\) returned nan"
+        SwarmkitError,
+        match=r"case Faulty: the fitness function \(.*\.fitness \(.*case_faulty\.py:\d+\)\) returned nan",
     ):
         b.advance()
 
@@ -107,6 +111,6 @@ def test_simulate_of_a_faulty_case_writes_nothing(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code != 0
     assert "a state outside 0..3" in err
-    assert not out.exists()
+    assert not out.exists() or not list(out.iterdir())  # no table, not even a temporary file
     assert main([*argv, "--no-progress"]) == 0  # the same command without the fault writes the dataset
     assert sorted(p.name for p in out.iterdir()) == ["log.parquet", "runs.parquet", "transitions.parquet"]

@@ -68,9 +68,12 @@ SIGNATURES: dict[str, tuple[str, ...]] = {
 
 
 def function_name(fn: Any) -> str:
-    """``module.qualname`` of a (compiled) function, for messages that name a user's code."""
+    """``module.qualname (file:line)`` of a (compiled) function, for messages that name a user's code (the
+    file too: a case module loaded from a path has a generated module name)."""
     py = getattr(fn, "py_func", fn)
-    return f"{getattr(py, '__module__', '?')}.{getattr(py, '__qualname__', repr(fn))}"
+    name = f"{getattr(py, '__module__', '?')}.{getattr(py, '__qualname__', repr(fn))}"
+    code = getattr(py, "__code__", None)
+    return f"{name} ({code.co_filename}:{code.co_firstlineno})" if code is not None else name
 
 
 def check_compiled(owner: str, part: str, fn: Any) -> None:

@@ -115,7 +115,7 @@ def check_run_time(case: CaseStudy, stats: np.ndarray, fitness: np.ndarray) -> N
         fn = case.fitness.function if case.fitness is not None else None
         raise SwarmkitError(
             f"case {case.name}: the fitness function ({function_name(fn)}) returned "
-            f"{fitness[tuple(where)]!r} (run {int(where[0])}); F_g must be a finite number"
+            f"{float(fitness[tuple(where)])} (run {int(where[0])}); F_g must be a finite number"
         )
 
 
