@@ -7,12 +7,15 @@ schemas are the pipeline's.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+import contextlib
+import os
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pandas as pd
+import pytest
 
 TRANSITION_COLUMNS = ["run_id", "from_state", "to_state", "action", "count"]
 
@@ -154,3 +157,35 @@ def run_watched(
             + stderr[-3000:]
         )
     return Watched(proc.returncode, stdout, stderr, elapsed)
+
+
+@contextlib.contextmanager
+def case_registry_restored() -> Iterator[Any]:
+    """swarmkit.cases with its registry and ``SWARMKIT_CASE_MODULES`` as they were, afterwards: a test that
+    loads a case module (``load_case_modules``, or the CLI's ``--case-module``, which exports it in the
+    environment) leaves no case behind for the next test."""
+    import swarmkit.cases as cases
+
+    cases.available_cases()
+    live = (cases._registry, cases._origin, cases._source_of, cases._loaded, cases._state)
+    saved = [type(part)(part) for part in live]
+    env = os.environ.get(cases.ENV_VAR)
+    try:
+        yield cases
+    finally:
+        for part, old in zip(live, saved, strict=True):
+            part.clear()
+            part.update(old)
+        if env is None:
+            os.environ.pop(cases.ENV_VAR, None)
+        else:
+            os.environ[cases.ENV_VAR] = env
+
+
+@pytest.fixture
+def registry(monkeypatch):
+    """swarmkit.cases with its registry restored afterwards, and SWARMKIT_CASE_MODULES empty."""
+    with case_registry_restored() as cases:
+        monkeypatch.setenv(cases.ENV_VAR, "")
+        cases._state["env"] = ""
+        yield cases

@@ -11,6 +11,7 @@ from pathlib import Path
 import numba as nb
 import numpy as np
 import pytest
+from conftest import case_registry_restored
 
 from swarmkit.cases import get_case, load_case_modules
 from swarmkit.errors import SwarmkitError
@@ -25,8 +26,9 @@ FAULTY = Path(__file__).resolve().parent / "cases" / "case_faulty.py"
 
 @pytest.fixture(scope="module")
 def faulty():
-    load_case_modules([str(FAULTY)])
-    return get_case("Faulty")
+    with case_registry_restored():
+        load_case_modules([str(FAULTY)])
+        yield get_case("Faulty")
 
 
 @nb.njit
@@ -102,7 +104,7 @@ def test_check_case_reports_both_faults_in_both_engines(faulty):
     assert {c.status for c in check_case(faulty) if c.name.startswith("engine")} == {PASS}
 
 
-def test_simulate_of_a_faulty_case_writes_nothing(tmp_path, capsys):
+def test_simulate_of_a_faulty_case_writes_nothing(tmp_path, capsys, registry):
     from swarmkit.cli import main
 
     out = tmp_path / "data"

@@ -43,29 +43,6 @@ def _swarmkit(*argv: str, env: dict[str, str] | None = None, cwd: Path = ROOT) -
     )
 
 
-@pytest.fixture
-def registry(monkeypatch):
-    """swarmkit.cases with its registry restored afterwards, and SWARMKIT_CASE_MODULES empty."""
-    import swarmkit.cases as cases
-
-    cases.available_cases()
-    saved = (
-        dict(cases._registry),
-        dict(cases._origin),
-        dict(cases._source_of),
-        set(cases._loaded),
-        dict(cases._state),
-    )
-    monkeypatch.setenv(cases.ENV_VAR, "")
-    cases._state["env"] = ""
-    yield cases
-    for live, old in zip(
-        (cases._registry, cases._origin, cases._source_of, cases._loaded, cases._state), saved, strict=True
-    ):
-        live.clear()
-        live.update(old)
-
-
 def _module(folder: Path, name: str, body: str) -> Path:
     path = folder / f"{name}.py"
     path.write_text(textwrap.dedent(body))
@@ -294,11 +271,10 @@ def test_check_case_fails_bad_declarations_with_the_reason() -> None:
     assert checks["labels"].line() == "FAIL labels: state_labels[7] = '1 neighbour' repeats state_labels[1]"
     assert checks["numbers"].line() == "FAIL numbers: duration=0 must be > 0 s"
     assert checks["simulation"].line() == "SKIP simulation: not run: a declaration check failed"
-    missing = dataclasses.replace(a, params={k: v for k, v in a.params.items() if k != "speed"})
-    engines = {c.name: c for c in check_case(missing, engines=("numba",))}
-    assert engines["engine numba"].line() == (  # the engine's own validation of the parameters
-        "FAIL engine numba: SwarmkitError: case A: controller parameter 'speed' is missing"
-    )
+    # a parameter the controller needs and the case does not give fails when the case is made (so when its
+    # module is imported), before check-case or any engine runs
+    with pytest.raises(SwarmkitError, match="case A: controller parameter 'speed' is missing"):
+        dataclasses.replace(a, params={k: v for k, v in a.params.items() if k != "speed"})
 
 
 def test_check_case_of_a_data_only_case_checks_declarations_only() -> None:
@@ -373,7 +349,9 @@ def test_reference_policies_fit_any_case() -> None:
     from swarmkit.evaluate.sim2sim import reference_policies
 
     assert list(reference_policies(get_case("B1"))) == ["uniform", "straight", "hard-turns"]
-    two = dataclasses.replace(get_case("B1"), name="B3", action_labels=("left", "right"))
+    two = dataclasses.replace(  # B1's states, two actions: no pfsm controller takes it, so data-only
+        get_case("B1"), name="B3", action_labels=("left", "right"), controller=None, fitness=None
+    )
     policies = reference_policies(two)
     assert list(policies) == ["uniform", "only-left", "only-right"]
     assert all(p.shape == (16, 2) and np.allclose(p.sum(axis=1), 1) for p in policies.values())

@@ -8,10 +8,12 @@ the test needs no ``pip install`` of the example.
 from __future__ import annotations
 
 import math
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import case_registry_restored
 
 from swarmkit.cases import get_case, load_case_modules
 from swarmkit.evaluate.check_case import FAIL, check_case
@@ -27,12 +29,11 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "dispersion" / "swa
 @pytest.fixture(scope="module")
 def disp():
     """The example's module (its parts) and its case, registered as the tools would register it."""
-    assert "Disp" in load_case_modules([str(EXAMPLE)])
-    case = get_case("Disp")
-    import sys
-
-    module = next(m for m in sys.modules.values() if getattr(m, "CASE", None) is case)
-    return module, case
+    with case_registry_restored():
+        assert "Disp" in load_case_modules([str(EXAMPLE)])
+        case = get_case("Disp")
+        module = next(m for m in list(sys.modules.values()) if getattr(m, "CASE", None) is case)
+        yield module, case
 
 
 def _sense(module, xs, ys, psis):

@@ -12,6 +12,7 @@ import pandas as pd
 import pytest
 
 import swarmkit.cases
+from conftest import case_registry_restored
 from swarmkit.cli import main
 from swarmkit.data import read_dataset
 from swarmkit.data.samples import count_arrays, state_fractions
@@ -46,8 +47,11 @@ DATA_ONLY = (
 
 @pytest.fixture(autouse=True)
 def toy_cases(monkeypatch):
-    """The test cases found by the case discovery, as a user's case module is (SWARMKIT_CASE_MODULES)."""
-    monkeypatch.setenv(swarmkit.cases.ENV_VAR, str(TOY_MODULE))
+    """The test cases found by the case discovery, as a user's case module is (SWARMKIT_CASE_MODULES);
+    gone from the registry afterwards."""
+    with case_registry_restored():
+        monkeypatch.setenv(swarmkit.cases.ENV_VAR, str(TOY_MODULE))
+        yield
 
 
 def _cli(argv: list[str]) -> int:

@@ -174,17 +174,16 @@ def test_pagerank_analysis_shapes_and_tags():
 def _case(n_states: int, n_actions: int):
     """An ad-hoc case study of the given shape (the hand-built models are not one of the paper's)."""
     from swarmkit.cases.base import CaseStudy
-    from swarmkit.controllers.aggregation import AGGREGATION, CLUSTERS
 
-    return CaseStudy(
+    return CaseStudy(  # data-only: verification reads the models, never a simulator
         name=f"T{n_states}x{n_actions}",
         title="test",
-        controller=AGGREGATION,
+        controller=None,
         state_labels=tuple(f"state {s}" for s in range(n_states)),
         action_labels=tuple(f"a{k}" for k in range(n_actions)),
         policy_kind="bernoulli" if n_actions == 1 else "categorical",
         policy_meaning="test",
-        fitness=CLUSTERS,
+        fitness=None,
         model1_hidden=30,
         model1_lr=1e-5,
     )
