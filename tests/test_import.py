@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import case_registry_restored
 
 import swarmkit.cases
-from conftest import case_registry_restored
 from swarmkit.cli import main
 from swarmkit.data import read_dataset
 from swarmkit.data.samples import count_arrays, state_fractions
