@@ -123,3 +123,56 @@ def test_same_seed_same_run(disp):
     b.advance()
     np.testing.assert_array_equal(a.arrays.F, b.arrays.F)
     np.testing.assert_array_equal(a.arrays.counts, b.arrays.counts)
+
+
+# ------------------------------------------------------------------ the example through the workflow
+#: examples/dispersion/config.yaml made tiny, with the module named by its path (no pip install needed).
+TINY = {
+    "root_seed": 11,
+    "cases": ["Disp"],
+    "case_modules": [str(EXAMPLE)],
+    "case_overrides": {"Disp": {"duration": 20.0}},
+    "datasets": {
+        "train": {"runs": 8, "arena": "square20"},
+        "vs1": {"runs": 2, "arena": "square20"},
+        "vs2": {"runs": 2, "arena": "square10"},
+        "vs3": {"runs": 2, "arena": "random"},
+    },
+    "model1": {"epochs": 2, "batch_size": 16, "record_every": 4},
+    "desired": {"members": 1},
+    "optimize": {"method": "exact"},
+    "benchmark": {"runs": 4, "random_policies": 4},
+}
+
+
+def test_the_example_runs_the_standalone_framework_in_the_workflow(tmp_path):
+    """``snakemake standalone`` on the example (tiny): check-case, datasets, Model 1 -> S_des -> Model 2 ->
+    PR-based policy -> verification -> benchmark against random policies -> figures; the report is a plain
+    summary (no paper verdicts for a task the paper does not have)."""
+    import yaml
+    from test_workflow import SNAKEMAKE, snakemake
+
+    from swarmkit.evaluate.benchmark import read_benchmark
+    from swarmkit.policy import read_policy
+
+    if SNAKEMAKE is None:
+        pytest.skip("snakemake is not installed")
+    (tmp_path / "disp.yaml").write_text(yaml.safe_dump(TINY))
+    res = snakemake(
+        "-j2", "standalone", "--configfile", str(tmp_path / "disp.yaml"), workdir=tmp_path, budget_s=1200
+    )
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    out = tmp_path / "results" / "Disp"
+    assert (out / "check_case.txt").read_text().splitlines()[-1].endswith("checks passed")
+    with case_registry_restored():
+        load_case_modules([str(EXAMPLE)])
+        policy = read_policy(out / "policy_pr.yaml", get_case("Disp"))
+    assert policy.matrix.shape == (4, 2) and np.allclose(policy.matrix.sum(axis=1), 1.0)
+    assert "P1" in (out / "verification.md").read_text()
+    for series, policies in (("pr", 1), ("random", TINY["benchmark"]["random_policies"])):
+        bench = read_benchmark(out / "benchmark" / f"{series}.parquet")
+        assert bench["policy"].nunique() == policies and bench["fitness"].between(0, 1).all()
+        assert set(bench["n_robots"]) == {20}  # the case module's benchmark_robots
+    assert list((out / "figures").glob("*.png"))
+    report = (tmp_path / "results" / "reproduction_standalone.md").read_text()
+    assert "Not a case study of the paper" in report
