@@ -168,7 +168,7 @@ def test_the_example_runs_the_standalone_framework_in_the_workflow(tmp_path):
         load_case_modules([str(EXAMPLE)])
         policy = read_policy(out / "policy_pr.yaml", get_case("Disp"))
     assert policy.matrix.shape == (4, 2) and np.allclose(policy.matrix.sum(axis=1), 1.0)
-    assert "P1" in (out / "verification.md").read_text()
+    assert "| P 1 | True |" in (out / "verification.md").read_text()
     for series, policies in (("pr", 1), ("random", TINY["benchmark"]["random_policies"])):
         bench = read_benchmark(out / "benchmark" / f"{series}.parquet")
         assert bench["policy"].nunique() == policies and bench["fitness"].between(0, 1).all()

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import case_registry_restored
 
 from swarmkit.cases import ENV_VAR, get_case
 from swarmkit.errors import SwarmkitError
@@ -27,7 +28,10 @@ DATASETS = {
 
 @pytest.fixture(autouse=True)
 def toy_cases(monkeypatch):
-    monkeypatch.setenv(ENV_VAR, str(TOY_MODULE))
+    """The test's data-only cases, found through SWARMKIT_CASE_MODULES; gone from the registry afterwards."""
+    with case_registry_restored():
+        monkeypatch.setenv(ENV_VAR, str(TOY_MODULE))
+        yield
 
 
 def _config(**extra):
