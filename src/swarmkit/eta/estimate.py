@@ -37,18 +37,21 @@ def read_config(configfiles: list[Path]) -> dict:
 
 
 def config_files(given: list[str] | None, workflow: Path) -> list[Path]:
-    """The config files (default: the workflow's config/config.yaml), relative to the current folder, else
-    to the workflow's."""
-    if not given:
-        return [workflow / "config" / "config.yaml"]
-    out = []
-    for g in given:
+    """The config files as snakemake layers them: the workflow's config/config.yaml (the Snakefile's
+    ``configfile:``), then the given ones, each relative to the current folder, else to the workflow's.
+
+    Why the workflow's file first even when files are given: snakemake's ``--configfile`` overrides the
+    Snakefile's file rather than replacing it, so a given file that names fewer datasets (the dispersion
+    example's has no ``vs4``) still runs the default's; read alone, the estimate lacked them (KeyError)."""
+    out = [(workflow / "config" / "config.yaml").resolve()]
+    for g in given or []:
         p = Path(g)
         if not p.is_file() and not p.is_absolute() and (workflow / p).is_file():
             p = workflow / p
         if not p.is_file():
             raise SwarmkitError(f"config file {g}: does not exist")
-        out.append(p.resolve())
+        if p.resolve() not in out:
+            out.append(p.resolve())
     return out
 
 
