@@ -262,6 +262,16 @@ def test_wall_grid_lookup_agrees_with_testing_every_wall():
         q = p + length * np.array([np.cos(ang), np.sin(ang)])
         want = hits_wall(p[0], p[1], q[0], q[1], walls, len(walls))
         assert K.seg_hits(p[0], p[1], q[0], q[1], walls, len(walls), gm, cptr, cidx) == want
+        # the probe helpers a controller uses with its robot's cell list (docs/own-task.md, level 3)
+        a0, a1 = K.cell_range(p[0], p[1], gm, cptr)
+        if length <= K.WALL_CHECK_RADIUS:
+            assert K.probe_hits(p[0], p[1], q[0], q[1], walls, len(walls), cidx, a0, a1) == want
+        c, s = np.cos(ang), np.sin(ang)
+        r = K.TURN_PROBE * K.SQRT_HALF
+        either = hits_wall(
+            p[0], p[1], p[0] + r * (c - s), p[1] + r * (s + c), walls, len(walls)
+        ) or hits_wall(p[0], p[1], p[0] + r * (c + s), p[1] + r * (s - c), walls, len(walls))
+        assert K.turn_probes_hit(p[0], p[1], c, s, walls, len(walls), cidx, a0, a1) == either
 
 
 # --- random numbers --------------------------------------------------------------------------------------

@@ -365,12 +365,5 @@ def batch_fitness(params, n_arr, B, out):
 @nb.njit(**_JIT)
 def log_sample(smp, params, n, B, r, parent, order):
     """Log sample ``smp`` of run ``r``: positions, wrapped headings, states and F_g (the pymunk engine's
-    log, which its Python loop writes between steps)."""
-    F = B.F[r]
-    I = B.I[r]
-    for i in range(n):
-        B.lx[r, smp, i] = F[K.F_X, i]
-        B.ly[r, smp, i] = F[K.F_Y, i]
-        B.lh[r, smp, i] = K.wrap_pi(F[K.F_PSI, i])
-        B.ls[r, smp, i] = I[K.I_ST, i]
-    B.lf[r, smp] = fitness(n, F, I, B.RS[r], params, parent, order)
+    log, which its Python loop writes between steps): the numba engine's :func:`log_run`."""
+    log_run(smp, params, n, run_view(B, r), parent, order)

@@ -56,6 +56,7 @@ from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import rng as make_rng
 from swarmkit.seeding import run_streams
 from swarmkit.sim import kernels as K
+from swarmkit.sim.engine import STEPS_PER_SECOND, Batch, BatchResult, _fresh, check_run_time
 
 #: Disc radius of a robot [m] (the original draws a robot as a disc of radius ``scale`` = 0.2 m).
 ROBOT_RADIUS = 0.2
@@ -208,8 +209,6 @@ class RigidRun:
         import pymunk
         import pymunk.batch as pb
 
-        from swarmkit.sim.engine import Batch, _fresh
-
         # The numba engine's Batch validates the case, the RunSpec and the duration, spawns the robots and
         # draws the controllers' initial state from the run's streams: the pymunk run starts from it.
         b = Batch(case, [spec], duration, log=log)
@@ -300,10 +299,7 @@ class RigidRun:
                 smp = stepno // K.LOG_EVERY - 1
                 if smp < self._n_samples:
                     self._kernel.log_sample(smp, self._params, self.n, self._A, 0, self._parent, self._order)
-        from swarmkit.sim.engine import check_run_time
-
-        done = min(self.step // K.LOG_EVERY, self._n_samples)
-        check_run_time(self.case, self._A.stats, self._A.lf[:, :done])
+        check_run_time(self.case, self._A.stats, self._A.lf[:, : self._done_samples()])
 
     def _control(self, stepno: int) -> None:
         """Every robot's controller for step ``stepno`` (the numba engine's code): commands into ``_U``."""
@@ -355,16 +351,18 @@ class RigidRun:
         """The robots' current positions, (n, 2)."""
         return np.stack([self._F[K.F_X, : self.n], self._F[K.F_Y, : self.n]], axis=1).copy()
 
+    def _done_samples(self) -> int:
+        """Log samples written so far (the log holds at most ``_n_samples``)."""
+        return min(self.step // K.LOG_EVERY, self._n_samples)
+
     def fitness(self) -> float:
         value = float(self._kernel.run_fitness(self._params, self.n, self._A, 0))
-        from swarmkit.sim.engine import check_run_time
-
         check_run_time(self.case, self._A.stats, np.array([value]))
         return value
 
     def result(self) -> dict[str, Any]:
         """This run's arrays (unpadded robots axis), for :func:`simulate` to assemble."""
-        done = min(self.step // K.LOG_EVERY, self._n_samples)
+        done = self._done_samples()
         A = self._A
         return {
             "n": self.n,
@@ -425,8 +423,6 @@ def simulate(
     padding as the numba engine's). Runs are spread over ``processes`` worker processes (None: one per
     CPU; 1, or a batch of fewer than :data:`IN_PROCESS_WORK` robot-steps: in this process); a run's result
     does not depend on the number."""
-    from swarmkit.sim.engine import STEPS_PER_SECOND, Batch, BatchResult
-
     runs = list(runs)
     if not runs:
         raise SwarmkitError("a batch needs at least one run")
