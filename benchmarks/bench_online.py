@@ -1,17 +1,19 @@
 """Benchmark of online learning (swarmkit.online): the paper's four experiments and the optimiser's cost.
 
-Run: ``python benchmarks/bench_online.py`` (options: ``--runs``, ``--robots``, ``--duration``, ``--threads``,
-``--scipy``, ``--desired-A``, ``--desired-B1``).
+Run: ``python benchmarks/bench_online.py`` (options: ``--method exact|nelder-mead|both``, ``--runs``,
+``--robots``, ``--duration``, ``--threads``, ``--scipy``, ``--desired-A``, ``--desired-B1``).
 
-Experiments: cases A and B1 x local and shared models, 10 runs of 30 robots, 200 s, square20, from blank
-models (the paper's Fig. 12 set-up), run one after the other in this process with ``--threads`` numba
-threads (default 2). A first, short run of every case and variant compiles (or loads from the numba cache)
-every kernel; its time is reported apart as "warm-up". Per experiment: wall time, of which simulation
-(:meth:`Batch.advance`) and optimisation (every robot's Nelder-Mead plus handing the policies to the
-engine). Target: the four together <= 60 s wall on 2 cores.
+Experiments: per method (default both), cases A and B1 x local and shared models, 10 runs of 30 robots,
+200 s, square20, from blank models (the paper's Fig. 12 set-up), run one after the other in this process with
+``--threads`` numba threads (default 2); every other setting is the online step's default
+(:class:`swarmkit.steps.online.Settings`). A first, short run of every case and variant compiles (or loads
+from the numba cache) every kernel; its time is reported apart as "warm-up". Per experiment: wall time, of
+which simulation (:meth:`Batch.advance`) and optimisation (every robot's optimisation plus handing the
+policies to the engine). Target, per method: the four together <= 60 s wall on 2 cores.
 
 The paper's claims, from the same runs: F_g averaged over the first 50 s and over the last 50 s of each run
-(mean +- std over the runs), per variant; for A, shared better than local.
+(mean +- sample std over the runs, and Welch's t of last against first), per variant; for A, shared better
+than local.
 
 ``--scipy``: the same optimisation tasks (one round of every robot of every run, taken at t = 100 s of an A
 and a B1 local run) through ``scipy.optimize.minimize(method="Nelder-Mead", adaptive=True)`` in a Python
@@ -30,7 +32,30 @@ import numpy as np
 
 from swarmkit.cases import get_case
 from swarmkit.online import run_online
+from swarmkit.online.exact import ExactOnline
+from swarmkit.online.nelder_mead import NelderMeadOnline
 from swarmkit.sim.arenas import SQUARE20
+from swarmkit.steps.online import Settings
+
+
+def optimiser(method: str, s: Settings) -> ExactOnline | NelderMeadOnline:
+    """The online step's optimiser for ``method`` with the step's settings ``s``."""
+    if method == "exact":
+        return ExactOnline(
+            prior=s.prior,
+            active_outside_desired=s.active_outside_desired,
+            blind_spots=s.blind_spots,
+            delta=s.delta,
+            n_boot=s.n_boot,
+            quantile=s.quantile,
+        )
+    return NelderMeadOnline(iterations=s.iterations, xatol=s.xatol, fatol=s.fatol)
+
+
+def welch_t(a: np.ndarray, b: np.ndarray) -> float:
+    """Welch's t of mean(a) - mean(b)."""
+    se = np.sqrt(a.var(ddof=1) / a.size + b.var(ddof=1) / b.size)
+    return float((a.mean() - b.mean()) / se) if se > 0 else float("inf")
 
 
 def _ints(text: str) -> list[int]:
@@ -113,65 +138,70 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=200.0)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--seed", type=int, default=2020)
-    ap.add_argument("--iterations", type=int, default=10)
+    ap.add_argument("--method", choices=("exact", "nelder-mead", "both"), default="both")
     ap.add_argument("--desired-A", type=_ints, default=[1, 2, 3, 4, 5])
     ap.add_argument("--desired-B1", type=_ints, default=list(range(1, 16)))
     ap.add_argument("--scipy", action="store_true", help="also time scipy's Nelder-Mead on the same tasks")
     args = ap.parse_args()
     desired = {"A": args.desired_A, "B1": args.desired_B1}
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
-    common = {"arena": SQUARE20, "root_seed": args.seed, "xatol": 1e-8, "fatol": 1e-8}
+    common = {"arena": SQUARE20, "root_seed": args.seed}
+    methods = ("exact", "nelder-mead") if args.method == "both" else (args.method,)
+    defaults = Settings()
 
     t0 = time.perf_counter()
-    for name in ("A", "B1"):
-        for variant in ("local", "shared"):
-            run_online(
-                get_case(name),
-                variant,
-                desired[name],
-                n_runs=2,
-                n_robots=5,
-                duration=12.0,
-                iterations=2,
-                **common,
-            )
+    for method in methods:
+        for name in ("A", "B1"):
+            for variant in ("local", "shared"):
+                run_online(
+                    get_case(name),
+                    variant,
+                    desired[name],
+                    n_runs=2,
+                    n_robots=5,
+                    duration=12.0,
+                    optimiser=optimiser(method, defaults),
+                    **common,
+                )
     print(f"warm-up (compile or load the numba cache): {time.perf_counter() - t0:.1f} s")
 
-    total = 0.0
-    results = {}
-    for name in ("A", "B1"):
-        for variant in ("local", "shared"):
-            t0 = time.perf_counter()
-            res = run_online(
-                get_case(name),
-                variant,
-                desired[name],
-                n_runs=args.runs,
-                n_robots=args.robots,
-                duration=args.duration,
-                iterations=args.iterations,
-                **common,
-            )
-            wall = time.perf_counter() - t0
-            total += wall
-            results[name, variant] = res
-            first, last = claims(res)
-            print(
-                f"{name:2} {variant:6}: {wall:5.1f} s wall (simulation {res.sim_seconds:4.1f} s, "
-                f"optimisation {res.opt_seconds:4.1f} s); F_g first 50 s {first.mean():.3f} +- "
-                f"{first.std():.3f}, last 50 s {last.mean():.3f} +- {last.std():.3f}; "
-                f"F_g(T) {res.fitness[:, -1].mean():.3f} +- "
-                f"{res.fitness[:, -1].std():.3f}"
-            )
-    print(
-        f"total, 4 experiments ({args.runs} runs x {args.robots} robots x {args.duration:g} s, "
-        f"{args.threads} threads): {total:.1f} s wall (target <= 60 s)"
-    )
-    la, sa = claims(results["A", "local"])[1], claims(results["A", "shared"])[1]
-    print(
-        f"A: shared better than local over the last 50 s: {sa.mean() > la.mean()} "
-        f"({sa.mean():.3f} vs {la.mean():.3f})"
-    )
+    for method in methods:
+        total = 0.0
+        results = {}
+        for name in ("A", "B1"):
+            for variant in ("local", "shared"):
+                t0 = time.perf_counter()
+                res = run_online(
+                    get_case(name),
+                    variant,
+                    desired[name],
+                    n_runs=args.runs,
+                    n_robots=args.robots,
+                    duration=args.duration,
+                    optimiser=optimiser(method, defaults),
+                    **common,
+                )
+                wall = time.perf_counter() - t0
+                total += wall
+                results[name, variant] = res
+                first, last = claims(res)
+                print(
+                    f"{method:11} {name:2} {variant:6}: {wall:5.1f} s wall "
+                    f"(simulation {res.sim_seconds:4.1f} s, "
+                    f"optimisation {res.opt_seconds:4.1f} s); F_g first 50 s {first.mean():.3f} +- "
+                    f"{first.std(ddof=1):.3f}, last 50 s {last.mean():.3f} +- {last.std(ddof=1):.3f} "
+                    f"(Welch t {welch_t(last, first):.2f}); F_g(T) {res.fitness[:, -1].mean():.3f} +- "
+                    f"{res.fitness[:, -1].std(ddof=1):.3f}"
+                )
+        print(
+            f"{method}: total, 4 experiments ({args.runs} runs x {args.robots} robots x {args.duration:g} s, "
+            f"{args.threads} threads): {total:.1f} s wall (target <= 60 s: x{total / 60:.2f} of it)"
+        )
+        la, sa = claims(results["A", "local"])[1], claims(results["A", "shared"])[1]
+        print(
+            f"{method}: A shared better than local over the last 50 s: {sa.mean() > la.mean()} "
+            f"({sa.mean():.3f} vs {la.mean():.3f})"
+        )
     if args.scipy:
         scipy_comparison(desired, args)
 

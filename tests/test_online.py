@@ -12,17 +12,35 @@ from swarmkit.cases import get_case
 from swarmkit.model2.estimator import TransitionModel
 from swarmkit.online import initial_policy, run_online
 from swarmkit.online import nelder_mead as nm
+from swarmkit.online.exact import ExactOnline, shrink_actions, transition_upper_bound
 from swarmkit.optimize.pagerank import fpr
 from swarmkit.seeding import run_seed
 from swarmkit.sim.arenas import SQUARE20
 from swarmkit.sim.engine import Batch, RunSpec
 
 DESIRED = {"A": [1, 2, 3, 4, 5], "B1": list(range(1, 16))}
-TINY = {"arena": SQUARE20, "n_runs": 2, "n_robots": 8, "duration": 25.0, "iterations": 10}
+TINY = {"arena": SQUARE20, "n_runs": 2, "n_robots": 8, "duration": 25.0}
+NELDER_MEAD = nm.NelderMeadOnline(iterations=10, xatol=1e-8, fatol=1e-8)
 
 
-def _tiny(case: str, variant: str, seed: int = 5):
-    return run_online(get_case(case), variant, DESIRED[case], root_seed=seed, xatol=1e-8, fatol=1e-8, **TINY)
+def exact(**kw) -> ExactOnline:
+    """The exact method with the online step's defaults, changed by ``kw``."""
+    from swarmkit.steps.online import Settings
+
+    s = Settings()
+    base = {
+        "prior": s.prior,
+        "active_outside_desired": s.active_outside_desired,
+        "blind_spots": s.blind_spots,
+        "delta": s.delta,
+        "n_boot": s.n_boot,
+        "quantile": s.quantile,
+    }
+    return ExactOnline(**{**base, **kw})
+
+
+def _tiny(case: str, variant: str, seed: int = 5, optimiser=NELDER_MEAD):
+    return run_online(get_case(case), variant, DESIRED[case], root_seed=seed, optimiser=optimiser, **TINY)
 
 
 def _random_counts(rng: np.random.Generator, m: int, n: int, density: float) -> np.ndarray:
@@ -194,6 +212,129 @@ def test_nelder_mead_is_scipys(case, iterations):
         assert f0 == f(x0)
 
 
+# ------------------------------------------------------------------ the exact method
+@pytest.mark.parametrize("case", ["A", "B1"])
+def test_exact_policies_are_valid_and_maximise_fpr_on_the_robots_model(case):
+    from swarmkit.optimize.mdp import optimize_exact
+
+    study = get_case(case)
+    m, n = study.n_actions, study.n_states
+    rng = np.random.default_rng(12)
+    counts = np.stack([_random_counts(rng, m, n, d) for d in (0.1, 0.3, 0.8) for _ in range(3)])
+    pols = np.stack([_random_policy(case, rng) for _ in range(len(counts))])
+    opt = exact(prior=0.0, active_outside_desired=False, blind_spots=False)
+    new, info = opt.optimise(
+        counts,
+        np.arange(len(counts)),
+        pols,
+        np.asarray(DESIRED[case]),
+        start=initial_policy(study),
+        seed=np.random.SeedSequence(1),
+        round_index=0,
+    )
+    assert np.all(new >= 0) and np.all(new <= 1)
+    if m > 1:
+        np.testing.assert_allclose(new.sum(axis=2), 1.0, atol=1e-12)
+    done = info[:, 0] == nm.OPTIMISED
+    assert done.sum() >= 6
+    assert np.all(info[done, 2] >= info[done, 1] - 1e-6)  # the maximum, up to the power iteration
+    for t in np.flatnonzero(done):
+        model = TransitionModel().fit(counts[t])
+        des = [s for s in DESIRED[case] if model.observed_[s]]
+        ref = optimize_exact(model, des)
+        obs = model.observed_
+        np.testing.assert_array_equal(new[t][obs], ref.policy[obs])  # the offline optimiser's rows
+        np.testing.assert_array_equal(new[t][~obs], pols[t][~obs])  # unseen states keep the robot's rows
+        assert fpr(new[t], model, des) == pytest.approx(info[t, 2], rel=1e-12)
+
+
+def test_exact_keeps_the_robot_acting_outside_the_desired_states():
+    rng = np.random.default_rng(3)
+    counts = _random_counts(rng, 1, 8, 0.9)[None]
+    pol = np.full((1, 8, 1), 0.5)
+    des = np.asarray([1, 2, 3])
+    for rule, expect_all_act in ((True, True), (False, None)):
+        new, info = exact(active_outside_desired=rule).optimise(
+            counts, [0], pol, des, start=pol[0], seed=np.random.SeedSequence(0), round_index=0
+        )
+        outside = [s for s in range(8) if s not in des]
+        if expect_all_act:
+            assert np.all(new[0, outside, 0] == 1.0)
+            assert info[0, 4] == len(outside)
+        else:
+            assert info[0, 4] == 0
+
+
+def test_blind_spots_need_evidence_that_the_action_does_not_matter():
+    """State 0: every action leads to the same next-state distribution, with thousands of decisions: pinned
+    to the starting row. State 3: the same, from 2 decisions per action: too little evidence, not pinned.
+    State 5: the actions differ: decided by the optimiser."""
+    m, n = 8, 16
+    counts = np.zeros((1, m + 1, n, n))
+    counts[0, :m, 0, 0] = 800
+    counts[0, :m, 0, 1] = 200
+    counts[0, :m, 3, 3] = 1
+    counts[0, :m, 3, 1] = 1
+    for k in range(m):
+        counts[0, k, 5, k % 4 + 1] = 50
+        counts[0, k, 1, k % 3 + 1] = 30
+    counts[0, m, 1, 0] = 10
+    start = np.full((n, m), 1 / m)
+    pol = np.full((1, n, m), 1 / m)
+    new, info = exact(prior=0.0).optimise(
+        counts,
+        [0],
+        pol,
+        np.asarray(DESIRED["B1"]),
+        start=start,
+        seed=np.random.SeedSequence(2),
+        round_index=0,
+    )
+    assert info[0, 0] == nm.OPTIMISED and info[0, 4] == 1
+    np.testing.assert_array_equal(new[0, 0], start[0])
+    assert new[0, 3].max() == 1.0 and new[0, 5].max() == 1.0
+    upper = transition_upper_bound(counts[0, :m], np.random.default_rng(0), n_boot=200, quantile=0.95)
+    assert upper[0] < 0.05 < upper[3]
+    assert np.isnan(upper[7])  # never seen
+
+
+def test_shrinkage_adds_prior_decisions_of_the_pooled_row():
+    rng = np.random.default_rng(9)
+    c = _random_counts(rng, 8, 16, 0.3).astype(float)
+    c[:8, 4] = 0.0  # a state no action left: nothing to pool, nothing added
+    got = shrink_actions(c, 2.0)
+    np.testing.assert_array_equal(got[-1], c[-1])  # the environment is no choice of the policy
+    per_state = (c[:-1].sum(axis=(0, 2)) > 0).astype(float)
+    np.testing.assert_allclose(got[:-1].sum(axis=2) - c[:-1].sum(axis=2), 2.0 * per_state[None].repeat(8, 0))
+    np.testing.assert_array_equal(shrink_actions(c, 0.0), c)
+    # an action never taken in a state is, after shrinkage, the pooled row of that state
+    s = int(np.flatnonzero(per_state)[0])
+    k = 0
+    c[k, s] = 0.0
+    got = shrink_actions(c, 2.0)
+    pooled = c[:-1, s].sum(axis=0) / c[:-1, s].sum()
+    np.testing.assert_allclose(got[k, s] / got[k, s].sum(), pooled)
+
+
+def test_exact_online_rejects_bad_settings():
+    from swarmkit.errors import SwarmkitError
+
+    for bad in ({"prior": -1.0}, {"delta": 1.5}, {"n_boot": 0}, {"quantile": 1.0}):
+        with pytest.raises(SwarmkitError, match="online"):
+            exact(**bad)
+
+
+@pytest.mark.parametrize("case,variant", [("A", "shared"), ("B1", "local")])
+def test_exact_method_learns_and_is_deterministic(case, variant):
+    a = _tiny(case, variant, 5, optimiser=exact())
+    b = _tiny(case, variant, 5, optimiser=exact())
+    assert a.method == "exact" and a.n_optimised.sum() > 0
+    for name in ("fitness", "policies", "counts", "n_optimised", "fpr_after", "n_pinned"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
+    if get_case(case).n_actions > 1:
+        np.testing.assert_allclose(a.policies.sum(axis=3), 1.0, atol=1e-9)
+
+
 # ------------------------------------------------------------------ determinism
 def test_same_seed_same_result_other_seed_other_result():
     a, b, c = _tiny("A", "local", 5), _tiny("A", "local", 5), _tiny("A", "local", 6)
@@ -233,8 +374,9 @@ def test_step_writes_table_and_npz(tmp_path):
     argv = ["online", "A", "--variant", "local", "--runs", "2", "--robots", "6", "--duration", "12"]
     assert main([*argv, "--seed", "3", "--desired", str(des), "--out", str(out), "--npz", str(npz)]) == 0
     df = read_table(out)
-    assert list(df.columns) == ["case", "variant", "run", "time", "fitness"]
+    assert list(df.columns) == ["case", "method", "variant", "run", "time", "fitness"]
     assert sorted(df["run"].unique()) == [0, 1] and set(df["variant"]) == {"local"}
+    assert set(df["method"]) == {"exact"}  # the step's default
     assert df["time"].max() == pytest.approx(12.0)
     with np.load(npz) as z:
         assert z["policies"].shape == (2, 6, 8, 1)
@@ -249,7 +391,9 @@ def test_figure_with_reference_lines(tmp_path):
     from swarmkit.online.table import fitness_frame
     from swarmkit.plots.online import plot_online
 
-    frames = [fitness_frame(_tiny("A", v)) for v in ("local", "shared")]
+    frames = [
+        fitness_frame(_tiny("A", v, optimiser=o)) for v in ("local", "shared") for o in (NELDER_MEAD, exact())
+    ]
     ref = pd.DataFrame(
         {
             "series": "Simulation-based",
@@ -277,7 +421,10 @@ def test_reproduction_report_judges_the_online_claims(tmp_path):
             for r in range(4)
             for x in t
         ]
-        write_table(tmp_path / "A" / "online" / f"{variant}.parquet", pd.DataFrame(rows), {})
+        frame = pd.DataFrame(rows).assign(method="nelder-mead")[
+            ["case", "method", "variant", "run", "time", "fitness"]
+        ]
+        write_table(tmp_path / "A" / "online" / "nelder-mead" / f"{variant}.parquet", frame, {})
     got = {r.claim: r for r in build_rows(collect(tmp_path, ["A"])) if r.claim.startswith("fig12")}
     assert got["fig12"].verdict == "reproduced"
     assert got["fig12-shared"].verdict == "reproduced"

@@ -508,3 +508,52 @@ properties:
             minimum: 0
             default: 1.0e-08
             description: 'Nelder-Mead: ... and its values differ by at most this'
+      exact:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          prior:
+            type: number
+            minimum: 0
+            default: 2.0
+            description: 'exact: pseudo-decisions of the pooled row added to every action row (0: raw counts)'
+          active_outside_desired:
+            type: boolean
+            default: true
+            description: 'exact, one action: the robot acts in every observed state outside S_des (Proposition 1)'
+      blind_spots:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          pin:
+            type: boolean
+            default: true
+            description: 'exact, several actions: keep the starting policy where the model shows no effect of the
+              action'
+          delta:
+            type: number
+            minimum: 0
+            maximum: 1
+            default: 0.05
+            description: 'blind spots: threshold on the bootstrap upper bound of max_k TV(A_k(s,.), pooled row)'
+          n_boot:
+            type: integer
+            minimum: 1
+            default: 200
+            description: 'blind spots: bootstrap resamples of the counted transitions'
+          quantile:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 1
+            default: 0.95
+            description: 'blind spots: the bootstrap quantile taken as the upper bound'
+      methods:
+        type: array
+        items:
+          enum: [exact, nelder-mead]
+        minItems: 1
+        default: [exact, nelder-mead]
+        description: 'the robots'' optimisers, each run and drawn in Fig. 12 (exact: the exact maximum of F_pr;
+          nelder-mead: the paper''s few iterations)'

@@ -11,10 +11,13 @@ engine counts every robot's transitions (``Batch(..., robot_counts=True)``); aft
   same policy and see the same model at the same moment, their policies stay identical, so the optimisation
   is done once per run and given to every robot (the same result, 30 x less work).
 
-then :func:`swarmkit.online.nelder_mead.optimise_policies` maximises F_pr for S_des and the engine takes the
-new policies at each robot's next decision. A robot whose model has no action transition yet, or no desired
-state, keeps its policy. Everything is a function of (case, variant, seed, settings): the run seeds are
-``run_seed(root_seed, case, "online-<variant>", i)`` and the optimisation is deterministic and
+then the method's optimiser maximises F_pr for S_des and the engine takes the new policies at each robot's
+next decision: :class:`swarmkit.online.exact.ExactOnline` (the exact maximum, ``online.method: exact``) or
+:class:`swarmkit.online.nelder_mead.NelderMeadOnline` (the paper's few Nelder-Mead iterations). A robot whose
+model has no action transition yet, or no desired state, keeps its policy. Everything is a function of
+(case, variant, seed, settings): the run seeds are ``run_seed(root_seed, case, "online-<variant>", i)``
+(the same for both methods, so they are compared on the same arenas and starts), the exact method's
+bootstrap draws from ``step_seed(root_seed, case, "online-<variant>-evidence")``, and the optimisation is
 thread-independent.
 """
 
@@ -29,11 +32,13 @@ import numpy as np
 
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
-from swarmkit.online.nelder_mead import OPTIMISED, optimise_policies
-from swarmkit.seeding import run_seed
+from swarmkit.online.exact import ExactOnline
+from swarmkit.online.nelder_mead import OPTIMISED, NelderMeadOnline
+from swarmkit.seeding import run_seed, step_seed
 from swarmkit.sim.engine import STEPS_PER_SECOND, Batch, RunSpec
 
 VARIANTS = ("local", "shared")
+Optimiser = ExactOnline | NelderMeadOnline
 
 
 def initial_policy(case: CaseStudy) -> np.ndarray:
@@ -54,11 +59,14 @@ class OnlineResult:
         opt_time: (P,) times of the optimisation rounds [s]; n_optimised: (R, P) robots whose policy was
             optimised at each round (the others kept theirs: empty model or no desired state yet).
         fpr_before, fpr_after: (R, P) mean F_pr over the optimised robots of a run before/after a round.
+        n_pinned: (R, P) mean number of rows the exact method kept fixed (blind spots, and the states
+            outside S_des where the robot must act) over the optimised robots; 0 for Nelder-Mead.
         sim_seconds, opt_seconds: wall time spent simulating and optimising (for the benchmark).
     """
 
     case: str
     variant: str
+    method: str
     seeds: list[np.random.SeedSequence]
     time: np.ndarray
     fitness: np.ndarray
@@ -68,6 +76,7 @@ class OnlineResult:
     n_optimised: np.ndarray
     fpr_before: np.ndarray
     fpr_after: np.ndarray
+    n_pinned: np.ndarray
     sim_seconds: float = 0.0
     opt_seconds: float = 0.0
 
@@ -82,17 +91,17 @@ def run_online(
     n_robots: int,
     duration: float,
     root_seed: int,
-    iterations: int,
-    xatol: float,
-    fatol: float,
+    optimiser: Optimiser,
 ) -> OnlineResult:
-    """Run ``n_runs`` runs of ``case`` with online learning (``variant`` "local" or "shared")."""
+    """Run ``n_runs`` runs of ``case`` with online learning (``variant`` "local" or "shared"), every round
+    optimised by ``optimiser``."""
     if variant not in VARIANTS:
         raise SwarmkitError(f"online variant {variant!r} is not one of {', '.join(VARIANTS)}")
     if n_runs < 1 or n_robots < 1:
         raise SwarmkitError(f"online: runs={n_runs} and robots={n_robots} must both be >= 1")
-    if iterations < 1:
-        raise SwarmkitError(f"online: nelder_mead.iterations={iterations} must be >= 1")
+    if not isinstance(optimiser, ExactOnline | NelderMeadOnline):
+        raise SwarmkitError(f"online: optimiser {optimiser!r} is neither ExactOnline nor NelderMeadOnline")
+    method = "exact" if isinstance(optimiser, ExactOnline) else "nelder-mead"
     des = np.asarray(sorted(set(int(s) for s in desired)), dtype=np.int64)
     if des.size == 0 or des.min() < 0 or des.max() >= case.n_states:
         raise SwarmkitError(
@@ -100,6 +109,7 @@ def run_online(
             f"0..{case.n_states - 1}"
         )
     pol0 = initial_policy(case)
+    evidence = step_seed(root_seed, case.name, f"online-{variant}-evidence")
     seeds = [run_seed(root_seed, case.name, f"online-{variant}", i) for i in range(n_runs)]
     runs = [RunSpec(n_robots=n_robots, policy=pol0, arena=arena, seed=s) for s in seeds]
     batch = Batch(case, runs, duration, log=True, robot_counts=True)
@@ -109,6 +119,7 @@ def run_online(
     n_opt: list[np.ndarray] = []
     f_before: list[np.ndarray] = []
     f_after: list[np.ndarray] = []
+    n_pin: list[np.ndarray] = []
     t_sim = t_opt = 0.0
     while True:
         t0 = _time.perf_counter()
@@ -126,20 +137,23 @@ def run_online(
             counts = batch.counts()
             tasks = policies[:, 0]
             model_of = np.arange(n_runs)
-        new, info = optimise_policies(
-            counts, model_of, tasks, des, iterations=iterations, xatol=xatol, fatol=fatol
+        new, info = optimiser.optimise(
+            counts, model_of, tasks, des, start=pol0, seed=evidence, round_index=len(opt_steps)
         )
+        pins = info[:, 4] if info.shape[1] > 4 else np.zeros(info.shape[0])
         done = info[:, 0] == OPTIMISED
         if variant == "local":
             policies = new.reshape(policies.shape)
             per_run = done.reshape(n_runs, n_robots)
             fb = info[:, 1].reshape(n_runs, n_robots)
             fa = info[:, 2].reshape(n_runs, n_robots)
+            npin = pins.reshape(n_runs, n_robots)
         else:
             policies = np.repeat(new[:, None], n_robots, axis=1)
             per_run = np.repeat(done[:, None], n_robots, axis=1)
             fb = np.repeat(info[:, 1][:, None], n_robots, axis=1)
             fa = np.repeat(info[:, 2][:, None], n_robots, axis=1)
+            npin = np.repeat(pins[:, None], n_robots, axis=1)
         for r in range(n_runs):
             batch.set_robot_policies(r, policies[r])
         t_opt += _time.perf_counter() - t1
@@ -153,6 +167,7 @@ def run_online(
             f_after.append(
                 np.where(k > 0, np.nansum(np.where(per_run, fa, 0.0), axis=1) / np.maximum(k, 1), np.nan)
             )
+            n_pin.append(np.where(k > 0, np.where(per_run, npin, 0.0).sum(axis=1) / np.maximum(k, 1), 0.0))
     res = batch.result()
     if variant == "local":
         final_counts = batch.robot_counts()[:, :n_robots]
@@ -166,6 +181,7 @@ def run_online(
     return OnlineResult(
         case=case.name,
         variant=variant,
+        method=method,
         seeds=seeds,
         time=res.log_time,
         fitness=res.log_fitness,
@@ -175,6 +191,7 @@ def run_online(
         n_optimised=stack(n_opt, np.int64),
         fpr_before=stack(f_before, np.float64),
         fpr_after=stack(f_after, np.float64),
+        n_pinned=stack(n_pin, np.float64),
         sim_seconds=t_sim,
         opt_seconds=t_opt,
     )

@@ -27,10 +27,12 @@ gives the same result for any number of threads; vertex ties are broken by a sta
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numba as nb
 import numpy as np
 
+from swarmkit.errors import SwarmkitError
 from swarmkit.optimize.pagerank import MAX_ITER, TOL, _power_iteration, mix_google
 
 #: Outcome codes of one task (``status`` of :func:`optimise_all`).
@@ -335,3 +337,40 @@ def optimise_policies(
         c, idx, p, des, int(iterations), float(xatol), float(fatol), float(tol), int(max_iter), out, info
     )
     return out, info
+
+
+@dataclass(frozen=True)
+class NelderMeadOnline:
+    """The paper's method (``online.method: nelder-mead``): ``iterations`` Nelder-Mead iterations per round,
+    warm-started from each robot's policy, stopped early when the simplex is within ``xatol`` / ``fatol``."""
+
+    iterations: int
+    xatol: float
+    fatol: float
+
+    def __post_init__(self) -> None:
+        if self.iterations < 1:
+            raise SwarmkitError(f"online: nelder_mead.iterations={self.iterations} must be >= 1")
+
+    def optimise(
+        self,
+        counts: np.ndarray,
+        model_of: np.ndarray,
+        policies: np.ndarray,
+        desired: np.ndarray,
+        *,
+        start: np.ndarray,
+        seed: np.random.SeedSequence,
+        round_index: int,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """As :meth:`swarmkit.online.exact.ExactOnline.optimise` (``start``, ``seed`` and ``round_index`` are
+        unused: the method is deterministic and keeps no row fixed); info (T, 4) ends with evaluations."""
+        return optimise_policies(
+            counts,
+            model_of,
+            policies,
+            desired,
+            iterations=self.iterations,
+            xatol=self.xatol,
+            fatol=self.fatol,
+        )

@@ -1,10 +1,10 @@
 """The online-learning experiment's files: its F_g(t) table (Parquet) and what the robots ended with (NPZ).
 
-- the table, one row per (run, logged time): ``case``, ``variant``, ``run``, ``time`` [s], ``fitness``
-  (F_g(t)); schema :func:`online_schema`, metadata ``swarmkit.table = online`` and the settings;
+- the table, one row per (run, logged time): ``case``, ``method``, ``variant``, ``run``, ``time`` [s],
+  ``fitness`` (F_g(t)); schema :func:`online_schema`, metadata ``swarmkit.table = online`` and the settings;
 - the NPZ file: ``policies`` (runs, robots, N, M), ``counts`` (runs, K, M + 1, N, N; K = robots for local
   models, 1 for the shared one), the optimisation rounds (``opt_time``, ``n_optimised``, ``fpr_before``,
-  ``fpr_after``), ``time``, ``fitness``, ``desired`` and ``settings`` (JSON).
+  ``fpr_after``, ``n_pinned``), ``time``, ``fitness``, ``desired`` and ``settings`` (JSON).
 
 Written by the ``online`` step (:mod:`swarmkit.steps.online`), read by Fig. 12 and the reproduction report.
 """
@@ -37,6 +37,12 @@ def online_schema() -> pa.Schema:
         [
             pa.field("case", pa.string(), nullable=False, metadata={"description": "case-study name"}),
             pa.field(
+                "method",
+                pa.string(),
+                nullable=False,
+                metadata={"description": "'exact' or 'nelder-mead': the robots' optimiser"},
+            ),
+            pa.field(
                 "variant", pa.string(), nullable=False, metadata={"description": "'local' or 'shared' model"}
             ),
             pa.field("run", pa.int32(), nullable=False, metadata={"description": "run index (0-based)"}),
@@ -58,6 +64,7 @@ def fitness_frame(result: Any) -> pd.DataFrame:
     return pd.DataFrame(
         {
             "case": result.case,
+            "method": result.method,
             "variant": result.variant,
             "run": np.repeat(np.arange(n_runs, dtype=np.int32), n_t),
             "time": np.tile(result.time.astype(np.float32), n_runs),
@@ -104,6 +111,7 @@ def write_npz(path: str | os.PathLike[str], result: Any, meta: dict[str, Any]) -
         "n_optimised": result.n_optimised,
         "fpr_before": result.fpr_before,
         "fpr_after": result.fpr_after,
+        "n_pinned": result.n_pinned,
         "desired": np.asarray(meta["desired"], dtype=np.int64),
         "settings": np.asarray(json.dumps(meta, sort_keys=True)),
     }
@@ -114,21 +122,26 @@ def write_npz(path: str | os.PathLike[str], result: Any, meta: dict[str, Any]) -
     return Path(path)
 
 
-def claim_values(case_dir: str | os.PathLike[str], window: float = 50.0) -> dict[str, np.ndarray]:
-    """Per variant found in ``<case_dir>/online/``: each run's mean F_g over the first and the last
-    ``window`` seconds, as ``{"<variant> first": values, "<variant> last": values}`` (the paper's claim that
-    F_g rises as the models fill; read by the reproduction report)."""
+def claim_values(
+    case_dir: str | os.PathLike[str],
+    methods: tuple[str, ...] = ("exact", "nelder-mead"),
+    window: float = 50.0,
+) -> dict[str, np.ndarray]:
+    """Per method and variant found in ``<case_dir>/online/<method>/``: each run's mean F_g over the first
+    and the last ``window`` seconds, as ``{"<method> <variant> first": values, "<method> <variant> last":
+    values}`` (the paper's claim that F_g rises as the models fill; read by the reproduction report)."""
     out: dict[str, np.ndarray] = {}
-    for variant in ("local", "shared"):
-        path = Path(case_dir) / "online" / f"{variant}.parquet"
-        if not path.is_file():
-            continue
-        df = read_table(path)
-        if df.empty:
-            continue
-        t = df["time"].to_numpy(float)
-        first = df[t <= window].groupby("run")["fitness"].mean()
-        last = df[t > t.max() - window].groupby("run")["fitness"].mean()
-        out[f"{variant} first"] = first.to_numpy()
-        out[f"{variant} last"] = last.to_numpy()
+    for method in methods:
+        for variant in ("local", "shared"):
+            path = Path(case_dir) / "online" / method / f"{variant}.parquet"
+            if not path.is_file():
+                continue
+            df = read_table(path)
+            if df.empty:
+                continue
+            t = df["time"].to_numpy(float)
+            first = df[t <= window].groupby("run")["fitness"].mean()
+            last = df[t > t.max() - window].groupby("run")["fitness"].mean()
+            out[f"{method} {variant} first"] = first.to_numpy()
+            out[f"{method} {variant} last"] = last.to_numpy()
     return out

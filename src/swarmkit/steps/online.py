@@ -2,6 +2,9 @@
 
 Inputs: the case's desired states (``results/<case>/desired.json``, from Model 1: "the robots only need to
 estimate Model 2"). Outputs: the F_g(t) table and the NPZ file of :mod:`swarmkit.online.table`.
+
+The method (``exact`` or the paper's ``nelder-mead``) comes, like the variant, from the rule's wildcard:
+Fig. 12 draws every method of ``online.methods``; each method's own settings are below.
 """
 
 from __future__ import annotations
@@ -12,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from swarmkit.cases.base import CaseStudy
+from swarmkit.optimize.blindspots import DELTA, N_BOOT, QUANTILE
 from swarmkit.settings import setting
 
 
@@ -21,6 +25,11 @@ class Settings:
 
     variant: str = setting(
         "local", "local (one model per robot) or shared (one per swarm)", choices=("local", "shared")
+    )
+    method: str = setting(
+        "exact",
+        "exact: the exact maximum of F_pr each round; nelder-mead: the paper's few Nelder-Mead iterations",
+        choices=("exact", "nelder-mead"),
     )
     runs: int = setting(10, "runs per variant", config="online.runs", minimum=1)
     robots: int = setting(30, "robots per run", config="online.robots", minimum=1)
@@ -46,8 +55,58 @@ class Settings:
         config="online.nelder_mead.fatol",
         minimum=0,
     )
+    prior: float = setting(
+        2.0,
+        "exact: pseudo-decisions of the pooled row added to every action row (0: raw counts)",
+        config="online.exact.prior",
+        minimum=0,
+    )
+    active_outside_desired: bool = setting(
+        True,
+        "exact, one action: the robot acts in every observed state outside S_des (Proposition 1)",
+        config="online.exact.active_outside_desired",
+    )
+    blind_spots: bool = setting(
+        True,
+        "exact, several actions: keep the starting policy where the model shows no effect of the action",
+        config="online.blind_spots.pin",
+    )
+    delta: float = setting(
+        DELTA,
+        "blind spots: threshold on the bootstrap upper bound of max_k TV(A_k(s,.), pooled row)",
+        config="online.blind_spots.delta",
+        minimum=0,
+        maximum=1,
+    )
+    n_boot: int = setting(
+        N_BOOT,
+        "blind spots: bootstrap resamples of the counted transitions",
+        config="online.blind_spots.n_boot",
+        minimum=1,
+    )
+    quantile: float = setting(
+        QUANTILE,
+        "blind spots: the bootstrap quantile taken as the upper bound",
+        config="online.blind_spots.quantile",
+        exclusive_minimum=0,
+        exclusive_maximum=1,
+    )
     seed: int = setting(0, "root seed", config="root_seed", minimum=0)
     threads: int | None = setting(None, "numba threads (default: all cores)")
+
+
+@dataclass(frozen=True)
+class Methods:
+    """``online.methods`` of the workflow: the optimisers run (one job per method and variant) and drawn."""
+
+    methods: tuple[str, ...] = setting(
+        ("exact", "nelder-mead"),
+        "the robots' optimisers, each run and drawn in Fig. 12 (exact: the exact maximum of F_pr; "
+        "nelder-mead: the paper's few iterations)",
+        config="online.methods",
+        cli=False,
+        choices=("exact", "nelder-mead"),
+    )
 
 
 @dataclass(frozen=True)
@@ -60,6 +119,8 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
     """Run the experiment and write its table and NPZ file; returns the :class:`OnlineResult`."""
     from swarmkit.cases._simulable import require_simulable
     from swarmkit.online import run_online
+    from swarmkit.online.exact import ExactOnline
+    from swarmkit.online.nelder_mead import NelderMeadOnline
     from swarmkit.online.table import fitness_frame, write_npz, write_table
     from swarmkit.optimize.pagerank import read_desired
     from swarmkit.seeding import rng, step_seed
@@ -70,6 +131,18 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
     set_threads(settings.threads)
     des = read_desired(desired, case.name)
     arena = make_arena(settings.arena, rng(step_seed(settings.seed, case.name, "online-arena")))
+    optimiser = (
+        ExactOnline(
+            prior=settings.prior,
+            active_outside_desired=settings.active_outside_desired,
+            blind_spots=settings.blind_spots,
+            delta=settings.delta,
+            n_boot=settings.n_boot,
+            quantile=settings.quantile,
+        )
+        if settings.method == "exact"
+        else NelderMeadOnline(iterations=settings.iterations, xatol=settings.xatol, fatol=settings.fatol)
+    )
     result = run_online(
         case,
         settings.variant,
@@ -79,9 +152,7 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
         n_robots=settings.robots,
         duration=settings.duration,
         root_seed=settings.seed,
-        iterations=settings.iterations,
-        xatol=settings.xatol,
-        fatol=settings.fatol,
+        optimiser=optimiser,
     )
     meta = {**{k: v for k, v in asdict(settings).items() if k != "threads"}, "case": case.name}
     meta["params"] = dict(case.params)
