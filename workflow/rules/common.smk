@@ -86,6 +86,8 @@ CROSS_PAIRS = cross_case_partners(CASES, KNOWN_CASES)
 ROOT_SEED = config["root_seed"]
 #: Whether the config has an `online` section of its own (validation adds none): Fig. 12 is drawn only then.
 ONLINE_CASES = [c for c in config["online"]["cases"] if c in CASES] if "online" in config else []
+#: The online optimisers run for each of them and drawn in Fig. 12 (`online.methods`).
+ONLINE_METHODS = config["online"]["methods"] if "online" in config else []
 
 
 wildcard_constraints:
@@ -93,4 +95,5 @@ wildcard_constraints:
     dataset="|".join(DATASETS),
     shard=r"\d+",
     variant="standard|model-based|local|shared",  # evolve.smk, online.smk
+    method="exact|nelder-mead",  # online.smk
     rep=r"\d+",

@@ -177,7 +177,12 @@ def benchmark_inputs(wildcards):
 def online_figure_inputs(wildcards):
     """Fig. 12's tables: both variants' runs, then the benchmarks drawn as reference lines (the PR-based
     policy, and for A the evolved policy when the evolutions are configured)."""
-    tables = expand(rules.online.output.table, case=wildcards.case, variant=["local", "shared"])
+    tables = expand(
+        rules.online.output.table,
+        case=wildcards.case,
+        method=ONLINE_METHODS,
+        variant=["local", "shared"],
+    )
     tables += expand(rules.benchmark_pr.output[0], case=wildcards.case)
     if wildcards.case == "A" and EVOLUTION_CONFIGURED and wildcards.suffix != "_standalone":
         tables += expand(rules.benchmark_evolved.output[0], case=wildcards.case)
