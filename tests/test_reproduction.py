@@ -55,11 +55,14 @@ def test_results_that_meet_every_claim_are_reproduced():
         "table2",
         "fig7-pr-vs-random",
         "fig7-pr-vs-evolved",
-        "fig8-PR-based-level",
+        "fig8-pr-level",
+        "fig8-evolved-level",
+        "table2-static",
         "fig10",
         "fig11",
     ):
         assert rows[claim].verdict == verdicts.REPRODUCED, claim
+        assert rows[claim].reason == "", claim
     assert rows["fig12"].verdict == verdicts.NOT_RUN
 
 
@@ -76,7 +79,7 @@ def test_results_that_miss_claims_are_not_reproduced():
         "table2",
         "fig7-pr-vs-random",
         "fig7-pr-vs-evolved",
-        "fig8-PR-based-level",
+        "fig8-pr-level",
         "fig10",
         "fig11",
     ):
@@ -88,7 +91,7 @@ def test_partly_when_only_the_direction_holds():
     r.benchmark[claims.PR] = s(1.9, 0.3)  # above random, 76 % of the paper's 2.5
     r.desired = tuple(range(1, 15))  # Jaccard 14/15
     rows = by_claim(build_rows({"B1": r}), "B1")
-    assert rows["fig8-PR-based-level"].verdict == verdicts.PARTLY
+    assert rows["fig8-pr-level"].verdict == verdicts.PARTLY
     assert rows["sdes"].verdict == verdicts.PARTLY
     assert rows["fig7-pr-vs-random"].verdict == verdicts.REPRODUCED
 
@@ -182,3 +185,86 @@ def test_sim2sim_rows_follow_the_pymunk_numbers():
     r.sim2sim[("pymunk", claims.PR)] = s(1.0, 0.4)
     assert by_claim(build_rows({"A": r}), "A")["sim2sim"].verdict == verdicts.NOT
     assert by_claim(build_rows({"A": CaseResults()}), "A")["sim2sim"].verdict == verdicts.NOT_RUN
+
+
+# ---------------------------------------------------------------------- the stricter rules (issue 23)
+def test_s_static_is_judged_by_the_sets_rule_as_s_des():
+    def static_row(case, static):
+        r = CaseResults(table2=dict(claims.PAPER_TABLE2[case]), static=static)
+        return by_claim(build_rows({case: r}), case)["table2-static"]
+
+    assert static_row("A", (1, 2, 3, 4)).verdict == verdicts.REPRODUCED  # strict match
+    superset = static_row("A", (1, 2, 3, 4, 5))  # ours a superset of the paper's: Jaccard 4/5, not inclusion
+    assert superset.verdict == verdicts.PARTLY
+    assert "Jaccard 0.8" in superset.reason and "adds {5}" in superset.reason
+    disjoint = static_row("C", (1, 5))  # no state in common with {0,2,3,4,6,9,12}
+    assert disjoint.verdict == verdicts.NOT and "Jaccard 0" in disjoint.reason
+    assert static_row("C", (6,)).verdict == verdicts.NOT  # ours in the full run: 1/7
+    assert static_row("B1", ()).verdict == verdicts.REPRODUCED  # ∅ = ∅
+    # the same rule as S_des: ours {1-4} against the paper's S_des {1-5} is the same overlap (Jaccard 0.8)
+    sdes = by_claim(build_rows({"A": CaseResults(desired=(1, 2, 3, 4))}), "A")["sdes"]
+    assert sdes.verdict == superset.verdict == verdicts.PARTLY and "Jaccard 0.8" in sdes.reason
+    assert by_claim(build_rows({"A": CaseResults()}), "A")["table2-static"].verdict == verdicts.NOT_RUN
+
+
+def test_every_stated_level_is_judged_for_both_policies_that_match():
+    r = good_b1()
+    rows = by_claim(build_rows({"B1": r}), "B1")
+    assert "2.5" in rows["fig8-pr-level"].paper and "2.5" in rows["fig8-evolved-level"].paper
+    a = by_claim(build_rows({"A": good_b1()}), "A")
+    assert "3" in a["fig8-evolved-level"].paper and "3" in a["fig8-pr-level"].paper
+    # B2 and C state no level
+    assert not {"fig8-pr-level", "fig8-evolved-level"} & set(by_claim(build_rows({"B2": r}), "B2"))
+    # B1's evolved policy without evolutions: not run (the PR-based row is still judged)
+    del r.benchmark[claims.EVOLVED]
+    rows = by_claim(build_rows({"B1": r}), "B1")
+    assert rows["fig8-evolved-level"].verdict == verdicts.NOT_RUN
+    assert rows["fig8-pr-level"].verdict == verdicts.REPRODUCED
+
+
+@pytest.mark.parametrize(
+    ("evolved", "verdict", "words"),
+    [
+        (2.5, verdicts.REPRODUCED, ""),  # on the level
+        (2.26, verdicts.REPRODUCED, ""),  # −9.6 %: inside ±10 %
+        (2.74, verdicts.REPRODUCED, ""),  # +9.6 %
+        (2.2, verdicts.PARTLY, "12 % below the paper's 2.5"),  # outside ±10 %, within −25 %
+        (1.88, verdicts.PARTLY, "25 % below"),  # the full run's evolved B1: 75.2 % of 2.5
+        (1.8, verdicts.NOT, "28 % below"),
+        (3.0, verdicts.PARTLY, "20 % above the paper's 2.5"),  # ≈ is two-sided
+    ],
+)
+def test_a_level_is_judged_by_one_two_sided_tolerance(evolved, verdict, words):
+    r = good_b1()
+    r.benchmark[claims.EVOLVED] = s(evolved, 0.2)
+    row = by_claim(build_rows({"B1": r}), "B1")["fig8-evolved-level"]
+    assert row.verdict == verdict
+    assert words in row.reason and (bool(row.reason) == (verdict != verdicts.REPRODUCED))
+
+
+@pytest.mark.parametrize(
+    ("pr", "verdict", "words"),
+    [
+        (2.44, verdicts.PARTLY, "30 % above the evolved policy (2.44 vs 1.88)"),  # far above a weak evolved
+        (2.0, verdicts.REPRODUCED, ""),  # +6 %: close
+        (1.88, verdicts.REPRODUCED, ""),
+        (1.75, verdicts.REPRODUCED, ""),  # −7 %
+        (1.6, verdicts.PARTLY, "15 % below the evolved policy"),
+        (1.3, verdicts.NOT, "31 % below"),
+    ],
+)
+def test_matches_is_judged_both_ways(pr, verdict, words):
+    r = good_b1()
+    r.benchmark[claims.PR] = s(pr, 0.33)
+    r.benchmark[claims.EVOLVED] = s(1.88, 0.19)
+    row = by_claim(build_rows({"B1": r}), "B1")["fig7-pr-vs-evolved"]
+    assert row.verdict == verdict
+    assert words in row.reason and (bool(row.reason) == (verdict != verdicts.REPRODUCED))
+
+
+def test_partly_and_not_reproduced_need_a_reason():
+    with pytest.raises(ValueError, match="needs a reason"):
+        claims.Row("x", "Fig. 1", "A", "paper", "ours", verdicts.PARTLY)
+    with pytest.raises(ValueError, match="needs a reason"):
+        verdicts.Judgement(verdicts.NOT)
+    claims.Row("x", "Fig. 1", "A", "paper", "ours", verdicts.NOT_RUN)  # no reason needed

@@ -18,7 +18,9 @@ from swarmkit.report.verdicts import (
     PARTLY,
     REPRODUCED,
     VERDICTS,
+    Judgement,
     Sample,
+    at_least,
     beats,
     matches,
     reaches,
@@ -44,7 +46,9 @@ PAPER_TABLE2 = {
 PAPER_STATIC = {"A": (1, 2, 3, 4), "B1": (), "B2": (), "C": (0, 2, 3, 4, 6, 9, 12)}
 #: "Case studies A and B1 match the policy evolved …; B2 did not match"; C "matches the performance of an
 #: evolved policy". The reference numbers: evolved A ≈ 3.0 and optimised B1 ≈ 2.5 at t = 200 s (section
-#: "Framework implementation with online learning").
+#: "Framework implementation with online learning", Fig. 12's caption); they are the only absolute levels of
+#: F_g the paper gives in words (the others are in its plots). Each is judged for both policies the paper
+#: says match (:func:`_level_rows`).
 PAPER_PR_MATCHES_EVOLVED = {"A": True, "B1": True, "B2": False, "C": True}
 PAPER_REFERENCE = {"A": ("evolved", 3.0), "B1": ("PR-based", 2.5)}
 #: The lowest bin of Δfood ≥ −1 (case C's state s = floor(3·Δ + 15)): "S_des was only composed of states
@@ -72,10 +76,18 @@ class Row:
     ours: str
     verdict: str
     fidelity: str = ""
+    reason: str = ""  # why, one line: required for "partly" and "not reproduced" (the report's summary)
 
     def __post_init__(self) -> None:
         if self.verdict not in VERDICTS:
             raise ValueError(f"unknown verdict {self.verdict!r}")
+        if self.verdict in (PARTLY, NOT) and not self.reason:
+            raise ValueError(f"claim {self.claim!r}: a verdict {self.verdict!r} needs a reason")
+
+
+def judged(claim: str, figure: str, case: str, paper: str, ours: str, j: Judgement, fidelity: str) -> Row:
+    """A row whose verdict and reason come from a rule of :mod:`swarmkit.report.verdicts`."""
+    return Row(claim, figure, case, paper, ours, j.verdict, fidelity, j.reason)
 
 
 @dataclass
@@ -140,7 +152,9 @@ def _fig4_rows(case: str, r: CaseResults, everything: Mapping[str, CaseResults])
             )
         ]
     positive = [v.mean > 0 for v in r.correlations.values()]
+    not_positive = [k for k, v in r.correlations.items() if not v.mean > 0]
     verdict = REPRODUCED if all(positive) else PARTLY if any(positive) else NOT
+    why = "" if verdict == REPRODUCED else f"correlation ≤ 0 on {', '.join(not_positive)}"
     rows = [
         Row(
             "fig4-positive",
@@ -150,6 +164,7 @@ def _fig4_rows(case: str, r: CaseResults, everything: Mapping[str, CaseResults])
             _corr_text(r),
             verdict,
             fid,
+            why,
         )
     ]
     vs1 = r.correlations.get("VS1")
@@ -158,32 +173,36 @@ def _fig4_rows(case: str, r: CaseResults, everything: Mapping[str, CaseResults])
             v.correlations["VS1"].mean for k, v in everything.items() if k != "C" and "VS1" in v.correlations
         ]
         if vs1 is None or not others:
-            verdict, ours = NOT_RUN, "—"
+            j, ours = Judgement(NOT_RUN), "—"
         else:
             lowest = min(others)
-            verdict = REPRODUCED if 0 < vs1.mean < lowest else PARTLY if vs1.mean < lowest else NOT
+            if 0 < vs1.mean < lowest:
+                j = Judgement(REPRODUCED)
+            elif vs1.mean < lowest:
+                j = Judgement(PARTLY, f"lower, but not positive (VS1 {vs1.mean:.3g})")
+            else:
+                j = Judgement(NOT, f"VS1 {vs1.mean:.3g} not below the aggregation cases' {lowest:.3g}")
             ours = f"VS1 {vs1} against ≥ {lowest:.3g} for the aggregation cases"
         rows.append(
-            Row(
+            judged(
                 "fig4-lower-C",
                 "Fig. 4",
                 case,
                 '"The correlation is lower for case study C" (its temporal component is not modelled)',
                 ours,
-                verdict,
+                j,
                 fid,
             )
         )
     elif vs1 is not None:
-        verdict = REPRODUCED if vs1.mean >= 0.9 else PARTLY if vs1.mean >= 0.7 else NOT
         rows.append(
-            Row(
+            judged(
                 "fig4-high",
                 "Fig. 4",
                 case,
                 '"the correlation is almost maximized"',
                 f"VS1 {vs1}",
-                verdict,
+                at_least(vs1.mean, 0.9, 0.7, "VS1"),
                 fid,
             )
         )
@@ -198,7 +217,7 @@ def _desired_rows(case: str, r: CaseResults) -> list[Row]:
     if r.desired is None:
         return [Row("sdes", "Table 2", case, f"S_des = {ids_text(paper)}", "—", NOT_RUN, fid)]
     rows = [
-        Row(
+        judged(
             "sdes",
             "Table 2",
             case,
@@ -219,6 +238,7 @@ def _desired_rows(case: str, r: CaseResults) -> list[Row]:
                 f"states with Δfood < −1 in S_des: {ids_text(low)}",
                 NOT if low else REPRODUCED,
                 fid,
+                f"S_des holds states with Δfood < −1: {ids_text(low)}" if low else "",
             )
         )
     return rows
@@ -229,21 +249,39 @@ def _table2_rows(case: str, r: CaseResults) -> list[Row]:
     paper = PAPER_TABLE2.get(case)
     if paper is None:
         return []
-    paper_text = (
-        ", ".join(f"{k} {v}" for k, v in paper.items()) + f"; S_static = {ids_text(PAPER_STATIC[case])}"
-    )
+    paper_text = ", ".join(f"{k} {v}" for k, v in paper.items())
+    static_text = f"S_static = {ids_text(PAPER_STATIC[case])}"
     if r.table2 is None:
-        return [Row("table2", "Table 2", case, paper_text, "—", NOT_RUN, fid)]
+        return [
+            Row("table2", "Table 2", case, paper_text, "—", NOT_RUN, fid),
+            Row("table2-static", "Table 2", case, static_text, "—", NOT_RUN, fid),
+        ]
     same = [r.table2.get(k) == v for k, v in paper.items()]
     verdict = REPRODUCED if all(same) else PARTLY if sum(same) >= 2 else NOT
+    differ = [f"{k} {r.table2.get(k)} (the paper {v})" for k, v in paper.items() if r.table2.get(k) != v]
+    why = "" if verdict == REPRODUCED else "differs: " + ", ".join(differ)
     parts = []
     for k in paper:
         text = r.table2_text.get(k, "")
         parts.append(f"{k} {r.table2.get(k)}" + (f" ({text})" if text and text != "-" else ""))
-    ours = "; ".join(parts) + f"; S_static = {ids_text(r.static or ())}"
+    ours = "; ".join(parts)
     if r.blind_spots:
         ours += f"; blind spots kept at the training policy: {ids_text(r.blind_spots)}"
-    return [Row("table2", "Table 2", case, paper_text, ours, verdict, fid)]
+    static = r.static or ()
+    return [
+        Row("table2", "Table 2", case, paper_text, ours, verdict, fid, why),
+        # S_static (the states where the optimised policy takes no action: empty rows of H_π): judged by the
+        # sets rule, as S_des
+        judged(
+            "table2-static",
+            "Table 2",
+            case,
+            static_text,
+            f"S_static = {ids_text(static)}",
+            same_set(static, PAPER_STATIC[case]),
+            fid,
+        ),
+    ]
 
 
 def _benchmark_rows(case: str, r: CaseResults) -> list[Row]:
@@ -253,13 +291,13 @@ def _benchmark_rows(case: str, r: CaseResults) -> list[Row]:
     where = f" (F_g at T = {r.benchmark_duration:g} s)" if r.benchmark_duration else ""
     if PR in b and RANDOM in b:
         rows.append(
-            Row(
+            judged(
                 "fig7-pr-vs-random",
                 "Figs. 7–8",
                 case,
                 "the PR-based policy outperforms the random baseline",
                 f"PR-based {b[PR]}; random {b[RANDOM]}{where}",
-                beats(b[PR], b[RANDOM]),
+                beats(b[PR], b[RANDOM], ("PR-based", "random")),
                 fid,
             )
         )
@@ -277,13 +315,15 @@ def _benchmark_rows(case: str, r: CaseResults) -> list[Row]:
         )
     if PR_PAPER in b and PR in b:
         rows.append(
-            Row(
+            judged(
                 "fig7-paper-method",
                 "Figs. 7–8",
                 case,
                 "(ours) the paper's method: GA, every state optimised",
                 f"paper's method {b[PR_PAPER]}; PR-based {b[PR]}",
-                beats(b[PR_PAPER], b[RANDOM]) if RANDOM in b else NOT_RUN,
+                beats(b[PR_PAPER], b[RANDOM], ("the paper's method", "random"))
+                if RANDOM in b
+                else Judgement(NOT_RUN),
                 fid,
             )
         )
@@ -295,34 +335,16 @@ def _benchmark_rows(case: str, r: CaseResults) -> list[Row]:
             else "the PR-based policy does not match the evolved one (it is greedy)"
         )
         if PR in b and EVOLVED in b:
-            verdict = matches(b[PR], b[EVOLVED]) if expected else beats(b[EVOLVED], b[PR])
+            j = (
+                matches(b[PR], b[EVOLVED], ("PR-based", "the evolved policy"))
+                if expected
+                else beats(b[EVOLVED], b[PR], ("the evolved policy", "PR-based"))
+            )
             ours = f"PR-based {b[PR]}; evolved {b[EVOLVED]}"
         else:
-            verdict, ours = NOT_RUN, "no evolved policy" + (f"; PR-based {b[PR]}" if PR in b else "")
-        rows.append(Row("fig7-pr-vs-evolved", "Figs. 7–8", case, words, ours, verdict, fid))
-    ref = PAPER_REFERENCE.get(case)
-    if ref is not None:
-        who, level = ref
-        series = EVOLVED if who == "evolved" else PR
-        words = f"{who} policy: F_g ≈ {level:g} at t = 200 s"
-        if series in b:
-            ours, verdict = f"{series} {b[series]}{where}", reaches(b[series], level)
-        else:
-            ours, verdict = "—", NOT_RUN
-        rows.append(Row(f"fig8-{who}-level", "Fig. 8", case, words, ours, verdict, fid))
-        if series == EVOLVED and PR in b:  # "PR-based ≈ evolved": the PR policy against the paper's level
-            note = "" if EVOLVED in b else " (no evolved policy)"
-            rows.append(
-                Row(
-                    "fig8-pr-level",
-                    "Fig. 8",
-                    case,
-                    f"PR-based ≈ evolved ≈ {level:g}",
-                    f"PR-based {b[PR]}{where}{note}",
-                    reaches(b[PR], level),
-                    fid,
-                )
-            )
+            j, ours = Judgement(NOT_RUN), "no evolved policy" + (f"; PR-based {b[PR]}" if PR in b else "")
+        rows.append(judged("fig7-pr-vs-evolved", "Figs. 7–8", case, words, ours, j, fid))
+    rows += _level_rows(case, b, where)
     if case == "C":
         rows.append(
             Row(
@@ -335,8 +357,42 @@ def _benchmark_rows(case: str, r: CaseResults) -> list[Row]:
                 else "—",
                 REPRODUCED if r.benchmark_duration == 200 else (PARTLY if r.benchmark_duration else NOT_RUN),
                 "F19",
+                f"T = {r.benchmark_duration:g} s, not the paper's 200 s"
+                if r.benchmark_duration and r.benchmark_duration != 200
+                else "",
             )
         )
+    return rows
+
+
+def _level_rows(case: str, b: Mapping[str, Sample], where: str) -> list[Row]:
+    """The absolute levels of F_g the paper states (:data:`PAPER_REFERENCE`), each judged by "≈"
+    (:func:`~swarmkit.report.verdicts.reaches`): the policy the paper gives the number for, and the other
+    one of the two the paper says match (A: the PR-based policy ≈ the evolved 3.0; B1: the evolved policy
+    ≈ the PR-based 2.5). B2 and C have no level in the paper (B2's PR-based policy does not match the
+    evolved one; C's numbers are only in its plots)."""
+    ref = PAPER_REFERENCE.get(case)
+    if ref is None:
+        return []
+    fid = FIDELITY["fig7"]
+    who, level = ref
+    labels = {EVOLVED: "evolved", PR: "PR-based"}
+    stated = EVOLVED if who == "evolved" else PR
+    rows = []
+    for series in (stated, PR if stated == EVOLVED else EVOLVED):
+        label = labels[series]
+        if series == stated:
+            words = f"{who} policy: F_g ≈ {level:g} at t = 200 s (Fig. 12's caption)"
+        else:
+            words = f"{label} ≈ {who} ≈ {level:g} (the paper: the two match)"
+        other = stated if series != stated else None
+        note = f" (no {labels[other]} policy)" if other is not None and other not in b else ""
+        if series in b:
+            ours, j = f"{series} {b[series]}{where}{note}", reaches(b[series], level, label)
+        else:
+            ours, j = "—", Judgement(NOT_RUN)
+        claim = "fig8-evolved-level" if series == EVOLVED else "fig8-pr-level"
+        rows.append(judged(claim, "Fig. 8", case, words, ours, j, fid))
     return rows
 
 
@@ -350,8 +406,12 @@ def _pagerank_rows(case: str, r: CaseResults) -> list[Row]:
     (d0, d1), (o0, o1) = r.pagerank_desired, r.pagerank_other
     up, down = d1 > d0, o1 < o0
     verdict = REPRODUCED if up and down else PARTLY if up else NOT
+    why = {
+        PARTLY: "S_des rises, but the other states do not fall",
+        NOT: "the PageRank of S_des does not rise",
+    }
     ours = f"PageRank of S_des {d0:.3f} → {d1:.3f}; of the other states {o0:.3f} → {o1:.3f}"
-    return [Row("fig10", "Fig. 10", case, words, ours, verdict, fid)]
+    return [Row("fig10", "Fig. 10", case, words, ours, verdict, fid, why.get(verdict, ""))]
 
 
 def _evolution_rows(case: str, r: CaseResults) -> list[Row]:
@@ -364,7 +424,8 @@ def _evolution_rows(case: str, r: CaseResults) -> list[Row]:
         f"mean population fitness, first {r.evolution_generations} generations, per rep: model-based "
         f"{e['model-based']}; standard {e['standard']}"
     )
-    return [Row("fig11", "Fig. 11", case, words, ours, beats(e["model-based"], e["standard"]), fid)]
+    j = beats(e["model-based"], e["standard"], ("model-based", "standard"))
+    return [judged("fig11", "Fig. 11", case, words, ours, j, fid)]
 
 
 def _online_rows(case: str, r: CaseResults) -> list[Row]:
@@ -389,14 +450,15 @@ def _online_rows(case: str, r: CaseResults) -> list[Row]:
     variants = [v for v in ("local", "shared") if f"{v} first" in o and f"{v} last" in o]
     ours = "; ".join(f"{v}: first 50 s {o[v + ' first']}, last 50 s {o[v + ' last']}" for v in variants)
     rank = {NOT: 0, PARTLY: 1, REPRODUCED: 2}
-    rises = min((beats(o[v + " last"], o[v + " first"]) for v in variants), key=rank.get, default=NOT_RUN)
-    rows = [Row("fig12", "Fig. 12", case, "online learning: F_g rises as the models fill", ours, rises, fid)]
+    each = [beats(o[v + " last"], o[v + " first"], (f"{v}: last 50 s", "first 50 s")) for v in variants]
+    rises = min(each, key=lambda j: rank[j.verdict], default=Judgement(NOT_RUN))
+    words = "online learning: F_g rises as the models fill"
+    rows = [judged("fig12", "Fig. 12", case, words, ours, rises, fid)]
     if case == "A" and len(variants) == 2:
         ours = f"last 50 s: shared {o['shared last']}; local {o['local last']}"
-        verdict = beats(o["shared last"], o["local last"])
-        rows.append(
-            Row("fig12-shared", "Fig. 12", case, "the shared model beats the local one", ours, verdict, fid)
-        )
+        j = beats(o["shared last"], o["local last"], ("shared", "local"))
+        words = "the shared model beats the local one"
+        rows.append(judged("fig12-shared", "Fig. 12", case, words, ours, j, fid))
     return rows
 
 
@@ -406,6 +468,7 @@ def _sim2sim_rows(case: str, r: CaseResults) -> list[Row]:
     pr, rnd = r.sim2sim.get(("pymunk", PR)), r.sim2sim.get(("pymunk", RANDOM))
     rows = []
     if "VS4" in r.correlations:
+        vs4 = r.correlations["VS4"].mean
         rows.append(
             Row(
                 "vs4-correlation",
@@ -413,15 +476,17 @@ def _sim2sim_rows(case: str, r: CaseResults) -> list[Row]:
                 case,
                 "(ours) Model 1 on VS4: the training set's settings simulated by pymunk",
                 f"VS4 {r.correlations['VS4']}",
-                REPRODUCED if r.correlations["VS4"].mean > 0 else NOT,
+                REPRODUCED if vs4 > 0 else NOT,
                 "E1–E10",
+                "" if vs4 > 0 else f"VS4 correlation {vs4:.3g} ≤ 0",
             )
         )
     if pr is None or rnd is None:
         return rows + [Row("sim2sim", "sim-to-sim", case, words, "—", NOT_RUN, "E1–E10")]
     numba = r.sim2sim.get(("numba", PR))
     ours = f"pymunk: PR-based {pr}; random {rnd}" + (f" (numba PR-based {numba})" if numba else "")
-    return rows + [Row("sim2sim", "sim-to-sim", case, words, ours, beats(pr, rnd), "E1–E10")]
+    j = beats(pr, rnd, ("pymunk PR-based", "random"))
+    return rows + [judged("sim2sim", "sim-to-sim", case, words, ours, j, "E1–E10")]
 
 
 # ---------------------------------------------------------------------- the report
