@@ -268,3 +268,24 @@ def test_partly_and_not_reproduced_need_a_reason():
     with pytest.raises(ValueError, match="needs a reason"):
         verdicts.Judgement(verdicts.NOT)
     claims.Row("x", "Fig. 1", "A", "paper", "ours", verdicts.NOT_RUN)  # no reason needed
+
+
+def test_the_summary_lists_every_claim_short_of_reproduced_with_its_reason():
+    r = good_b1()
+    r.benchmark[claims.EVOLVED] = s(1.88, 0.19)  # PR-based 2.44: 30 % above; evolved 25 % below 2.5
+    r.desired = (6,)  # not reproduced
+    rows = build_rows({"B1": r})
+    short = [row for row in rows if row.verdict in (verdicts.PARTLY, verdicts.NOT)]
+    assert {row.claim for row in short} == {"sdes", "fig7-pr-vs-evolved", "fig8-evolved-level"}
+    text = render(rows)
+    summary = text.split("## Case")[0]  # above the first table
+    assert "Short of reproduced, and why:" in summary
+    items = [line for line in summary.splitlines() if line.startswith("- **")]
+    assert len(items) == len(short)
+    assert items[0].startswith("- **not reproduced** — B1 (Table 2): S_des = {1-15} — Jaccard")
+    for row in short:
+        assert any(row.reason in item and row.paper in item for item in items), row.claim
+    assert "30 % above the evolved policy (2.44 vs 1.88)" in summary
+    # nothing short of reproduced: said so, and no list
+    good = render(build_rows({"B1": good_b1()}))
+    assert "Every claim judged is reproduced." in good and "Short of reproduced" not in good

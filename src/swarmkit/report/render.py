@@ -1,4 +1,5 @@
-"""The reproduction report as Markdown: a summary count, one table per case, the verdict rules."""
+"""The reproduction report as Markdown: a summary (the counts, then every claim short of reproduced with its
+reason), one table per case, the verdict rules."""
 
 from __future__ import annotations
 
@@ -6,7 +7,15 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from swarmkit.report.claims import Row
-from swarmkit.report.verdicts import RULES, VERDICTS
+from swarmkit.report.verdicts import NOT, PARTLY, RULES, VERDICTS
+
+
+def shortfalls(rows: Sequence[Row]) -> list[str]:
+    """One Markdown list item per claim judged partly or not reproduced (not reproduced first), with its
+    reason."""
+    order = {NOT: 0, PARTLY: 1}
+    short = sorted((r for r in rows if r.verdict in order), key=lambda r: order[r.verdict])
+    return [f"- **{r.verdict}** — {r.case} ({r.figure}): {r.paper} — {r.reason}" for r in short]
 
 
 def render(
@@ -15,8 +24,9 @@ def render(
     header: Mapping[str, Any] | None = None,
     others: Mapping[str, Sequence[tuple[str, str]]] | None = None,
 ) -> str:
-    """The Markdown report: a summary count, one table per case, the results of the cases that are not in the
-    paper (``others``: case -> :func:`swarmkit.report.results.results_summary`), the verdict rules."""
+    """The Markdown report: a summary (the counts; every claim judged partly or not reproduced, with its
+    reason), one table per case, the results of the cases that are not in the paper (``others``: case ->
+    :func:`swarmkit.report.results.results_summary`), the verdict rules."""
     from swarmkit.report.results import render_results
 
     lines = ["# Reproduction report: Coppola et al. (2020)", ""]
@@ -32,6 +42,11 @@ def render(
             + f" (of {len(rows)} claims).",
             "",
         ]
+        short = shortfalls(rows)
+        if short:
+            lines += ["Short of reproduced, and why:", "", *short, ""]
+        elif any(r.verdict == v for r in rows for v in VERDICTS[:3]):
+            lines += ["Every claim judged is reproduced.", ""]
     if others:
         lines += [
             f"Not case studies of the paper, so with results and no verdicts: {', '.join(others)}.",
