@@ -17,9 +17,10 @@ The rules:
   within ±10 % of b (|mean(a) − b| ≤ 0.1·|b|). Outside that band it is judged by the side: **above** it,
   partly (the direction of the claim holds — ours is not worse — but "≈" does not: a PR-based policy 30 %
   above a weak evolved one does not *match* it); **below** it, partly down to 25 % under b, not reproduced
-  further down. Why 10 %: it is the band the one-sided rules used before, and it is smaller than the
-  run-to-run spread of one policy's F_g(T) (std/mean 13–15 % in our A and B1 benchmarks over 100 runs),
-  so a difference inside it would not show in the paper's box plots (Fig. 7), while one of 30 % would.
+  further down. Why 10 %: it is the band the one-sided rules used before, and it is about one run-to-run
+  standard deviation of a policy's F_g(T) (std/mean 10–15 % for A's and B1's PR-based and evolved
+  policies over 100 runs), so a difference inside it would hardly show in the paper's box plots (Fig. 7),
+  while one of 30 % would.
 - **sets** (S_des, S_static): reproduced if equal; partly if the Jaccard index |ours ∩ paper| /
   |ours ∪ paper| is ≥ 0.7; else not reproduced. The rule is by Jaccard, not by inclusion: a superset
   is judged as any other overlap (ours {1–5} against the paper's {1–4}: 4/5 = 0.8, partly).
@@ -51,7 +52,6 @@ RULES = (
     "else not reproduced",
     "sets (S_des, S_static): reproduced if equal; partly if the Jaccard index is ≥ 0.7",
     "correlation almost maximal: reproduced if ≥ 0.9 on VS1; partly if ≥ 0.7",
-    "the summary at the top lists every claim judged partly or not reproduced, with the reason",
 )
 
 
