@@ -408,6 +408,7 @@ def test_figure_with_reference_lines(tmp_path):
 
 
 def test_reproduction_report_judges_the_online_claims(tmp_path):
+    """The paper's claims are judged on the paper's method; the exact method's runs get rows of their own."""
     import pandas as pd
 
     from swarmkit.online.table import write_table
@@ -415,17 +416,19 @@ def test_reproduction_report_judges_the_online_claims(tmp_path):
     from swarmkit.report.collect import collect
 
     t = np.arange(1, 401) * 0.5
-    for variant, slope in (("local", 0.002), ("shared", 0.01)):
+    slopes = {("nelder-mead", "local"): 0.002, ("nelder-mead", "shared"): 0.01, ("exact", "local"): 0.0}
+    for (method, variant), slope in slopes.items():
         rows = [
-            {"case": "A", "variant": variant, "run": r, "time": x, "fitness": 1.0 + slope * x + 0.01 * r}
+            {"case": "A", "method": method, "variant": variant, "run": r, "time": x}
+            | {"fitness": 1.0 + slope * x + 0.01 * r}
             for r in range(4)
             for x in t
         ]
-        frame = pd.DataFrame(rows).assign(method="nelder-mead")[
-            ["case", "method", "variant", "run", "time", "fitness"]
-        ]
-        write_table(tmp_path / "A" / "online" / "nelder-mead" / f"{variant}.parquet", frame, {})
+        write_table(tmp_path / "A" / "online" / method / f"{variant}.parquet", pd.DataFrame(rows), {})
     got = {r.claim: r for r in build_rows(collect(tmp_path, ["A"])) if r.claim.startswith("fig12")}
     assert got["fig12"].verdict == "reproduced"
     assert got["fig12-shared"].verdict == "reproduced"
     assert "last 50 s" in got["fig12"].ours
+    assert got["fig12-exact"].verdict == "not reproduced"  # flat: F_g does not rise
+    assert got["fig12-exact"].paper.startswith("(ours) with the exact optimiser")
+    assert "fig12-exact-shared" not in got  # one variant only: nothing to compare

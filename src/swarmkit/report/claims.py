@@ -428,37 +428,33 @@ def _evolution_rows(case: str, r: CaseResults) -> list[Row]:
     return [judged("fig11", "Fig. 11", case, words, ours, j, fid)]
 
 
+#: The online optimisers the report judges: the paper's claims with the paper's method (10 Nelder-Mead
+#: iterations), and the same claims, as ours, with the exact method (docs/online.md).
+ONLINE_METHODS = (("nelder-mead", "fig12", ""), ("exact", "fig12-exact", "(ours) with the exact optimiser: "))
+
+
 def _online_rows(case: str, r: CaseResults) -> list[Row]:
     if case not in ("A", "B1"):
         return []
-    words = "online learning: F_g rises as the models fill" + (
-        "; the shared model beats the local one" if case == "A" else ""
-    )
-    if not r.online:
-        return [
-            Row(
-                "fig12",
-                "Fig. 12",
-                case,
-                words,
-                "online learning is not built yet",
-                NOT_RUN,
-                FIDELITY["fig12"],
-            )
-        ]
-    o, fid = r.online, FIDELITY["fig12"]
-    variants = [v for v in ("local", "shared") if f"{v} first" in o and f"{v} last" in o]
-    ours = "; ".join(f"{v}: first 50 s {o[v + ' first']}, last 50 s {o[v + ' last']}" for v in variants)
-    rank = {NOT: 0, PARTLY: 1, REPRODUCED: 2}
-    each = [beats(o[v + " last"], o[v + " first"], (f"{v}: last 50 s", "first 50 s")) for v in variants]
-    rises = min(each, key=lambda j: rank[j.verdict], default=Judgement(NOT_RUN))
-    words = "online learning: F_g rises as the models fill"
-    rows = [judged("fig12", "Fig. 12", case, words, ours, rises, fid)]
-    if case == "A" and len(variants) == 2:
-        ours = f"last 50 s: shared {o['shared last']}; local {o['local last']}"
-        j = beats(o["shared last"], o["local last"], ("shared", "local"))
-        words = "the shared model beats the local one"
-        rows.append(judged("fig12-shared", "Fig. 12", case, words, ours, j, fid))
+    fid = FIDELITY["fig12"]
+    rows: list[Row] = []
+    for method, claim, prefix in ONLINE_METHODS:
+        o = {k.split(" ", 1)[1]: v for k, v in r.online.items() if k.split(" ", 1)[0] == method}
+        words = prefix + "online learning: F_g rises as the models fill"
+        variants = [v for v in ("local", "shared") if f"{v} first" in o and f"{v} last" in o]
+        if not variants:
+            rows.append(Row(claim, "Fig. 12", case, words, f"no {method} online runs", NOT_RUN, fid))
+            continue
+        ours = "; ".join(f"{v}: first 50 s {o[v + ' first']}, last 50 s {o[v + ' last']}" for v in variants)
+        rank = {NOT: 0, PARTLY: 1, REPRODUCED: 2}
+        each = [beats(o[v + " last"], o[v + " first"], (f"{v}: last 50 s", "first 50 s")) for v in variants]
+        rises = min(each, key=lambda j: rank[j.verdict], default=Judgement(NOT_RUN))
+        rows.append(judged(claim, "Fig. 12", case, words, ours, rises, fid))
+        if case == "A" and len(variants) == 2:
+            ours = f"last 50 s: shared {o['shared last']}; local {o['local last']}"
+            j = beats(o["shared last"], o["local last"], ("shared", "local"))
+            words = prefix + "the shared model beats the local one"
+            rows.append(judged(claim + "-shared", "Fig. 12", case, words, ours, j, fid))
     return rows
 
 
