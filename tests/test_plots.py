@@ -548,3 +548,21 @@ def test_single_row_tables_draw_without_warnings(name, tmp_path):
         warnings.simplefilter("error")
         paths = FIGURES[name].function(df, case="A", out=tmp_path / name)
     assert all(p.stat().st_size > 0 for p in paths)
+
+
+def test_online_one_panel_per_method(tmp_path, monkeypatch):
+    seen = _capture(monkeypatch)
+    df = online(np.random.default_rng(18), n_runs=3)
+    both = pd.concat([df.assign(method="nelder-mead"), df.assign(method="exact", fitness=df["fitness"] + 1)])
+    FIGURES["online"].function(both, case="B1", out=tmp_path / "on")
+    axes = seen[0].axes
+    assert [ax.get_title() for ax in axes] == [
+        "Exact optimiser (ours)",
+        "10 Nelder–Mead iterations (the paper's)",
+    ]
+    exact_shared = both[(both["method"] == "exact") & (both["variant"] == "shared")]
+    means = {line.get_label().split(" (")[0]: line for line in axes[0].get_lines()}
+    assert np.allclose(means["Shared model"].get_ydata(), exact_shared.groupby("time")["fitness"].mean())
+    assert axes[0].get_ylim() == axes[1].get_ylim()  # one F_g axis
+    with pytest.raises(SwarmkitError, match="method"):
+        FIGURES["online"].function(df.assign(method="gradient"), case="B1", out=tmp_path / "bad")

@@ -71,7 +71,9 @@ def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> l
     online, refs = _split(table)
     if not online:
         raise SwarmkitError("online: no online-learning table given (only benchmark tables)")
-    df = c.require(online, ("run", "time", "fitness"), ("variant",), what="online")
+    df = c.require(
+        online, ("run", "time", "fitness"), ("variant",), what="online", optional_other=("method",)
+    )
     df["variant"] = df["variant"].astype(str)
     c.check_values(df, "variant", VARIANTS)
     if "method" in df.columns:
@@ -85,9 +87,11 @@ def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> l
 
     with c.style():
         fig, ax0 = c.new_figure((5.6 * len(panels) + 1.4 * (len(panels) == 1), 5.4))
-        axes = [ax0] + [fig.add_subplot(1, len(panels), k + 1, sharey=ax0) for k in range(1, len(panels))]
+        axes = [ax0]
         if len(panels) > 1:
-            ax0.set_subplotspec(fig.add_gridspec(1, len(panels))[0, 0])
+            fig.delaxes(ax0)
+            axes = list(fig.subplots(1, len(panels), sharey=True))
+            ax0 = axes[0]
         handles: dict[str, Any] = {}
         for ax, method in zip(axes, panels, strict=True):
             d_m = df[df["method"] == method]
