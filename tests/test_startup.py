@@ -43,9 +43,10 @@ def test_help_imports_no_step() -> None:
 
 @pytest.mark.parametrize("name", sorted(COMMANDS))
 def test_a_commands_help_loads_no_torch_numba_or_pandas(name: str) -> None:
-    """One command's parser (its ``--help``) imports its module and its step's settings, no heavy library."""
+    """One command's parser (its ``--help``) imports its declaration's module (its step's, for a step), no
+    heavy library."""
     loaded = _modules_after(f"from swarmkit.cli import build_parser\nbuild_parser([{name!r}])")
-    assert f"swarmkit.commands.{COMMANDS[name].module}" in loaded
+    assert COMMANDS[name].module in loaded
     assert not {"torch", "numba", "pandas", "matplotlib"} & loaded
 
 
@@ -90,17 +91,20 @@ def test_non_learning_steps_do_not_import_torch() -> None:
 
 
 def test_every_command_module_is_registered() -> None:
-    """The registration list names every command module, and each has the two functions the CLI calls."""
-    import importlib
+    """The registration list names every module of swarmkit.commands, and each entry's declaration (a
+    module, or a step's StepCommand) has the two functions the CLI calls."""
     import pkgutil
 
     import swarmkit.commands
+    from swarmkit.commands import load
 
     found = {m.name for m in pkgutil.iter_modules(swarmkit.commands.__path__) if not m.name.startswith("_")}
-    assert found == {c.module for c in COMMANDS.values()}
+    modules = {c.module for c in COMMANDS.values()}
+    assert {f"swarmkit.commands.{m}" for m in found} <= modules
+    assert all(m.startswith(("swarmkit.commands.", "swarmkit.steps.")) for m in modules)
     for command in COMMANDS.values():
-        module = importlib.import_module(f"swarmkit.commands.{command.module}")
-        assert callable(module.add_arguments) and callable(module.run)
+        target = load(command.target)
+        assert callable(target.add_arguments) and callable(target.run)
 
 
 def test_help_loads_no_case_module() -> None:

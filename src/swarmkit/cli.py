@@ -1,8 +1,10 @@
 """The ``swarmkit`` command line: one sub-command per step of the pipeline.
 
-The commands are listed in :data:`swarmkit.commands.COMMANDS` (name, module, help); a command's module is
-imported only when that command runs or shows its ``--help``, so a job pays only for the libraries its own
-step uses (no torch for a dataset shard, nothing but this file for ``swarmkit --help``).
+The commands are listed in :data:`swarmkit.commands.COMMANDS` (name, where it is declared, help); a command's
+declaration -- a step's :class:`~swarmkit.cli_steps.StepCommand`, or a module of :mod:`swarmkit.commands` for
+the few that are no step -- is imported only when that command runs or shows its ``--help``, so a job pays
+only for the libraries its own step uses (no torch for a dataset shard, nothing but this file for
+``swarmkit --help``).
 A :class:`~swarmkit.errors.SwarmkitError` is printed as one line ``swarmkit <step>: error: ...`` with exit
 status 2.
 
@@ -14,12 +16,11 @@ children, and the modules load on the first case lookup (:mod:`swarmkit.cases`),
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from collections.abc import Sequence
 
 from swarmkit import __version__
-from swarmkit.commands import COMMANDS
+from swarmkit.commands import COMMANDS, load
 from swarmkit.errors import SwarmkitError
 
 
@@ -66,9 +67,9 @@ def build_parser(commands: Sequence[str] | None = None) -> argparse.ArgumentPars
         command = COMMANDS[name]
         p = sub.add_parser(name, help=command.help, description=command.help)
         if name in wanted:
-            module = importlib.import_module(f"swarmkit.commands.{command.module}")
-            module.add_arguments(p)
-            p.set_defaults(_run=module.run, _name=name)
+            target = load(command.target)
+            target.add_arguments(p)
+            p.set_defaults(_run=target.run, _name=name)
     return parser
 
 

@@ -35,7 +35,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.commands._common import resolve_case
+    from swarmkit.cli_steps import resolve_case
     from swarmkit.errors import SwarmkitError
     from swarmkit.evaluate.check_case import FAIL, PASS, check_case
 

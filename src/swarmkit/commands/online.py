@@ -1,32 +1,31 @@
 """``swarmkit online A --variant shared --desired results/A/desired.json --out T.parquet --npz M.npz``.
 
 The robots start from a blank Model 2 and learn it while they run, re-optimising their policy for S_des once
-per decision period (paper section "Framework implementation with online learning", Fig. 12).
+per decision period (paper section "Framework implementation with online learning", Fig. 12). Declared here
+rather than in :mod:`swarmkit.steps.online`, whose ``run`` takes the case and S_des file as arguments of their
+own: the step's ``Settings`` are its options all the same (swarmkit.cli_steps).
 """
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
-from swarmkit.commands._common import add_case_arguments, resolve_case
-from swarmkit.settings import add_settings_arguments, settings_from_args
+from swarmkit.cli_steps import CASE, Arg, StepCommand
+from swarmkit.steps import online
 
-
-def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from swarmkit.steps.online import Settings
-
-    add_case_arguments(parser)
-    add_settings_arguments(parser, Settings)
-    parser.add_argument("--desired", required=True, help="desired-state file of the case (desired.json)")
-    parser.add_argument("--out", required=True, help="output Parquet table: F_g(t) of every run")
-    parser.add_argument("--npz", required=True, help="output NPZ file: final policies and models")
-
-
-def run(args: argparse.Namespace) -> int:
-    from swarmkit.steps import online
-
-    case = resolve_case(args)
-    settings = settings_from_args(online.Settings, args)
-    online.run(settings, case, args.desired, online.Outputs(table=Path(args.out), npz=Path(args.npz)))
-    return 0
+CLI = StepCommand(
+    online.run,
+    online.Settings,
+    extra=(
+        CASE,
+        Arg(("--desired",), "desired-state file of the case (desired.json)", required=True),
+        Arg(("--out",), "output Parquet table: F_g(t) of every run", required=True, type=Path),
+        Arg(("--npz",), "output NPZ file: final policies and models", required=True, type=Path),
+    ),
+    call=lambda step, c: step(
+        c.settings,
+        c.extra["case"],
+        c.extra["desired"],
+        online.Outputs(table=c.extra["out"], npz=c.extra["npz"]),
+    ),
+)

@@ -17,7 +17,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from swarmkit.steps import policy as step
+    from swarmkit.policy import format_policy, read_policy
 
-    print(step.run(settings_from_args(Settings, args), args.file, case=args.case))
+    decimals = settings_from_args(Settings, args).decimals
+    print(format_policy(read_policy(args.file, case=args.case), decimals=decimals))
     return 0

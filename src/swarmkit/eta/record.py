@@ -214,6 +214,40 @@ def job_progress(command: str, job: str, unit: str, total: int, done: int = 0) -
     return JobProgress(progress_path(), command=command, job=job, unit=unit, total=total, done=done)
 
 
+def generation_reporter(
+    command: str, name: str, generations: int, *, log_lines: bool
+) -> tuple[JobProgress, Callable[[int, int], None]]:
+    """An evolution's progress record and its ``on_progress``; with ``log_lines`` (no progress bar) also one
+    line on stderr (the job's log) per generation at most every 10 s: its generation and its expected end."""
+    record = job_progress(command, name, "generation", generations)
+    first = [True]
+    last_line = [float("-inf")]
+
+    def on_progress(done: int, total: int) -> None:
+        if first[0]:  # the initial population evaluated (or the checkpoint read): rates count from here
+            first[0] = False
+            record.rebase(done, total)
+            if log_lines:
+                what = "resumed at" if done else "initial population evaluated,"
+                print(f"{name}: {what} generation {done}/{total}", file=sys.stderr, flush=True)
+            return
+        record.update(done, total)
+        now = time.time()
+        if log_lines and (now - last_line[0] >= 10.0 or done >= total):
+            last_line[0] = now
+            rate = record.seconds_per_unit
+            end = record.expected_end
+            line = f"{name}: generation {done}/{total}"
+            if rate is not None and end is not None:
+                line += (
+                    f", {rate:.2f} s per generation, expected end {format_clock(end)} "
+                    f"(in {format_duration(end - now)})"
+                )
+            print(line, file=sys.stderr, flush=True)
+
+    return record, on_progress
+
+
 def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
     """A progress record as a dict, or None when it is missing, unreadable or not one (never raises)."""
     try:
@@ -258,6 +292,7 @@ __all__ = [
     "VERSION",
     "JobProgress",
     "format_clock",
+    "generation_reporter",
     "format_duration",
     "job_progress",
     "progress_path",

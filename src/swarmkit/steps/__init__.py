@@ -10,5 +10,7 @@ Every step of the paper has one home here (see docs/design.md, "Module layout"):
   paths), writes the outputs atomically.
 
 The core functions live in the domain modules (``swarmkit.model1.estimator``, ``swarmkit.optimize.optimizer``,
-``swarmkit.evolution`` ...); ``swarmkit.commands.<step>`` only parses arguments and calls ``run``.
+``swarmkit.evolution`` ...). A step's CLI command is declared here too, as ``CLI = StepCommand(run, Settings,
+Inputs, Outputs)`` (:mod:`swarmkit.cli_steps`): its options are the fields of those classes, and
+``swarmkit.commands`` only registers it.
 """

@@ -7,6 +7,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from swarmkit.cli_steps import CASE_OPTION, Arg, StepCommand
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -53,3 +54,15 @@ def run(settings: Settings, case: CaseStudy, out: Path_) -> AnimationInfo:
         dpi=s.dpi,
         still_time=s.still_time,
     )
+
+
+#: ``swarmkit animate`` (swarmkit.cli_steps).
+CLI = StepCommand(
+    run,
+    Settings,
+    extra=(CASE_OPTION, Arg(("--out",), "output file: .gif, .mp4 (needs ffmpeg) or .png", required=True)),
+    call=lambda step, c: step(c.settings, c.extra["case"], c.extra["out"]),
+    report=lambda info, c: (
+        f"wrote {info.path} ({info.n_frames} frames, final F_g = {info.final_fitness:.3f})"
+    ),
+)

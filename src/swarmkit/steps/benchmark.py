@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from swarmkit.cli_steps import THREADS, Call, StepCommand, arg, case_arg
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -74,15 +75,15 @@ class Resources:
 @dataclass(frozen=True)
 class Inputs:
     #: The case study, with its controller-parameter overrides applied.
-    case: CaseStudy
+    case: CaseStudy = case_arg()
     #: A policy file, or ``"random"`` for ``random_policies`` random policies.
-    policy: Path_
+    policy: Path_ = arg("policy file, or 'random' for random policies", flag="--policy")
 
 
 @dataclass(frozen=True)
 class Outputs:
     #: The benchmark table (Parquet).
-    table: Path_
+    table: Path_ = arg("output Parquet file", flag="--out")
 
 
 def run(
@@ -142,3 +143,18 @@ def run(
     from swarmkit.evaluate.benchmark import write_benchmark
 
     return write_benchmark(outputs.table, table, config=config)
+
+
+def _call(step: Callable[..., Path], c: Call) -> Path:
+    from swarmkit.sim.threads import set_threads
+
+    set_threads(c.kwargs["threads"])
+    return step(c.settings, c.inputs, c.outputs, **c.kwargs)
+
+
+def _job_name(c: Call) -> str:
+    return f"benchmark {c.inputs.case.name} {c.settings.series or c.inputs.policy} ({c.settings.engine})"
+
+
+#: ``swarmkit benchmark`` (swarmkit.cli_steps).
+CLI = StepCommand(run, Settings, Inputs, Outputs, extra=(THREADS,), call=_call, progress=("run", _job_name))

@@ -8,6 +8,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from swarmkit.cli_steps import Call, StepCommand, arg
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -49,18 +50,25 @@ class Settings:
 @dataclass(frozen=True)
 class Inputs:
     #: Model 1's weights (model1.pt, with its JSON sidecar beside it).
-    model: Path_
+    model: Path_ = arg("weights file (model1.pt)", flag="--model", metavar="FILE")
     #: The training dataset folder (its observed states and mean distribution).
-    train: Path_
+    train: Path_ = arg("training dataset (observed states)", flag="--train", metavar="DIR")
     #: More Model 1 networks of the same recipe and other seeds (``train-model1-members``): with them a state
     #: may enter S_des only when the networks agree its effect is positive (docs/optimisation.md §4).
-    members: tuple[Path_, ...] = ()
+    members: tuple[Path_, ...] = arg(
+        "more Model 1 networks of other seeds (train-model1-members): a state may enter S_des only when "
+        "its effect is positive with --confidence over --model and these (mixture query; "
+        "docs/optimisation.md section 4)",
+        flag="--members",
+        nargs="+",
+        metavar="FILE",
+        default=(),
+    )
 
 
 @dataclass(frozen=True)
 class Outputs:
-    #: desired.json.
-    desired: Path_
+    desired: Path_ = arg("output file (desired.json)", flag="--out", metavar="JSON")
 
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
@@ -128,3 +136,19 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
     with atomic_path(outputs.desired) as tmp:
         tmp.write_text(json.dumps(payload, indent=2, ensure_ascii=False) + "\n", encoding="utf-8")
     return result
+
+
+def _report(result: DesiredStates, c: Call) -> list[str]:
+    lines = [
+        f"S_des = {list(result.desired)} (predicted F_g {result.predicted_fitness:.3f}, {result.method})"
+    ]
+    if result.confidence:
+        lines.append(
+            f"confident over {len(result.confidence['members'])} networks at "
+            f"{result.confidence['level']}: {result.confidence['confident']}"
+        )
+    return lines
+
+
+#: ``swarmkit desired-states`` (swarmkit.cli_steps).
+CLI = StepCommand(run, Settings, Inputs, Outputs, report=_report)

@@ -6,12 +6,14 @@ atomically, and only once the last generation is done (the checkpoint is what su
 
 from __future__ import annotations
 
+import argparse
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from swarmkit.cases.base import CaseStudy
+from swarmkit.cli_steps import THREADS, Arg, Call, StepCommand, arg, case_arg
 from swarmkit.errors import SwarmkitError
 from swarmkit.evolution.settings import EvolutionSettings
 from swarmkit.settings import setting
@@ -53,17 +55,24 @@ class WorkflowSettings:
 class Inputs:
     """The case (with its parameter overrides) and whether to resume from the outputs' checkpoint."""
 
-    case: CaseStudy
-    resume: bool = False
+    case: CaseStudy = case_arg()
+    resume: bool = arg(
+        "continue from --checkpoint (same settings; more generations)",
+        flag="--resume",
+        action="store_true",
+        default=False,
+    )
 
 
 @dataclass(frozen=True)
 class Outputs:
     """The logbook CSV, the best policy file and the checkpoint (rewritten after every generation)."""
 
-    logbook: Path
-    policy: Path
-    checkpoint: Path | None = None
+    logbook: Path = arg("logbook CSV (one row per generation)", flag="--out-logbook", type=Path)
+    policy: Path = arg("policy file of the final generation's best", flag="--out-policy", type=Path)
+    checkpoint: Path | None = arg(
+        "checkpoint file, rewritten after every generation", flag="--checkpoint", type=Path, default=None
+    )
 
 
 def write_logbook(path: str | Path, logbook: pd.DataFrame) -> Path:
@@ -131,6 +140,42 @@ def run(
     write_logbook(outputs.logbook, result.logbook)
     write_best_policy(outputs.policy, inputs.case, result)
     return result
+
+
+def _check(args: argparse.Namespace) -> None:
+    if args.robots is not None:  # parsed by the setting's parser (swarmkit.sim.plan.parse_robots)
+        lo, hi = args.robots
+        if not 1 <= lo <= hi:
+            raise SwarmkitError(f"--robots {lo}-{hi}: expected 1 <= LO <= HI")
+
+
+def _call(step: Callable[..., EvolutionResult], c: Call) -> EvolutionResult:
+    """The CLI's evolution: its threads, and its progress (a record; without a bar, lines in the log)."""
+    from swarmkit.eta.record import generation_reporter
+    from swarmkit.sim.threads import set_threads
+
+    set_threads(c.extra["threads"])
+    s, case, quiet = c.settings, c.inputs.case, c.extra["no_progress"]
+    generations = s.generations if s.generations is not None else case.evolution_generations
+    name = f"evolve {case.name} {s.variant} rep {s.rep}"
+    record, on_progress = generation_reporter("evolve", name, int(generations), log_lines=quiet)
+    with record:
+        return step(s, c.inputs, c.outputs, progress=not quiet, on_progress=on_progress)
+
+
+#: ``swarmkit evolve`` (swarmkit.cli_steps).
+CLI = StepCommand(
+    run,
+    Settings,
+    Inputs,
+    Outputs,
+    extra=(
+        Arg(THREADS.flags, THREADS.help, type=int),
+        Arg(("--no-progress",), "no progress bar on stderr", action="store_true"),
+    ),
+    call=_call,
+    check=_check,
+)
 
 
 __all__ = ["Inputs", "Outputs", "Settings", "WorkflowSettings", "run", "write_best_policy", "write_logbook"]

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from swarmkit.cli_steps import Call, StepCommand, arg, get_case
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -37,19 +38,29 @@ class Settings:
 @dataclass(frozen=True)
 class Inputs:
     #: The case study the runs are of (a data-only case, or any registered one).
-    case: CaseStudy
+    case: CaseStudy = arg(
+        "the case study the runs are of (often a data-only case)", flag="--case", convert=get_case
+    )
     #: The table: one row per (run, time, robot) (docs/formats.md).
-    table: Path_
-    #: Optional: the robots' decisions (run, time, robot, state, action), when the table has no action.
-    decisions: Path_ | None = None
+    table: Path_ = arg("the table (.csv, .csv.gz, .parquet): one row per (run, time, robot)")
+    decisions: Path_ | None = arg(
+        "optional table of the robots' decisions (run_id, time, robot, state, action), "
+        "when TABLE has no action column",
+        flag="--decisions",
+        default=None,
+    )
     #: Optional: transition counts already made (the columns of transitions.parquet).
-    transitions: Path_ | None = None
+    transitions: Path_ | None = arg(
+        "optional table of transition counts (run_id, from_state, to_state, action, count)",
+        flag="--transitions",
+        default=None,
+    )
 
 
 @dataclass(frozen=True)
 class Outputs:
     #: The dataset folder (runs.parquet, log.parquet, transitions.parquet).
-    folder: Path_
+    folder: Path_ = arg("the dataset folder to write", flag="--out")
 
 
 def file_digest(path: Path_) -> str:
@@ -114,3 +125,21 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> ImportResult:
                 shutil.rmtree(out)
         raise
     return result
+
+
+def _report(result: ImportResult, c: Call) -> str:
+    counted = int(result.tables["transitions"].column("count").to_numpy().sum())
+    how = {
+        "action": f"from the action column ({result.n_decisions} decisions)",
+        "decisions": f"from {c.inputs.decisions} ({result.n_decisions} decisions)",
+        "counts": f"given in {c.inputs.transitions}",
+        "none": "none: the table has no action column (Model 2 needs transitions)",
+    }[result.transitions_from]
+    return (
+        f"import: case {c.inputs.case.name}, dataset {c.settings.dataset}: {result.n_runs} runs, "
+        f"{result.tables['log'].num_rows} log rows, {counted} transitions {how} -> {c.outputs.folder}"
+    )
+
+
+#: ``swarmkit import`` (swarmkit.cli_steps).
+CLI = StepCommand(run, Settings, Inputs, Outputs, report=_report)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from swarmkit.cli_steps import StepCommand, arg
 from swarmkit.errors import SwarmkitError
 from swarmkit.settings import setting
 
@@ -68,21 +69,25 @@ class Thresholds:
 
 @dataclass(frozen=True)
 class Inputs:
-    #: The case's name.
-    case: str
-    policy: Path_
-    model2: Path_
-    desired: Path_
-    #: The verification JSON of this policy (``swarmkit verify --out-json``); None: verify here.
-    verification: Path_ | None = None
-    #: A second policy: also draw the PageRank change baseline -> policy.
-    baseline: Path_ | None = None
+    case: str = arg("case study (A, B1, B2, C, or one added with swarmkit --case-module)")
+    policy: Path_ = arg("policy file (YAML) to inspect", flag="--policy")
+    model2: Path_ = arg("Model 2 file written by 'swarmkit model2'", flag="--model2")
+    desired: Path_ = arg("desired-state file (JSON with 'case' and 'desired')", flag="--desired")
+    verification: Path_ | None = arg(
+        "verification JSON of this policy ('swarmkit verify --out-json'); default: verify here",
+        flag="--verification",
+        default=None,
+    )
+    baseline: Path_ | None = arg(
+        "a second policy (e.g. a random one): also draw the PageRank change baseline -> policy",
+        flag="--baseline-policy",
+        default=None,
+    )
 
 
 @dataclass(frozen=True)
 class Outputs:
-    #: The output folder.
-    folder: Path_
+    folder: Path_ = arg("output folder", flag="--out")
 
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> list[Path]:
@@ -291,3 +296,7 @@ def write_inspection(
     if inspection.pagerank_baseline is not None:
         paths += plots.plot_baseline_change(inspection, out=out / "pagerank_change")
     return paths
+
+
+#: ``swarmkit inspect`` (swarmkit.cli_steps): the paths written, one a line.
+CLI = StepCommand(run, Settings, Inputs, Outputs, report=lambda paths, c: map(str, paths))

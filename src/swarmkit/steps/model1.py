@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from swarmkit import seeding
+from swarmkit.cli_steps import Arg, Call, StepCommand, arg
 from swarmkit.errors import SwarmkitError
 from swarmkit.settings import same_as, setting
 
@@ -101,17 +102,32 @@ def model1_seed(root_seed: int, case: str, member: int = 0) -> int:
 class Inputs:
     """Training dataset folder, validation dataset folders and (optionally) their names in the curve."""
 
-    train: Path
-    validate: tuple[Path, ...] = ()
-    names: tuple[str, ...] | None = None
+    train: Path = arg("training dataset folder", flag="--train", metavar="DIR", type=Path)
+    validate: tuple[Path, ...] = arg(
+        "validation dataset folders (VS1 VS2 VS3)",
+        flag="--validate",
+        nargs="+",
+        metavar="DIR",
+        type=Path,
+        default=(),
+    )
+    names: tuple[str, ...] | None = arg(
+        "names of the validation sets in the curve", flag="--names", nargs="+", metavar="NAME", default=None
+    )
 
 
 @dataclass(frozen=True)
 class Outputs:
     """The weights file (its sidecar ``.json`` is written beside it) and the learning curve's CSV."""
 
-    model: Path
-    curve: Path | None = None  # None: learning_curve.csv beside the model
+    model: Path = arg("weights file (model1.pt); sidecar beside", flag="--out", metavar="FILE", type=Path)
+    curve: Path | None = arg(  # None: learning_curve.csv beside the model
+        "learning curve (default: learning_curve.csv beside --out)",
+        flag="--curve-out",
+        metavar="CSV",
+        type=Path,
+        default=None,
+    )
 
 
 def curve_path(model_path: str | Path) -> Path:
@@ -202,8 +218,14 @@ class MembersSettings:
 class MembersInputs:
     """The training dataset folder and (optionally) VS1, for each member's correlation in its sidecar."""
 
-    train: Path
-    validate: Path | None = None
+    train: Path = arg("training dataset folder", flag="--train", metavar="DIR", type=Path)
+    validate: Path | None = arg(
+        "VS1 dataset folder (each member's correlation)",
+        flag="--validate",
+        metavar="DIR",
+        type=Path,
+        default=None,
+    )
 
 
 def member_path(folder: str | Path, k: int) -> Path:
@@ -267,16 +289,29 @@ class EvaluateSettings:
 
 @dataclass(frozen=True)
 class EvaluateInputs:
-    model: Path
-    data: Path
+    model: Path = arg("weights file (model1.pt)", flag="--model", metavar="FILE", type=Path)
+    data: Path = arg("dataset folder to evaluate on", flag="--data", metavar="DIR", type=Path)
 
 
 @dataclass(frozen=True)
 class EvaluateOutputs:
     """Per-run correlations (or the curve) CSV and one run's true and predicted F_g CSV (at least one)."""
 
-    scores: Path | None = None
-    prediction: Path | None = None
+    scores: Path | None = arg(
+        "per-run correlations, or the curve with --curve",
+        flag="--out",
+        metavar="CSV",
+        type=Path,
+        default=None,
+    )
+    prediction: Path | None = arg(
+        "one run's true and predicted F_g (Fig. 5)",
+        flag="--prediction-out",
+        aliases=("--sample-out",),
+        metavar="CSV",
+        type=Path,
+        default=None,
+    )
 
 
 def evaluate(settings: EvaluateSettings, inputs: EvaluateInputs, outputs: EvaluateOutputs) -> pd.DataFrame:
@@ -307,6 +342,84 @@ def evaluate(settings: EvaluateSettings, inputs: EvaluateInputs, outputs: Evalua
         if sample is not None:
             sample.to_csv(stack.enter_context(atomic_path(outputs.prediction)), index=False)
     return table
+
+
+def _report_training(model: MicroMacroModel, c: Call) -> list[str]:
+    lines = []
+    for name, m in model.metrics_.items():
+        mean = "none" if m["mean"] is None else f"{m['mean']:.3f}"  # None: every run's F_g was constant
+        lines.append(
+            f"{name}: mean correlation {mean} over {m['n_runs']} runs "
+            f"({m['n_constant_excluded']} constant-F_g runs left out)"
+        )
+    return lines
+
+
+def _report_members(models: list[MicroMacroModel], c: Call) -> list[str]:
+    lines = []
+    for k, m in enumerate(models, start=1):
+        vs1 = m.metrics_.get("VS1")
+        extra = f", VS1 mean correlation {vs1['mean']:.3f}" if vs1 else ""
+        lines.append(f"member {k}: seed {m.seed}{extra}")
+    return [*lines, f"{len(models)} members trained together in {models[0].fit_seconds_:.1f} s"]
+
+
+def _report_evaluation(table: pd.DataFrame, c: Call) -> str:
+    if c.settings.curve:
+        last = table.iloc[-1]
+        return f"{last['set']}: mean correlation {last['mean']:.3f} after {last['runs_seen']} training runs"
+    used = table[~table.constant]
+    return (
+        f"mean correlation {used.pearson.mean():.3f} over {len(used)} runs "
+        f"({int(table.constant.sum())} constant-F_g runs left out)"
+    )
+
+
+#: ``swarmkit train-model1`` (swarmkit.cli_steps).
+CLI = StepCommand(
+    run,
+    Settings,
+    Inputs,
+    Outputs,
+    report=_report_training,
+    progress=("training run", lambda c: f"train-model1 {c.args.train}"),
+)
+#: ``swarmkit train-model1-members``.
+MEMBERS = StepCommand(
+    train_members,
+    MembersSettings,
+    MembersInputs,
+    extra=(
+        Arg(
+            ("--out-dir",),
+            "folder for member1.pt .. member<K-1>.pt (+ sidecars)",
+            required=True,
+            metavar="DIR",
+            type=Path,
+        ),
+    ),
+    call=lambda step, c: step(c.settings, c.inputs, c.extra["out_dir"], **c.kwargs),
+    report=_report_members,
+    progress=("training run", lambda c: f"train-model1-members {c.args.train}"),
+)
+#: ``swarmkit evaluate-model1``.
+EVALUATE = StepCommand(
+    evaluate,
+    EvaluateSettings,
+    EvaluateInputs,
+    EvaluateOutputs,
+    skip=("prediction_run",),
+    extra=(  # by hand for its old alias --sample-run
+        Arg(
+            ("--prediction-run", "--sample-run"),
+            "the run shown in --prediction-out (default: the run of median correlation)",
+            dest="prediction_run",
+            type=int,
+            metavar="RUN_ID",
+        ),
+    ),
+    report=_report_evaluation,
+)
 
 
 __all__ = [

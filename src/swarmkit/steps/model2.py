@@ -10,6 +10,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from swarmkit.cli_steps import Call, StepCommand, arg
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -25,17 +26,24 @@ class Settings:
 
 @dataclass(frozen=True)
 class Inputs:
-    dataset: Path_
+    dataset: Path_ = arg("dataset folder (runs, log, transitions)", flag="--dataset")
 
 
 @dataclass(frozen=True)
 class Outputs:
-    #: Model 2 (JSON; the counts go beside it as .npz).
-    model: Path_
+    model: Path_ = arg("model file (JSON; the counts go beside it as .npz)", flag="--out")
     #: The Fig. 6 table (Parquet, or CSV when the name ends in ``.csv``), or None.
-    convergence: Path_ | None = None
+    convergence: Path_ | None = arg(
+        "optional Fig. 6 table (Parquet, or CSV by extension): estimate after i runs minus final",
+        flag="--convergence-out",
+        default=None,
+    )
     #: The action-evidence file (JSON) for blind spots, or None.
-    evidence: Path_ | None = None
+    evidence: Path_ | None = arg(
+        "optional action-evidence file (JSON): per-state effect of the action, for blind spots",
+        flag="--evidence-out",
+        default=None,
+    )
 
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> TransitionModel:
@@ -75,3 +83,16 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> TransitionModel
             else:
                 table.to_parquet(tmp, index=False)
     return model
+
+
+def _report(model: TransitionModel, c: Call) -> str:
+    info = model.unobserved
+    return (
+        f"model2: case {model.case}, {model.n_runs_} runs, {int(model.counts_actions_.sum())} action and "
+        f"{int(model.counts_env_.sum())} environment transitions; "
+        + (f"no information on state(s) {', '.join(map(str, info))}" if info else "every state observed")
+    )
+
+
+#: ``swarmkit model2`` (swarmkit.cli_steps).
+CLI = StepCommand(run, Settings, Inputs, Outputs, report=_report)

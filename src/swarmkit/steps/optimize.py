@@ -11,6 +11,7 @@ import os
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from swarmkit.cli_steps import Arg, Call, StepCommand, arg
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -73,18 +74,20 @@ class BlindSpots:
 
 @dataclass(frozen=True)
 class Inputs:
-    model2: Path_
-    desired: Path_
+    model2: Path_ = arg("Model 2 file written by 'swarmkit model2'", flag="--model2")
+    desired: Path_ = arg("desired-state file (JSON with 'case' and 'desired')", flag="--desired")
     #: The action-evidence file of the model2 step (needed with ``blind_spot_delta``).
-    evidence: Path_ | None = None
+    evidence: Path_ | None = arg(
+        "action-evidence file from 'swarmkit model2 --evidence-out'", flag="--evidence", default=None
+    )
 
 
 @dataclass(frozen=True)
 class Outputs:
-    #: The policy (YAML).
-    policy: Path_
-    #: Optional JSON: F_pr before/after and the logbook.
-    log: Path_ | None = None
+    policy: Path_ = arg("output policy file (YAML)", flag="--out")
+    log: Path_ | None = arg(
+        "optional JSON file: F_pr before/after and the logbook", flag="--log", default=None
+    )
 
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> OptimizationResult:
@@ -160,3 +163,25 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> OptimizationRes
     if outputs.log is not None and text is not None:
         atomic_write_text(outputs.log, text)
     return result
+
+
+def _report(result: OptimizationResult, c: Call) -> str:
+    pinned = f"; blind spots pinned: {result.blind_spots}" if result.blind_spots else ""
+    return (
+        f"optimize ({result.method}): case {result.case}, F_pr {result.initial_fitness:.6g} (training policy)"
+        f" -> {result.fitness:.6g}{pinned}"
+    )
+
+
+#: ``swarmkit optimize`` (swarmkit.cli_steps). The seed stays a required option: a policy file records it.
+CLI = StepCommand(
+    run,
+    Settings,
+    Inputs,
+    Outputs,
+    skip=("seed",),
+    extra=(
+        Arg(("--seed",), "root seed (the GA's: step_seed(root, case, 'optimize'))", type=int, required=True),
+    ),
+    report=_report,
+)

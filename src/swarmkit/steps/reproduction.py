@@ -5,10 +5,11 @@ the claims of :mod:`swarmkit.report.claims`; this module writes the report."""
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from swarmkit.cli_steps import Arg, Call, StepCommand
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -68,3 +69,49 @@ def write_report(
         payload = [r.__dict__ for r in rows]
         atomic_write_text(json_out, json.dumps(payload, indent=2, ensure_ascii=False) + "\n")
     return rows
+
+
+def _call(step: Callable[..., list[Row]], c: Call) -> list[Row]:
+    from pathlib import Path
+
+    from swarmkit.errors import SwarmkitError
+
+    header = {}
+    for item in c.extra["header"]:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise SwarmkitError(f"--header {item!r}: expected KEY=VALUE")
+        header[key] = value
+    out = Path(c.extra["out"]) if c.extra["out"] else Path(c.extra["results"]) / "reproduction.md"
+    return step(c.settings, c.extra["results"], out, header=header, json_out=c.extra["json_out"])
+
+
+def _report(rows: list[Row], c: Call) -> str:
+    from pathlib import Path
+
+    from swarmkit.report.verdicts import VERDICTS
+
+    out = Path(c.extra["out"]) if c.extra["out"] else Path(c.extra["results"]) / "reproduction.md"
+    counts = ", ".join(f"{sum(r.verdict == v for r in rows)} {v}" for v in VERDICTS)
+    return f"reproduction: {len(rows)} claims ({counts}) -> {out}"
+
+
+#: ``swarmkit reproduction`` (swarmkit.cli_steps).
+CLI = StepCommand(
+    run,
+    Settings,
+    extra=(
+        Arg(("--results",), "results folder (default: results)", default="results"),
+        Arg(("--out",), "output Markdown (default: RESULTS/reproduction.md)"),
+        Arg(("--json-out",), "optional JSON copy of the rows"),
+        Arg(
+            ("--header",),
+            "a line for the report's header, e.g. 'command=snakemake -j2 standalone' (repeatable)",
+            action="append",
+            default=[],
+            metavar="KEY=VALUE",
+        ),
+    ),
+    call=_call,
+    report=_report,
+)

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from swarmkit.cli_steps import CASE, THREADS, Arg, Call, StepCommand
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -103,3 +104,53 @@ def combine_sim2sim(paths: Sequence[Path_]) -> pd.DataFrame:
             raise SwarmkitError(f"{path}: sim-to-sim table lacks column(s) {', '.join(missing)}")
         frames.append(df[list(SIM2SIM_COLUMNS)])
     return pd.concat(frames, ignore_index=True)
+
+
+def _sim2sim(step: object, c: Call) -> list[Path]:
+    """``swarmkit sim2sim``: one case's table and box plot, or ``--combine`` the tables of several cases."""
+    from swarmkit.errors import SwarmkitError
+
+    x = c.extra
+    if x["combine"]:
+        if x["figure"] is not None:
+            raise SwarmkitError("sim2sim --combine: --figure applies to one case's benchmark files only")
+        run_combine(x["inputs"], x["out"])
+        return []
+    if not x["case"]:
+        raise SwarmkitError("sim2sim: --case is required (or --combine for tables of several cases)")
+    return run_case(x["case"], x["inputs"], x["out"], x["figure"])[1:]
+
+
+def _compare(step: object, c: Call) -> Path:
+    from swarmkit.sim.threads import set_threads
+
+    set_threads(c.kwargs["threads"])
+    return run_compare_engines(c.settings, c.extra["case"], c.extra["out"], **c.kwargs)
+
+
+#: ``swarmkit sim2sim`` (swarmkit.cli_steps): the figure's paths written, one a line.
+CLI = StepCommand(
+    run_case,
+    extra=(
+        Arg(
+            ("inputs",),
+            "benchmark Parquet files (--combine: tables)",
+            nargs="+",
+            type=Path,
+            metavar="FILE",
+        ),
+        Arg(("--case",), "case-study name (required unless --combine)"),
+        Arg(("--out",), "output CSV table", required=True, type=Path),
+        Arg(("--figure",), "also draw the box plot here (path without extension)", type=Path),
+        Arg(("--combine",), "concatenate sim-to-sim tables (CSV) of several cases", action="store_true"),
+    ),
+    call=_sim2sim,
+    report=lambda paths, c: map(str, paths),
+)
+#: ``swarmkit compare-engines``.
+COMPARE_ENGINES = StepCommand(
+    run_compare_engines,
+    Settings,
+    extra=(CASE, THREADS, Arg(("--out",), "output CSV file", required=True)),
+    call=_compare,
+)

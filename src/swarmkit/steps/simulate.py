@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from swarmkit.cli_steps import THREADS, Arg, Call, StepCommand, arg, case_arg
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -62,13 +63,13 @@ class Sharding:
 @dataclass(frozen=True)
 class Inputs:
     #: The case study, with its controller-parameter overrides applied.
-    case: CaseStudy
+    case: CaseStudy = case_arg()
 
 
 @dataclass(frozen=True)
 class Outputs:
     #: The dataset (or shard) folder.
-    folder: Path_
+    folder: Path_ = arg("output dataset folder", flag="--out")
 
 
 def run(
@@ -333,3 +334,19 @@ def combine_datasets(out: str | os.PathLike[str], shard_folders: Sequence[str | 
                         raise SwarmkitError(f"{folder / fname}: run ids outside shard {i}/{count}'s runs")
                     writers[name].write(tbl)
     return out_dir
+
+
+def _job_name(c: Call) -> str:
+    shard = f" shard {c.settings.shard}" if c.settings.shard else ""
+    return f"simulate {c.args.case} {c.settings.dataset}{shard}"
+
+
+#: ``swarmkit simulate`` (swarmkit.cli_steps).
+CLI = StepCommand(run, Settings, Inputs, Outputs, extra=(THREADS,), progress=("run", _job_name))
+#: ``swarmkit combine``.
+COMBINE = StepCommand(
+    run_combine,
+    outputs=Outputs,
+    extra=(Arg(("shards",), "the shard folders (any order)", nargs="+", metavar="SHARD_DIR"),),
+    call=lambda step, c: step(c.extra["shards"], c.outputs),
+)

@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+from swarmkit.cli_steps import Call, StepCommand, arg
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -28,19 +29,22 @@ class Settings:
 
 @dataclass(frozen=True)
 class Inputs:
-    model2: Path_
-    policy: Path_
-    desired: Path_
+    model2: Path_ = arg("Model 2 file written by 'swarmkit model2'", flag="--model2")
+    policy: Path_ = arg("policy file (YAML)", flag="--policy")
+    desired: Path_ = arg("desired-state file (JSON with 'case' and 'desired')", flag="--desired")
 
 
 @dataclass(frozen=True)
 class Outputs:
-    #: The report in Table 2's layout (Markdown).
-    md: Path_
-    #: The report as JSON.
-    json: Path_
+    md: Path_ = arg("report in Table 2's layout (Markdown)", flag="--out-md")
+    json: Path_ = arg("report as JSON", flag="--out-json")
     #: The Figs. 9-10 analysis (CSV, or JSON/Parquet by extension), or None.
-    pagerank: Path_ | None = None
+    pagerank: Path_ | None = arg(
+        "optional PageRank analysis table of Figs. 9-10 (CSV; JSON or Parquet by extension)",
+        flag="--pagerank-out",
+        aliases=("--out-pagerank",),
+        default=None,
+    )
 
 
 def run(
@@ -81,3 +85,12 @@ def run(
     if analysis is not None and outputs.pagerank is not None:
         analysis.write(outputs.pagerank)
     return report
+
+
+def _report(report: VerificationReport, c: Call) -> str:
+    outcomes = ", ".join(f"{x.name} {x.outcome}" for x in report.conditions)
+    return f"verify: case {report.case}, {outcomes}; deadlock: {report.deadlock}"
+
+
+#: ``swarmkit verify`` (swarmkit.cli_steps).
+CLI = StepCommand(run, Settings, Inputs, Outputs, report=_report)
