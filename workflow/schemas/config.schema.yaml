@@ -179,6 +179,10 @@ properties:
         type: number
         exclusiveMinimum: 0
         description: 'Adam learning rate (None: the case''s, paper Table 1)'
+      architecture:
+        enum: [feedforward, memory]
+        description: 'feedforward: P_s(t) in (the paper''s); memory: P_s(t) and its moving averages over 15, 60
+          and 240 s (None: the case''s; docs/optimisation.md, ''Model 1 with memory'')'
       layers:
         type: integer
         minimum: 0

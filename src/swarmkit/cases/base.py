@@ -50,6 +50,9 @@ class CaseStudy:
         model1_lr: Adam learning rate of Model 1 (paper Table 1; no default: each case module says). The
             one default of Model 1's rate in the workflow and the CLI (``model1.lr``, ``--lr``) is None,
             which means this value.
+        model1_architecture: ``"feedforward"`` (the paper's network) or ``"memory"`` (fed moving averages
+            of P_s too, for a fitness that depends on the swarm's past: :mod:`swarmkit.model1.memory`); the
+            workflow's ``model1.architecture`` (None) means this value.
         evolution_generations: generations of the evolutions of Fig. 11 (paper: A and C 100, B1 and B2 300).
         benchmark_arena: arena of the benchmark runs (Figs. 7-8; the workflow's ``benchmark.arena`` of this
             case when the config names none): ``square20`` (the paper's), ``square10``, ``random`` or a wall
@@ -72,6 +75,7 @@ class CaseStudy:
     benchmark_robots: int = 30
     model1_hidden: int = field(kw_only=True)
     model1_lr: float = field(kw_only=True)
+    model1_architecture: str = "feedforward"
     evolution_generations: int = 100
     benchmark_arena: str = "square20"
     edge_threshold: float | None = None

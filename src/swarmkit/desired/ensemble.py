@@ -16,7 +16,6 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-import torch
 
 from swarmkit.desired.search import DesiredStates, _predict, _queries, desired_states
 from swarmkit.errors import SwarmkitError, check_is_fitted, is_fitted
@@ -118,8 +117,8 @@ class EnsembleMean:
     def __is_fitted__(self) -> bool:
         return all(is_fitted(m) for m in self.members)
 
-    def _forward(self, x: torch.Tensor) -> np.ndarray:
-        return np.mean([m._forward(x) for m in self.members], axis=0)
+    def _forward_states(self, x: np.ndarray) -> np.ndarray:
+        return np.mean([m._forward_states(x) for m in self.members], axis=0)
 
 
 class _Shrunk:
@@ -133,14 +132,14 @@ class _Shrunk:
 
     def __init__(self, model: EnsembleMean, reference: np.ndarray, factor: float) -> None:
         self.model, self.factor = model, factor
-        self.reference = torch.from_numpy(np.asarray(reference, dtype=np.float32))
+        self.reference = np.asarray(reference, dtype=np.float32)
         self.case, self.n_states, self.threads = model.case, model.n_states, model.threads
 
     def __is_fitted__(self) -> bool:
         return is_fitted(self.model)
 
-    def _forward(self, x: torch.Tensor) -> np.ndarray:
-        return self.model._forward(self.reference + self.factor * (x - self.reference))
+    def _forward_states(self, x: np.ndarray) -> np.ndarray:
+        return self.model._forward_states(self.reference + self.factor * (x - self.reference))
 
 
 def desired_states_ensemble(

@@ -29,7 +29,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-import torch
 
 from swarmkit.data.runs import RunSet
 from swarmkit.errors import SwarmkitError, check_is_fitted
@@ -170,7 +169,9 @@ def _queries(
 
 
 def _predict(model: MicroMacroModel, x: np.ndarray) -> np.ndarray:
-    return model._forward(torch.from_numpy(x))
+    """F_g of swarms with the state fractions ``x`` (n, N): for a model with memory, swarms that have held
+    them (what "desired" means for it: :mod:`swarmkit.model1.memory`)."""
+    return model._forward_states(x)
 
 
 def _exhaustive(

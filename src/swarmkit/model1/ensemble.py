@@ -30,7 +30,10 @@ from swarmkit.model1.estimator import CURVE_COLUMNS, MicroMacroModel
 from swarmkit.model1.network import adam_kwargs, stacked_mse_grad_, torch_settings
 
 #: The hyper-parameters the members of one ensemble must share (only the seed may differ).
-SHARED = ("n_states", "hidden", "layers", "lr", "batch_size", "epochs", "shuffle", "target_scaling", "case")
+SHARED = (
+    "n_states", "hidden", "layers", "lr", "batch_size", "epochs", "shuffle", "target_scaling", "case",
+    "architecture",
+)  # fmt: skip
 
 
 def check_members(models: Sequence[MicroMacroModel], names: Sequence[str] | None = None) -> None:
@@ -130,7 +133,7 @@ def _train_run(
 ) -> int:
     """``ref.epochs`` passes over one run for every member, each in its own shuffled order (``partial_fit``'s
     loop for one run, with a member axis)."""
-    x = torch.as_tensor(run.P_s, dtype=torch.float32)
+    x = torch.as_tensor(ref._inputs(run), dtype=torch.float32)
     y = torch.as_tensor((run.F_g - ref.target_mean_) / ref.target_std_, dtype=torch.float32)
     n = run_length(run)
     bs = ref.batch_size

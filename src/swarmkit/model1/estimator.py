@@ -46,6 +46,7 @@ from swarmkit.data.samples import RunSamples
 from swarmkit.errors import SwarmkitError, check_is_fitted, is_fitted
 from swarmkit.model1 import files as model1_files
 from swarmkit.model1.files import CURVE_COLUMNS, jsonable
+from swarmkit.model1.memory import ARCHITECTURES, MEMORY_TIMESCALES, held, memory_inputs
 from swarmkit.model1.network import MLP, adam_kwargs, torch_settings
 
 
@@ -149,6 +150,10 @@ class MicroMacroModel:
         case: the case study the model is for (recorded in the sidecar; loading checks it).
         keep_snapshots: keep the weights at every learning-curve point, so that the curve can later be
             computed on other data (the cross-case lines of Fig. 4).
+        architecture: ``"feedforward"`` (the paper's: P_s(t) in) or ``"memory"`` (P_s(t) and its moving
+            averages over :data:`~swarmkit.model1.memory.MEMORY_TIMESCALES` in, :mod:`swarmkit.model1.memory`;
+            runs must then carry their sample times, and :meth:`predict` answers for a swarm that has held
+            each row of P_s).
 
     Learned attributes: ``net_``, ``target_mean_``, ``target_std_``, ``learning_curve_`` (DataFrame with
     :data:`CURVE_COLUMNS`), ``snapshots_`` (runs seen -> state_dict), ``runs_seen_``, ``n_steps_``,
@@ -176,6 +181,7 @@ class MicroMacroModel:
         threads: int = 1,
         case: str | None = None,
         keep_snapshots: bool = True,
+        architecture: str = "feedforward",
     ) -> None:
         self.n_states = n_states
         self.hidden = hidden
@@ -190,6 +196,7 @@ class MicroMacroModel:
         self.threads = threads
         self.case = case
         self.keep_snapshots = keep_snapshots
+        self.architecture = architecture
         self._validate_params()
 
     # -- construction ----------------------------------------------------------------------------------------
@@ -200,7 +207,12 @@ class MicroMacroModel:
         from swarmkit.cases import get_case
 
         c = get_case(case)
-        params: dict[str, Any] = {"hidden": c.model1_hidden, "lr": c.model1_lr, "case": c.name}
+        params: dict[str, Any] = {
+            "hidden": c.model1_hidden,
+            "lr": c.model1_lr,
+            "architecture": c.model1_architecture,
+            "case": c.name,
+        }
         params.update({k: v for k, v in overrides.items() if v is not None})
         return cls(c.n_states, **params)
 
@@ -220,6 +232,7 @@ class MicroMacroModel:
             "threads": self.threads,
             "case": self.case,
             "keep_snapshots": self.keep_snapshots,
+            "architecture": self.architecture,
         }
 
     def _validate_params(self) -> None:
@@ -233,6 +246,7 @@ class MicroMacroModel:
             ("target_scaling", self.target_scaling in ("standardize", "none"), "'standardize' or 'none'"),
             ("threads", isinstance(self.threads, int) and self.threads >= 1, "an integer >= 1"),
             ("seed", isinstance(self.seed, int) and self.seed >= 0, "a non-negative integer"),
+            ("architecture", self.architecture in ARCHITECTURES, " or ".join(map(repr, ARCHITECTURES))),
         ]
         for key, ok, expected in checks:
             if not ok:
@@ -240,11 +254,37 @@ class MicroMacroModel:
                     f"Model 1 hyper-parameter {key}={getattr(self, key)!r}: expected {expected}"
                 )
 
+    @property
+    def n_inputs(self) -> int:
+        """The network's input width: N (feed-forward) or N x (1 + time-scales) (memory)."""
+        return self.n_states * (1 + len(self._timescales()))
+
+    def _timescales(self) -> tuple[float, ...]:
+        return MEMORY_TIMESCALES if self.architecture == "memory" else ()
+
+    def _inputs(self, run: RunSamples) -> np.ndarray:
+        """The network input of every sample of one run (float32): P_s, and for memory its averages."""
+        if self.architecture == "memory":
+            return memory_inputs(run.P_s, run.times, self._timescales())
+        return np.asarray(run.P_s, dtype=np.float32)
+
+    def _stacked(self, runs: RunSet) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`RunSet.stacked` with this model's inputs (each run's history its own)."""
+        x, y, offsets = runs.stacked()
+        if self.architecture == "memory" and runs.runs:
+            x = np.concatenate([self._inputs(r) for r in runs.runs])
+        return x, y, offsets
+
+    def _forward_states(self, P_s: np.ndarray) -> np.ndarray:
+        """F_g for rows of state fractions (float32, (n, N)); a memory model is given them as held."""
+        x = held(P_s, len(self._timescales())) if self.architecture == "memory" else P_s
+        return self._forward(torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32)))
+
     def _build(self) -> MLP:
         """A freshly initialised network (PyTorch's default init), seeded without touching the global RNG."""
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(self.seed)
-            return MLP(self.n_states, self.hidden, self.layers, self.tied_hidden)
+            return MLP(self.n_inputs, self.hidden, self.layers, self.tied_hidden)
 
     # -- training --------------------------------------------------------------------------------------------
 
@@ -326,7 +366,7 @@ class MicroMacroModel:
         than rescale the network. :meth:`fit` is this method called once per training run, after the
         scaling has been taken from the whole training set. Returns ``self``.
         """
-        pairs = _sample_pairs(runs)
+        pairs = self._pairs(runs)
         y_np = np.concatenate([f for _, f in pairs]) if pairs else np.zeros(0)
         with torch_settings(self.threads):
             if not hasattr(self, "opt_"):
@@ -356,6 +396,24 @@ class MicroMacroModel:
                     opt.step()
                     self.n_steps_ += 1
         return self
+
+    def _pairs(self, runs: Any) -> list[tuple[np.ndarray, np.ndarray]]:
+        """``(network input, F_g)`` of every non-empty run (:func:`_sample_pairs` for a feed-forward model;
+        a memory model needs whole runs with their times, not bare ``(P_s, F_g)`` pairs)."""
+        if self.architecture != "memory":
+            return _sample_pairs(runs)
+        items = runs.runs if isinstance(runs, RunSet) else [runs] if isinstance(runs, RunSamples) else runs
+        out = []
+        for r in items:
+            if isinstance(r, tuple) and len(r) == 2:
+                raise SwarmkitError(
+                    "Model 1 with memory needs runs with their sample times (RunSamples or (run_id, times, "
+                    "P_s, F_g)), not (P_s, F_g) pairs"
+                )
+            run = _as_run(r)
+            if len(run.F_g):
+                out.append((self._inputs(run), np.asarray(run.F_g, dtype=np.float64)))
+        return out
 
     # -- training state (checkpoints of a partial_fit in progress) --------------------------------
 
@@ -421,7 +479,7 @@ class MicroMacroModel:
             if s.n_runs == 0:
                 raise SwarmkitError(f"validation set {s.path or s.name}: has no runs; expected at least one")
             self._check_width(s)
-            x, y, offsets = s.stacked()
+            x, y, offsets = self._stacked(s)
             out.append(_Stacked(s.name, torch.from_numpy(x), y, offsets))
         return out
 
@@ -449,7 +507,11 @@ class MicroMacroModel:
         return out * self.target_std_ + self.target_mean_
 
     def predict(self, P_s: np.ndarray) -> np.ndarray:
-        """Predicted F_g (float64, shape (n,)) for state-fraction rows P_s of shape (n, n_states)."""
+        """Predicted F_g (float64, shape (n,)) for state-fraction rows P_s of shape (n, n_states).
+
+        Each row is one swarm; a memory model answers for a swarm that has held that distribution long
+        enough for its averages to equal it (:func:`swarmkit.model1.memory.held`). For a run's own
+        history use :meth:`predict_run`."""
         check_is_fitted(self)
         x = np.asarray(P_s, dtype=np.float32)
         if x.ndim == 1:
@@ -457,7 +519,16 @@ class MicroMacroModel:
         if x.ndim != 2 or x.shape[1] != self.n_states:
             raise SwarmkitError(f"P_s has shape {np.shape(P_s)}: expected (n, {self.n_states})")
         with torch_settings(self.threads):
-            return self._forward(torch.from_numpy(np.ascontiguousarray(x)))
+            return self._forward_states(x)
+
+    def predict_run(self, run: RunSamples | tuple) -> np.ndarray:
+        """Predicted F_g at every sample of one run (for a memory model, from the run's history so far)."""
+        check_is_fitted(self)
+        r = _as_run(run)
+        if r.P_s.ndim != 2 or r.P_s.shape[1] != self.n_states:
+            raise SwarmkitError(f"the run's P_s has shape {np.shape(r.P_s)}: expected (n, {self.n_states})")
+        with torch_settings(self.threads):
+            return self._forward(torch.from_numpy(self._inputs(r)))
 
     def correlations(self, runs: RunSet | Iterable) -> pd.DataFrame:
         """Per-run table: run_id, n_samples, pearson (NaN if excluded), constant (F_g constant: excluded)."""
@@ -466,7 +537,7 @@ class MicroMacroModel:
         if rs.n_runs == 0:
             raise SwarmkitError(f"dataset {rs.path or rs.name}: has no runs; expected at least one")
         self._check_width(rs)
-        x, y, offsets = rs.stacked()
+        x, y, offsets = self._stacked(rs)
         with torch_settings(self.threads):
             r, constant = pearson_per_run(self._forward(torch.from_numpy(x)), y, offsets)
         return pd.DataFrame(
@@ -492,10 +563,10 @@ class MicroMacroModel:
                 "this Model 1 kept no training snapshots (keep_snapshots=False); no curve to compute"
             )
         self._check_width(runs)
-        x, y, offsets = runs.stacked()
+        x, y, offsets = self._stacked(runs)
         xt = torch.from_numpy(x)
         rows = []
-        net = MLP(self.n_states, self.hidden, self.layers, self.tied_hidden)
+        net = MLP(self.n_inputs, self.hidden, self.layers, self.tied_hidden)
         with torch_settings(self.threads):
             for runs_seen in sorted(self.snapshots_):
                 net.load_state_dict(self.snapshots_[runs_seen])

@@ -82,16 +82,22 @@ def sidecar(model: MicroMacroModel) -> dict[str, Any]:
         "version": SIDECAR_VERSION,
         "case": model.case,
         "architecture": {
-            "type": "mlp-relu",
-            "n_inputs": model.n_states,
+            "type": "mlp-relu" if model.architecture == "feedforward" else "mlp-relu-memory",
+            "n_inputs": model.n_inputs,
             "hidden": model.hidden,
             "layers": model.layers,
             "tied_hidden": model.tied_hidden,
             "n_outputs": 1,
+            **({"memory_timescales_s": list(model._timescales())} if model.architecture == "memory" else {}),
         },
         "hyperparameters": model.get_params(),
         "normalisation": {
-            "input": "none (state fractions, rows sum to 1)",
+            "input": "none (state fractions, rows sum to 1"
+            + (
+                "; and their moving averages: swarmkit.model1.memory)"
+                if model.architecture == "memory"
+                else ")"
+            ),
             "target": model.target_scaling,
             "target_mean": model.target_mean_,
             "target_std": model.target_std_,
@@ -160,7 +166,7 @@ def load(
         ) from None
     if not isinstance(tensors, dict):
         raise SwarmkitError(f"model {path}: expected a dict of tensors, got {type(tensors).__name__}")
-    net = MLP(model.n_states, model.hidden, model.layers, model.tied_hidden)
+    net = MLP(model.n_inputs, model.hidden, model.layers, model.tied_hidden)
     snaps: dict[int, dict[str, torch.Tensor]] = {}
     main: dict[str, torch.Tensor] = {}
     for key, value in tensors.items():
@@ -172,7 +178,7 @@ def load(
     try:
         net.load_state_dict(main)
         for sd in snaps.values():
-            MLP(model.n_states, model.hidden, model.layers, model.tied_hidden).load_state_dict(sd)
+            MLP(model.n_inputs, model.hidden, model.layers, model.tied_hidden).load_state_dict(sd)
     except RuntimeError as exc:
         first = str(exc).splitlines()[0]
         raise SwarmkitError(

@@ -28,8 +28,8 @@ if TYPE_CHECKING:  # torch and pandas load when a function runs, not for --help 
 
 @dataclass(frozen=True)
 class Settings:
-    """The settings of ``train-model1`` (hidden and lr: None is the case's, paper Table 1: the case module
-    holds those, ``CaseStudy.model1_hidden`` and ``model1_lr``)."""
+    """The settings of ``train-model1`` (hidden, lr and architecture: None is the case's, paper Table 1: the
+    case module holds those, ``CaseStudy.model1_hidden``, ``model1_lr`` and ``model1_architecture``)."""
 
     epochs: int = setting(
         10,
@@ -52,6 +52,13 @@ class Settings:
         "Adam learning rate (None: the case's, paper Table 1)",
         config="model1.lr",
         exclusive_minimum=0,
+    )
+    architecture: str | None = setting(
+        None,
+        "feedforward: P_s(t) in (the paper's); memory: P_s(t) and its moving averages over 15, 60 and 240 s "
+        "(None: the case's; docs/optimisation.md, 'Model 1 with memory')",
+        config="model1.architecture",
+        choices=("feedforward", "memory"),
     )
     layers: int = setting(3, "hidden H x H layers", config="model1.layers", minimum=0)
     target_scaling: str = setting(
@@ -79,6 +86,7 @@ class Settings:
             "hidden": self.hidden,
             "layers": self.layers,
             "lr": self.lr,
+            "architecture": self.architecture,
             "target_scaling": self.target_scaling,
             "tied_hidden": self.tied_hidden,
             "seed": model1_seed(self.seed, case),
@@ -197,6 +205,7 @@ class MembersSettings:
     threads: int = same_as(Settings, "threads")
     hidden: int | None = same_as(Settings, "hidden")
     lr: float | None = same_as(Settings, "lr")
+    architecture: str | None = same_as(Settings, "architecture")
     layers: int = same_as(Settings, "layers")
     target_scaling: str = same_as(Settings, "target_scaling")
     tied_hidden: bool = same_as(Settings, "tied_hidden")
