@@ -224,8 +224,9 @@ properties:
       members:
         type: integer
         minimum: 1
-        default: 15
-        description: 'networks of the S_des confidence rule, Model 1 included (1: Model 1 alone)'
+        default: 1
+        description: 'networks of the S_des confidence rule, Model 1 included (1: Model 1 alone; 15 was the default
+          while C''s Model 1 was feed-forward: docs/optimisation.md section 4)'
   optimize:
     type: object
     additionalProperties: false

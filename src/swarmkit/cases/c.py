@@ -53,5 +53,9 @@ CASE = CaseStudy(
     train_max_robots=20,
     benchmark_robots=20,
     model1_hidden=100,
-    model1_lr=1e-6,
+    # Paper Table 1 gives 1e-6 for its feed-forward network. C's Model 1 has memory (its F_g, the nest's food,
+    # is a running sum): that network learns at 1e-5 (VS1 r 0.82 against 0.64 at 1e-6; the feed-forward one
+    # 0.44 at 1e-5, 0.35 at 1e-6; docs/optimisation.md, "Model 1 with memory").
+    model1_lr=1e-5,
+    model1_architecture="memory",
 )
