@@ -167,3 +167,13 @@ def test_sdes_of_a_memory_model_asks_for_held_distributions(memory_model):
     n = len(got.observed)
     mix = (1 - x.sum() / n) * ref[None] + x / n
     assert got.predicted_fitness == pytest.approx(mem.predict(mix)[0], rel=1e-5)
+
+
+def test_the_fig5_prediction_of_a_memory_model_follows_the_run(memory_model, slow_average):
+    from swarmkit.model1.estimator import sample_prediction
+
+    _, vs = slow_average
+    df = sample_prediction(memory_model, vs, run_id=vs.runs[2].run_id)
+    np.testing.assert_allclose(df["F_pred"], memory_model.predict_run(vs.runs[2]))
+    r = np.corrcoef(df["F_pred"], df["F_true"])[0, 1]
+    assert df["pearson"].iloc[0] == pytest.approx(r, abs=1e-6) and r > 0.8

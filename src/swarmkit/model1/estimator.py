@@ -642,7 +642,7 @@ def sample_prediction(model: MicroMacroModel, runs: RunSet, run_id: int | None =
             "run_id": run.run_id,
             "time": run.times,
             "F_true": run.F_g,
-            "F_pred": model.predict(run.P_s),
+            "F_pred": model.predict_run(run),  # each sample from the run's history so far
             "pearson": pearson,
         }
     )
