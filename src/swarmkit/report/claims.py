@@ -188,7 +188,8 @@ def _fig4_rows(case: str, r: CaseResults, everything: Mapping[str, CaseResults])
                 "fig4-lower-C",
                 "Fig. 4",
                 case,
-                '"The correlation is lower for case study C" (its temporal component is not modelled)',
+                '"The correlation is lower for case study C" (the paper: a feed-forward network misses its '
+                "temporal component; ours has memory, M14)",
                 ours,
                 j,
                 fid,
