@@ -26,30 +26,15 @@ from __future__ import annotations
 
 import argparse
 import time
+from dataclasses import replace
 
 import numba
 import numpy as np
 
 from swarmkit.cases import get_case
 from swarmkit.online import run_online
-from swarmkit.online.exact import ExactOnline
-from swarmkit.online.nelder_mead import NelderMeadOnline
 from swarmkit.sim.arenas import SQUARE20
 from swarmkit.steps.online import Settings
-
-
-def optimiser(method: str, s: Settings) -> ExactOnline | NelderMeadOnline:
-    """The online step's optimiser for ``method`` with the step's settings ``s``."""
-    if method == "exact":
-        return ExactOnline(
-            prior=s.prior,
-            active_outside_desired=s.active_outside_desired,
-            blind_spots=s.blind_spots,
-            delta=s.delta,
-            n_boot=s.n_boot,
-            quantile=s.quantile,
-        )
-    return NelderMeadOnline(iterations=s.iterations, xatol=s.xatol, fatol=s.fatol)
 
 
 def welch_t(a: np.ndarray, b: np.ndarray) -> float:
@@ -160,7 +145,7 @@ def main() -> None:
                     n_runs=2,
                     n_robots=5,
                     duration=12.0,
-                    optimiser=optimiser(method, defaults),
+                    optimiser=replace(defaults, method=method).optimiser(),
                     **common,
                 )
     print(f"warm-up (compile or load the numba cache): {time.perf_counter() - t0:.1f} s")
@@ -178,7 +163,7 @@ def main() -> None:
                     n_runs=args.runs,
                     n_robots=args.robots,
                     duration=args.duration,
-                    optimiser=optimiser(method, defaults),
+                    optimiser=replace(defaults, method=method).optimiser(),
                     **common,
                 )
                 wall = time.perf_counter() - t0

@@ -7,7 +7,7 @@ import itertools
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from swarmkit.model2.estimator import TransitionModel, mean_random_policy
@@ -130,7 +130,9 @@ def stochastic(draw):
 
 @settings(max_examples=60, deadline=None)
 @given(stochastic())
+@example(np.array([[1.0, 0.0], [1.33560665e-14, 1.0]]) / np.array([[1.0], [1.0 + 1.33560665e-14]]))
 def test_limiting_matrix_is_the_cesaro_limit(P):
+    """(The example: a state that leaves with probability 1e-14; 1 − P_ii lost every digit before.)"""
     star = limiting_matrix(P)
     np.testing.assert_allclose(star.sum(axis=1), 1.0, atol=1e-9)  # row-stochastic
     np.testing.assert_allclose(star @ P, star, atol=1e-8)  # stationary

@@ -25,18 +25,11 @@ NELDER_MEAD = nm.NelderMeadOnline(iterations=10, xatol=1e-8, fatol=1e-8)
 
 def exact(**kw) -> ExactOnline:
     """The exact method with the online step's defaults, changed by ``kw``."""
+    from dataclasses import replace
+
     from swarmkit.steps.online import Settings
 
-    s = Settings()
-    base = {
-        "prior": s.prior,
-        "active_outside_desired": s.active_outside_desired,
-        "blind_spots": s.blind_spots,
-        "delta": s.delta,
-        "n_boot": s.n_boot,
-        "quantile": s.quantile,
-    }
-    return ExactOnline(**{**base, **kw})
+    return replace(Settings(method="exact"), **kw).optimiser()
 
 
 def _tiny(case: str, variant: str, seed: int = 5, optimiser=NELDER_MEAD):

@@ -58,7 +58,7 @@ def test_paper_scale_jobs_that_need_no_evolution_outrank_two_evolutions_on_one_t
     evolutions = sorted(j.priority for j in jobs if j.rule == "evolve")
     assert len(evolutions) == 24
     early = br.without_evolution(jobs)
-    assert {"simulate_shard", "train_model1_members", "verify_policy", "benchmark_pymunk", "online"} <= {
+    assert {"simulate_shard", "train_model1", "verify_policy", "benchmark_pymunk", "online"} <= {
         j.rule for j in early
     }
     assert all(j.priority > evolutions[-1] + evolutions[-2] for j in early), [

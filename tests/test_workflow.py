@@ -157,7 +157,8 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     for case in ("A", "B1"):  # online learning (Fig. 12)
         expected += [results / case / "figures" / f"fig12_online.{ext}" for ext in ("png", "pdf")]
         expected += [
-            results / case / "online" / f"{v}.{ext}"
+            results / case / "online" / m / f"{v}.{ext}"
+            for m in ("exact", "nelder-mead")  # online.methods' default: both
             for v in ("local", "shared")
             for ext in ("parquet", "npz")
         ]

@@ -143,7 +143,14 @@ def limiting_matrix(P: np.ndarray) -> np.ndarray:
     if transient.size:
         q = P[np.ix_(transient, transient)]
         into = np.stack([P[np.ix_(transient, c)].sum(axis=1) for c in classes], axis=1)
-        absorb = np.linalg.solve(np.eye(transient.size) - q, into)
+        # I − Q with its diagonal as the mass that leaves each state (Σ_{j≠i} P_ij), not 1 − P_ii: a state
+        # that stays with probability 1 − 1e-14 would otherwise lose every digit to cancellation
+        k = np.arange(transient.size)
+        leave = P[transient].copy()
+        leave[k, transient] = 0.0
+        m = -q
+        m[k, k] = leave.sum(axis=1)
+        absorb = np.linalg.solve(m, into)
         for j, c in enumerate(classes):
             mu = star[c[0], c]
             star[np.ix_(transient, c)] = absorb[:, j : j + 1] * mu[None, :]

@@ -94,6 +94,22 @@ class Settings:
     seed: int = setting(0, "root seed", config="root_seed", minimum=0)
     threads: int | None = setting(None, "numba threads (default: all cores)")
 
+    def optimiser(self) -> Any:
+        """The robots' optimiser this method's settings make (``ExactOnline`` or ``NelderMeadOnline``)."""
+        from swarmkit.online.exact import ExactOnline
+        from swarmkit.online.nelder_mead import NelderMeadOnline
+
+        if self.method == "exact":
+            return ExactOnline(
+                prior=self.prior,
+                active_outside_desired=self.active_outside_desired,
+                blind_spots=self.blind_spots,
+                delta=self.delta,
+                n_boot=self.n_boot,
+                quantile=self.quantile,
+            )
+        return NelderMeadOnline(iterations=self.iterations, xatol=self.xatol, fatol=self.fatol)
+
 
 @dataclass(frozen=True)
 class Methods:
@@ -119,8 +135,6 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
     """Run the experiment and write its table and NPZ file; returns the :class:`OnlineResult`."""
     from swarmkit.cases._simulable import require_simulable
     from swarmkit.online import run_online
-    from swarmkit.online.exact import ExactOnline
-    from swarmkit.online.nelder_mead import NelderMeadOnline
     from swarmkit.online.table import fitness_frame, write_npz, write_table
     from swarmkit.optimize.pagerank import read_desired
     from swarmkit.seeding import rng, step_seed
@@ -131,18 +145,6 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
     set_threads(settings.threads)
     des = read_desired(desired, case.name)
     arena = make_arena(settings.arena, rng(step_seed(settings.seed, case.name, "online-arena")))
-    optimiser = (
-        ExactOnline(
-            prior=settings.prior,
-            active_outside_desired=settings.active_outside_desired,
-            blind_spots=settings.blind_spots,
-            delta=settings.delta,
-            n_boot=settings.n_boot,
-            quantile=settings.quantile,
-        )
-        if settings.method == "exact"
-        else NelderMeadOnline(iterations=settings.iterations, xatol=settings.xatol, fatol=settings.fatol)
-    )
     result = run_online(
         case,
         settings.variant,
@@ -152,7 +154,7 @@ def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], ou
         n_robots=settings.robots,
         duration=settings.duration,
         root_seed=settings.seed,
-        optimiser=optimiser,
+        optimiser=settings.optimiser(),
     )
     meta = {**{k: v for k, v in asdict(settings).items() if k != "threads"}, "case": case.name}
     meta["params"] = dict(case.params)
