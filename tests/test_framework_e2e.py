@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from swarmkit.cli import main
@@ -175,24 +176,48 @@ def test_benchmark_is_deterministic_and_depends_on_the_seed(pipeline: Path, tmp_
     assert a.time.max() == pytest.approx(20.0)
 
 
-def test_benchmark_reader_rejects_other_files(pipeline: Path, tmp_path: Path) -> None:
+def _benchmark_table(n_runs: int = 3) -> pd.DataFrame:
+    """A small benchmark table in the writer's schema (two logged times per run)."""
+    return pd.DataFrame(
+        {
+            "series": "PR-based",
+            "policy": np.zeros(2 * n_runs, dtype=np.int32),
+            "run": np.repeat(np.arange(n_runs, dtype=np.int32), 2),
+            "n_robots": np.full(2 * n_runs, 30, dtype=np.int16),
+            "time": np.tile(np.array([0.5, 1.0], dtype=np.float32), n_runs),
+            "fitness": np.linspace(1.0, 2.0, 2 * n_runs),
+        }
+    )
+
+
+def test_benchmark_reader_rejects_other_files(tmp_path: Path) -> None:
+    """A table of the benchmark's properties: small synthetic tables, no pipeline."""
+    other = tmp_path / "runs.parquet"
+    pd.DataFrame({"run": [0, 1], "fitness": [1.0, 2.0]}).to_parquet(other)
     with pytest.raises(SwarmkitError, match="not a swarmkit benchmark"):
-        read_benchmark(pipeline / "train" / "runs.parquet")
+        read_benchmark(other)
     with pytest.raises(SwarmkitError, match="no such benchmark"):
         read_benchmark(tmp_path / "missing.parquet")
-    bad = read_benchmark(pipeline / "pr.parquet").drop(columns=["fitness"])
+    good = write_benchmark(tmp_path / "good.parquet", _benchmark_table())
+    back = read_benchmark(good)
+    np.testing.assert_array_equal(back["fitness"], _benchmark_table()["fitness"])
     with pytest.raises(SwarmkitError, match="schema"):
-        write_benchmark(tmp_path / "bad.parquet", bad)
+        write_benchmark(tmp_path / "bad.parquet", back.drop(columns=["fitness"]))
     assert not (tmp_path / "bad.parquet").exists()
 
 
-def test_benchmark_cli_rejects_a_policy_of_another_case(pipeline: Path, tmp_path: Path, capsys) -> None:
+def test_benchmark_cli_rejects_a_policy_of_another_case(tmp_path: Path, capsys) -> None:
+    from swarmkit.cases import get_case
+    from swarmkit.policy import Policy, write_policy
+
+    a = get_case("A")
+    write_policy(tmp_path / "policy.yaml", Policy("A", np.full((a.n_states, a.n_actions), 0.5)))
     code = main(
         [
             "benchmark",
             "B1",
             "--policy",
-            str(pipeline / "policy.yaml"),
+            str(tmp_path / "policy.yaml"),
             "--runs",
             "1",
             "--no-progress",
