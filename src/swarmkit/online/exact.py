@@ -35,6 +35,7 @@ t))`` of the experiment's seed, so results do not depend on threads or on the or
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -98,6 +99,7 @@ def shrink_actions(counts: np.ndarray, prior: float) -> np.ndarray:
 class ExactOnline:
     """The exact method's settings (rules 1-3 of the module docstring); see :meth:`optimise`."""
 
+    method: ClassVar[str] = "exact"
     prior: float
     active_outside_desired: bool
     blind_spots: bool

@@ -99,9 +99,9 @@ def run_online(
         raise SwarmkitError(f"online variant {variant!r} is not one of {', '.join(VARIANTS)}")
     if n_runs < 1 or n_robots < 1:
         raise SwarmkitError(f"online: runs={n_runs} and robots={n_robots} must both be >= 1")
-    if not isinstance(optimiser, ExactOnline | NelderMeadOnline):
+    if not isinstance(optimiser, Optimiser):
         raise SwarmkitError(f"online: optimiser {optimiser!r} is neither ExactOnline nor NelderMeadOnline")
-    method = "exact" if isinstance(optimiser, ExactOnline) else "nelder-mead"
+    method = optimiser.method
     des = np.asarray(sorted(set(int(s) for s in desired)), dtype=np.int64)
     if des.size == 0 or des.min() < 0 or des.max() >= case.n_states:
         raise SwarmkitError(
@@ -140,7 +140,7 @@ def run_online(
         new, info = optimiser.optimise(
             counts, model_of, tasks, des, start=pol0, seed=evidence, round_index=len(opt_steps)
         )
-        pins = info[:, 4] if info.shape[1] > 4 else np.zeros(info.shape[0])
+        pins = info[:, 4]
         done = info[:, 0] == OPTIMISED
         if variant == "local":
             policies = new.reshape(policies.shape)

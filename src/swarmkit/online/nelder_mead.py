@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numba as nb
 import numpy as np
@@ -344,6 +345,7 @@ class NelderMeadOnline:
     """The paper's method (``online.method: nelder-mead``): ``iterations`` Nelder-Mead iterations per round,
     warm-started from each robot's policy, stopped early when the simplex is within ``xatol`` / ``fatol``."""
 
+    method: ClassVar[str] = "nelder-mead"
     iterations: int
     xatol: float
     fatol: float
@@ -364,8 +366,9 @@ class NelderMeadOnline:
         round_index: int,
     ) -> tuple[np.ndarray, np.ndarray]:
         """As :meth:`swarmkit.online.exact.ExactOnline.optimise` (``start``, ``seed`` and ``round_index`` are
-        unused: the method is deterministic and keeps no row fixed); info (T, 4) ends with evaluations."""
-        return optimise_policies(
+        unused: the method is deterministic and keeps no row fixed): info (T, 5) is
+        :func:`optimise_policies`'s (status, F_pr before and after, evaluations) and 0 pinned rows."""
+        new, info = optimise_policies(
             counts,
             model_of,
             policies,
@@ -374,3 +377,4 @@ class NelderMeadOnline:
             xatol=self.xatol,
             fatol=self.fatol,
         )
+        return new, np.column_stack([info, np.zeros(info.shape[0])])
