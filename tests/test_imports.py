@@ -126,3 +126,71 @@ def test_no_core_module_imports_steps() -> None:
         if target.startswith("swarmkit.steps")
     )
     assert wrong == []
+
+
+#: The module map: the section of docs/architecture.md that names every module and its layer.
+ARCHITECTURE = ROOT / "docs" / "architecture.md"
+
+
+def module_layers(text: str) -> dict[str, int]:
+    """``{swarmkit.dotted.module: layer}`` from the module map's text.
+
+    The section is cut at its ``**N.`` headings; a path in backticks (``data/io.py``, ``cli.py``) names that
+    module, and a table row whose first cell is ``pkg/`` names the package and, by a bare ``mod.py``,
+    ``pkg/mod.py``.
+    """
+    import re
+
+    section = text.split("## Module map", 1)[1].split("\n## ", 1)[0]
+    layers: dict[str, int] = {}
+    duplicates: list[str] = []
+    for match in re.finditer(r"^\*\*(\d+)\.(.*?)(?=^\*\*\d+\.|\Z)", section, flags=re.S | re.M):
+        layer = int(match.group(1))
+        for line in match.group(2).splitlines():
+            package = re.match(r"\|\s*`([a-z_0-9]+)/`\s*\|", line)
+            if package:  # a package's row names its __init__ too
+                layers.setdefault(f"swarmkit.{package.group(1)}", layer)
+            for path in re.findall(r"`([a-z_0-9/]+\.py)`", line):
+                if package and "/" not in path:
+                    path = f"{package.group(1)}/{path}"
+                name = "swarmkit." + path[: -len(".py")].replace("/", ".")
+                name = name.removesuffix(".__init__")
+                if name in layers and not (package and name == f"swarmkit.{package.group(1)}"):
+                    duplicates.append(name)
+                layers[name] = layer
+    assert duplicates == [], f"named twice in the module map: {duplicates}"
+    return layers
+
+
+def test_the_module_map_reader_reads_layers_and_package_rows() -> None:
+    text = (
+        "## Module map\n\n**1. Top**\n\n| `cli.py` | x |\n\n**2. Below** `steps/a.py`\n\n"
+        "| `data/` | `io.py` writers; `__init__.py` |\n| the rest | `policy.py` |\n\n## Next\n`x.py`\n"
+    )
+    assert module_layers(text) == {
+        "swarmkit.cli": 1,
+        "swarmkit.steps.a": 2,
+        "swarmkit.data.io": 2,
+        "swarmkit.data": 2,
+        "swarmkit.policy": 2,
+    }
+
+
+def test_every_module_is_in_the_module_map() -> None:
+    layers = module_layers(ARCHITECTURE.read_text(encoding="utf-8"))
+    modules = set(import_graph(SRC))
+    assert sorted(modules - set(layers)) == [], "modules missing from docs/architecture.md's module map"
+    assert sorted(set(layers) - modules) == [], "the module map names modules that do not exist"
+
+
+def test_imports_go_down_the_module_map() -> None:
+    """An import goes to the same layer or a lower one (a higher number), never up."""
+    layers = module_layers(ARCHITECTURE.read_text(encoding="utf-8"))
+    graph = import_graph(SRC)
+    up = sorted(
+        f"{module} (layer {layers[module]}) -> {target} (layer {layers[target]})"
+        for module, targets in graph.items()
+        for target in targets
+        if module in layers and target in layers and layers[target] < layers[module]
+    )
+    assert up == []
