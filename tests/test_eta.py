@@ -275,6 +275,25 @@ def test_reader_weights_jobs_and_finds_stalled_and_killed_ones(tmp_path: Path, l
     assert "failed" in text and "ETA" in text
 
 
+def test_a_run_with_no_job_running_is_stopped_unless_snakemake_holds_its_lock(tmp_path: Path) -> None:
+    """Under SLURM a run's jobs can all wait in the queue: no record or log is fresh, yet the run goes on.
+    Snakemake's lock in the workflow folder tells that from a run that has stopped."""
+    res = tmp_path / "results"
+    jobs = [_job(1, "evolve", case="A", variant="standard", rep=0), _job(2, "evolve", deps=[1], case="A")]
+    (res / "out1").parent.mkdir(parents=True)
+    (res / "out1").write_text("done")
+    p = read_run(res, jobs, {1: 100.0, 2: 100.0}, cores=2)
+    assert not p.active and not p.locked
+    assert "the run has stopped" in "\n".join(render(p, target="reproduce-paper", results=str(res)))
+    locks = tmp_path / ".snakemake" / "locks"
+    locks.mkdir(parents=True)
+    (locks / "0.output.lock").write_text(str(res / "out2"))
+    p = read_run(res, jobs, {1: 100.0, 2: 100.0}, cores=2)
+    text = "\n".join(render(p, target="reproduce-paper", results=str(res)))
+    assert p.locked and "the run has stopped" not in text
+    assert "holds the workflow's lock" in text and "cluster's queue" in text
+
+
 def test_reader_weights_by_cost_not_by_jobs(tmp_path: Path, live_pid: int) -> None:
     res, jobs, costs, now = _synthetic_run(tmp_path, live_pid)
     costs = {**costs, 1: 1000.0}  # the one done job is the dear one

@@ -84,6 +84,9 @@ class RunProgress:
     eta: float  # seconds from now to the end, if every job not done runs (stalled ones rerun)
     started: float | None = None  # the earliest record's start
     counts: dict[str, int] = field(default_factory=dict)
+    #: a snakemake holds the workflow folder's lock (``.snakemake/locks/``): the run may only be waiting,
+    #: e.g. for a cluster's queue, when no job is running
+    locked: bool = False
 
     @property
     def active(self) -> bool:
@@ -219,7 +222,10 @@ def read_run(
     eta = _eta(states, cores, speed, now)
     started = [s.record["started"] for s in states if s.record is not None]
     counts = {k: sum(1 for s in states if s.state == k) for k in STATES}
-    return RunProgress(states, now, cores, fraction, speed, evidence, eta, min(started, default=None), counts)
+    locked = any((res.parent / ".snakemake" / "locks").glob("*.lock"))
+    return RunProgress(
+        states, now, cores, fraction, speed, evidence, eta, min(started, default=None), counts, locked
+    )
 
 
 def projected_timeline(
@@ -349,6 +355,13 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
     if p.active:
         lines.append(
             f"ETA {format_clock(p.now + p.eta)} (in {format_duration(p.eta)}) at -j {p.cores}; {speed}"
+        )
+    elif p.locked:
+        lines.append(
+            "no job is running now, but a snakemake holds the workflow's lock (.snakemake/locks/): its jobs "
+            "may be waiting in a cluster's queue (or a killed snakemake left the lock: then "
+            f"`snakemake --unlock`). Run from now at -j {p.cores}, it would end about "
+            f"{format_clock(p.now + p.eta)} (in {format_duration(p.eta)}); {speed}"
         )
     else:
         lines.append(

@@ -84,7 +84,7 @@ def dag_jobs(
     if proc.returncode != 0:
         raise SwarmkitError(
             f"snakemake's dry run of {target} failed (in {workdir}):\n"
-            + (proc.stderr or proc.stdout).strip()[-2000:]
+            + (proc.stderr.strip() + "\n" + proc.stdout.strip()).strip()[-2000:]
         )
     return parse_dry_run(proc.stdout)
 
