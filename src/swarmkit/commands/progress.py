@@ -67,7 +67,7 @@ def run(args: argparse.Namespace) -> int:
         p = read_run(args.results, est.jobs, est.seconds, cores=cores)
         for line in render(p, target=args.target, results=args.results, detail=args.detail):
             print(line)
-        if args.watch is None or p.complete or not p.active:
+        if args.watch is None or p.complete or not (p.active or p.locked):  # locked: jobs may be queued
             break
         print(flush=True)
         time.sleep(max(args.watch, 1.0))
