@@ -11,6 +11,7 @@ imports under ``if TYPE_CHECKING:`` are annotations only and do not count.
 from __future__ import annotations
 
 import ast
+import re
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -139,8 +140,6 @@ def module_layers(text: str) -> dict[str, int]:
     module, and a table row whose first cell is ``pkg/`` names the package and, by a bare ``mod.py``,
     ``pkg/mod.py``.
     """
-    import re
-
     section = text.split("## Module map", 1)[1].split("\n## ", 1)[0]
     layers: dict[str, int] = {}
     duplicates: list[str] = []
