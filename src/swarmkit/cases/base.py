@@ -81,7 +81,19 @@ class CaseStudy:
     edge_threshold: float | None = None
 
     def __post_init__(self) -> None:
+        from swarmkit.sim import behaviour as BH
+
         object.__setattr__(self, "params", MappingProxyType(dict(self.params)))
+        if isinstance(self.controller, BH.Behaviour):  # the paper's terms, compiled for the engines
+            behaviour = self.controller
+            object.__setattr__(self, "controller", behaviour.controller)
+            if isinstance(self.fitness, BH.Fitness):
+                object.__setattr__(self, "fitness", self.fitness.bind(behaviour))
+        if isinstance(self.fitness, BH.Fitness):
+            raise SwarmkitError(
+                f"case {self.name}: fitness {self.fitness.name!r} is written over a behaviour's fields; its "
+                "controller must be a swarmkit.sim.behaviour.Behaviour"
+            )
         if self.policy_kind == "bernoulli" and self.n_actions != 1:
             raise ValueError(f"case {self.name}: a bernoulli policy has exactly one action")
         if (self.controller is None) != (self.fitness is None):

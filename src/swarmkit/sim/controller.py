@@ -60,7 +60,7 @@ SIGNATURES: dict[str, tuple[str, ...]] = {
         "world",
         "ref",
     ),  # fmt: skip
-    "pair": ("i", "j", "dx", "dy", "cs", "sn", "sensed"),
+    "pair": ("i", "j", "dx", "dy", "cs", "sn", "sensed", "F", "I", "params"),
     "begin_step": ("RS", "acc", "params"),
     "end_step": ("RS", "acc", "params"),
     "fitness": ("n", "F", "I", "RS", "params", "parent", "order"),
@@ -145,6 +145,11 @@ class Controller:
         checks: parameter checks (each returns a list of problems), run when a case's values are packed.
         case_check: problems of a case with this controller (e.g. the state and action counts it needs).
         describe: extra snapshot entries of one run for animations, ``describe(F, I, RS, params, n)``.
+        field_rows: named fields -> ("F" or "I", row) (a behaviour's, :mod:`swarmkit.sim.codegen`), read by
+            :meth:`swarmkit.sim.engine.Batch.field`.
+        parts: a behaviour's parts that return motions, by name (``act``, ``move``, ``step``), for the
+            engine's message when one returns a motion that is not finite.
+        reference_policies: hand-written policies of a sim-to-sim comparison, name -> function(case).
     """
 
     name: str
@@ -165,6 +170,9 @@ class Controller:
     checks: tuple[Callable[[Mapping[str, float]], list[str]], ...] = ()
     case_check: Callable[[Any], list[str]] | None = None
     describe: Callable[..., dict[str, Any]] | None = field(default=None, compare=False)
+    field_rows: Mapping[str, tuple[str, int]] = field(default_factory=dict, compare=False)
+    parts: Mapping[str, Any] = field(default_factory=dict, compare=False)
+    reference_policies: Mapping[str, Callable[[Any], Any]] = field(default_factory=dict, compare=False)
 
     def __post_init__(self) -> None:
         owner = f"controller {self.name!r}"

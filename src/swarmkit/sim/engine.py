@@ -109,6 +109,18 @@ def check_run_time(case: CaseStudy, stats: np.ndarray, fitness: np.ndarray) -> N
             "action_labels (the environment is n_actions). NUMBA_BOUNDSCHECK=1 finds an index out of range "
             "inside it."
         )
+    motion = stats[:, K.S_MOTION]
+    if motion.any():
+        from swarmkit.sim.codegen import PART_CODES
+
+        r = int(np.flatnonzero(motion)[0])
+        part = {v: k for k, v in PART_CODES.items()}.get(int(motion[r]), "?")
+        fn = (case.controller.parts if case.controller is not None else {}).get(part)
+        raise SwarmkitError(
+            f"case {case.name}: the behaviour's {part} ({function_name(fn)}) returned a motion that is not a "
+            f"finite number (first in run {r}); a motion primitive takes finite speeds [m/s] and yaw rates "
+            "[rad/s]"
+        )
     finite = np.isfinite(fitness)
     if not finite.all():
         where = np.argwhere(~finite)[0]
@@ -446,6 +458,17 @@ class Batch:
                 f"{', '.join(self.controller.counters) or 'none'}"
             )
         return self.arrays.stats[:, K.S_FREE + self.controller.counters.index(name)].copy()
+
+    def field(self, name: str) -> np.ndarray:
+        """A behaviour's per-robot field ``name`` (its own, or the engine's ``timer``, ``action``,
+        ``held0``/``held1``), a writable view (n_runs, max_robots): for tests and tools that set a scene up."""
+        rows = self.controller.field_rows
+        if name not in rows:
+            raise SwarmkitError(
+                f"controller {self.controller.name} has no field {name!r}; it has {', '.join(rows) or 'none'}"
+            )
+        kind, row = rows[name]
+        return (self.arrays.F if kind == "F" else self.arrays.I)[:, row, :]
 
     @property
     def n_clamped(self) -> np.ndarray:

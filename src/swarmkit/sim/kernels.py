@@ -65,7 +65,8 @@ I_FREE = 2  # first int row of a controller's own fields
 
 S_NDEC = 0  # decisions so far (each robot's first one included)
 S_BAD = 1  # decisions with a state or an action outside the case's (not counted; the engine raises)
-S_FREE = 2  # first of a controller's own counters
+S_MOTION = 2  # a behaviour's part returned a motion that is not finite: the part's code (the engine raises)
+S_FREE = 3  # first of a controller's own counters
 
 G_X0 = 0
 G_Y0 = 1
@@ -220,7 +221,7 @@ def transition(i, s, a, I, counts, stats, rcounts):
 
 
 @nb.njit(inline="always", **_JIT)
-def no_pair(i, j, dx, dy, cs, sn, sensed):
+def no_pair(i, j, dx, dy, cs, sn, sensed, F, I, params):
     """The sensing hook of a controller that senses nothing per pair beyond counts and the lattice."""
     return None
 

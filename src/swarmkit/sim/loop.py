@@ -47,7 +47,7 @@ _JIT = {"cache": True, "error_model": "numpy"}
 
 
 @nb.njit(inline="always", **_JIT)
-def sense(x, y, cs, sn, n, cnt, lgx, lgy, sensed, order):
+def sense(x, y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params):
     """Neighbour counts, global-frame lattice vectors L and the controller's per-pair sensing.
 
     L_i = (1 + 1/n_i) * sum_j g(d_ij) (dx, dy) / d_ij over neighbours d_ij < 1.8 m (strict). A coincident
@@ -85,7 +85,7 @@ def sense(x, y, cs, sn, n, cnt, lgx, lgy, sensed, order):
                     lgy[i] += gy
                     lgx[j] -= gx
                     lgy[j] -= gy
-                sense_pair(i, j, dx, dy, cs, sn, sensed)
+                sense_pair(i, j, dx, dy, cs, sn, sensed, F, I, params)
     for i in range(n):
         if cnt[i] > 0:
             f = 1.0 + 1.0 / cnt[i]
@@ -235,7 +235,7 @@ def steps_core(n_do, step0, resync, params, n, R, external, U, world, wi, wf, ac
             for i in range(n):
                 cs[i] = math.cos(PSI[i])
                 sn[i] = math.sin(PSI[i])
-        sense(X, Y, cs, sn, n, cnt, lgx, lgy, sensed, order)
+        sense(X, Y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params)
         for i in range(n):
             cell[0, i], cell[1, i] = K.cell_range(X[i], Y[i], gm, cptr)
         begin_step(RS, acc, params)
