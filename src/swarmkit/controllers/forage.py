@@ -99,7 +99,9 @@ def food(swarm, run, params):
     return run.nest - params.nest_initial
 
 
-def _describe(fields: dict[str, Any], run: dict[str, float], params: dict[str, float], n: int) -> dict[str, Any]:
+def _describe(
+    fields: dict[str, Any], run: dict[str, float], params: dict[str, float], n: int
+) -> dict[str, Any]:
     return {
         "nest": run["nest"],
         "food_delta": run["nest"] - params["nest_initial"],
@@ -137,7 +139,11 @@ FORAGE = Behaviour(
     interrupt="never",
     items="n_food",
     item_radius="food_radius",
-    checks=(whole_number("decision_period", 1), whole_number("n_food", 0), probability("explore_initial_prob")),
+    checks=(
+        whole_number("decision_period", 1),
+        whole_number("n_food", 0),
+        probability("explore_initial_prob"),
+    ),
     describe=_describe,
 )
 

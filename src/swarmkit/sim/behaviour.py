@@ -29,7 +29,6 @@ Motions are the value of :func:`velocity` (particle agents), :func:`forward` (or
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
@@ -38,6 +37,7 @@ from typing import Any, Literal
 import numba as nb
 
 from swarmkit.errors import SwarmkitError
+from swarmkit.sim import kernels as K
 
 _JIT = {"cache": True, "error_model": "numpy"}
 
@@ -71,19 +71,15 @@ def stand_still() -> tuple[float, float]:
     return (0.0, 0.0)
 
 
-@nb.njit(inline="always", **_JIT)
-def wrap_pi(angle: float) -> float:
-    """``angle`` [rad] wrapped to (-pi, pi]."""
-    w = angle - 2.0 * math.pi * math.ceil((angle - math.pi) / (2.0 * math.pi))
-    if w <= -math.pi:
-        w += 2.0 * math.pi
-    elif w > math.pi:
-        w -= 2.0 * math.pi
-    return w
+#: ``wrap_pi(angle)``: ``angle`` [rad] wrapped to (-pi, pi] (the engine's own, compiled).
+wrap_pi = K.wrap_pi
 
 
 #: The motion primitives by agent (codegen refuses the other agent's).
-MOTIONS: dict[str, tuple[Any, ...]] = {"particle": (velocity, stand_still), "oriented": (forward, stand_still)}
+MOTIONS: dict[str, tuple[Any, ...]] = {
+    "particle": (velocity, stand_still),
+    "oriented": (forward, stand_still),
+}
 
 #: A part's parameters, by name and in order: checked when a Behaviour is made.
 PARTS: dict[str, tuple[str, ...]] = {
@@ -129,7 +125,8 @@ def check_part(owner: str, part: str, fn: Any) -> None:
     expected = PARTS[part]
     if tuple(names) != expected or code.co_kwonlyargcount or fn.__defaults__:
         raise SwarmkitError(
-            f"{owner}: {part} = {function_name(fn)} takes ({', '.join(names)}); expected ({', '.join(expected)})"
+            f"{owner}: {part} = {function_name(fn)} takes ({', '.join(names)}); "
+            f"expected ({', '.join(expected)})"
         )
     if code.co_freevars:
         raise SwarmkitError(
@@ -230,8 +227,12 @@ class Behaviour:
         wanted = {"bounce": "particle", "turn": "oriented"}.get(self.walls)
         if wanted is not None and wanted != self.agent:
             raise SwarmkitError(f"{owner}: walls={self.walls!r} is for {wanted} agents, not {self.agent}")
-        if self.lattice not in (True, False, "forward") or (self.lattice == "forward" and self.agent != "oriented"):
-            raise SwarmkitError(f"{owner}: lattice={self.lattice!r}; expected True, False or 'forward' (oriented)")
+        if self.lattice not in (True, False, "forward") or (
+            self.lattice == "forward" and self.agent != "oriented"
+        ):
+            raise SwarmkitError(
+                f"{owner}: lattice={self.lattice!r}; expected True, False or 'forward' (oriented)"
+            )
         for key in ("items", "item_radius"):
             p = getattr(self, key)
             if p is not None and p not in self.params:
@@ -239,7 +240,9 @@ class Behaviour:
         for key in ("decision_period", "random_phase"):
             p = getattr(self, key)
             if isinstance(p, str) and p not in self.params:
-                raise SwarmkitError(f"{owner}: {key}={p!r} is not one of its params ({', '.join(self.params)})")
+                raise SwarmkitError(
+                    f"{owner}: {key}={p!r} is not one of its params ({', '.join(self.params)})"
+                )
 
     @property
     def controller(self) -> Any:

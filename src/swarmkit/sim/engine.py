@@ -461,7 +461,7 @@ class Batch:
 
     def field(self, name: str) -> np.ndarray:
         """A behaviour's per-robot field ``name`` (its own, or the engine's ``timer``, ``action``,
-        ``held0``/``held1``), a writable view (n_runs, max_robots): for tests and tools that set a scene up."""
+        ``held0``/``held1``), a writable view (n_runs, max_robots), for tests and tools that set a scene."""
         rows = self.controller.field_rows
         if name not in rows:
             raise SwarmkitError(
