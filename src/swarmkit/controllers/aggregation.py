@@ -12,6 +12,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from swarmkit.sim.behaviour import Behaviour, Fitness, stand_still, velocity
 from swarmkit.sim.controller import whole_number
 
@@ -32,6 +34,20 @@ def act(me, action, run, params):
     else:
         theta = 2.0 * math.pi * me.uniform()
     return velocity(params.speed * math.cos(theta), params.speed * math.sin(theta))
+
+
+def _only_when_alone(case) -> np.ndarray:
+    p = np.zeros(case.policy_shape)
+    p[0, 0] = 1.0
+    return p
+
+
+#: Policies whose behaviour is easy to state, for the sim-to-sim comparison of the engines.
+REFERENCE_POLICIES = {
+    "all-0.5": lambda case: np.full(case.policy_shape, 0.5),
+    "always": lambda case: np.ones(case.policy_shape),
+    "only-when-alone": _only_when_alone,
+}
 
 
 def clusters(swarm, run, params):
@@ -56,6 +72,7 @@ AGGREGATION = Behaviour(
     lattice=True,
     interrupt="until_decision",
     checks=(whole_number("decision_period", 1),),
+    reference_policies=REFERENCE_POLICIES,
 )
 
 CLUSTERS = Fitness(name="clusters", label="n / clusters", function=clusters)

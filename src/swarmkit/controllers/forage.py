@@ -17,6 +17,7 @@ import math
 from typing import Any
 
 import numba as nb
+import numpy as np
 
 from swarmkit.sim.behaviour import ENVIRONMENT, Behaviour, Fitness, forward, wrap_pi
 from swarmkit.sim.controller import probability, whole_number
@@ -99,6 +100,13 @@ def food(swarm, run, params):
     return run.nest - params.nest_initial
 
 
+def _when_nest_grew(case) -> np.ndarray:
+    """Explore only when the nest has grown since the last visit (states above the no-change bin)."""
+    p = np.zeros(case.policy_shape)
+    p[int(case.params.get("bin_offset", case.n_states // 2)) + 1 :, 0] = 1.0
+    return p
+
+
 def _describe(
     fields: dict[str, Any], run: dict[str, float], params: dict[str, float], n: int
 ) -> dict[str, Any]:
@@ -145,6 +153,11 @@ FORAGE = Behaviour(
         probability("explore_initial_prob"),
     ),
     describe=_describe,
+    reference_policies={
+        "all-0.5": lambda case: np.full(case.policy_shape, 0.5),
+        "always": lambda case: np.ones(case.policy_shape),
+        "when-nest-grew": _when_nest_grew,
+    },
 )
 
 FOOD = Fitness(name="food", label="food gathered (nest level change)", function=food)

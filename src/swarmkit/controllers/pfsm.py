@@ -81,6 +81,24 @@ def move(me, run, params):
     return me.held
 
 
+def _yaw_pair(a: int, b: int):
+    def policy(case) -> np.ndarray:
+        p = np.zeros(case.policy_shape)
+        p[:, [a, b]] = 0.5
+        return p
+
+    return policy
+
+
+#: Policies whose behaviour is easy to state, for the sim-to-sim comparison of the engines: uniform,
+#: straight on (+-0.1 rad/s), hard turns (+-1 rad/s).
+REFERENCE_POLICIES = {
+    "uniform": lambda case: np.full(case.policy_shape, 1.0 / case.n_actions),
+    "straight": _yaw_pair(3, 4),
+    "hard-turns": _yaw_pair(0, len(YAW_RATES) - 1),
+}
+
+
 def _needs_16_by_8(case) -> list[str]:
     if case.n_states != 16 or case.n_actions != len(YAW_RATES):
         return [f"the pfsm controller needs 16 states and {len(YAW_RATES)} actions, not {case.policy_shape}"]
@@ -106,4 +124,5 @@ PFSM = Behaviour(
     interrupt="one_step",
     checks=(whole_number("decision_period", 1), probability("front_dropout")),
     case_check=_needs_16_by_8,
+    reference_policies=REFERENCE_POLICIES,
 )

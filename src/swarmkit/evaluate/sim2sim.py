@@ -51,37 +51,21 @@ SIM2SIM_COLUMNS = (
 def reference_policies(case: CaseStudy) -> dict[str, np.ndarray]:
     """Fixed policies of a case whose behaviour is easy to state, for comparing the engines.
 
-    A (bernoulli, move with probability p in state = neighbours): all-0.5; always move; move only when
-    alone (p = 1 in state 0, else 0). B1/B2 (categorical over their 8 yaw rates): uniform; straight (+-0.1
-    rad/s with 1/2 each); hard turns (+-1 rad/s). C (bernoulli, explore): all-0.5; always explore; explore
-    only when the nest has grown since the last visit (states above the no-change bin). Any other case: a
-    bernoulli one gets all-0.5, always, and the action in state 0 alone (``only-when-alone`` where state 0
-    is "0 neighbours", else ``only-in-state-0``); a categorical one uniform, and its first and its last
-    action alone (``only-<label>``): swarmkit knows no meaning of its actions.
+    The controller declares its own (``Behaviour.reference_policies``: the paper's controllers in
+    :mod:`swarmkit.controllers`), in terms of its states and actions. A controller that declares none: a
+    bernoulli case gets all-0.5, always, and the action in state 0 alone (``only-in-state-0``); a categorical
+    one uniform, and its first and its last action alone (``only-<label>``): swarmkit knows no meaning of its
+    actions.
     """
-    from swarmkit.controllers.pfsm import ACTION_LABELS as YAW_RATE_LABELS
-
+    declared = case.controller.reference_policies if case.controller is not None else {}
+    if declared:
+        return {name: np.asarray(make(case), dtype=np.float64) for name, make in declared.items()}
     shape = case.policy_shape
     if case.policy_kind == "bernoulli":
-        out = {"all-0.5": np.full(shape, 0.5), "always": np.ones(shape)}
-        if case.fitness is not None and case.fitness.name == "food":
-            grown = np.zeros(shape)
-            offset = int(case.params.get("bin_offset", shape[0] // 2))
-            grown[offset + 1 :, 0] = 1.0
-            out["when-nest-grew"] = grown
-        else:
-            alone = np.zeros(shape)
-            alone[0, 0] = 1.0
-            out["only-when-alone" if case.state_labels[0] == "0 neighbours" else "only-in-state-0"] = alone
-        return out
-    uniform = np.full(shape, 1.0 / shape[1])
-    if tuple(case.action_labels) == YAW_RATE_LABELS:  # the pfsm controller's eight yaw rates
-        straight = np.zeros(shape)
-        straight[:, [3, 4]] = 0.5
-        turns = np.zeros(shape)
-        turns[:, [0, shape[1] - 1]] = 0.5
-        return {"uniform": uniform, "straight": straight, "hard-turns": turns}
-    out = {"uniform": uniform}
+        alone = np.zeros(shape)
+        alone[0, 0] = 1.0
+        return {"all-0.5": np.full(shape, 0.5), "always": np.ones(shape), "only-in-state-0": alone}
+    out = {"uniform": np.full(shape, 1.0 / shape[1])}
     for a in dict.fromkeys((0, shape[1] - 1)):
         only = np.zeros(shape)
         only[:, a] = 1.0
