@@ -58,7 +58,12 @@ if kw and "trig_resync" not in inspect.signature(Batch).parameters:
     print(json.dumps({})); sys.exit(0)
 out = {}
 for name in sys.argv[4].split(","):
-    case = get_case(name)
+    try:
+        case = get_case(name)
+    except Exception as exc:  # a revision that cannot load this case (a plugin on a newer API)
+        out[name] = None
+        print(f"bench_sim child: case {name}: {exc}", file=sys.stderr)
+        continue
     arena = square(20.0, "square20")
     runs = []
     for i in range(n_runs):
@@ -107,9 +112,12 @@ def evo_throughput(
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
+        # a baseline revision loads the paper's cases only: a case module written on a newer API would
+        # stop its registry for every case
+        env.pop("SWARMKIT_CASE_MODULES", None)
     argv = [sys.executable, "-c", _EVO_CHILD, str(n_runs), *map(str, EVO_ROBOTS), cases, str(resync)]
     proc = subprocess.run(argv, env=env, capture_output=True, text=True, check=True)
-    return {k: (v[0], v[1]) for k, v in json.loads(proc.stdout.splitlines()[-1]).items()}
+    return {k: (v[0], v[1]) for k, v in json.loads(proc.stdout.splitlines()[-1]).items() if v is not None}
 
 
 def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> None:
@@ -135,13 +143,15 @@ def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> No
         f"T = case duration, square20, {n_runs} runs per batch, per CPU-second, best of {repeat}"
     )
     for name in cases.split(","):
+        if name not in best:
+            print(f"B-evo {name:>2}: the case did not load (above)")
+            continue
         v = best[name]
-        target = EVO_TARGETS[name]
-        line = (
-            f"B-evo {name:>2}: {v:.3g} robot-steps/s/core (target >= {target:.1e}, ratio {v / target:.2f}, "
-            f"{'met' if v >= target else 'NOT met'})"
-        )
-        if base_src is not None:
+        line = f"B-evo {name:>2}: {v:.3g} robot-steps/s/core ({_against(name, v, EVO_TARGETS, best)})"
+        if base_src is not None and name not in best_base:
+            line += f"; baseline {baseline} cannot run this case"
+        elif base_src is not None:
+            target = EVO_TARGETS.get(name, best.get("A", v))
             b = best_base[name]
             same = "same" if fit[name][0] == fit[name][1] else "DIFFERENT"
             line += (
@@ -150,15 +160,25 @@ def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> No
             )
         print(line)
     for name in cases.split(","):
-        if name in best_rot and name not in ("A",):  # A has no headings: the option changes nothing there
+        if name in best_rot and name in best and name not in ("A",):  # A has no headings: no change there
             v = best_rot[name]
-            target = EVO_TARGETS[name]
+            target = EVO_TARGETS.get(name, best.get("A", v))
             print(
                 f"B-evo {name:>2} with trig_resync={TRIG_RESYNC} (the evolutions' default; bits change, "
                 f"statistics do not): {v:.3g} "
                 f"robot-steps/s/core (ratio {v / target:.2f}, {'met' if v >= target else 'NOT met'}); "
                 f"x{v / best[name]:.2f} over the exact path"
             )
+
+
+def _against(name: str, v: float, targets: dict[str, float], measured: dict[str, float]) -> str:
+    """The figure against its target, or, for a case with none (a plugin), against case A's."""
+    if name in targets:
+        t = targets[name]
+        return f"target >= {t:.1e}, ratio {v / t:.2f}, {'met' if v >= t else 'NOT met'}"
+    if "A" in measured:
+        return f"no target (not a paper case); x{v / measured['A']:.2f} case A's"
+    return "no target (not a paper case; add A to --cases to compare)"
 
 
 def _specs(case_name: str, n_runs: int, n_robots: int):
@@ -270,6 +290,12 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=3, help="timed repetitions, best kept (default 3)")
     parser.add_argument("--skip-compile", action="store_true", help="skip the JIT compile-time measurement")
     parser.add_argument("--cases", default="A,B1,B2,C", help="comma-separated cases (default all)")
+    parser.add_argument(
+        "--case-module",
+        action="append",
+        default=[],
+        help="a module or .py file that defines more cases (repeatable; as swarmkit --case-module)",
+    )
     parser.add_argument("--evo-runs", type=int, default=128, help="runs per batch, evolution conditions")
     parser.add_argument(
         "--baseline", metavar="REF", help="also measure git revision REF (evolution conditions)"
@@ -279,6 +305,10 @@ def main() -> int:
         "--skip-e2e", action="store_true", help="skip the end-to-end `swarmkit simulate` timing"
     )
     args = parser.parse_args()
+    if args.case_module:  # the child processes find the cases through the registry's variable
+        from swarmkit.cases import export_case_modules
+
+        export_case_modules(args.case_module)
 
     report_evo(args.cases, args.evo_runs, args.repeat, args.baseline)
     if args.evo_only:
@@ -287,14 +317,13 @@ def main() -> int:
 
     numba.set_num_threads(1)
     print(f"engine throughput: 1 thread, 30 robots, 200 s, log on, square20, {args.runs} runs per batch")
+    measured: dict[str, float] = {}
     for name in args.cases.split(","):
         adv, total, cpu = throughput(name, args.runs, args.repeat)
-        target = TARGETS[name]
-        verdict = "met" if adv >= target else "NOT met"
+        measured[name] = adv
         print(
-            f"B-sim {name:>2}: {adv:.3g} robot-steps/s (target >= {target:.0e}, ratio {adv / target:.2f}, "
-            f"{verdict}); per CPU-second {cpu:.3g} (ratio {cpu / target:.2f}); "
-            f"with Batch set-up {total:.3g} robot-steps/s"
+            f"B-sim {name:>2}: {adv:.3g} robot-steps/s ({_against(name, adv, TARGETS, measured)}); "
+            f"per CPU-second {cpu:.3g}; with Batch set-up {total:.3g} robot-steps/s"
         )
     if not args.skip_compile:
         (imp0, first0), (imp1, first1) = compile_times()
