@@ -39,6 +39,17 @@ import numba as nb
 from swarmkit.errors import SwarmkitError
 from swarmkit.sim import kernels as K
 
+__all__ = [
+    "ENVIRONMENT",
+    "IDLE",
+    "Behaviour",
+    "Fitness",
+    "forward",
+    "stand_still",
+    "velocity",
+    "wrap_pi",
+]
+
 _JIT = {"cache": True, "error_model": "numpy"}
 
 #: The action of a robot that takes none: a bernoulli policy's "do not act", and the action in force of a
