@@ -82,8 +82,14 @@ def _wrong_names(me, a, run, params):
 
 
 def test_a_field_read_but_not_declared_names_file_line_and_the_fields() -> None:
-    b = Behaviour(name="t", agent="particle", params={"decision_period": 5}, local_state=_reads_undeclared,
-                  act=_act, fields={"direction": float})  # fmt: skip
+    b = Behaviour(
+        name="t",
+        agent="particle",
+        params={"decision_period": 5},
+        local_state=_reads_undeclared,
+        act=_act,
+        fields={"direction": float},
+    )
     with pytest.raises(SwarmkitError) as err:
         _case(b)
     msg = str(err.value)
@@ -94,7 +100,9 @@ def test_a_field_read_but_not_declared_names_file_line_and_the_fields() -> None:
 
 def test_a_part_with_the_wrong_parameter_names_is_refused_by_name() -> None:
     with pytest.raises(SwarmkitError) as err:
-        Behaviour(name="t", agent="particle", params={"decision_period": 5}, local_state=_state, act=_wrong_names)
+        Behaviour(
+            name="t", agent="particle", params={"decision_period": 5}, local_state=_state, act=_wrong_names
+        )
     msg = str(err.value)
     assert f"_wrong_names ({HERE}:{_line_of(_wrong_names, 'def ')})" in msg
     assert "takes (me, a, run, params); expected (me, action, run, params)" in msg
@@ -104,12 +112,20 @@ def test_a_compiled_part_is_refused_with_what_to_give_instead() -> None:
     import numba
 
     with pytest.raises(SwarmkitError, match="is a numba-compiled function; give the plain Python function"):
-        Behaviour(name="t", agent="particle", params={}, local_state=numba.njit(_state), act=_act,
-                  decision_period=None)  # fmt: skip
+        Behaviour(
+            name="t",
+            agent="particle",
+            params={},
+            local_state=numba.njit(_state),
+            act=_act,
+            decision_period=None,
+        )
 
 
 def test_a_write_to_an_engine_field_is_refused() -> None:
-    b = Behaviour(name="t", agent="particle", params={"decision_period": 5}, local_state=_state, act=_writes_engine)
+    b = Behaviour(
+        name="t", agent="particle", params={"decision_period": 5}, local_state=_state, act=_writes_engine
+    )
     with pytest.raises(SwarmkitError) as err:
         _case(b)
     msg = str(err.value)
@@ -120,31 +136,54 @@ def test_a_write_to_an_engine_field_is_refused() -> None:
 @pytest.mark.parametrize(
     ("act", "needle", "expected"),
     [
-        (_wrong_agent, "forward(0.5", "forward() is the other agent's motion; a particle agent moves with velocity()"),
-        (_unknown_param, "params.sped", "params.sped is not a parameter of the behaviour (did you mean 'speed'?)"),
+        (
+            _wrong_agent,
+            "forward(0.5",
+            "forward() is the other agent's motion; a particle agent moves with velocity()",
+        ),
+        (
+            _unknown_param,
+            "params.sped",
+            "params.sped is not a parameter of the behaviour (did you mean 'speed'?)",
+        ),
     ],
 )
 def test_parts_are_checked_against_the_behaviour(act, needle, expected) -> None:
-    b = Behaviour(name="t", agent="particle", params={"decision_period": 5, "speed": 0.3}, local_state=_state,
-                  act=act)  # fmt: skip
+    b = Behaviour(
+        name="t", agent="particle", params={"decision_period": 5, "speed": 0.3}, local_state=_state, act=act
+    )
     with pytest.raises(SwarmkitError) as err:
         _case(b)
     assert f"{HERE}:{_line_of(act, needle)}:" in str(err.value) and expected in str(err.value)
 
 
 def test_an_act_that_returns_no_motion_is_refused() -> None:
-    b = Behaviour(name="t", agent="particle", params={"decision_period": 5}, local_state=_state, act=_no_motion,
-                  fields={"direction": float})  # fmt: skip
+    b = Behaviour(
+        name="t",
+        agent="particle",
+        params={"decision_period": 5},
+        local_state=_state,
+        act=_no_motion,
+        fields={"direction": float},
+    )
     with pytest.raises(SwarmkitError, match=r"act \(_no_motion\) returns no motion; return velocity"):
         _case(b)
 
 
 def test_engine_options_are_checked_when_declared() -> None:
     with pytest.raises(SwarmkitError, match="walls='turn' is for oriented agents, not particle"):
-        Behaviour(name="t", agent="particle", params={"decision_period": 5}, local_state=_state, act=_act,
-                  walls="turn")  # fmt: skip
+        Behaviour(
+            name="t",
+            agent="particle",
+            params={"decision_period": 5},
+            local_state=_state,
+            act=_act,
+            walls="turn",
+        )
     with pytest.raises(SwarmkitError, match="decision_period='period' is not one of its params"):
-        Behaviour(name="t", agent="particle", params={}, local_state=_state, act=_act, decision_period="period")
+        Behaviour(
+            name="t", agent="particle", params={}, local_state=_state, act=_act, decision_period="period"
+        )
     with pytest.raises(SwarmkitError, match="needs local_state and act"):
         Behaviour(name="t", agent="particle", params={}, act=_act, decision_period=None)
 
@@ -153,29 +192,48 @@ def test_a_nan_motion_stops_the_run_naming_the_part_and_writes_nothing(tmp_path:
     """The real path: ``swarmkit simulate`` of a case whose act returns NaN; one line, status 2, no file."""
     out = tmp_path / "data"
     proc = subprocess.run(
-        [sys.executable, "-m", "swarmkit", "--case-module", str(FAULTS), "simulate", "Nanny", "--out", str(out),
-         "--runs", "2", "--dataset", "t", "--no-progress"],
-        capture_output=True, text=True, timeout=600,
-    )  # fmt: skip
+        [
+            sys.executable,
+            "-m",
+            "swarmkit",
+            "--case-module",
+            str(FAULTS),
+            "simulate",
+            "Nanny",
+            "--out",
+            str(out),
+            "--runs",
+            "2",
+            "--dataset",
+            "t",
+            "--no-progress",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert proc.returncode == 2, proc.stderr
     lines = [line for line in proc.stderr.splitlines() if line.strip()]
     assert len(lines) == 1, proc.stderr
     act_line = FAULTS.read_text().splitlines().index("def act(me, action, run, params):") + 1
     where = f"{FAULTS}:{act_line}"
-    assert re.search(r"the behaviour's act \(.*act \(" + re.escape(where) + r"\)\) returned a motion that is not",
-                     lines[0]), lines[0]  # fmt: skip
+    assert re.search(
+        r"the behaviour's act \(.*act \(" + re.escape(where) + r"\)\) returned a motion that is not", lines[0]
+    ), lines[0]
     assert not out.exists() or not any(out.iterdir())
 
 
 def test_the_good_case_of_the_same_kernel_runs_and_counts_its_decisions() -> None:
-    from swarmkit.cases import load_case_modules, get_case
+    from swarmkit.cases import get_case, load_case_modules
     from swarmkit.seeding import run_seed
     from swarmkit.sim.arenas import square
     from swarmkit.sim.engine import Batch, RunSpec
 
     load_case_modules([str(FAULTS)])
     case = get_case("Nanny").with_params(fault=0.0)
-    spec = RunSpec(n_robots=3, policy=np.ones((2, 1)), arena=square(20.0, "square20"), seed=run_seed(1, "N", "t", 0))
+    spec = RunSpec(
+        n_robots=3, policy=np.ones((2, 1)), arena=square(20.0, "square20"), seed=run_seed(1, "N", "t", 0)
+    )
     b = Batch(case, [spec], 2.0)
     b.advance()
     assert b.n_decisions[0] >= 3  # every robot decides on its first step

@@ -12,6 +12,7 @@ import pytest
 
 from swarmkit.sim import api_reference
 from swarmkit.sim.behaviour import Behaviour, Fitness
+from swarmkit.sim.codegen import compile_behaviour, compile_fitness
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
@@ -19,7 +20,8 @@ DOCS = Path(__file__).resolve().parents[1] / "docs"
 def test_the_committed_reference_is_the_generated_one() -> None:
     committed = (DOCS / "behaviour-reference.md").read_text()
     assert committed == api_reference.render(), (
-        "docs/behaviour-reference.md is stale: python -m swarmkit.sim.api_reference > docs/behaviour-reference.md"
+        "docs/behaviour-reference.md is stale: "
+        "python -m swarmkit.sim.api_reference > docs/behaviour-reference.md"
     )
 
 
@@ -60,8 +62,8 @@ def test_every_python_example_of_the_guide_runs_and_compiles(k: int, tmp_path: P
 
             behaviours = [AGGREGATION]
         for b in behaviours:
-            assert b.controller.name == b.name  # the parts rewritten and the module generated
+            assert compile_behaviour(b).name == b.name  # the parts rewritten and the module generated
             for f in (v for v in made if isinstance(v, Fitness)):
-                assert f.bind(b).name == f.name
+                assert compile_fitness(f, b).name == f.name
     finally:
         del sys.modules[path.stem]

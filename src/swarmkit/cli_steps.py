@@ -275,10 +275,10 @@ def resolve_case(args: argparse.Namespace) -> Any:
     """The case named by ``args.case`` with ``args.param`` overrides applied.
 
     Every command that calls this simulates the case, so a data-only case (no controller) is refused here,
-    before the command writes anything (``swarmkit.cases._simulable``)."""
+    before the command writes anything (``swarmkit.sim.case``)."""
     from swarmkit.cases import get_case
-    from swarmkit.cases._simulable import require_simulable
     from swarmkit.errors import SwarmkitError
+    from swarmkit.sim.case import require_simulable
 
     case = require_simulable(get_case(args.case))
     overrides: dict[str, float] = {}

@@ -26,6 +26,7 @@ How to add a case study: docs/design.md ("How to add a case study"); a module's 
 
 from __future__ import annotations
 
+import copyreg
 import hashlib
 import importlib
 import importlib.util
@@ -270,6 +271,33 @@ def is_builtin(name: str) -> bool:
     return module in BUILTIN_MODULES
 
 
+def rebuild_case(name: str, params: Mapping[str, float]) -> CaseStudy:
+    """A case unpickled in another process (the pymunk engine's workers): the registered case ``name`` with
+    ``params``. The worker finds the case modules as the parent did, through :data:`ENV_VAR` (exported by
+    ``--case-module``, ``case_modules`` and :func:`load_case_modules`)."""
+    case = get_case(name)
+    return case if dict(case.params) == dict(params) else case.with_params(**params)
+
+
+def _reduce_case(case: CaseStudy) -> tuple[Any, tuple[str, dict[str, float]]]:
+    """Pickle a case by its name and parameters (its compiled controller is no value to send): the case
+    must be the registered one up to its parameters, which :func:`rebuild_case` gives back."""
+    params = dict(case.params)
+    try:
+        same = rebuild_case(case.name, params) == case
+    except SwarmkitError:
+        same = False
+    if not same:
+        raise SwarmkitError(
+            f"case {case.name!r} differs from the registered case of that name by more than its parameters, "
+            f"so another process cannot rebuild it; register it in a case module ({HOW_TO_ADD})"
+        )
+    return rebuild_case, (case.name, params)
+
+
+copyreg.pickle(CaseStudy, _reduce_case)
+
+
 class _Cases(Mapping[str, CaseStudy]):
     """The registry as a read-only mapping name -> CaseStudy that loads the case modules on first use."""
 
@@ -304,4 +332,5 @@ __all__ = [
     "get_case",
     "is_builtin",
     "load_case_modules",
+    "rebuild_case",
 ]

@@ -255,19 +255,13 @@ class Behaviour:
                     f"{owner}: {key}={p!r} is not one of its params ({', '.join(self.params)})"
                 )
 
-    @property
-    def controller(self) -> Any:
-        """The engines' compiled :class:`swarmkit.sim.controller.Controller` of this behaviour (made once)."""
-        from swarmkit.sim.codegen import compile_behaviour
-
-        return compile_behaviour(self)
-
 
 @dataclass(frozen=True)
 class Fitness:
     """A global performance F_g in the paper's terms: ``function(swarm, run, params) -> float``, a plain
     Python function over the whole swarm (``swarm.n``, ``swarm.x[i]``, ``swarm.NAME[i]`` for a field,
-    ``swarm.clusters()``; ``run.NAME``; ``params.NAME``), compiled against the behaviour it runs with."""
+    ``swarm.clusters()``; ``run.NAME``; ``params.NAME``), compiled against the behaviour it runs with
+    (:func:`swarmkit.sim.codegen.compile_fitness`, when a case pairs them)."""
 
     name: str
     label: str
@@ -275,9 +269,3 @@ class Fitness:
 
     def __post_init__(self) -> None:
         check_part(f"fitness {self.name!r}", "fitness", self.function)
-
-    def bind(self, behaviour: Behaviour) -> Any:
-        """The engines' :class:`swarmkit.sim.controller.Fitness` of this F_g for ``behaviour``."""
-        from swarmkit.sim.codegen import compile_fitness
-
-        return compile_fitness(self, behaviour)

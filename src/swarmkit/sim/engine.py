@@ -26,7 +26,6 @@ Python side); every in-run draw comes from an xoshiro256** generator seeded from
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -34,16 +33,13 @@ from typing import Any
 import numba
 import numpy as np
 
-from swarmkit.cases._simulable import require_simulable
-from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
-from swarmkit.seeding import engine_state, rng, run_streams
 from swarmkit.sim import kernels as K
-from swarmkit.sim.compose import kernel
+from swarmkit.sim.case import CaseStudy
 from swarmkit.sim.controller import function_name
-from swarmkit.sim.wallgrid import wall_grid
+from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate, validate_policy_for_engine
 
-STEPS_PER_SECOND = 20
+__all__ = ["STEPS_PER_SECOND", "Batch", "BatchResult", "RunSpec", "_fresh", "validate_policy_for_engine"]
 
 
 @dataclass(frozen=True)
@@ -81,16 +77,6 @@ class BatchResult:
     counts: np.ndarray
     n_decisions: np.ndarray
     n_clamped: np.ndarray | None = None
-
-
-def _fresh(seq: np.random.SeedSequence) -> np.random.SeedSequence:
-    """A copy of ``seq`` that has spawned no children yet.
-
-    ``SeedSequence.spawn`` is stateful: if a caller already split the run's sequence (to draw its policy,
-    say), splitting the same object again would give *different* streams. Rebuilding it from its entropy and
-    spawn key makes the engine's streams a function of the run's seed alone.
-    """
-    return np.random.SeedSequence(seq.entropy, spawn_key=seq.spawn_key, pool_size=seq.pool_size)
 
 
 def check_run_time(case: CaseStudy, stats: np.ndarray, fitness: np.ndarray) -> None:
@@ -131,42 +117,6 @@ def check_run_time(case: CaseStudy, stats: np.ndarray, fitness: np.ndarray) -> N
         )
 
 
-def validate_policy_for_engine(case: CaseStudy, policy: Any, where: str) -> np.ndarray:
-    """The policy as float64 (n_states, n_actions), or a SwarmkitError naming ``where`` and the problem."""
-    arr = np.asarray(policy, dtype=np.float64)
-    if arr.shape != case.policy_shape:
-        raise SwarmkitError(
-            f"{where}: policy has shape {arr.shape}, expected {case.policy_shape} for case {case.name}"
-        )
-    if not np.all(np.isfinite(arr)):
-        raise SwarmkitError(f"{where}: policy has non-finite entries")
-    if np.any(arr < 0):
-        raise SwarmkitError(f"{where}: policy has negative entries (min {arr.min():g})")
-    if case.policy_kind == "categorical":
-        sums = arr.sum(axis=1)
-        bad = np.flatnonzero(np.abs(sums - 1.0) > 1e-6)
-        if bad.size:
-            s = int(bad[0])
-            raise SwarmkitError(f"{where}: policy row {s} sums to {sums[s]:.9g}, expected 1 (within 1e-6)")
-    elif np.any(arr > 1.0):
-        raise SwarmkitError(f"{where}: policy has probabilities above 1 (max {arr.max():g})")
-    return np.ascontiguousarray(arr)
-
-
-def _arena_walls(arena: Any, where: str) -> np.ndarray:
-    try:
-        walls = np.asarray(arena.walls, dtype=np.float64)
-    except (AttributeError, TypeError, ValueError):
-        raise SwarmkitError(f"{where}: arena has no usable 'walls' array") from None
-    if walls.size == 0:
-        return np.zeros((0, 4))
-    if walls.ndim != 2 or walls.shape[1] != 4:
-        raise SwarmkitError(f"{where}: arena walls have shape {walls.shape}, expected (n_walls, 4)")
-    if not np.all(np.isfinite(walls)):
-        raise SwarmkitError(f"{where}: arena walls have non-finite coordinates")
-    return walls
-
-
 class Batch:
     """Many independent runs of one case advanced in lock-step at 20 Hz (prange over runs).
 
@@ -203,27 +153,17 @@ class Batch:
         state_hist: bool = False,
         trig_resync: int | None = None,
     ):
-        controller = require_simulable(case).controller
-        try:
-            duration = float(duration)
-        except (TypeError, ValueError):
-            raise SwarmkitError(f"duration={duration!r} must be a number of seconds") from None
-        if not (math.isfinite(duration) and duration > 0):
-            raise SwarmkitError(f"duration={duration} must be a positive number of seconds")
-        n_steps = int(round(duration * STEPS_PER_SECOND))
-        if n_steps < 1:
-            raise SwarmkitError(f"duration={duration} s is shorter than one step (0.05 s)")
-        runs = list(runs)
-        if not runs:
-            raise SwarmkitError("a batch needs at least one run")
-
+        lay = allocate(
+            case, runs, duration, log=log, robot_counts=robot_counts, fitness_log=fitness_log,
+            state_hist=state_hist,
+        )  # fmt: skip
         self.case = case
-        self.duration = duration
-        self.n_steps = n_steps
+        self.duration = lay.duration
+        self.n_steps = lay.n_steps
         self.step = 0
-        self.controller = controller
-        self._kernel = kernel(controller, case.fitness)
-        self._params = controller.pack(case.params, f"case {case.name}")
+        self.controller = lay.controller
+        self._kernel = lay.kernel
+        self._params = lay.params
         self._resync = 1  # the exact path (module docstring of swarmkit.sim.kernels, rotate)
         if trig_resync is not None:
             if (
@@ -236,129 +176,13 @@ class Batch:
         self._log = bool(log)
         self._fitness_log = bool(log or fitness_log or state_hist)
         self._state_hist = bool(state_hist)
-
-        n_runs = len(runs)
-        n_arr = np.zeros(n_runs, np.int64)
-        walls_list = []
-        for r, spec in enumerate(runs):
-            where = f"run {r}"
-            n = spec.n_robots
-            if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
-                raise SwarmkitError(f"{where}: n_robots={n!r} must be a whole number >= 1")
-            n_arr[r] = n
-            walls_list.append(_arena_walls(spec.arena, where))
-        self.n_runs = n_runs
-        self._n = n_arr
-        max_n = int(n_arr.max())
-        self.max_robots = max_n
-        n_items = controller.n_items(self._params)
-        self._n_items = n_items
-        ni_alloc = max(n_items, 1)
-
-        F = np.zeros((n_runs, K.F_FREE + controller.float_fields, max_n))
-        I = np.zeros((n_runs, K.I_FREE + controller.int_fields, max_n), np.int64)
-        RS = np.zeros((n_runs, max(controller.run_scalars, 1)))
-        stats = np.zeros((n_runs, K.S_FREE + len(controller.counters)), np.int64)
-        counts = np.zeros((n_runs, case.n_actions + 1, case.n_states, case.n_states), np.int64)
-        rngs = np.zeros((n_runs, 4), np.uint64)
-        policy = np.zeros((n_runs, max_n, case.n_states, case.n_actions))
-        # per-robot counts: 0 robots when off (the kernel then skips them; one compiled version serves both)
-        n_rc = max_n if robot_counts else 0
         self._robot_counts = bool(robot_counts)
-        rcounts = np.zeros((n_runs, n_rc, case.n_actions + 1, case.n_states, case.n_states), np.int64)
-        max_walls = max(1, max(len(w) for w in walls_list))
-        walls_arr = np.zeros((n_runs, max_walls, 4))
-        n_walls = np.zeros(n_runs, np.int64)
-        sbox = np.zeros((n_runs, 4))
-        reach_arr = np.zeros(n_runs)
-        items = np.zeros((n_runs, 2, ni_alloc))  # x row, y row
-        taken = np.zeros((n_runs, ni_alloc), np.int64)
-
-        grids: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        run_grids = []
-        for r, spec in enumerate(runs):
-            where = f"run {r}"
-            policy[r, :] = validate_policy_for_engine(case, spec.policy, where)
-            walls = walls_list[r]
-            walls_arr[r, : len(walls)] = walls
-            n_walls[r] = len(walls)
-            key = walls.tobytes()
-            if key not in grids:
-                grids[key] = wall_grid(walls)
-            run_grids.append(grids[key])
-            try:
-                box = np.asarray(spec.arena.spawn_box, dtype=np.float64).reshape(4)
-                reach = float(spec.arena.reach)
-            except (AttributeError, TypeError, ValueError):
-                raise SwarmkitError(f"{where}: arena needs a spawn_box (4 numbers) and a reach") from None
-            if not (np.all(np.isfinite(box)) and box[0] <= box[1] and box[2] <= box[3] and reach > 0):
-                raise SwarmkitError(f"{where}: arena spawn_box={tuple(box)} / reach={reach} are not valid")
-            sbox[r] = box
-            reach_arr[r] = reach
-            if not isinstance(spec.seed, np.random.SeedSequence):
-                raise SwarmkitError(
-                    f"{where}: seed must be a numpy SeedSequence (see swarmkit.seeding.run_seed)"
-                )
-            if not callable(getattr(spec.arena, "sample_points", None)):
-                raise SwarmkitError(
-                    f"{where}: arena has no sample_points(rng, n) method (see swarmkit.sim.arenas)"
-                )
-            streams = run_streams(_fresh(spec.seed))
-            spawn = rng(streams["spawn"])
-            n = int(n_arr[r])
-            pts = np.asarray(spec.arena.sample_points(spawn, n), dtype=np.float64)
-            if pts.shape != (n, 2):
-                raise SwarmkitError(
-                    f"{where}: arena.sample_points returned shape {pts.shape}, expected ({n}, 2)"
-                )
-            F[r, K.F_X, :n] = pts[:, 0]
-            F[r, K.F_Y, :n] = pts[:, 1]
-            F[r, K.F_PSI, :n] = spawn.uniform(-math.pi, math.pi, n)
-            if n_items:
-                placed = np.asarray(spec.arena.sample_points(spawn, n_items), dtype=np.float64)
-                items[r, :, :n_items] = placed.T
-            rngs[r] = engine_state(streams["engine"])
-
-        max_cells = max(len(g[1]) for g in run_grids)
-        max_nnz = max(1, max(len(g[2]) for g in run_grids))
-        gm = np.zeros((n_runs, K.NG))
-        cptr = np.zeros((n_runs, max_cells), np.int32)
-        cidx = np.zeros((n_runs, max_nnz), np.int32)
-        for r, (meta, ptr, idx) in enumerate(run_grids):
-            gm[r] = meta
-            cptr[r, : len(ptr)] = ptr
-            cidx[r, : len(idx)] = idx
-
-        n_samples = n_steps // K.LOG_EVERY if self._fitness_log else 0
-        self._n_samples = n_samples
-        shape = (n_runs, n_samples if self._log else 0, max_n)  # empty: the kernel skips the robot log
-        self.arrays = K.Arrays(
-            F=F,
-            I=I,
-            RS=RS,
-            stats=stats,
-            counts=counts,
-            rng=rngs,
-            policy=policy,
-            walls=walls_arr,
-            n_walls=n_walls,
-            gm=gm,
-            cptr=cptr,
-            cidx=cidx,
-            sbox=sbox,
-            reach=reach_arr,
-            items=items,
-            taken=taken,
-            lx=np.full(shape, np.nan, np.float32),
-            ly=np.full(shape, np.nan, np.float32),
-            lh=np.full(shape, np.nan, np.float32),
-            ls=np.full(shape, -1, np.int8),
-            lf=np.full((n_runs, n_samples), np.nan),
-            rcounts=rcounts,
-            hist=np.zeros((n_runs, n_samples if state_hist else 0, case.n_states), np.int32),
-            n_items=n_items,
-        )
-        self._kernel.init_batch(self._params, self._n, self.arrays)
+        self.n_runs = len(lay.n)
+        self._n = lay.n
+        self.max_robots = int(lay.n.max())
+        self._n_items = lay.n_items
+        self._n_samples = lay.n_samples
+        self.arrays = lay.arrays
 
     # --- stepping ---------------------------------------------------------------------------------------
     @property

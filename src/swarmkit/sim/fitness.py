@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from swarmkit.cases.base import CaseStudy
+from swarmkit.sim.case import CaseStudy
 from swarmkit.sim.engine import STEPS_PER_SECOND, Batch, RunSpec
 
 

@@ -51,12 +51,13 @@ from typing import Any
 import numba as nb
 import numpy as np
 
-from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import rng as make_rng
 from swarmkit.seeding import run_streams
 from swarmkit.sim import kernels as K
-from swarmkit.sim.engine import STEPS_PER_SECOND, Batch, BatchResult, _fresh, check_run_time
+from swarmkit.sim.case import CaseStudy
+from swarmkit.sim.engine import BatchResult, check_run_time
+from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate
 
 #: Disc radius of a robot [m] (the original draws a robot as a disc of radius ``scale`` = 0.2 m).
 ROBOT_RADIUS = 0.2
@@ -209,19 +210,21 @@ class RigidRun:
         import pymunk
         import pymunk.batch as pb
 
-        # The numba engine's Batch validates the case, the RunSpec and the duration, spawns the robots and
-        # draws the controllers' initial state from the run's streams: the pymunk run starts from it.
-        b = Batch(case, [spec], duration, log=log)
+        # The run layout validates the case, the RunSpec and the duration, spawns the robots and draws the
+        # controllers' initial state from the run's streams, as for the numba engine: the pymunk run starts
+        # from it.
+        lay = allocate(case, [spec], duration, log=log)
         self.case = case
-        self.batch = b
-        self.n_steps = b.n_steps
-        self.duration = b.duration
+        self.n_steps = lay.n_steps
+        self.duration = lay.duration
         self.step = 0
         self._log = bool(log)
-        self._kernel = b._kernel
-        self._params = b._params
-        self._A = A = b.arrays
-        n = int(b.n_robots[0])
+        self._kernel = lay.kernel
+        self._kernel_counters = lay.controller.counters
+        self._params = lay.params
+        self._A = A = lay.arrays
+        self.arrays = A  # the run's arrays (run 0 of the layout): the controller state tests may set
+        n = int(lay.n[0])
         self.n = n
         nw = int(A.n_walls[0])
         self._F = A.F[0]  # views of the batch's run 0: the controller state tests may set
@@ -360,6 +363,11 @@ class RigidRun:
         check_run_time(self.case, self._A.stats, np.array([value]))
         return value
 
+    def _clamped(self) -> int:
+        """The controller's ``clamped`` counter (case A's decisions at a clamped state), 0 without it."""
+        counters = self._kernel_counters
+        return int(self._A.stats[0, K.S_FREE + counters.index("clamped")]) if "clamped" in counters else 0
+
     def result(self) -> dict[str, Any]:
         """This run's arrays (unpadded robots axis), for :func:`simulate` to assemble."""
         done = self._done_samples()
@@ -374,18 +382,14 @@ class RigidRun:
             "log_state": A.ls[0, :done, : self.n].copy(),
             "counts": A.counts[0].copy(),
             "n_decisions": int(A.stats[0, K.S_NDEC]),
-            "n_clamped": int(self.batch.n_clamped[0]),
+            "n_clamped": self._clamped(),
             "done_samples": done,
         }
 
 
 # --- many runs ----------------------------------------------------------------------------------------
 def _simulate_one(args: tuple[Any, Any, float, bool]) -> dict[str, Any]:
-    case, spec, duration, log = args
-    if isinstance(case, tuple):  # (name, params) from another process: CaseStudy holds a mappingproxy
-        from swarmkit.cases import get_case
-
-        case = get_case(case[0]).with_params(**case[1])
+    case, spec, duration, log = args  # a case from another process is rebuilt by the registry's pickling
     run = RigidRun(case, spec, duration, log=log)
     run.advance()
     return run.result()
@@ -435,14 +439,12 @@ def simulate(
         work = sum(int(spec.n_robots) for spec in runs) * float(duration) * STEPS_PER_SECOND
     except (TypeError, ValueError, AttributeError):
         work = math.inf  # let the validation below name the problem
-    # validate everything first (the numba Batch checks case, runs and duration, naming the run by its index
-    # here), so that a bad run fails with its message before any run or worker starts
-    Batch(case, runs, duration, log=False)
+    # validate everything first (the run layout checks case, runs and duration, naming the run by its
+    # index here), so that a bad run fails with its message before any run or worker starts
+    allocate(case, runs, duration, log=False)
     if processes == 1 or len(runs) == 1 or (work < IN_PROCESS_WORK and int(processes) not in _POOL):
         parts = [_simulate_one(job) for job in jobs]
     else:
-        key = (case.name, dict(case.params))
-        jobs = [(key, spec, duration, log) for spec in runs]
         parts = list(_pool(int(processes)).map(_simulate_one, jobs, chunksize=1))
     n_runs = len(parts)
     max_n = max(p["n"] for p in parts)

@@ -35,8 +35,8 @@ class Settings:
 
 def run(settings: Settings, case: CaseStudy, out: Path_) -> AnimationInfo:
     """Simulate the run and write ``out`` (.gif, .mp4 or .png)."""
-    from swarmkit.cases._simulable import require_simulable
     from swarmkit.evaluate.animate import animate_run
+    from swarmkit.sim.case import require_simulable
 
     require_simulable(case, "animate")
     s = settings

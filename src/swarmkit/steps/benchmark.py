@@ -96,8 +96,8 @@ def run(
 ) -> Path:
     """Benchmark the policy (or the random policies) and write the table atomically (``on_progress``:
     (runs done, runs in all), :func:`swarmkit.evaluate.benchmark.benchmark_policies`)."""
-    from swarmkit.cases._simulable import require_simulable
     from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
+    from swarmkit.sim.case import require_simulable
 
     s, case = settings, inputs.case
     require_simulable(case, "benchmark")

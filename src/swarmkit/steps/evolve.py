@@ -122,8 +122,8 @@ def run(
 ) -> EvolutionResult:
     """Run (or resume) the evolution, then write its logbook and best policy (``on_progress``: see
     :func:`swarmkit.evolution.evolve`)."""
-    from swarmkit.cases._simulable import require_simulable
     from swarmkit.evolution import evolve
+    from swarmkit.sim.case import require_simulable
 
     require_simulable(inputs.case, "evolve")
     for name, path in (("--out-logbook", outputs.logbook), ("--out-policy", outputs.policy)):

@@ -133,12 +133,12 @@ class Outputs:
 
 def run(settings: Settings, case: CaseStudy, desired: str | os.PathLike[str], outputs: Outputs) -> Any:
     """Run the experiment and write its table and NPZ file; returns the :class:`OnlineResult`."""
-    from swarmkit.cases._simulable import require_simulable
     from swarmkit.online import run_online
     from swarmkit.online.table import fitness_frame, write_npz, write_table
     from swarmkit.optimize.pagerank import read_desired
     from swarmkit.seeding import rng, step_seed
     from swarmkit.sim.arenas import make_arena
+    from swarmkit.sim.case import require_simulable
     from swarmkit.sim.threads import set_threads
 
     require_simulable(case, "online")

@@ -57,9 +57,9 @@ def run_compare_engines(
     settings: Settings, case: CaseStudy, out: Path_, *, threads: int | None = None
 ) -> Path:
     """Reference policies of ``case`` under both engines, the same seeds; one CSV row per policy."""
-    from swarmkit.cases._simulable import require_simulable
     from swarmkit.errors import SwarmkitError
     from swarmkit.evaluate.sim2sim import engine_comparison
+    from swarmkit.sim.case import require_simulable
 
     require_simulable(case, "compare-engines")
     s = settings

@@ -175,10 +175,10 @@ def simulate_dataset(
     """
     from swarmkit import seeding
     from swarmkit.cases import get_case
-    from swarmkit.cases._simulable import require_simulable
     from swarmkit.data.dataset import _validate, plan_runs, result_tables, shard_range
     from swarmkit.errors import SwarmkitError
     from swarmkit.policy import read_policy
+    from swarmkit.sim.case import require_simulable
     from swarmkit.sim.plan import BATCH_RUNS, ArenaSource
     from swarmkit.sim.threads import limit_threads
 

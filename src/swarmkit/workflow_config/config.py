@@ -108,7 +108,7 @@ def check_imports(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
     """The start-up checks of ``imports`` (workflow/rules/import.smk): a ``ValueError`` naming the key for an
     import of a case that is not configured, and for a data-only case (no controller) of ``cases`` whose
     datasets are not imported: nothing could make them."""
-    from swarmkit.cases._simulable import data_only_message
+    from swarmkit.sim.case import data_only_message
 
     cases = list(config["cases"])
     imports = config.get("imports", {})
