@@ -36,14 +36,10 @@ def isolated(swarm, run, params):
     """F_g: the fraction of robots with no neighbour closer than the sensing range (1.8 m)."""
     alone = 0
     for i in range(swarm.n):
-        lonely = True
+        near = 0  # robots closer than 1.8 m, itself included
         for j in range(swarm.n):
-            dx = swarm.x[j] - swarm.x[i]
-            dy = swarm.y[j] - swarm.y[i]
-            if j != i and dx * dx + dy * dy < 1.8 * 1.8:
-                lonely = False
-                break
-        alone += lonely
+            near += (swarm.x[j] - swarm.x[i]) ** 2 + (swarm.y[j] - swarm.y[i]) ** 2 < 1.8**2
+        alone += near == 1
     return alone / swarm.n
 
 
@@ -71,10 +67,6 @@ CASE = CaseStudy(
     policy_meaning="policy[s, a] = P(drive forward (a = 0) or turn on the spot (a = 1) | sensed half-planes)",
     fitness=ISOLATED,
     params={"decision_period": 41, "speed": 0.5, "turn_rate": 0.8},
-    duration=100.0,
-    train_max_robots=20,
-    benchmark_robots=20,
-    model1_hidden=20,
-    model1_lr=1e-3,
-    evolution_generations=20,
-)
+    duration=100.0, train_max_robots=20, benchmark_robots=20, evolution_generations=20,
+    model1_hidden=20, model1_lr=1e-3,
+)  # fmt: skip

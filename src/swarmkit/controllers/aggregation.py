@@ -36,17 +36,11 @@ def act(me, action, run, params):
     return velocity(params.speed * math.cos(theta), params.speed * math.sin(theta))
 
 
-def _only_when_alone(case) -> np.ndarray:
-    p = np.zeros(case.policy_shape)
-    p[0, 0] = 1.0
-    return p
-
-
 #: Policies whose behaviour is easy to state, for the sim-to-sim comparison of the engines.
 REFERENCE_POLICIES = {
     "all-0.5": lambda case: np.full(case.policy_shape, 0.5),
     "always": lambda case: np.ones(case.policy_shape),
-    "only-when-alone": _only_when_alone,
+    "only-when-alone": lambda case: np.eye(case.n_states, 1),
 }
 
 

@@ -100,13 +100,6 @@ def food(swarm, run, params):
     return run.nest - params.nest_initial
 
 
-def _when_nest_grew(case) -> np.ndarray:
-    """Explore only when the nest has grown since the last visit (states above the no-change bin)."""
-    p = np.zeros(case.policy_shape)
-    p[int(case.params.get("bin_offset", case.n_states // 2)) + 1 :, 0] = 1.0
-    return p
-
-
 def _describe(
     fields: dict[str, Any], run: dict[str, float], params: dict[str, float], n: int
 ) -> dict[str, Any]:
@@ -156,7 +149,8 @@ FORAGE = Behaviour(
     reference_policies={
         "all-0.5": lambda case: np.full(case.policy_shape, 0.5),
         "always": lambda case: np.ones(case.policy_shape),
-        "when-nest-grew": _when_nest_grew,
+        # explore only when the nest has grown since the last visit (states above the no-change bin)
+        "when-nest-grew": lambda case: 1.0 * (np.arange(case.n_states) > case.params["bin_offset"])[:, None],
     },
 )
 

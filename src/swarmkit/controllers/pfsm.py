@@ -81,21 +81,12 @@ def move(me, run, params):
     return me.held
 
 
-def _yaw_pair(a: int, b: int):
-    def policy(case) -> np.ndarray:
-        p = np.zeros(case.policy_shape)
-        p[:, [a, b]] = 0.5
-        return p
-
-    return policy
-
-
 #: Policies whose behaviour is easy to state, for the sim-to-sim comparison of the engines: uniform,
 #: straight on (+-0.1 rad/s), hard turns (+-1 rad/s).
 REFERENCE_POLICIES = {
     "uniform": lambda case: np.full(case.policy_shape, 1.0 / case.n_actions),
-    "straight": _yaw_pair(3, 4),
-    "hard-turns": _yaw_pair(0, len(YAW_RATES) - 1),
+    "straight": lambda case: np.tile([0, 0, 0, 0.5, 0.5, 0, 0, 0], (case.n_states, 1)),
+    "hard-turns": lambda case: np.tile([0.5, 0, 0, 0, 0, 0, 0, 0.5], (case.n_states, 1)),
 }
 
 
