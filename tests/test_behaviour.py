@@ -239,3 +239,18 @@ def test_the_good_case_of_the_same_kernel_runs_and_counts_its_decisions() -> Non
     assert b.n_decisions[0] >= 3  # every robot decides on its first step
     assert np.all(b.field("held0")[0, :3] == 0.3) and math.isfinite(b.fitness()[0])
     assert set(b.field("action")[0, :3]) == {0}  # policy 1: every robot moves
+
+
+def test_a_case_pickles_by_name_and_parameters_and_refuses_what_it_cannot_rebuild() -> None:
+    """The pymunk engine's worker processes get the case itself (no name lookup in the engine)."""
+    import dataclasses
+    import pickle
+
+    from swarmkit.cases import get_case
+
+    b2 = get_case("B2").with_params(speed=0.4)
+    again = pickle.loads(pickle.dumps(b2))
+    assert again == b2 and again.params["speed"] == 0.4 and again.controller is b2.controller
+    other = dataclasses.replace(get_case("A"), duration=5.0)  # not the registered A up to parameters
+    with pytest.raises(SwarmkitError, match="differs from the registered case of that name"):
+        pickle.dumps(other)

@@ -129,6 +129,21 @@ def test_no_core_module_imports_steps() -> None:
     assert wrong == []
 
 
+def test_the_simulator_imports_no_case_registry() -> None:
+    """The simulator knows cases by their type only (sim/case.py), never the registry or the paper's case
+    modules: a pickled case is rebuilt by the registry itself (copyreg), not by the engine."""
+    graph = import_graph(SRC)
+    assert "swarmkit.sim.case" in graph
+    wrong = sorted(
+        f"{module} -> {target}"
+        for module, targets in graph.items()
+        if module.startswith("swarmkit.sim")
+        for target in targets
+        if target.startswith("swarmkit.cases") or target.startswith("swarmkit.controllers")
+    )
+    assert wrong == []
+
+
 #: The module map: the section of docs/architecture.md that names every module and its layer.
 ARCHITECTURE = ROOT / "docs" / "architecture.md"
 
