@@ -106,10 +106,10 @@ def _control(b: BH.Behaviour, lay: Layout, parts: dict[str, Part]) -> str:
         if b.interrupt != "never":
             dec += ["_MOVING[_i] = 1 if _a >= 0 else 0"]
         body += ["    " + line for line in dec]
-        if "move" in P:
-            body += ["_m0, _m1 = " + _call(P["move"], "_i")]
-            body += _motion_check(PART_CODES["move"]).splitlines()
-            body += ["_H0[_i] = _m0", "_H1[_i] = _m1"]
+        if "move" in P:  # most steps keep the held motion: check and store only a change (NaN is one)
+            body += ["_m0, _m1 = " + _call(P["move"], "_i"), "if _m0 != _H0[_i] or _m1 != _H1[_i]:"]
+            body += ["    " + line for line in _motion_check(PART_CODES["move"]).splitlines()]
+            body += ["    _H0[_i] = _m0", "    _H1[_i] = _m1"]
         if b.decision_period is not None:
             body += ["_TIMER[_i] = _K.timer_advance(_t, _period)"]
         if b.interrupt == "one_step":
