@@ -1,9 +1,10 @@
 """Controllers A, B1/B2, C of the engine on hand-built configurations.
 
 Sensing and the small rules are tested by calling the compiled functions directly (the sensing sweep of a
-case's composed kernel, :mod:`swarmkit.sim.loop`); decisions and the action-versus-environment attribution
-by placing robots in a one-run Batch and stepping it (the real code path), with robot state written through
-the documented layout (:mod:`swarmkit.sim.kernels` for the engine's rows, the controller modules for theirs).
+case's composed kernel, :mod:`swarmkit.sim.loop`); the local-state rule, decisions and the
+action-versus-environment attribution by placing robots in a Batch and stepping it (the real code path),
+with robot state written through the documented layout (:mod:`swarmkit.sim.kernels` for the engine's rows,
+:meth:`swarmkit.sim.engine.Batch.field` for the named fields of the engine and the behaviour).
 """
 
 from __future__ import annotations
@@ -15,9 +16,7 @@ import numpy as np
 import pytest
 
 from swarmkit.cases import get_case
-from swarmkit.controllers import aggregation as AG
 from swarmkit.controllers import forage as FO
-from swarmkit.controllers import pfsm as PF
 from swarmkit.seeding import run_seed
 from swarmkit.sim import kernels as K
 from swarmkit.sim.arenas import square
@@ -25,19 +24,31 @@ from swarmkit.sim.compose import kernel
 from swarmkit.sim.engine import Batch, RunSpec
 
 SQ20 = square(20.0, "square20")
-PFSM_KERNEL = kernel(PF.PFSM, AG.CLUSTERS)
-AGG_KERNEL = kernel(AG.AGGREGATION, AG.CLUSTERS)
+PFSM_CASE = get_case("B1")
+AGG_CASE = get_case("A")
+PFSM_KERNEL = kernel(PFSM_CASE.controller, PFSM_CASE.fitness)
+AGG_KERNEL = kernel(AGG_CASE.controller, AGG_CASE.fitness)
+#: The nest's slot in a forage run's RS (run fields are RS slots in the order the behaviour declares them).
+R_NEST = FO.FORAGE.run_fields.index("nest")
+
+
+def _rows(case, n):
+    """Zeroed per-robot rows (F, I) and parameters of ``case``'s controller: what the pair hook is passed."""
+    ctrl = case.controller
+    F = np.zeros((K.F_FREE + ctrl.float_fields, n))
+    I = np.zeros((K.I_FREE + ctrl.int_fields, n), np.int64)
+    return F, I, ctrl.pack(case.params, f"case {case.name}")
 
 
 def sense_pfsm(x, y, c, s, n, cnt, lgx, lgy, code, order):
     """The pfsm cases' sensing (counts, lattice, sector codes), as the composed kernel runs it."""
-    PFSM_KERNEL.sense(x, y, c, s, n, cnt, lgx, lgy, code, order)
+    PFSM_KERNEL.sense(x, y, c, s, n, cnt, lgx, lgy, code, order, *_rows(PFSM_CASE, n))
 
 
 def sense_neighbours(x, y, n, cnt, lgx, lgy, order):
     """The aggregation case's sensing (counts and lattice only)."""
     nil = np.zeros(n)
-    AGG_KERNEL.sense(x, y, nil, nil, n, cnt, lgx, lgy, np.zeros(n, np.int64), order)
+    AGG_KERNEL.sense(x, y, nil, nil, n, cnt, lgx, lgy, np.zeros(n, np.int64), order, *_rows(AGG_CASE, n))
 
 
 def one_run(case_name: str, n: int, policy: np.ndarray, duration: float = 10.0, **params: float) -> Batch:
@@ -48,15 +59,15 @@ def one_run(case_name: str, n: int, policy: np.ndarray, duration: float = 10.0, 
     return Batch(case, [spec], duration)
 
 
-def place(b: Batch, xs, ys, psis=None) -> None:
-    """Put run 0's robots at given places, at rest."""
+def place(b: Batch, xs, ys, psis=None, run: int = 0) -> None:
+    """Put a run's robots at given places, at rest."""
     n = len(xs)
-    b.arrays.F[0, K.F_X, :n] = xs
-    b.arrays.F[0, K.F_Y, :n] = ys
-    b.arrays.F[0, K.F_VX, :n] = 0.0
-    b.arrays.F[0, K.F_VY, :n] = 0.0
+    b.arrays.F[run, K.F_X, :n] = xs
+    b.arrays.F[run, K.F_Y, :n] = ys
+    b.arrays.F[run, K.F_VX, :n] = 0.0
+    b.arrays.F[run, K.F_VY, :n] = 0.0
     if psis is not None:
-        b.arrays.F[0, K.F_PSI, :n] = psis
+        b.arrays.F[run, K.F_PSI, :n] = psis
 
 
 def sense_codes(xs, ys, psis):
@@ -72,8 +83,19 @@ def sense_codes(xs, ys, psis):
     return cnt, code, lgx, lgy
 
 
-def state_of_robot0(code: int, dropout: float = 0.0) -> int:
-    return PF.pfsm_state(int(code), dropout, np.array([1, 2, 3, 4], np.uint64))
+def decided_states(xs, ys, psis, dropout: float = 0.0) -> np.ndarray:
+    """The local states the B1 robots placed at (xs, ys, psis) decide on at step 1, through the real engine
+    (every robot decides then: its state is -1 before), with front_dropout = ``dropout``."""
+    n = len(xs)
+    b = one_run("B1", n, _policy_one_action(0), duration=1.0, front_dropout=dropout)
+    place(b, xs, ys, psis)
+    assert np.all(b.arrays.I[0, K.I_ST, :n] == -1)
+    b.advance(1)
+    return b.arrays.I[0, K.I_ST, :n].copy()
+
+
+def state_of_robot0(xs, ys, psis, dropout: float = 0.0) -> int:
+    return int(decided_states(xs, ys, psis, dropout)[0])
 
 
 # --- sensing ---------------------------------------------------------------------------------------------
@@ -100,32 +122,42 @@ def test_pfsm_state_from_bearings(bearings_deg, state, heading):
         xs.append(0.3 + 1.2 * math.cos(a))
         ys.append(-0.2 + 1.2 * math.sin(a))
     # neighbours face away so that robot 0 is not what decides their states
-    cnt, code, _, _ = sense_codes(xs, ys, [heading] + [0.0] * len(bearings_deg))
+    psis = [heading] + [0.0] * len(bearings_deg)
+    cnt, _, _, _ = sense_codes(xs, ys, psis)
     assert cnt[0] == len(bearings_deg)
-    assert state_of_robot0(code[0]) == state
+    assert state_of_robot0(xs, ys, psis) == state
 
 
 @pytest.mark.parametrize(("dx", "dy"), [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)])
 def test_exact_45_degree_boundaries_belong_to_no_sector(dx, dy):
-    cnt, code, _, _ = sense_codes([0.0, dx], [0.0, dy], [0.0, 0.0])
-    assert cnt[0] == 1 and state_of_robot0(code[0]) == 0
+    cnt, _, _, _ = sense_codes([0.0, dx], [0.0, dy], [0.0, 0.0])
+    assert cnt[0] == 1 and state_of_robot0([0.0, dx], [0.0, dy], [0.0, 0.0]) == 0
 
 
 def test_pfsm_range_is_strict_and_ignores_walls():
-    cnt, code, _, _ = sense_codes([0.0, 1.8, 0.0], [0.0, 0.0, -1.799], [0.0, 0.0, 0.0])
+    scene = ([0.0, 1.8, 0.0], [0.0, 0.0, -1.799], [0.0, 0.0, 0.0])
+    cnt, _, _, _ = sense_codes(*scene)
     assert cnt[0] == 1  # 1.8 m exactly is out of range, 1.799 m in
-    assert state_of_robot0(code[0]) == 1  # the one at -90 deg
+    assert state_of_robot0(*scene) == 1  # the one at -90 deg
 
 
 def test_front_dropout_drops_only_the_negative_half():
-    _, code, _, _ = sense_codes([0.0, 1.0], [0.0, -0.5], [0.0, 0.0])  # at about -27 deg
-    assert state_of_robot0(code[0], 0.0) == 8
-    assert state_of_robot0(code[0], 1.0) == 0  # lost with probability 1
-    _, code, _, _ = sense_codes([0.0, 1.0, 1.0], [0.0, -0.5, 0.5], [0.0, 0.0, 0.0])  # plus one at +27 deg
-    assert state_of_robot0(code[0], 1.0) == 8
-    rng = np.array([9, 8, 7, 6], np.uint64)
-    _, code, _, _ = sense_codes([0.0, 1.0], [0.0, -0.5], [0.0, 0.0])
-    kept = np.mean([PF.pfsm_state(int(code[0]), 0.5, rng) == 8 for _ in range(4000)])
+    neg = ([0.0, 1.0], [0.0, -0.5], [0.0, 0.0])  # at about -27 deg
+    assert state_of_robot0(*neg, 0.0) == 8
+    assert state_of_robot0(*neg, 1.0) == 0  # lost with probability 1
+    both = ([0.0, 1.0, 1.0], [0.0, -0.5, 0.5], [0.0, 0.0, 0.0])  # plus one at +27 deg
+    assert state_of_robot0(*both, 1.0) == 8
+    # drop-out 0.5: one batch of many 2-robot runs (each run's own random stream), all deciding at step 1
+    case = get_case("B1").with_params(front_dropout=0.5)
+    pol = _policy_one_action(0)
+    seeds = [run_seed(9, "B1", "dropout", r) for r in range(4000)]
+    b = Batch(case, [RunSpec(n_robots=2, policy=pol, arena=SQ20, seed=seed) for seed in seeds], 1.0)
+    for r in range(len(seeds)):
+        place(b, *neg, run=r)
+    b.advance(1)
+    st = b.arrays.I[:, K.I_ST, 0]
+    assert set(np.unique(st).tolist()) <= {0, 8}
+    kept = np.mean(st == 8)
     assert 0.45 < kept < 0.55
 
 
@@ -167,6 +199,7 @@ def test_sensing_matches_a_direct_per_robot_computation():
     n = 25
     x, y, psi = rng.uniform(-3, 3, n), rng.uniform(-3, 3, n), rng.uniform(-4, 4, n)
     cnt, code, lgx, lgy = sense_codes(x, y, psi)
+    states = decided_states(x, y, psi)
     for i in range(n):
         d = np.hypot(x - x[i], y - y[i])
         nb = (d < 1.8) & (np.arange(n) != i)
@@ -184,7 +217,7 @@ def test_sensing_matches_a_direct_per_robot_computation():
                 j == 0 and np.any(np.abs(b - 2 * np.pi) < np.pi / 4)
             ):
                 s |= bit
-        assert state_of_robot0(code[i]) == s
+        assert states[i] == s
 
 
 def test_sensing_does_not_depend_on_the_order_it_starts_from():
@@ -260,9 +293,9 @@ def test_a_moving_robot_counts_under_the_action_until_a_bounce():
     place(b, [19.0], [0.0])
     b.arrays.I[0, K.I_ST, 0] = 0
     b.arrays.I[0, K.I_MOVING, 0] = 1
-    b.arrays.I[0, AG.I_TIMER, 0] = 1  # decide now (counted under "move"), next timer decision 41 steps later
-    b.arrays.F[0, AG.F_REF_X, 0] = 0.5
-    b.arrays.F[0, AG.F_REF_Y, 0] = 0.0
+    b.field("timer")[0, 0] = 1  # decide now (counted under "move"), next timer decision 41 steps later
+    b.field("held0")[0, 0] = 0.5
+    b.field("held1")[0, 0] = 0.0
     b.arrays.rng[0] = [11, 12, 13, 14]
     b.advance(1)
     # the decision drew a new direction around +x (0.5 rad noise); a probe into the wall re-randomises it
@@ -282,15 +315,13 @@ def test_a_bounce_fires_towards_a_near_wall_and_diverts_the_next_transition():
         place(b, [19.5], [0.0])
         b.arrays.I[0, K.I_ST, 0] = 0
         b.arrays.I[0, K.I_MOVING, 0] = 1
-        b.arrays.I[0, AG.I_TIMER, 0] = 5  # no decision in the first step
-        b.arrays.F[0, AG.F_REF_X, 0] = 0.5
-        b.arrays.F[0, AG.F_REF_Y, 0] = 0.0
+        b.field("timer")[0, 0] = 5  # no decision in the first step
+        b.field("held0")[0, 0] = 0.5
+        b.field("held1")[0, 0] = 0.0
         b.arrays.rng[0] = [seed + 1, 2, 3, 4]
         b.advance(1)
         assert b.arrays.I[0, K.I_MOVING, 0] == 0  # probe 1.8 m along +x crosses x = 20
-        assert math.hypot(b.arrays.F[0, AG.F_REF_X, 0], b.arrays.F[0, AG.F_REF_Y, 0]) == pytest.approx(
-            0.5
-        )  # same speed
+        assert math.hypot(b.field("held0")[0, 0], b.field("held1")[0, 0]) == pytest.approx(0.5)  # same speed
         b.advance(40)  # the timer fires at T = 1, 37 steps later
         c = b.counts()[0]
         assert c.sum() == 1 and c[1, 0, 0] == 1
@@ -327,9 +358,9 @@ def test_b1_decision_right_after_a_kill_goes_to_the_environment():
     place(b, [19.7], [0.0], [0.0])
     b.arrays.F[0, K.F_VX, 0] = 0.5  # heading into the wall at 0.5 m/s: look-ahead 0.5 m crosses x = 20
     b.arrays.I[0, K.I_ST, 0] = 0
-    b.arrays.I[0, PF.I_ACTION, 0] = 2
+    b.field("action")[0, 0] = 2
     b.arrays.I[0, K.I_MOVING, 0] = 1
-    b.arrays.I[0, PF.I_TIMER, 0] = 101  # wraps to 1: decision on step 2
+    b.field("timer")[0, 0] = 101  # wraps to 1: decision on step 2
     b.advance(1)
     assert b.arrays.F[0, K.F_X, 0] == 19.7 and b.arrays.F[0, K.F_VX, 0] == 0.0  # killed: position kept, v = 0
     assert b.arrays.I[0, K.I_MOVING, 0] == 0
@@ -342,9 +373,9 @@ def test_b1_turn_probes_stop_and_turn_positive():
     b = one_run("B1", 1, _policy_one_action(0), duration=5.0)
     place(b, [18.5], [0.0], [0.0])  # wall 1.5 m ahead: both +-45 deg probes (1.77 m forward) cross it
     b.arrays.I[0, K.I_ST, 0] = 0
-    b.arrays.I[0, PF.I_TIMER, 0] = 5
-    b.arrays.F[0, PF.F_V, 0] = 0.5
-    b.arrays.F[0, PF.F_W, 0] = -1.0
+    b.field("timer")[0, 0] = 5
+    b.field("held0")[0, 0] = 0.5
+    b.field("held1")[0, 0] = -1.0
     b.advance(1)
     assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(0.4 * 0.05)  # omega = +0.4 whatever the action
     assert b.arrays.F[0, K.F_VX, 0] == pytest.approx(0.0)  # v_cmd = 0 from rest
@@ -353,60 +384,60 @@ def test_b1_turn_probes_stop_and_turn_positive():
 def test_b2_speed_coupling_and_straight_window():
     b = one_run("B2", 1, _policy_one_action(2), duration=5.0)  # omega = -0.3: speed 0.15 m/s
     place(b, [0.0], [0.0], [0.0])
-    b.arrays.I[0, PF.I_TIMER, 0] = 1
+    b.field("timer")[0, 0] = 1
     b.advance(1)  # decision at T = 1 (turning window)
-    assert b.arrays.F[0, PF.F_V, 0] == pytest.approx(0.15)
+    assert b.field("held0")[0, 0] == pytest.approx(0.15)
     assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05)
     b.advance(19)  # T = 2..20 still turn
     assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05 * 20)
     b.advance(10)  # T > 20: straight
     assert b.arrays.F[0, K.F_PSI, 0] == pytest.approx(-0.3 * 0.05 * 20)
-    assert b.arrays.F[0, PF.F_W, 0] == 0.0
+    assert b.field("held1")[0, 0] == 0.0
 
 
 # --- case C ----------------------------------------------------------------------------------------------
 def test_c_decision_at_the_nest_bins_the_food_difference():
     b = one_run("C", 1, np.zeros((30, 1)), duration=5.0)
     place(b, [3.0], [0.0], [0.0])
-    nest0 = b.arrays.RS[0, FO.R_NEST]
-    b.arrays.F[0, FO.F_SREF, 0] = nest0 - 1.0  # the nest gained 1 food unit since this robot's last decision
+    nest0 = b.arrays.RS[0, R_NEST]
+    b.field("nest_seen")[0, 0] = nest0 - 1.0  # the nest gained 1 food unit since this robot's last decision
     b.arrays.I[0, K.I_ST, 0] = 5
-    b.arrays.I[0, FO.I_EXPLORE, 0] = 1  # previous decision: explore -> action 0
-    b.arrays.I[0, FO.I_CHOOSE, 0] = 0
-    b.arrays.I[0, FO.I_TIMER, 0] = 7
+    b.field("explore")[0, 0] = 1  # previous decision: explore -> action 0
+    b.field("chose")[0, 0] = 0
+    b.field("timer")[0, 0] = 7
     b.advance(1)
     assert b.arrays.I[0, K.I_ST, 0] == 18  # floor(3 * 1 + 15)
     assert b.counts()[0, 0, 5, 18] == 1 and b.counts().sum() == 1
-    assert b.arrays.I[0, FO.I_EXPLORE, 0] == 0  # policy 0: rest
+    assert b.field("explore")[0, 0] == 0  # policy 0: rest
     assert b.fitness()[0] == pytest.approx(-0.001)  # a resting robot at the nest eats 0.001 per step
 
 
 def test_c_previous_rest_decision_counts_in_the_environment():
     b = one_run("C", 1, np.ones((30, 1)), duration=5.0)
     place(b, [2.0], [1.0], [0.0])
-    b.arrays.F[0, FO.F_SREF, 0] = b.arrays.RS[0, FO.R_NEST] + 2.0  # lost 2 units: bin floor(-6 + 15) = 9
+    b.field("nest_seen")[0, 0] = b.arrays.RS[0, R_NEST] + 2.0  # lost 2 units: bin floor(-6 + 15) = 9
     b.arrays.I[0, K.I_ST, 0] = 12
-    b.arrays.I[0, FO.I_EXPLORE, 0] = 0
-    b.arrays.I[0, FO.I_TIMER, 0] = 7
+    b.field("explore")[0, 0] = 0
+    b.field("timer")[0, 0] = 7
     b.advance(1)
     assert b.arrays.I[0, K.I_ST, 0] == 9 and b.counts()[0, 1, 12, 9] == 1
-    assert b.arrays.I[0, FO.I_EXPLORE, 0] == 1
+    assert b.field("explore")[0, 0] == 1
 
 
 def test_c_delivery_adds_one_and_restarts_the_timer():
     b = one_run("C", 1, np.ones((30, 1)), duration=5.0)
     place(b, [3.0], [0.0], [math.pi])
-    b.arrays.I[0, FO.I_CHOOSE, 0] = 1
-    b.arrays.I[0, FO.I_EXPLORE, 0] = 1
-    b.arrays.I[0, FO.I_HOLDS, 0] = 1
+    b.field("chose")[0, 0] = 1
+    b.field("explore")[0, 0] = 1
+    b.field("holds")[0, 0] = 1
     b.arrays.I[0, K.I_ST, 0] = 15
-    b.arrays.I[0, FO.I_TIMER, 0] = 50
+    b.field("timer")[0, 0] = 50
     before = b.fitness()[0]
     b.advance(1)
     assert b.fitness()[0] - before == pytest.approx(1.0)
-    assert b.arrays.I[0, FO.I_HOLDS, 0] == 0 and b.arrays.I[0, FO.I_CHOOSE, 0] == 0
-    assert b.arrays.I[0, FO.I_TIMER, 0] == 2  # T = 1, then advanced
-    b.arrays.F[0, FO.F_SREF, 0] = b.arrays.RS[0, FO.R_NEST] - 1.0
+    assert b.field("holds")[0, 0] == 0 and b.field("chose")[0, 0] == 0
+    assert b.field("timer")[0, 0] == 2  # T = 1, then advanced
+    b.field("nest_seen")[0, 0] = b.arrays.RS[0, R_NEST] - 1.0
     b.advance(1)  # back at the nest without a trip decision: decides now
     assert b.counts()[0, 0, 15].sum() == 1
 
@@ -414,14 +445,14 @@ def test_c_delivery_adds_one_and_restarts_the_timer():
 def test_c_explorer_grabs_the_first_food_in_range_and_it_respawns():
     b = one_run("C", 1, np.ones((30, 1)), duration=5.0)
     place(b, [10.0], [10.0], [0.0])
-    b.arrays.I[0, FO.I_CHOOSE, 0] = 1
-    b.arrays.I[0, FO.I_EXPLORE, 0] = 1
-    b.arrays.I[0, FO.I_TIMER, 0] = 50
+    b.field("chose")[0, 0] = 1
+    b.field("explore")[0, 0] = 1
+    b.field("timer")[0, 0] = 50
     b.arrays.items[0, :, :] = 15.0  # all food far away ...
     b.arrays.items[0, :, 7] = [10.5, 10.0]  # ... except items 7 and 3, both in range
     b.arrays.items[0, :, 3] = [11.0, 10.5]
     b.advance(1)
-    assert b.arrays.I[0, FO.I_HOLDS, 0] == 1
+    assert b.field("holds")[0, 0] == 1
     assert np.all(b.arrays.items[0, :, 7] == [10.5, 10.0])  # item 3 (first in list order) was taken
     assert not np.all(b.arrays.items[0, :, 3] == [11.0, 10.5])
     assert b.arrays.items.shape[2] == 100
@@ -432,9 +463,9 @@ def test_c_explore_starts_as_a_bernoulli_draw():
     p = np.zeros((30, 1))
     spec = RunSpec(n_robots=2000, policy=p, arena=SQ20, seed=run_seed(1, "C", "x", 0))
     b = Batch(case, [spec], 1.0)
-    assert 0.46 < b.arrays.I[0, FO.I_EXPLORE].mean() < 0.54
+    assert 0.46 < b.field("explore")[0].mean() < 0.54
     b0 = Batch(case.with_params(explore_initial_prob=0.0), [spec], 1.0)
-    assert b0.arrays.I[0, FO.I_EXPLORE].sum() == 0
+    assert b0.field("explore")[0].sum() == 0
 
 
 def test_c_all_robots_head_home_first():
@@ -442,7 +473,7 @@ def test_c_all_robots_head_home_first():
     xs = np.array([10.0, -10.0, 5.0, 0.0, 12.0])
     ys = np.array([0.0, 5.0, -12.0, 15.0, 12.0])
     place(b, xs, ys, np.arctan2(-ys, -xs) + np.array([0.9, -0.9, 0.5, 0.0, -0.3]))
-    b.arrays.I[0, FO.I_EXPLORE, :5] = 0
+    b.field("explore")[0, :5] = 0
     r0 = np.hypot(b.arrays.F[0, K.F_X, :5], b.arrays.F[0, K.F_Y, :5])
     b.advance(100)
     r1 = np.hypot(b.arrays.F[0, K.F_X, :5], b.arrays.F[0, K.F_Y, :5])
