@@ -36,18 +36,22 @@ def disp():
         yield module, case
 
 
-def _sense(module, xs, ys, psis):
-    """The composed kernel's sensing sweep, with the example's ``pair`` hook inlined."""
+def _sense(case, xs, ys, psis):
+    """The composed kernel's sensing sweep, with the example's ``pair`` hook (compiled) inlined."""
     n = len(xs)
     psi = np.asarray(psis, float)
     cnt = np.zeros(n, np.int64)
     sensed = np.zeros(n, np.int64)
     lgx = np.zeros(n)
     lgy = np.zeros(n)
-    k = kernel(module.HALFPLANE, module.ISOLATED)
+    ctrl = case.controller
+    F = np.zeros((K.F_FREE + ctrl.float_fields, n))  # the robots' rows and the parameters pair is passed
+    I = np.zeros((K.I_FREE + ctrl.int_fields, n), np.int64)
+    params = ctrl.pack(case.params, f"case {case.name}")
+    k = kernel(ctrl, case.fitness)
     k.sense(
         np.asarray(xs, float), np.asarray(ys, float), np.cos(psi), np.sin(psi), n, cnt, lgx, lgy, sensed,
-        np.arange(n),
+        np.arange(n), F, I, params,
     )  # fmt: skip
     return cnt, sensed
 
@@ -55,28 +59,29 @@ def _sense(module, xs, ys, psis):
 def test_half_plane_sensing(disp):
     """Each robot of a pair in range marks the half-plane, front or back of its own heading, that the other
     is in (the sign of the bearing's dot product with the heading); out of range, nothing."""
-    module, _ = disp
+    module, case = disp
     # ahead of robot 0 (1 m along its heading); robot 1 faces away (+x), so robot 0 is behind it
-    cnt, sensed = _sense(module, [0.0, 1.0], [0.0, 0.0], [0.0, 0.0])
+    cnt, sensed = _sense(case, [0.0, 1.0], [0.0, 0.0], [0.0, 0.0])
     assert cnt.tolist() == [1, 1]
     assert sensed.tolist() == [module.FRONT, module.BACK]
     # one ahead and one behind robot 0 (both out of each other's range: 3.0 m apart)
-    cnt, sensed = _sense(module, [0.0, 1.5, -1.5], [0.0, 0.0, 0.0], [0.0, math.pi, 0.0])
+    cnt, sensed = _sense(case, [0.0, 1.5, -1.5], [0.0, 0.0, 0.0], [0.0, math.pi, 0.0])
     assert cnt.tolist() == [2, 1, 1]
     assert sensed[0] == module.FRONT | module.BACK
     assert sensed[1] == module.FRONT  # faces -x: robot 0 is ahead of it
     assert sensed[2] == module.FRONT  # faces +x: robot 0 is ahead of it
     # out of range (1.8 m, strict): nothing sensed
-    cnt, sensed = _sense(module, [0.0, 1.8], [0.0, 0.0], [0.0, 0.0])
+    cnt, sensed = _sense(case, [0.0, 1.8], [0.0, 0.0], [0.0, 0.0])
     assert cnt.tolist() == [0, 0] and sensed.tolist() == [0, 0]
 
 
 def test_isolated_fitness_counts_robots_without_a_neighbour(disp):
-    module, _ = disp
+    _, case = disp
+    isolated = case.fitness.function  # the example's F_g, compiled over its behaviour's layout
     F = np.zeros((K.F_FREE + 2, 4))
     F[K.F_X] = [0.0, 1.0, 5.0, 9.0]  # 0 and 1 are neighbours; 2 and 3 are alone
     scratch = np.zeros(4, np.int64)
-    value = module.isolated(4, F, np.zeros((4, 4), np.int64), np.zeros(1), np.zeros(3), scratch, scratch)
+    value = isolated(4, F, np.zeros((4, 4), np.int64), np.zeros(1), np.zeros(3), scratch, scratch)
     assert value == pytest.approx(0.5)
 
 
@@ -91,7 +96,8 @@ def test_the_engine_computes_the_declared_fitness_and_counts_its_own_states(disp
     """A short batch: the logged F_g is the case's fitness of the logged positions (no other fitness can
     run: the kernel is composed from the declared one), the logged states are the example's four, and every
     counted transition starts and ends in one of them."""
-    module, case = disp
+    _, case = disp
+    isolated = case.fitness.function  # the example's F_g, compiled over its behaviour's layout
     policy = np.full(case.policy_shape, 0.5)
     runs = [
         RunSpec(n_robots=12, policy=policy, arena=square(20.0, "square20"), seed=run_seed(3, "Disp", "t", r))
@@ -104,7 +110,7 @@ def test_the_engine_computes_the_declared_fitness_and_counts_its_own_states(disp
             F[K.F_X] = res.log_x[r, smp, :12]
             F[K.F_Y] = res.log_y[r, smp, :12]
             s = np.zeros(12, np.int64)
-            want = module.isolated(12, F, np.zeros((4, 12), np.int64), np.zeros(1), np.zeros(3), s, s)
+            want = isolated(12, F, np.zeros((4, 12), np.int64), np.zeros(1), np.zeros(3), s, s)
             assert res.log_fitness[r, smp] == pytest.approx(want)
     states = res.log_state[:, :, :12]
     assert states.min() >= -1 and states.max() <= 3
