@@ -9,9 +9,7 @@ import numpy as np
 import pytest
 
 from swarmkit.cases import get_case
-from swarmkit.controllers import aggregation as AG
 from swarmkit.controllers import forage as FO
-from swarmkit.controllers import pfsm as PF
 from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import run_seed, run_streams
 from swarmkit.sim import _rng
@@ -55,15 +53,12 @@ def test_particle_constant_command_follows_the_first_order_response():
     b = Batch(case, [spec], 5.0)
     b.arrays.F[0, K.F_X, 0] = 0.0
     b.arrays.F[0, K.F_Y, 0] = 0.0
-    b.arrays.I[0, AG.I_TIMER, 0] = 2  # first decision now (no state yet); the timer fires again at step 41
+    b.field("timer")[0, 0] = 2  # first decision now (no state yet); the timer fires again at step 41
     x = y = vx = vy = 0.0
     ts, vs = [], []
     for k in range(1, 41):
         b.advance(1)
-        ux, uy = (
-            b.arrays.F[0, AG.F_REF_X, 0],
-            b.arrays.F[0, AG.F_REF_Y, 0],
-        )  # v_ref set at step 1, constant since
+        ux, uy = b.field("held0")[0, 0], b.field("held1")[0, 0]  # v_ref set at step 1, constant since
         ax, ay = 2.0 * (ux - vx), 2.0 * (uy - vy)
         vx, vy = vx + ax * 0.05, vy + ay * 0.05
         x, y = x + vx * 0.05 + 0.5 * ax * 0.05 * 0.05, y + vy * 0.05 + 0.5 * ay * 0.05 * 0.05
@@ -89,7 +84,7 @@ def test_oriented_robot_integrates_heading_after_using_it():
     b.arrays.F[0, K.F_X, 0] = b.arrays.F[0, K.F_Y, 0] = 0.0
     psi = 0.3
     b.arrays.F[0, K.F_PSI, 0] = psi
-    b.arrays.I[0, PF.I_TIMER, 0] = 2
+    b.field("timer")[0, 0] = 2
     x = y = vx = vy = 0.0
     for _ in range(60):
         b.advance(1)
@@ -198,7 +193,8 @@ def test_forage_logs_minus_one_before_the_first_nest_decision_and_food_change():
         col = st[:, i]
         first = np.argmax(col >= 0) if np.any(col >= 0) else len(col)
         assert np.all(col[:first] == -1) and np.all(col[first:] >= 0)
-    assert res.fitness[0] == pytest.approx(b.arrays.RS[0, FO.R_NEST] - 8.0)
+    nest = b.arrays.RS[0, FO.FORAGE.run_fields.index("nest")]  # run fields are RS slots, in declared order
+    assert res.fitness[0] == pytest.approx(nest - 8.0)
 
 
 def test_result_before_the_end_has_the_samples_so_far():
