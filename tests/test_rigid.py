@@ -171,15 +171,15 @@ def _set_scene(b: Batch, run: rigid.RigidRun, x, y, psi, **int_fields) -> None:
     b.arrays.F[0, K.F_VY, :n] = 0.0
     b.arrays.F[0, K.F_PSI, :n] = psi
     for name, values in int_fields.items():
-        b.arrays.I[0, _row(run, name), :n] = values
-        run._I[_row(run, name), :n] = values
+        _row(b, name)[:n] = values
+        _row(run.batch, name)[:n] = values  # run 0 of the rigid run's batch: the arrays run._I views
     run.place(x, y, psi)
 
 
-def _row(run: rigid.RigidRun, name: str) -> int:
-    """Row index ``name`` of the run layout: the engine's (kernels) or the case's controller module's."""
-    module = sys.modules[run.case.controller.control.py_func.__module__]
-    return getattr(module, name) if hasattr(module, name) else getattr(K, name)
+def _row(b: Batch, name: str) -> np.ndarray:
+    """Run 0's int row ``name``, writable: the engine's (``I_ST``: kernels) or a named field (``timer``, the
+    behaviour's own: :meth:`Batch.field`)."""
+    return b.arrays.I[0, getattr(K, name)] if name.isupper() else b.field(name)[0]
 
 
 def _assert_same_decisions(b: Batch, run: rigid.RigidRun, steps: int = 1) -> None:
@@ -204,7 +204,7 @@ def test_scene_a_decides_as_numba() -> None:
     _, b, run = _twin("A", 7, policy)
     x = np.array([0.0, 1.0, 0.0, 1.0, 8.0, 9.0, 18.9])
     y = np.array([0.0, 0.0, 1.0, 1.0, 8.0, 8.0, 0.0])
-    _set_scene(b, run, x, y, np.zeros(7), I_TIMER=[1, 5, 1, 7, 1, 1, 1], I_ST=[-1, 3, 2, 3, -1, 1, 0])
+    _set_scene(b, run, x, y, np.zeros(7), timer=[1, 5, 1, 7, 1, 1, 1], I_ST=[-1, 3, 2, 3, -1, 1, 0])
     _assert_same_decisions(b, run)
     assert b.arrays.stats[0, K.S_NDEC] > 0
 
@@ -216,7 +216,7 @@ def test_scene_b1_decides_as_numba() -> None:
     x = np.array([0.0, 1.0, 0.0, -1.0, 18.5])
     y = np.array([0.0, 0.2, 1.0, 0.0, 5.0])
     psi = np.array([0.0, 1.0, -2.0, 0.5, 0.0])
-    _set_scene(b, run, x, y, psi, I_TIMER=[1, 1, 3, 1, 1], I_ST=[-1, 4, 0, 0, -1])
+    _set_scene(b, run, x, y, psi, timer=[1, 1, 3, 1, 1], I_ST=[-1, 4, 0, 0, -1])
     _assert_same_decisions(b, run)
     assert run._I[K.I_ST, 0] == 8 | 4 | 2
 
@@ -234,12 +234,13 @@ def test_scene_c_decides_as_numba() -> None:
         x,
         y,
         psi,
-        I_CHOOSE=[0, 1, 1, 1],
-        I_EXPLORE=[1, 1, 1, 0],
-        I_HOLDS=[0, 1, 0, 0],
-        I_TIMER=[4, 2, 1, 1],
+        chose=[0, 1, 1, 1],
+        explore=[1, 1, 1, 0],
+        holds=[0, 1, 0, 0],
+        timer=[4, 2, 1, 1],
     )
-    b.arrays.RS[0, FO.R_NEST] = run._RS[FO.R_NEST] = 9.5
+    nest = FO.FORAGE.run_fields.index("nest")  # run fields are RS slots, in declared order
+    b.arrays.RS[0, nest] = run._RS[nest] = 9.5
     _assert_same_decisions(b, run)
     assert run._I[K.I_ST, 0] >= 0  # robot 0 decided
 
