@@ -100,7 +100,7 @@ def test_spawn_overlaps_are_redrawn_and_other_draws_kept() -> None:
     assert 0 < (~same).sum() <= run.spawn_redrawn  # this seed has overlapping spawns
     np.testing.assert_array_equal(b.arrays.F[0, K.F_PSI, :30], run._F[K.F_PSI, :30])
     np.testing.assert_array_equal(b.arrays.I[0], run._I)
-    np.testing.assert_array_equal(b.arrays.rng[0], run.batch.arrays.rng[0])
+    np.testing.assert_array_equal(b.arrays.rng[0], run.arrays.rng[0])
     assert run.overlaps() == (0.0, 0.0)
 
 
@@ -172,13 +172,13 @@ def _set_scene(b: Batch, run: rigid.RigidRun, x, y, psi, **int_fields) -> None:
     b.arrays.F[0, K.F_PSI, :n] = psi
     for name, values in int_fields.items():
         _row(b, name)[:n] = values
-        _row(run.batch, name)[:n] = values  # run 0 of the rigid run's batch: the arrays run._I views
+        _row(run, name)[:n] = values  # the rigid run's own arrays (run._I views them)
     run.place(x, y, psi)
 
 
-def _row(b: Batch, name: str) -> np.ndarray:
+def _row(b: Batch | rigid.RigidRun, name: str) -> np.ndarray:
     """Run 0's int row ``name``, writable: the engine's (``I_ST``: kernels) or a named field (``timer``, the
-    behaviour's own: :meth:`Batch.field`)."""
+    behaviour's own: :meth:`Batch.field`, :meth:`RigidRun.field`)."""
     return b.arrays.I[0, getattr(K, name)] if name.isupper() else b.field(name)[0]
 
 
@@ -186,7 +186,7 @@ def _assert_same_decisions(b: Batch, run: rigid.RigidRun, steps: int = 1) -> Non
     b.advance(steps)
     run.advance(steps)
     n = run.n
-    mine, theirs = b.arrays, run.batch.arrays
+    mine, theirs = b.arrays, run.arrays
     np.testing.assert_array_equal(mine.I[0, :, :n], theirs.I[0, :, :n])  # every controller field
     controller_rows = slice(K.F_FREE, None)
     np.testing.assert_array_equal(mine.F[0, controller_rows, :n], theirs.F[0, controller_rows, :n])

@@ -37,7 +37,7 @@ from swarmkit.errors import SwarmkitError
 from swarmkit.sim import kernels as K
 from swarmkit.sim.case import CaseStudy
 from swarmkit.sim.controller import function_name
-from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate, validate_policy_for_engine
+from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate, named_field, validate_policy_for_engine
 
 __all__ = ["STEPS_PER_SECOND", "Batch", "BatchResult", "RunSpec", "_fresh", "validate_policy_for_engine"]
 
@@ -286,13 +286,7 @@ class Batch:
     def field(self, name: str) -> np.ndarray:
         """A behaviour's per-robot field ``name`` (its own, or the engine's ``timer``, ``action``,
         ``held0``/``held1``), a writable view (n_runs, max_robots), for tests and tools that set a scene."""
-        rows = self.controller.field_rows
-        if name not in rows:
-            raise SwarmkitError(
-                f"controller {self.controller.name} has no field {name!r}; it has {', '.join(rows) or 'none'}"
-            )
-        kind, row = rows[name]
-        return (self.arrays.F if kind == "F" else self.arrays.I)[:, row, :]
+        return named_field(self.controller, self.arrays, name)
 
     @property
     def n_clamped(self) -> np.ndarray:

@@ -91,6 +91,18 @@ def _arena_walls(arena: Any, where: str) -> np.ndarray:
     return walls
 
 
+def named_field(controller: Any, arrays: K.Arrays, name: str) -> np.ndarray:
+    """The writable view (n_runs, max_robots) of a behaviour's field ``name`` (its own, or the engine's
+    ``timer``, ``action``, ``held0``, ``held1``): the one place a name meets its row."""
+    rows = controller.field_rows
+    if name not in rows:
+        raise SwarmkitError(
+            f"controller {controller.name} has no field {name!r}; it has {', '.join(rows) or 'none'}"
+        )
+    kind, row = rows[name]
+    return (arrays.F if kind == "F" else arrays.I)[:, row, :]
+
+
 def allocate(
     case: CaseStudy,
     runs: Sequence[Any],

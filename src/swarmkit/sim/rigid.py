@@ -57,7 +57,7 @@ from swarmkit.seeding import run_streams
 from swarmkit.sim import kernels as K
 from swarmkit.sim.case import CaseStudy
 from swarmkit.sim.engine import BatchResult, check_run_time
-from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate
+from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate, named_field
 
 #: Disc radius of a robot [m] (the original draws a robot as a disc of radius ``scale`` = 0.2 m).
 ROBOT_RADIUS = 0.2
@@ -220,6 +220,7 @@ class RigidRun:
         self.step = 0
         self._log = bool(log)
         self._kernel = lay.kernel
+        self._controller = lay.controller
         self._kernel_counters = lay.controller.counters
         self._params = lay.params
         self._A = A = lay.arrays
@@ -362,6 +363,10 @@ class RigidRun:
         value = float(self._kernel.run_fitness(self._params, self.n, self._A, 0))
         check_run_time(self.case, self._A.stats, np.array([value]))
         return value
+
+    def field(self, name: str) -> np.ndarray:
+        """The run's named field ``name``, a (1, n_robots) view (:meth:`swarmkit.sim.engine.Batch.field`)."""
+        return named_field(self._controller, self.arrays, name)
 
     def _clamped(self) -> int:
         """The controller's ``clamped`` counter (case A's decisions at a clamped state), 0 without it."""
