@@ -4,11 +4,11 @@ Each entry names where its command is declared, ``"module:NAME"`` or ``"module"`
 ``add_arguments(parser)`` and ``run(args) -> int``. A step's command is its
 :class:`~swarmkit.cli_steps.StepCommand`, declared in the step's module beside the ``Settings``, ``Inputs``
 and ``Outputs`` it is built from; the modules of this package are the few commands that are no step
-(``estimate``, ``progress``, ``check-case``, ``config-schema``, ``policy show``) and ``online``, whose step
-module declares no argument fields. The list holds what the CLI needs before it imports one: the name, the
-declaration's place and the one-line help. Why a list and not discovery by importing every module: a step's
-module brings its libraries (torch for Model 1, numba for the engine, pandas for tables), and
-``swarmkit --help`` or a dataset shard must not pay for all of them at start-up (every workflow job starts
+(``estimate``, ``progress``, ``check-case``, ``config-schema``, ``policy show``, ``cache``) and ``online``,
+whose step module declares no argument fields. The list holds what the CLI needs before it imports one: the
+name, the declaration's place and the one-line help. Why a list and not discovery by importing every
+module: a step's module brings its libraries (torch for Model 1, numba for the engine, pandas for tables),
+and ``swarmkit --help`` or a dataset shard must not pay for all of them at start-up (every workflow job starts
 one ``swarmkit`` process; docs/performance.md, "Job start-up").
 """
 
@@ -126,6 +126,10 @@ COMMANDS: dict[str, Command] = {
     "progress": Command(
         C + "progress",
         "a running workflow's progress weighted by each job's projected cost, with an ETA (reads its files)",
+    ),
+    "cache": Command(
+        C + "cache",
+        "what the compiled-kernel and ETA caches hold, and their size; prune: remove what nobody used lately",
     ),
     "reproduction": Command(
         S + "reproduction:CLI",

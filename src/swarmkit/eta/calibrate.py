@@ -52,6 +52,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+from swarmkit.cache import mark_used
 from swarmkit.eta.cache import ENV_CACHE, cache_dir, core_count, cpu_model, source_digest
 
 #: Version of the calibration file (bump when the probes change meaning).
@@ -112,6 +113,7 @@ def load_calibration(
         return None
     if not isinstance(data, dict) or data.get("key") != key or not isinstance(data.get("cases"), dict):
         return None
+    mark_used(cache_file(key, cache))  # swarmkit cache prune keeps what was used lately
     return data
 
 

@@ -165,9 +165,14 @@ def cached_dag_jobs(
     key = _workflow_digest(work, files, f"{target} {cores} {work} {_snakemake()} {source_digest()}")
     path = Path(cache if cache is not None else cache_dir()) / "dags" / f"{target}-j{cores}-{key}.json"
     try:
-        return [Job.from_dict(d) for d in json.loads(path.read_text())]
+        jobs = [Job.from_dict(d) for d in json.loads(path.read_text())]
     except (OSError, ValueError, TypeError, KeyError):
         pass
+    else:
+        from swarmkit.cache import mark_used
+
+        mark_used(path)  # swarmkit cache prune keeps what was used lately
+        return jobs
     jobs = dag_jobs(files, cores, workdir=work, target=target)
     from swarmkit.atomic import atomic_write_text
 
