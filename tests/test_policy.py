@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 import yaml
@@ -139,7 +141,8 @@ def test_policy_show_prints_labelled_table(tmp_path, capsys):
     assert all(label in out[1] for label in case.action_labels)
     row3 = next(ln for ln in out if ln.split()[:2] == ["3", "back+right"])
     assert row3.split()[2:] == ["0.500", "0.500"] + ["0.000"] * 6
-    assert len(out) == 3 + case.n_states
+    assert len(out) == 3 + case.n_states + 1
+    assert "does not record which states are unobserved or blind spots" in out[-1]  # no metadata: no marks
     assert format_policy(Policy("B1", matrix)).splitlines() == out
 
 
@@ -162,3 +165,72 @@ def test_the_example_in_docs_formats_is_a_valid_policy_file(tmp_path):
     policy = read_policy(path, case="A")
     write_policy(tmp_path / "again.yaml", policy)
     assert (tmp_path / "again.yaml").read_text(encoding="utf-8") == example
+
+
+def _row(out: list[str], state: int) -> list[str]:
+    return next(ln for ln in out if ln.split()[:1] == [str(state)]).split()
+
+
+def test_policy_show_marks_unobserved_and_blind_spot_states(tmp_path, capsys):
+    """The optimize step's metadata (unobserved, blind_spots) marks rows that are the training policy."""
+    case = get_case("B1")
+    path = tmp_path / "pr.yaml"
+    meta = {"unobserved": [5], "blind_spots": [3, 5]}
+    write_policy(path, Policy("B1", np.full(case.policy_shape, 1 / 8), meta))
+    assert main(["policy", "show", str(path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[1].split()[-1] == "note"
+    assert _row(out, 3)[-2:] == ["blind", "spot"]
+    assert _row(out, 5)[-3:] == ["unobserved,", "blind", "spot"]
+    assert _row(out, 4)[-1] == "0.125"  # an optimised row has no mark
+    assert [ln.split(":")[0] for ln in out[3 + case.n_states :]] == ["unobserved", "blind spot"]
+
+
+def test_policy_show_marks_a_models_unobserved_states(tmp_path, capsys):
+    """A policy whose file records nothing (an evolved one) gets Model 2's unobserved states with --model2."""
+    from swarmkit.model2.estimator import TransitionModel
+
+    counts = np.zeros((2, 8, 8), dtype=np.int64)
+    for s in (0, 1, 2, 3, 4, 5, 7):  # state 6 never occurs
+        counts[0, s, (s + 1) % 6] = 3
+    model_file = tmp_path / "model2.json"
+    TransitionModel(case="A").fit(counts).save(model_file)
+    path = tmp_path / "evolved.yaml"
+    write_policy(path, Policy("A", np.full((8, 1), 0.5)))
+    assert main(["policy", "show", str(path), "--model2", str(model_file)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert _row(out, 6)[-1] == "unobserved" and _row(out, 5)[-1] == "0.500"
+    assert out[-1] == "(this file does not record which states are blind spots)"
+
+
+def _case_d_policy(path):
+    states = [{"state": s, "p": [0.5]} for s in range(8)]
+    doc = {"format": "swarmkit-policy", "version": 1, "case": "D", "kind": "bernoulli", "states": states}
+    path.write_text(yaml.safe_dump(doc), encoding="utf-8")
+    return path
+
+
+def test_policy_show_loads_the_case_modules_of_the_config(registry, tmp_path, monkeypatch, capsys):
+    """A case the run's config loads through case_modules: --configfile, or the workflow's own config."""
+    case_d = Path(__file__).parent / "cases" / "case_d.py"
+    policy = _case_d_policy(tmp_path / "d.yaml")
+    monkeypatch.chdir(tmp_path)  # no Snakefile here
+    assert main(["policy", "show", str(policy)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "case 'D'" in err[0] and "--configfile" in err[0]
+
+    mine = tmp_path / "mine.yaml"
+    mine.write_text(f"case_modules: [{case_d}]\n", encoding="utf-8")
+    repo = Path(__file__).parents[1]
+    assert main(["policy", "show", str(policy), "--configfile", str(mine), "--workflow", str(repo)]) == 0
+    assert "policy for case D" in capsys.readouterr().out
+
+
+def test_policy_show_reads_the_workflows_config_for_an_unknown_case(registry, tmp_path, monkeypatch, capsys):
+    case_d = Path(__file__).parent / "cases" / "case_d.py"
+    (tmp_path / "Snakefile").write_text("")
+    (tmp_path / "config").mkdir()
+    (tmp_path / "config" / "config.yaml").write_text(f"case_modules: [{case_d}]\n", encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    assert main(["policy", "show", str(_case_d_policy(tmp_path / "d.yaml"))]) == 0
+    assert "policy for case D" in capsys.readouterr().out

@@ -22,7 +22,7 @@ Format (version 1)::
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -263,8 +263,51 @@ def read_policy(path: str | os.PathLike[str], case: str | CaseStudy | None = Non
     return Policy(study.name, matrix, meta)
 
 
-def format_policy(policy: Policy, decimals: int = 3) -> str:
-    """A labelled text table: one row per state (index and label), one column per action (its label)."""
+#: What a mark in ``policy show``'s note column means (why the row is not an optimised choice).
+NOTES = {
+    "unobserved": "never seen in the training data (Model 2 has no information): the training policy's row, "
+    "not optimised",
+    "blind spot": "Model 2 has no evidence that the actions differ here: pinned to the training policy",
+}
+
+
+def _state_list(meta: Mapping[str, Any], key: str, n_states: int) -> list[int] | None:
+    """``metadata[key]`` as state ids (None when the file does not record it); a bad entry is ignored only
+    if it is not a list of ids in range, so a file of another producer never breaks ``policy show``."""
+    value = meta.get(key)
+    if not isinstance(value, list):
+        return None
+    ids = [v for v in value if isinstance(v, int) and not isinstance(v, bool) and 0 <= v < n_states]
+    return ids if len(ids) == len(value) else None
+
+
+def state_notes(
+    policy: Policy, unobserved: Sequence[int] | None = None
+) -> tuple[dict[int, list[str]], list[str]]:
+    """(state -> its marks, the marks nothing records: ``"unobserved"``, ``"blind spot"``).
+
+    The marks come from what the optimize step records in the policy's metadata (``unobserved``,
+    ``blind_spots``) and from ``unobserved`` (a Model 2's :attr:`~TransitionModel.unobserved`), so that a
+    row that is the training policy (often a plain 0.500) is not read as an optimised choice.
+    """
+    n = policy.case_study.n_states
+    recorded_unobs = _state_list(policy.metadata, "unobserved", n)
+    blind = _state_list(policy.metadata, "blind_spots", n)
+    unobs = set(recorded_unobs or ()) | set(unobserved or ())
+    notes: dict[int, list[str]] = {}
+    for s in sorted(unobs):
+        notes.setdefault(s, []).append("unobserved")
+    for s in blind or ():
+        notes.setdefault(s, []).append("blind spot")
+    unknown = [] if recorded_unobs is not None or unobserved is not None else ["unobserved"]
+    return notes, unknown + ([] if blind is not None else ["blind spot"])
+
+
+def format_policy(policy: Policy, decimals: int = 3, *, unobserved: Sequence[int] | None = None) -> str:
+    """A labelled text table: one row per state (index and label), one column per action (its label), and a
+    note column marking unobserved and blind-spot states (:func:`state_notes`; ``unobserved``: a Model 2's
+    unobserved states), with what each mark means below the table."""
+    notes, unknown = state_notes(policy, unobserved)
     states, actions = policy.labels
     cells = [[f"{v:.{decimals}f}" for v in row] for row in policy.matrix]
     idx_w = max(1, len(str(len(states) - 1)))
@@ -272,18 +315,28 @@ def format_policy(policy: Policy, decimals: int = 3) -> str:
     widths = [max(len(a), *(len(c[j]) for c in cells)) for j, a in enumerate(actions)]
     case = policy.case_study
 
-    def line(idx: str, label: str, values: list[str]) -> str:
+    def line(idx: str, label: str, values: list[str], note: str = "") -> str:
         cols = [
             idx.rjust(idx_w),
             label.ljust(lab_w),
             *(v.rjust(w) for v, w in zip(values, widths, strict=True)),
+            note,
         ]
         return "  ".join(cols).rstrip()
 
+    head, rule = ("note", "----") if notes else ("", "")
     lines = [
         f"policy for case {case.name} ({case.title}); kind {case.policy_kind}",
-        line("s", "state", list(actions)),
-        line("-" * idx_w, "-" * lab_w, ["-" * w for w in widths]),
+        line("s", "state", list(actions), head),
+        line("-" * idx_w, "-" * lab_w, ["-" * w for w in widths], rule),
     ]
-    lines += [line(str(s), label, row) for s, (label, row) in enumerate(zip(states, cells, strict=True))]
+    lines += [
+        line(str(s), label, row, ", ".join(notes.get(s, [])))
+        for s, (label, row) in enumerate(zip(states, cells, strict=True))
+    ]
+    lines += [f"{mark}: {text}" for mark, text in NOTES.items() if any(mark in v for v in notes.values())]
+    if unknown:
+        what = " or ".join({"unobserved": "unobserved", "blind spot": "blind spots"}[m] for m in unknown)
+        hint = "; --model2 FILE marks the unobserved ones" if "unobserved" in unknown else ""
+        lines.append(f"(this file does not record which states are {what}{hint})")
     return "\n".join(lines)
