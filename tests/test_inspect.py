@@ -113,6 +113,66 @@ def test_dot_file_parses_back_with_the_same_edges(tmp_path: Path) -> None:
     assert back.nodes[2]["kind"].strip('"') == "desired"
 
 
+def two_halves_model(*, joined: bool = True) -> TransitionModel:
+    """Case A's 8 states in two halves, 0-3 and 4-7, each a strong cycle of actions and of the environment;
+    ``joined``: one action in ~130 leaves each half (3 -> 4 and 7 -> 0), below the 0.02 threshold."""
+    c = np.zeros((2, 8, 8), dtype=np.int64)
+    for half in (0, 4):
+        for k in range(4):
+            c[0, half + k, half + (k + 1) % 4] = 100
+            c[1, half + k, half + (k + 2) % 4] = 30
+    if joined:
+        c[0, 3, 4] = c[0, 7, 0] = 1
+    return TransitionModel(case="A").fit(c)
+
+
+def test_edges_below_the_threshold_are_kept_where_the_walk_has_no_other_way() -> None:
+    import networkx as nx
+
+    policy = np.full((8, 1), 0.6)
+    g = transition_graph(two_halves_model(), policy, desired=[1, 5], threshold=0.02)
+    faint = {(u, v, d["driver"]) for u, v, d in g.edges(data=True) if d["faint"]}
+    assert faint == {(3, 4, "policy"), (7, 0, "policy")}
+    assert all(g.edges[u, v, k]["probability"] <= 0.02 for u, v, k in faint)
+    strong = nx.DiGraph((u, v) for u, v, d in g.edges(data=True) if not d["faint"])
+    assert nx.number_weakly_connected_components(strong) == 2  # what the threshold alone drew
+    assert nx.is_strongly_connected(nx.DiGraph(g))  # the walk's reach, as the full graph has it
+    # Nothing to add when the threshold hides no way, and nothing invented between halves never joined.
+    assert not any(d["faint"] for *_, d in transition_graph(two_halves_model(), policy, desired=[1],
+                                                             threshold=0.0).edges(data=True))  # fmt: skip
+    apart = transition_graph(two_halves_model(joined=False), policy, desired=[1], threshold=0.02)
+    assert not any(d["faint"] for *_, d in apart.edges(data=True))
+    assert nx.number_weakly_connected_components(nx.DiGraph(apart)) == 2
+
+
+def test_the_picture_draws_the_kept_edges_dotted_and_says_so(tmp_path: Path, monkeypatch) -> None:
+    from matplotlib.patches import FancyArrowPatch
+
+    from swarmkit.plots import _common
+    from swarmkit.plots.inspection import plot_transition_graph
+
+    seen = []
+    real = _common.save
+    monkeypatch.setattr(_common, "save", lambda fig, out: (seen.append(fig), real(fig, out))[1])
+    files = {"model2": tmp_path / "m.json", "policy": tmp_path / "p.yaml", "desired": tmp_path / "d.json"}
+    two_halves_model().save(files["model2"])
+    write_policy(files["policy"], Policy("A", np.full((8, 1), 0.6)))
+    files["desired"].write_text(json.dumps({"case": "A", "desired": [1, 5]}))
+    insp = inspect_files(
+        "A", policy_path=files["policy"], model2_path=files["model2"], desired_path=files["desired"]
+    )
+    assert [c.outcome for c in insp.conditions] == [True, True, True]  # P 1 holds: the halves are joined
+    plot_transition_graph(insp, out=tmp_path / "g")
+    ax, side = seen[0].axes
+    arrows = [p for p in ax.patches if isinstance(p, FancyArrowPatch)]
+    dotted = [p for p in arrows if p.get_linestyle() in (":", "dotted")]
+    assert len(dotted) == 2 and len(arrows) == insp.graph.number_of_edges() - sum(
+        u == v for u, v in insp.graph.edges()
+    )
+    labels = [t.get_text() for t in side.get_legend().get_texts()]
+    assert any(lab.startswith("dotted: p ≤ 0.02") and lab.endswith("(2)") for lab in labels)
+
+
 # ---------------------------------------------------------------------- the command, on a hand-built case A
 def table2a_files(tmp_path: Path, *, blind: list[int] | None = None) -> dict[str, Path]:
     """Model 2, policy and desired file of Table 2A's situation (s1..s4 static, s0 misses s3..s5)."""

@@ -160,10 +160,19 @@ def _label(insp: Inspection, s: int) -> str:
     return f"{label}  ↺{stay:.2f}" if stay > 0 else label
 
 
-def _edges(g: nx.MultiDiGraph, driver: str) -> list[tuple[int, int, float]]:
+def _edges(g: nx.MultiDiGraph, driver: str, *, faint: bool = False) -> list[tuple[int, int, float]]:
+    """The drawn edges of one driver: those above the threshold, or (``faint``) those below it that the
+    graph keeps to join its parts (:func:`swarmkit.verify.inspection.bridges`)."""
     return sorted(
-        (u, v, d["probability"]) for u, v, d in g.edges(data=True) if d["driver"] == driver and u != v
+        (u, v, d["probability"])
+        for u, v, d in g.edges(data=True)
+        if d["driver"] == driver and u != v and bool(d.get("faint")) == faint
     )
+
+
+def faint_edges(g: nx.MultiDiGraph) -> list[tuple[int, int, float]]:
+    """Every edge kept below the threshold (both drivers)."""
+    return sorted(e for driver in ("policy", "environment") for e in _edges(g, driver, faint=True))
 
 
 def draw_edges(
@@ -172,14 +181,26 @@ def draw_edges(
     """Draw the edges of G, environment-driven arcs under policy-driven ones, clear of the nodes."""
     g = insp.graph
     nodes = sorted(g.nodes)
-    for driver, rad, style in (("environment", 0.28, "dashed"), ("policy", 0.12, "solid")):
-        edges = _edges(g, driver)
+    for driver, rad, style, faint in (
+        ("environment", 0.28, "dashed", True),
+        ("policy", 0.12, "solid", True),
+        ("environment", 0.28, "dashed", False),
+        ("policy", 0.12, "solid", False),
+    ):
+        edges = _edges(g, driver, faint=faint)
         if not edges:
             continue
         d = nx.DiGraph()
         d.add_nodes_from(nodes)
         d.add_edges_from((u, v) for u, v, _ in edges)
         colour = "#BBBBBB" if faded else EDGE_COLOUR[driver]
+        if faint:  # below the threshold, kept to join the graph's parts: thin and dotted, whatever p
+            width: Any = 1.4
+            line, alpha = "dotted", 0.9
+        else:
+            width = [0.6 + 4.0 * p for _, _, p in edges] if not faded else 0.8
+            line = "solid" if faded else style
+            alpha = (0.9 if len(edges) <= 60 else 0.6) if not faded else 0.6
         nx.draw_networkx_edges(
             d,
             pos,
@@ -187,10 +208,10 @@ def draw_edges(
             edgelist=[(u, v) for u, v, _ in edges],
             nodelist=nodes,
             node_size=list(sizes),
-            width=[0.6 + 4.0 * p for _, _, p in edges] if not faded else 0.8,
+            width=width,
             edge_color=colour,
-            style="solid" if faded else style,
-            alpha=(0.9 if len(edges) <= 60 else 0.6) if not faded else 0.6,
+            style=line,
+            alpha=alpha,
             arrows=True,
             arrowstyle="-|>",
             arrowsize=11,
@@ -251,11 +272,15 @@ def node_legend(insp: Inspection) -> list[Any]:
 def edge_legend(insp: Inspection, *, faded: bool = False) -> list[Any]:
     """Legend entries for the edge encoding; one grey entry when the edges are drawn faded."""
     if faded:
-        return [
+        handles = [
             Line2D([], [], color="#BBBBBB", linewidth=1.0, label=f"transition of G (p > {insp.threshold:g})")
         ]
+        if faint_edges(insp.graph):
+            label = f"dotted: p ≤ {insp.threshold:g}, the only way"
+            handles.append(Line2D([], [], color="#BBBBBB", linewidth=1.0, linestyle=":", label=label))
+        return handles
     none = {d: "" if _edges(insp.graph, d) else " (none)" for d in ("policy", "environment")}
-    return [
+    handles = [
         Line2D(
             [], [], color=EDGE_COLOUR["policy"], linewidth=2.5, label="policy-driven: α·H" + none["policy"]
         ),
@@ -268,6 +293,12 @@ def edge_legend(insp: Inspection, *, faded: bool = False) -> list[Any]:
             label="environment-driven: (1−α)·E" + none["environment"],
         ),
     ]
+    faint = faint_edges(insp.graph)
+    if faint:
+        n = len(faint)
+        label = f"dotted: p ≤ {insp.threshold:g}, kept where the walk has\nno other way ({n})"
+        handles.append(Line2D([], [], color="#404040", linewidth=1.4, linestyle=":", label=label))
+    return handles
 
 
 def frame(ax: Any, pos: dict[int, np.ndarray], circular: bool, insp: Inspection) -> None:

@@ -182,7 +182,8 @@ def plot_transition_graph(
             0.0,
             textwrap.fill(
                 f"Edges: row-normalised G = α·H + (1−α)·E, each part drawn where its probability > "
-                f"{insp.threshold:g}; ↺p by a label: the state is kept with probability p (self-transition). "
+                f"{insp.threshold:g}, and dotted below it where the walk has no other way from one state to "
+                f"another; ↺p by a label: the state is kept with probability p (self-transition). "
                 "i\u00a0→\u00a0j and j\u00a0→\u00a0i are separate arcs; "
                 "the arrowhead marks the target.",
                 44,

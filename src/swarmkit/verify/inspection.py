@@ -17,7 +17,9 @@ The graph (see docs/inspect.md):
   ``policy`` edge ``i → j`` (key and attribute ``driver``) carries ``α_i H_π(i, j) / Σ_j G_π(i, j)``, an
   ``environment`` edge ``(1 − α_i) Ê(i, j) / Σ_j G_π(i, j)``; an edge is kept when its probability is
   above ``threshold``. Static states (S_static, empty rows of ``H_π``) have no policy edges, as in the
-  verification's ``G^H``. Self-transitions are kept (the pictures leave them out).
+  verification's ``G^H``. Self-transitions are kept (the pictures leave them out). Where the threshold
+  would hide the only way from one state to another, the strongest edges below it that restore the way are
+  kept too, with ``faint=True`` (:func:`bridges`), so the picture never looks disconnected when it is not.
 
 Blind-spot states (a state where Model 2 has no evidence that the actions differ, whose policy row is
 pinned to the random policy) are read from the policy file's ``metadata.blind_spots`` and from the
@@ -148,8 +150,45 @@ def transition_graph(
     pp, pe = edge_probabilities(model, p, sta)
     for driver, mat in (("policy", pp), ("environment", pe)):
         for i, j in zip(*np.nonzero(mat > threshold), strict=True):
-            g.add_edge(int(i), int(j), key=driver, driver=driver, probability=float(mat[i, j]))
+            g.add_edge(int(i), int(j), key=driver, driver=driver, probability=float(mat[i, j]), faint=False)
+    for i, j, driver, prob in bridges(g, {"policy": pp, "environment": pe}):
+        g.add_edge(i, j, key=driver, driver=driver, probability=prob, faint=True)
     return g
+
+
+def bridges(graph: nx.MultiDiGraph, parts: Mapping[str, np.ndarray]) -> list[tuple[int, int, str, float]]:
+    """The edges below the threshold that the picture needs: (from, to, driver, probability).
+
+    Why: the threshold keeps a picture readable, but it can hide every edge between two groups of states (a
+    new task's states split in two halves, each with its strong edges inside), and the graph then looks like
+    two separate parts although the walk, and Proposition 1, cross between them. So, strongest first, each
+    edge below the threshold (of the parts ``parts``, above the verification's edge tolerance) is kept when
+    the graph drawn so far has no path from its source to its target. Then a state reaches another in the
+    picture exactly when the walk can go there: nothing looks disconnected, or one-way, that is not, and an
+    edge whose target the drawn graph already reaches is left out (usually all of them: nothing is added).
+    The kept edges are marked ``faint`` and drawn as such, so the threshold still means what it says.
+    """
+    from swarmkit.verify.propositions import EDGE_TOL
+
+    threshold = float(graph.graph.get("threshold", 0.0))
+    drawn = nx.DiGraph()
+    drawn.add_nodes_from(graph.nodes)
+    drawn.add_edges_from((u, v) for u, v in graph.edges() if u != v)
+    below = sorted(
+        (
+            (float(mat[i, j]), int(i), int(j), driver)
+            for driver, mat in parts.items()
+            for i, j in zip(*np.nonzero((mat > EDGE_TOL) & (mat <= threshold)), strict=True)
+            if i != j
+        ),
+        key=lambda e: (-e[0], e[1], e[2], e[3]),
+    )
+    out = []
+    for prob, i, j, driver in below:
+        if not nx.has_path(drawn, i, j):
+            drawn.add_edge(i, j)
+            out.append((i, j, driver, prob))
+    return out
 
 
 def edge_set(graph: nx.MultiDiGraph) -> set[tuple[int, int, str]]:
@@ -180,8 +219,8 @@ def to_dot(graph: nx.MultiDiGraph, *, name: str = "G", comment: str = "") -> str
 
     Node fill = kind (desired green, transitional blue, no information grey), octagon = static state,
     purple double border = blind spot, width ∝ √PageRank; policy edges solid blue, environment edges dashed
-    orange, pen width ∝ probability. Every attribute of the networkx graph is kept (``networkx`` reads the
-    file back with ``nx.nx_pydot.read_dot``).
+    orange (dotted: kept below the threshold, :func:`bridges`), pen width ∝ probability. Every attribute of
+    the networkx graph is kept (``networkx`` reads the file back with ``nx.nx_pydot.read_dot``).
     """
     graph_attrs = {"layout": "circo", "splines": "true", "threshold": graph.graph.get("threshold", "")}
     lines = []
@@ -222,8 +261,9 @@ def to_dot(graph: nx.MultiDiGraph, *, name: str = "G", comment: str = "") -> str
             "probability": repr(prob),
             "label": f"{prob:.2f}",
             "color": EDGE_COLOUR[d["driver"]],
-            "style": "solid" if d["driver"] == "policy" else "dashed",
+            "style": "dotted" if d.get("faint") else ("solid" if d["driver"] == "policy" else "dashed"),
             "penwidth": f"{0.5 + 3.0 * prob:.2f}",
+            "faint": str(bool(d.get("faint"))).lower(),
         }
         lines.append(f"  {u} -> {v} {_attrs(attrs)};")
     lines.append("}")
