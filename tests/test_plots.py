@@ -294,6 +294,39 @@ def test_learning_curve_several_tables_and_cross_case_lines(tmp_path, monkeypatc
     assert seen[1].axes[0].get_ylim() == pytest.approx((-0.1, 1.05))
 
 
+def _drawn(fig: Figure):
+    """The figure laid out and drawn (Agg), for the extents of what is on it [px]."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return canvas.get_renderer()
+
+
+def test_learning_curve_legend_is_below_the_axes_in_two_columns(tmp_path, monkeypatch):
+    """Fig. 4's legend covers no line (it used to sit on VS1's), and a cross-case one is not half the width:
+    this case's network in the left column, the other case's in the right, inside the figure."""
+    seen = _capture(monkeypatch)
+    rng = np.random.default_rng(3)
+    own = learning_curve(rng, sets=("VS1", "VS2", "VS3", "VS4, pymunk"))
+    other = learning_curve(rng, sets=("VS1 (B2 model)", "VS2 (B2 model)", "VS3 (B2 model)"))
+    m1.plot_learning_curve([own, other], case="B1", out=tmp_path / "lc")
+    fig = seen[0]
+    ax = fig.axes[0]
+    assert ax.get_legend() is None and len(fig.legends) == 1
+    renderer = _drawn(fig)
+    leg, box = fig.legends[0].get_window_extent(renderer), ax.get_window_extent(renderer)
+    assert leg.y1 <= box.y0  # under the axes (and their tick labels' row)
+    assert leg.x0 >= 0 and leg.x1 <= fig.bbox.width  # not cut off
+    texts = fig.legends[0].get_texts()
+    left = [t.get_text() for t in texts if t.get_window_extent(renderer).x0 < fig.bbox.width / 2]
+    right = [t.get_text() for t in texts if t.get_window_extent(renderer).x0 >= fig.bbox.width / 2]
+    assert [t.split(" (")[0] for t in left if t] == ["VS1", "VS2", "VS3", "VS4, pymunk"]
+    assert [t.split(" (")[0] for t in right if t] == ["VS1", "VS2", "VS3"] and all(
+        "B2 model" in t for t in right if t
+    )
+
+
 def test_learning_curve_duplicate_rows_rejected(tmp_path):
     df = learning_curve(np.random.default_rng(8), sets=("VS1",))
     with pytest.raises(SwarmkitError, match=r"set 'VS1' has more than one row for runs_seen=0"):

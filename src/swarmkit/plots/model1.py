@@ -13,6 +13,7 @@ from __future__ import annotations
 import os
 import re
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -68,8 +69,12 @@ def plot_learning_curve(tables: c.Tables, *, case: str, out: str | os.PathLike[s
         sets, key=lambda s: (models.index(m) + 1 if (m := _split_set(s)[1]) else 0, c.natural_key(s))
     )
 
+    own = [s for s in order if _split_set(s)[1] is None]
+    rows = max(len(own), len(order) - len(own)) if len(own) < len(order) else (len(order) + 1) // 2
     with c.style():
-        fig, ax = c.new_figure()
+        # a cross-case legend's two columns of long labels need 0.8 in more than the standard width
+        width = c.FIGSIZE[0] + (0.8 if len(own) < len(order) else 0.0)
+        fig, ax = c.new_figure((width, c.FIGSIZE[1] + 0.22 * rows))
         lo = -0.1
         for name in order:
             d = df[df["set"] == name].sort_values("runs_seen")
@@ -91,8 +96,32 @@ def plot_learning_curve(tables: c.Tables, *, case: str, out: str | os.PathLike[s
         ax.set_xlabel("Training runs seen")
         ax.set_ylabel("Correlation (Pearson)")
         c.set_title(fig, case, "Model 1: correlation with the real $F_g$ during learning")
-        c.legend_outside_if_crowded(ax, len(order), loc="lower right", title="Validation set (mean ± std)")
+        _legend_below(fig, ax, order, rows)
         return c.save(fig, out)
+
+
+def _legend_below(fig: Any, ax: Any, order: list[str], rows: int) -> None:
+    """The legend under the axes, where it covers no line: two columns, this case's network on the left and
+    another case's on the right (each padded to the longer), so a cross-case legend is as wide as the axes
+    and never half the figure beside it."""
+    handles, labels = ax.get_legend_handles_labels()
+    entries = list(zip(handles, labels, strict=True))
+    own = [e for e, name in zip(entries, order, strict=True) if _split_set(name)[1] is None]
+    cross = [e for e, name in zip(entries, order, strict=True) if _split_set(name)[1] is not None]
+    blank = (Line2D([], [], linestyle="none"), "")
+    if cross:
+        entries = own + [blank] * (rows - len(own)) + cross + [blank] * (rows - len(cross))
+    title = "Validation set (mean ± std)" + ("; dashed: another case's network" if cross else "")
+    fig.legend(
+        [h for h, _ in entries],
+        [lab for _, lab in entries],
+        loc="outside lower center",
+        ncols=1 if len(entries) == 1 else 2,
+        title=title,
+        frameon=False,
+        handlelength=1.6,
+        columnspacing=1.2,
+    )
 
 
 def plot_prediction(
