@@ -437,6 +437,25 @@ def test_evolution_lines_and_log_axis(tmp_path, monkeypatch):
     assert _legend(seen[0]) == ["Model-based (4 runs)", "Standard (4 runs)"]
 
 
+@pytest.mark.parametrize(
+    ("n_gen", "labels"),
+    [(2, ["1", "2"]), (6, ["1", "2", "3", "4", "5", "6"]), (150, ["1", "2", "5", "10", "20", "50", "100"])],
+)
+def test_evolution_axis_is_labelled_in_plain_generations(tmp_path, monkeypatch, n_gen, labels):
+    """Fig. 11's log axis reads 1, 2, 5, 10... (it read "10⁰, 2×10⁰" at tiny scale); no minor labels."""
+    seen = _capture(monkeypatch)
+    FIGURES["evolution"].function(
+        evolution(np.random.default_rng(2), n_gen=n_gen, seeds=1), case="A", out=tmp_path / "e"
+    )
+    fig = seen[0]
+    _drawn(fig)
+    ax = fig.axes[0]
+    lo, hi = ax.get_xlim()
+    shown = [t.get_text() for t in ax.get_xticklabels() if lo <= t.get_position()[0] <= hi]
+    assert shown == labels
+    assert not [t.get_text() for t in ax.get_xticklabels(minor=True) if t.get_text()]
+
+
 def test_online_mean_per_variant(tmp_path, monkeypatch):
     seen = _capture(monkeypatch)
     df = online(np.random.default_rng(16), n_runs=4)

@@ -14,11 +14,25 @@ from pathlib import Path
 import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.lines import Line2D
+from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter
 
 from swarmkit.errors import SwarmkitError
 from swarmkit.plots import _common as c
 
 VARIANTS = ("standard", "model-based")
+
+
+def generation_ticks(last: float) -> list[float]:
+    """Generation numbers to label a log axis from 1 to ``last`` with: every one up to 10 generations, else
+    1, 2, 5, 10, 20, 50... Why not matplotlib's log ticks: they read "10⁰, 2×10⁰" for generations that a
+    reader counts in plain numbers."""
+    if last <= 10:
+        return [float(g) for g in range(1, int(last) + 1)]
+    ticks, decade = [], 1
+    while decade <= last:
+        ticks += [float(m * decade) for m in (1, 2, 5) if m * decade <= last]
+        decade *= 10
+    return ticks
 
 
 def plot_evolution(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> list[Path]:
@@ -65,7 +79,11 @@ def plot_evolution(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -
                 )
             )
         ax.set_xscale("log")
-        ax.set_xlim(1.0, max(2.0, float(df["generation"].max())))
+        last = max(2.0, float(df["generation"].max()))
+        ax.set_xlim(1.0, last)
+        ax.xaxis.set_major_locator(FixedLocator(generation_ticks(last)))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+        ax.xaxis.set_minor_formatter(NullFormatter())
         lo, hi = float(df["mean"].min()), float(df["mean"].max())
         pad = 0.05 * (hi - lo) if hi > lo else max(abs(hi) * 0.05, 0.05)
         ax.set_ylim(lo - pad, hi + pad)
