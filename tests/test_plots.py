@@ -468,6 +468,21 @@ def test_online_mean_per_variant(tmp_path, monkeypatch):
     assert _legend(seen[0]) == ["Local model (4 runs)", "Shared model (4 runs)", "Individual runs"]
 
 
+def test_online_local_line_stays_visible_on_the_shared_one(tmp_path, monkeypatch):
+    """Fig. 12 with the two means equal (one run each, as the tiny config's): the local line lies on top,
+    dashed and marked, narrower than the solid shared line, so both are seen; neither is moved."""
+    seen = _capture(monkeypatch)
+    one = online(np.random.default_rng(5), n_runs=1)
+    local = one[one["variant"] == "local"]
+    df = pd.concat([local, local.assign(variant="shared")], ignore_index=True)
+    FIGURES["online"].function(df, case="A", out=tmp_path / "on")
+    means = {line.get_label().split(" (")[0]: line for line in seen[0].axes[0].get_lines()}
+    lo, sh = means["Local model"], means["Shared model"]
+    assert np.array_equal(lo.get_ydata(), sh.get_ydata())  # drawn where the values are: no offset
+    assert lo.get_zorder() > sh.get_zorder() and lo.get_linewidth() < sh.get_linewidth()
+    assert lo.get_linestyle() == "--" and sh.get_linestyle() == "-" and lo.get_marker() == "o"
+
+
 # --- the command ---
 
 

@@ -27,6 +27,15 @@ VARIANTS = ("local", "shared")
 #: Red for local and blue for shared as the original (Okabe–Ito shades).
 COLOUR = {"local": c.OKABE_ITO["vermillion"], "shared": c.OKABE_ITO["blue"]}
 LABEL = {"local": "Local model", "shared": "Shared model"}
+#: The mean lines: shared wide and solid underneath, local narrower, dashed and marked on top, so that where
+#: the two means coincide (one run each, a tiny config) the shared line shows through the local one's gaps
+#: and both stay visible; no offset, every line is drawn where its values are.
+MEAN_STYLE: dict[str, dict[str, Any]] = {
+    "shared": {"linewidth": 3.2, "linestyle": "-", "zorder": 3},
+    "local": {"linewidth": 1.8, "linestyle": (0, (4, 2.5)), "marker": "o", "markersize": 4.5, "zorder": 3.5},
+}
+#: Markers on the local line: about this many per panel.
+MARKS = 12
 #: Panel order and titles of the methods (``online.method``).
 METHODS = ("exact", "nelder-mead")
 METHOD_TITLE = {"exact": "Exact optimiser (ours)", "nelder-mead": "10 Nelder–Mead iterations (the paper's)"}
@@ -107,7 +116,10 @@ def plot_online(table: c.Tables, *, case: str, out: str | os.PathLike[str]) -> l
                 st = c.mean_std_by_time(d)
                 t, m, sd = st["time"].to_numpy(), st["mean"].to_numpy(), st["std"].to_numpy()
                 ax.fill_between(t, m - sd, m + sd, color=COLOUR[v], alpha=0.2, linewidth=0, zorder=2)
-                (line,) = ax.plot(t, m, color=COLOUR[v], linewidth=2.2, zorder=3)
+                style = dict(MEAN_STYLE[v])
+                if "marker" in style:
+                    style["markevery"] = max(1, len(t) // MARKS)
+                (line,) = ax.plot(t, m, color=COLOUR[v], **style)
                 line.set_label(f"{LABEL[v]} ({c.fmt_count(d['run'].nunique(), 'run')})")
                 handles.setdefault(line.get_label(), line)
             for k, (series, t_ref, value, n_ref) in enumerate(references):
