@@ -633,3 +633,13 @@ def test_online_one_panel_per_method(tmp_path, monkeypatch):
     assert axes[0].get_ylim() == axes[1].get_ylim()  # one F_g axis
     with pytest.raises(SwarmkitError, match="method"):
         FIGURES["online"].function(df.assign(method="gradient"), case="B1", out=tmp_path / "bad")
+
+
+def test_fig7_report_caption_names_every_series_the_box_plot_draws():
+    """The report's Fig. 7 caption left out the "PR-based (paper's method)" box; every series is named."""
+    from swarmkit.plots.benchmark import SERIES_ORDER
+
+    report = FIGURES["benchmark-box"].report
+    assert [s for s in SERIES_ORDER if s.lower() not in report.lower()] == []
+    assert '"PR-based (paper\'s method)"' in report
+    assert "paper's method" in FIGURES["benchmark-box"].caption

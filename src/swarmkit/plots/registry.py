@@ -90,12 +90,15 @@ FIGURES: dict[str, FigureSpec] = {
         FigureSpec(
             "benchmark-box",
             7,
-            "Final fitness of the PR-based, random and simulation-based (evolved) policies",
+            "Final fitness of the PR-based (ours and the paper's method), random and simulation-based "
+            "(evolved) policies",
             "benchmark:plot_benchmark_box",
             report=(
                 "**Figure 7 (paper).** Final global fitness F_g(T) of random policies, of the "
-                'PageRank-optimised policy ("PR-based") and of the evolved policy ("Simulation-based"), '
-                "benchmark swarm size, square20."
+                'PageRank-optimised policy ("PR-based": the configured optimiser, with blind spots pinned '
+                "to the training policy by default), of the policy of the paper's method "
+                '("PR-based (paper\'s method)": the genetic algorithm, every state optimised, nothing '
+                'pinned) and of the evolved policy ("Simulation-based"), benchmark swarm size, square20.'
             ),
         ),
         FigureSpec(
