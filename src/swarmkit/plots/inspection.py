@@ -345,7 +345,7 @@ def _conditions_text(insp: Inspection) -> str:
     parts.append(
         textwrap.fill(
             "Paths are checked in G^H with every non-zero entry; the faded edges are "
-            f"only those of G above {insp.threshold:g}.",
+            f"those of G above {insp.threshold:g} (dotted: below it, where the walk has no other way).",
             46,
         )
     )
