@@ -152,7 +152,7 @@ def test_show_lists_sizes_and_does_not_count_as_a_use(
     out = capsys.readouterr().out
     assert "ETA calibrations and dry runs" in out and "2 entries" in out
     assert "Test CPU, 2 cores" in out and "cases A, B1" in out and "source feedc0de" in out
-    assert "last used 40.0 days ago" in out
+    assert "last use seen 40.0 days ago" in out
     assert cal.stat().st_atime < time.time() - 39 * DAY  # reading it for the listing put the time back
     assert [e.kind for e in stale(eta_entries(eta), 30)] == ["calibration"]
 

@@ -15,8 +15,10 @@ Two caches grow with use and are shared by every checkout (and every user's case
 Why :func:`prune` goes by age and not by "what this checkout would not produce": a checkout cannot know the
 sources of the others, so the only safe sign that nobody needs an entry is that nobody has used it for a
 while. An entry's last use is the latest access or modification time of any of its files (numba reads the
-index on every load, Python reads the copy; :func:`mark_used` records a use explicitly, for file systems
-mounted ``noatime``). Removing an entry is never wrong, only costly: the next run recompiles the kernel (tens
+index on every load, Python reads the copy; :func:`mark_used` records a use explicitly). Reads are seen to
+within a day: Linux's default ``relatime`` mount records an access only when the last one is older than the
+file's change or than 24 hours, and ``noatime`` never does (then only :func:`mark_used` counts), so ``prune``
+counts in days. Removing an entry is never wrong, only costly: the next run recompiles the kernel (tens
 of seconds) or measures the machine again (about a minute). Looking is not using: reading a calibration for
 the listing puts its access time back.
 """

@@ -8,7 +8,11 @@ import argparse
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     sub = parser.add_subparsers(dest="cache_command", metavar="<action>")
-    sub.add_parser("show", help="list the caches' entries, size and last use (the default)")
+    sub.add_parser(
+        "show",
+        help="list the caches' entries, size and last use seen (the default; a file system mounted relatime "
+        "records a read once a day)",
+    )
     prune = sub.add_parser("prune", help="remove the entries no checkout has used for a while")
     prune.add_argument(
         "--older-than",
@@ -41,7 +45,7 @@ def _show() -> int:
         print(f"{title}: {folder}: {len(entries)} entries, {human_size(total)}")
         for e in entries:
             used = human_age(now - e.last_used)
-            print(f"  {e.kind:<11} {e.name}  {human_size(e.size)}, last used {used} ago; {e.detail}")
+            print(f"  {e.kind:<11} {e.name}  {human_size(e.size)}, last use seen {used} ago; {e.detail}")
     return 0
 
 
