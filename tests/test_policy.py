@@ -234,3 +234,14 @@ def test_policy_show_reads_the_workflows_config_for_an_unknown_case(registry, tm
     monkeypatch.chdir(tmp_path)
     assert main(["policy", "show", str(_case_d_policy(tmp_path / "d.yaml"))]) == 0
     assert "policy for case D" in capsys.readouterr().out
+
+
+def test_policy_show_says_when_no_blind_spots_were_looked_for(tmp_path, capsys):
+    """The paper's method pins nothing (blind_spot_delta null): an empty blind_spots is no all-clear."""
+    path = tmp_path / "paper.yaml"
+    meta = {"unobserved": [7], "blind_spots": [], "blind_spot_delta": None}
+    write_policy(path, Policy("A", np.full((8, 1), 0.5), meta))
+    assert main(["policy", "show", str(path)]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert _row(out, 7)[-1] == "unobserved"
+    assert out[-1].startswith("(its optimiser looked for no blind spots")

@@ -335,6 +335,11 @@ def format_policy(policy: Policy, decimals: int = 3, *, unobserved: Sequence[int
         for s, (label, row) in enumerate(zip(states, cells, strict=True))
     ]
     lines += [f"{mark}: {text}" for mark, text in NOTES.items() if any(mark in v for v in notes.values())]
+    if "blind_spot_delta" in policy.metadata and policy.metadata["blind_spot_delta"] is None:
+        lines.append(
+            "(its optimiser looked for no blind spots (blind_spot_delta: null), so none is marked: "
+            "every observed row was optimised)"
+        )
     if unknown:
         what = " or ".join({"unobserved": "unobserved", "blind spot": "blind spots"}[m] for m in unknown)
         hint = "; --model2 FILE marks the unobserved ones" if "unobserved" in unknown else ""
