@@ -294,6 +294,39 @@ def test_learning_curve_several_tables_and_cross_case_lines(tmp_path, monkeypatc
     assert seen[1].axes[0].get_ylim() == pytest.approx((-0.1, 1.05))
 
 
+def _drawn(fig: Figure):
+    """The figure laid out and drawn (Agg), for the extents of what is on it [px]."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return canvas.get_renderer()
+
+
+def test_learning_curve_legend_is_below_the_axes_in_two_columns(tmp_path, monkeypatch):
+    """Fig. 4's legend covers no line (it used to sit on VS1's), and a cross-case one is not half the width:
+    this case's network in the left column, the other case's in the right, inside the figure."""
+    seen = _capture(monkeypatch)
+    rng = np.random.default_rng(3)
+    own = learning_curve(rng, sets=("VS1", "VS2", "VS3", "VS4, pymunk"))
+    other = learning_curve(rng, sets=("VS1 (B2 model)", "VS2 (B2 model)", "VS3 (B2 model)"))
+    m1.plot_learning_curve([own, other], case="B1", out=tmp_path / "lc")
+    fig = seen[0]
+    ax = fig.axes[0]
+    assert ax.get_legend() is None and len(fig.legends) == 1
+    renderer = _drawn(fig)
+    leg, box = fig.legends[0].get_window_extent(renderer), ax.get_window_extent(renderer)
+    assert leg.y1 <= box.y0  # under the axes (and their tick labels' row)
+    assert leg.x0 >= 0 and leg.x1 <= fig.bbox.width  # not cut off
+    texts = fig.legends[0].get_texts()
+    left = [t.get_text() for t in texts if t.get_window_extent(renderer).x0 < fig.bbox.width / 2]
+    right = [t.get_text() for t in texts if t.get_window_extent(renderer).x0 >= fig.bbox.width / 2]
+    assert [t.split(" (")[0] for t in left if t] == ["VS1", "VS2", "VS3", "VS4, pymunk"]
+    assert [t.split(" (")[0] for t in right if t] == ["VS1", "VS2", "VS3"] and all(
+        "B2 model" in t for t in right if t
+    )
+
+
 def test_learning_curve_duplicate_rows_rejected(tmp_path):
     df = learning_curve(np.random.default_rng(8), sets=("VS1",))
     with pytest.raises(SwarmkitError, match=r"set 'VS1' has more than one row for runs_seen=0"):
@@ -404,6 +437,25 @@ def test_evolution_lines_and_log_axis(tmp_path, monkeypatch):
     assert _legend(seen[0]) == ["Model-based (4 runs)", "Standard (4 runs)"]
 
 
+@pytest.mark.parametrize(
+    ("n_gen", "labels"),
+    [(2, ["1", "2"]), (6, ["1", "2", "3", "4", "5", "6"]), (150, ["1", "2", "5", "10", "20", "50", "100"])],
+)
+def test_evolution_axis_is_labelled_in_plain_generations(tmp_path, monkeypatch, n_gen, labels):
+    """Fig. 11's log axis reads 1, 2, 5, 10... (it read "10⁰, 2×10⁰" at tiny scale); no minor labels."""
+    seen = _capture(monkeypatch)
+    FIGURES["evolution"].function(
+        evolution(np.random.default_rng(2), n_gen=n_gen, seeds=1), case="A", out=tmp_path / "e"
+    )
+    fig = seen[0]
+    _drawn(fig)
+    ax = fig.axes[0]
+    lo, hi = ax.get_xlim()
+    shown = [t.get_text() for t in ax.get_xticklabels() if lo <= t.get_position()[0] <= hi]
+    assert shown == labels
+    assert not [t.get_text() for t in ax.get_xticklabels(minor=True) if t.get_text()]
+
+
 def test_online_mean_per_variant(tmp_path, monkeypatch):
     seen = _capture(monkeypatch)
     df = online(np.random.default_rng(16), n_runs=4)
@@ -414,6 +466,21 @@ def test_online_mean_per_variant(tmp_path, monkeypatch):
     shared = df[df["variant"] == "shared"].groupby("time")["fitness"].mean().to_numpy()
     assert np.allclose(means["Shared model"].get_ydata(), shared)
     assert _legend(seen[0]) == ["Local model (4 runs)", "Shared model (4 runs)", "Individual runs"]
+
+
+def test_online_local_line_stays_visible_on_the_shared_one(tmp_path, monkeypatch):
+    """Fig. 12 with the two means equal (one run each, as the tiny config's): the local line lies on top,
+    dashed and marked, narrower than the solid shared line, so both are seen; neither is moved."""
+    seen = _capture(monkeypatch)
+    one = online(np.random.default_rng(5), n_runs=1)
+    local = one[one["variant"] == "local"]
+    df = pd.concat([local, local.assign(variant="shared")], ignore_index=True)
+    FIGURES["online"].function(df, case="A", out=tmp_path / "on")
+    means = {line.get_label().split(" (")[0]: line for line in seen[0].axes[0].get_lines()}
+    lo, sh = means["Local model"], means["Shared model"]
+    assert np.array_equal(lo.get_ydata(), sh.get_ydata())  # drawn where the values are: no offset
+    assert lo.get_zorder() > sh.get_zorder() and lo.get_linewidth() < sh.get_linewidth()
+    assert lo.get_linestyle() == "--" and sh.get_linestyle() == "-" and lo.get_marker() == "o"
 
 
 # --- the command ---
@@ -566,3 +633,13 @@ def test_online_one_panel_per_method(tmp_path, monkeypatch):
     assert axes[0].get_ylim() == axes[1].get_ylim()  # one F_g axis
     with pytest.raises(SwarmkitError, match="method"):
         FIGURES["online"].function(df.assign(method="gradient"), case="B1", out=tmp_path / "bad")
+
+
+def test_fig7_report_caption_names_every_series_the_box_plot_draws():
+    """The report's Fig. 7 caption left out the "PR-based (paper's method)" box; every series is named."""
+    from swarmkit.plots.benchmark import SERIES_ORDER
+
+    report = FIGURES["benchmark-box"].report
+    assert [s for s in SERIES_ORDER if s.lower() not in report.lower()] == []
+    assert '"PR-based (paper\'s method)"' in report
+    assert "paper's method" in FIGURES["benchmark-box"].caption
