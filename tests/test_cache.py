@@ -18,10 +18,11 @@ from swarmkit.cache import DAY, eta_entries, kernel_entries, mark_used, numba_di
 from swarmkit.cli import main
 
 PACKAGE = Path(swarmkit.__file__).resolve().parent
-COMPOSE = (
-    "from swarmkit.controllers import aggregation as AG\n"
+COMPOSE = (  # case A's kernel: its behaviour's generated controller and fitness, then the step loop
+    "from swarmkit.cases import get_case\n"
     "from swarmkit.sim.compose import kernel\n"
-    "print(kernel(AG.AGGREGATION, AG.CLUSTERS).__name__)\n"
+    "case = get_case('A')\n"
+    "print(kernel(case.controller, case.fitness).__name__)\n"
 )
 
 
@@ -79,7 +80,10 @@ def test_two_checkouts_with_different_sources_keep_each_others_live_kernels(tmp_
     assert all(f.is_file() for f in live), out
     assert not any(f.exists() for f in abandoned)
     assert "removed 1 entries not used for 30 days" in out
-    assert {e.name.split()[1] for e in kernel_entries(kernels)} == {name_a[-16:], name_b[-16:]}
+    kept = {e.name.split()[1] for e in kernel_entries(kernels)}
+    # both step loops are kept, beside the behaviours' and fitnesses' generated modules (swarmkit.sim.codegen)
+    assert {name_a[-16:], name_b[-16:]} <= kept and old[-16:] not in kept
+    assert stale(kernel_entries(kernels), 30) == []
 
 
 def _atime_follows_reads(tmp_path: Path) -> bool:
@@ -91,12 +95,8 @@ def _atime_follows_reads(tmp_path: Path) -> bool:
 
 
 def test_a_checkout_that_loads_its_old_kernel_keeps_it(tmp_path: Path) -> None:
-    """Loading a kernel is a use: one composed 40 days ago and loaded now survives a prune at 30 days.
-
-    The load reads the kernel's copy, which on relatime mounts records the use; on noatime ones it needs
-    swarmkit.sim.compose to call swarmkit.cache.mark_used (this test is skipped there until it does)."""
-    if not _atime_follows_reads(tmp_path):
-        pytest.skip("this file system does not record reads (noatime)")
+    """Loading a kernel is a use: one composed 40 days ago and loaded now survives a prune at 30 days
+    (swarmkit.sim.compose records the load with mark_used, so it holds on noatime mounts too)."""
     kernels = tmp_path / "kernels"
     a = _checkout(tmp_path / "a")
     name = _run(a, kernels, "-c", COMPOSE).strip()

@@ -36,11 +36,15 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from swarmkit.errors import SwarmkitError
+from swarmkit.sim.compose import mark_used
 
-#: A kernel's module name (swarmkit.sim.compose.kernel_name): the pair's names, then 16 hex digits of its
-#: sources' hash; every file of the kernel starts with it, followed by ``.`` (``.py``, ``.cpython-311.pyc``,
-#: ``.run_steps-127.py311.nbi``...).
-KERNEL_NAME = re.compile(r"^(?P<name>swarmkit_kernel_(?P<pair>\w+?)_(?P<hash>[0-9a-f]{16}))\.")
+#: A kernel's module name: a step loop per (controller, fitness) (swarmkit.sim.compose.kernel_name), a
+#: behaviour's generated controller or a fitness bound to one (swarmkit.sim.codegen): the names, then 16 hex
+#: digits of its sources' hash; every file of the kernel starts with it, followed by ``.`` (``.py``,
+#: ``.cpython-311.pyc``, ``.run_steps-127.py311.nbi``...).
+KERNEL_NAME = re.compile(
+    r"^(?P<name>swarmkit_(?:kernel|behaviour|fitness)_(?P<pair>\w+?)_(?P<hash>[0-9a-f]{16}))\."
+)
 #: Default of ``swarmkit cache prune --older-than``.
 DEFAULT_DAYS = 30.0
 DAY = 86400.0
@@ -65,14 +69,6 @@ class Entry:
     size: int
     last_used: float
     detail: str = ""
-
-
-def mark_used(path: str | os.PathLike[str]) -> None:
-    """Record a use of a cache file: its access time set to now, its modification time kept (Python's
-    ``.pyc`` check reads it). Best effort: a read-only cache only loses the record."""
-    with contextlib.suppress(OSError):
-        st = os.stat(path)
-        os.utime(path, ns=(time.time_ns(), st.st_mtime_ns))
 
 
 def _stamp(files: Iterable[Path]) -> tuple[int, float]:

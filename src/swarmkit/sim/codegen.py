@@ -35,7 +35,7 @@ from swarmkit.atomic import atomic_write_text
 from swarmkit.sim import behaviour as BH
 from swarmkit.sim.codegen_loop import PART_CODES, _call, _control, _hoist, _hook, _indent, _init, _pair
 from swarmkit.sim.codegen_rewrite import BehaviourError, Layout, Part, rewrite
-from swarmkit.sim.compose import kernel_dir
+from swarmkit.sim.compose import kernel_dir, mark_used
 
 __all__ = ["PART_CODES", "BehaviourError", "bindings_for", "compile_behaviour", "compile_fitness"]
 
@@ -90,6 +90,7 @@ def _load(name: str, text: str, binds: dict[str, Any]) -> ModuleType:
     except BaseException:
         del sys.modules[name]
         raise
+    mark_used(path)
     return module
 
 

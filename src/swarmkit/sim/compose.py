@@ -17,12 +17,14 @@ that compose the same kernel at once agree.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import importlib.util
 import inspect
 import os
 import re
 import sys
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from types import ModuleType
@@ -53,6 +55,15 @@ _BOUND: dict[str, Parts] = {}
 _SIM = Path(__file__).resolve().parent
 #: The engine sources every kernel depends on (beside the loop and the case's modules).
 _ENGINE_SOURCES = ("loop.py", "kernels.py", "_rng.py", "geometry.py")
+
+
+def mark_used(path: str | os.PathLike[str]) -> None:
+    """Record a use of a cache file: its access time set to now, its modification time kept (Python's
+    ``.pyc`` check reads it), so ``swarmkit cache prune`` keeps kernels in use even on ``noatime`` mounts.
+    Best effort: a read-only cache only loses the record."""
+    with contextlib.suppress(OSError):
+        st = os.stat(path)
+        os.utime(path, ns=(time.time_ns(), st.st_mtime_ns))
 
 
 def parts_for(module_name: str) -> Parts:
@@ -139,4 +150,5 @@ def kernel(controller: Controller, fitness: Fitness) -> ModuleType:
     except BaseException:
         del sys.modules[name]
         raise
+    mark_used(path)
     return module
