@@ -86,14 +86,6 @@ def test_two_checkouts_with_different_sources_keep_each_others_live_kernels(tmp_
     assert stale(kernel_entries(kernels), 30) == []
 
 
-def _atime_follows_reads(tmp_path: Path) -> bool:
-    probe = tmp_path / "probe"
-    probe.write_text("x")
-    _age([probe], 10)
-    probe.read_text()
-    return probe.stat().st_atime > time.time() - DAY
-
-
 def test_a_checkout_that_loads_its_old_kernel_keeps_it(tmp_path: Path) -> None:
     """Loading a kernel is a use: one composed 40 days ago and loaded now survives a prune at 30 days
     (swarmkit.sim.compose records the load with mark_used, so it holds on noatime mounts too)."""
