@@ -55,7 +55,7 @@ def test_imports_are_validated_and_checked_at_start_up():
     assert import_table(config, "Toy", "vs2") == "v2.csv"
     assert import_table(config, "Toy", "vs2", "decisions") == "d.csv"
     assert import_table(config, "Toy", "train", "decisions") is None
-    with pytest.raises(SwarmkitError, match="config key imports.Toy: 'vs3' is a required property"):
+    with pytest.raises(SwarmkitError, match="config key 'imports.Toy.vs3': missing; required"):
         _config(imports={"Toy": {k: v for k, v in tables.items() if k != "vs3"}})
     with pytest.raises(
         ValueError, match="config key 'imports': no datasets for case Toy: case 'Toy' is data-only"

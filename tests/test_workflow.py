@@ -116,6 +116,41 @@ def test_mistyped_case_parameter_fails_at_start_up(tmp_path: Path) -> None:
     assert not (tmp_path / "results").exists()
 
 
+@pytest.mark.parametrize(
+    ("bad", "line"),
+    [
+        (
+            "evolutoin: {population: 8}\n",
+            "bad.yaml: config key 'evolutoin': unknown key (did you mean 'evolution'?); expected one of ",
+        ),
+        (
+            "datasets: {train: {arena: square30}}\n",
+            "bad.yaml: config key 'datasets.train.arena': unknown arena 'square30'"
+            " (did you mean 'square20'?)",
+        ),
+    ],
+)
+def test_a_config_problem_is_one_line_before_the_dag(tmp_path: Path, bad: str, line: str) -> None:
+    """A typo in a key, or an arena nothing defines, is refused at start-up in one line and a count, before
+    the DAG (a dry run), layered on config/config.yaml as a run would be (snakemake's validate printed
+    1,289 lines for the key; the arena passed the dry run and failed in its job)."""
+    (tmp_path / "config").mkdir()
+    shutil.copy(ROOT / "config/config.yaml", tmp_path / "config/config.yaml")
+    (tmp_path / "bad.yaml").write_text(bad, encoding="utf-8")
+    res = snakemake(
+        "-n", "case_A", "--configfile", str(tmp_path / "bad.yaml"), workdir=tmp_path, budget_s=300
+    )
+    assert res.returncode == 1
+    ours = [
+        x
+        for x in (res.stdout + res.stderr).splitlines()
+        if not x.startswith(("Using workflow specific profile", "Config file config/config.yaml is extended"))
+    ]
+    assert len(ours) == 2, ours
+    assert ours[0].startswith(line), ours
+    assert ours[1].startswith("config: 1 problem (read config/config.yaml, then bad.yaml;"), ours
+
+
 def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     res = snakemake(
         "-j2",

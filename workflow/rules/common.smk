@@ -20,16 +20,17 @@ import os
 import sys
 from pathlib import Path
 
-from snakemake.utils import validate
+import yaml
 
 from swarmkit.cases import CASES as KNOWN_CASES
-from swarmkit.cases import is_builtin, load_case_modules
+from swarmkit.cases import is_builtin
 from swarmkit.workflow_config import (
-    check_cases,
-    check_imports,
+    SCHEMA_PATH,
+    check_at_start_up,
     cross_case_partners,
     export_workflow_command,
     import_table,
+    snakemake_layers,
 )
 from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 
@@ -37,16 +38,23 @@ from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 #: sim-to-sim products include the evolved series only then (workflow/rules/sim2sim.smk).
 EVOLUTION_CONFIGURED = "evolution" in config
 
-validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+# The config validated against the schema (its defaults filled in), its case modules loaded (exported in
+# SWARMKIT_CASE_MODULES), and every name it refers to checked (cases, controller parameters, imports, the
+# cases of per-case mappings, arenas and wall files): one line per problem, naming the key, the file it came
+# from and what was expected, then exit 1 before the DAG is built (swarmkit.workflow_config.layers).
+check_at_start_up(
+    config,
+    snakemake_layers(workflow),
+    yaml.safe_load(Path(workflow.basedir, SCHEMA_PATH).read_text(encoding="utf-8")),
+)
 
 
 # The command that runs this workflow, as typed, in SWARMKIT_WORKFLOW_COMMAND: the reproduction report's
 # header (its rule is a local rule, run by this process; an environment variable and no rule parameter, so
 # that a rerun with other options reruns nothing).
 export_workflow_command(sys.argv)
-# The config's case modules, before anything looks a case up (an import error stops the run here, naming
-# it); load_case_modules exports them in SWARMKIT_CASE_MODULES (empty: none but the installed ones).
-load_case_modules(config.get("case_modules", []))
+# SWARMKIT_CASE_MODULES: the config's case modules (check_at_start_up loaded them); empty: none but the
+# installed ones.
 os.environ.setdefault("SWARMKIT_CASE_MODULES", "")
 
 
@@ -63,9 +71,6 @@ if _bin not in os.environ.get("PATH", "").split(os.pathsep):
 
 RESULTS = "results"
 CASES = list(config["cases"])
-# Unknown cases, controller parameters the case modules lack, online cases that are not cases.
-check_cases(config, KNOWN_CASES)
-check_imports(config, KNOWN_CASES)  # `imports` of configured cases; every data-only case's datasets imported
 #: Cases whose datasets are imported (workflow/rules/import.smk), the data-only ones (no controller: the steps
 #: that need a simulator are left out for them, paths.smk) and the others.
 IMPORTED_CASES = [c for c in CASES if c in config["imports"]]

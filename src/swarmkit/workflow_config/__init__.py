@@ -30,8 +30,11 @@ its settings' defaults are filled in.
 Why generated and not tested equal: the test only caught a drifted copy after the fact; it still needed the
 copy to be written, and 42 of config.yaml's 46 values were such copies too.
 
-Modules: :mod:`~swarmkit.workflow_config.schema` (the skeleton and the generated schema) and
-:mod:`~swarmkit.workflow_config.config` (reading, validating and checking a config; the rules' arguments).
+Modules: :mod:`~swarmkit.workflow_config.schema` (the skeleton and the generated schema),
+:mod:`~swarmkit.workflow_config.config` (reading, validating and checking a config; the rules' arguments),
+:mod:`~swarmkit.workflow_config.problems` (a config's problems, one line each) and
+:mod:`~swarmkit.workflow_config.layers` (the files a run reads, which one set each value, and the
+workflow's start-up check).
 Both are light (the standard library, jsonschema and yaml when used, and the steps' Settings).
 """
 
@@ -51,6 +54,14 @@ from swarmkit.workflow_config.config import (
     step_values,
     validate_config,
 )
+from swarmkit.workflow_config.layers import (
+    Layer,
+    check_at_start_up,
+    merge_layers,
+    read_layers,
+    snakemake_layers,
+)
+from swarmkit.workflow_config.problems import ConfigError, name_problems, schema_problems
 from swarmkit.workflow_config.schema import (
     HEADER,
     SCHEMA_PATH,
@@ -63,6 +74,14 @@ from swarmkit.workflow_config.schema import (
 
 __all__ = [
     "COMMAND_VAR",
+    "ConfigError",
+    "Layer",
+    "check_at_start_up",
+    "merge_layers",
+    "name_problems",
+    "read_layers",
+    "schema_problems",
+    "snakemake_layers",
     "HEADER",
     "SCHEMA_PATH",
     "SKELETON",

@@ -30,11 +30,18 @@ def merge_config(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str
     return out
 
 
-def validate_config(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> dict[str, Any]:
+def validate_config(
+    config: Mapping[str, Any], schema: Mapping[str, Any] | None = None, origin: Any = None
+) -> dict[str, Any]:
     """A copy of ``config`` checked against the schema with its defaults filled in, as the workflow's
-    ``validate(config, schema, set_default=True)`` does; a SwarmkitError naming the key otherwise."""
-    import jsonschema
+    ``validate(config, schema, set_default=True)`` does; otherwise a
+    :class:`~swarmkit.workflow_config.problems.ConfigError` with one line per problem, each naming the key
+    (and, given ``origin``, a function from a key's path to its file, the file).
+
+    Why not snakemake's ``validate``: its error prints the whole schema and config after the first line."""
     from jsonschema import Draft202012Validator, validators
+
+    from swarmkit.workflow_config.problems import ConfigError, schema_problems
 
     schema = copy.deepcopy(dict(config_schema() if schema is None else schema))
     base = Draft202012Validator.VALIDATORS["properties"]
@@ -48,11 +55,9 @@ def validate_config(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
 
     checker = validators.extend(Draft202012Validator, {"properties": set_defaults})
     data = copy.deepcopy(dict(config))
-    try:
-        checker(schema).validate(data)
-    except jsonschema.ValidationError as exc:
-        key = ".".join(map(str, exc.absolute_path)) or "(top level)"
-        raise SwarmkitError(f"config key {key}: {exc.message}") from None
+    problems = schema_problems(data, schema, origin, validator=checker)
+    if problems:
+        raise ConfigError(problems)
     return data
 
 
@@ -60,35 +65,18 @@ def check_cases(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
     """The checks of a validated config that need the case modules, made at start-up before any job runs.
 
     ``known`` maps case names to case studies (:data:`swarmkit.cases.CASES`, after the config's
-    ``case_modules`` are loaded). A ``ValueError`` names the config key: a case that is not known (``cases``,
-    ``case_overrides``, ``online.cases``), or a controller parameter its case module does not have
-    (``case_overrides.<case>.params``). A per-case mapping (``inspect.threshold``, ``evolution.generations``,
-    ``benchmark.arena``) may leave a case out: that case takes its case module's value
-    (:func:`config_value`).
+    ``case_modules`` are loaded). A ``ValueError`` with one line per problem, each naming the config key: a
+    case that is not known (``cases``, ``case_overrides``, ``online.cases``, a per-case mapping's keys), or a
+    controller parameter its case module does not have (``case_overrides.<case>.params``). A per-case
+    mapping (``inspect.threshold``, ``evolution.generations``, ``benchmark.arena``) may leave a case out:
+    that case takes its case module's value (:func:`config_value`). The workflow runs these through
+    :func:`swarmkit.workflow_config.layers.check_at_start_up`, with the arenas.
     """
-    names = ", ".join(known)
-    how = "add its module to case_modules, or install a package that registers it"
-    cases = list(config["cases"])
-    unknown = [c for c in cases if c not in known]
-    if unknown:
-        raise ValueError(
-            f"config key 'cases': unknown case(s) {', '.join(unknown)}; expected some of {names} ({how})"
-        )
-    for case, override in config.get("case_overrides", {}).items():
-        if case not in known:
-            raise ValueError(
-                f"config key 'case_overrides.{case}': unknown case; expected one of {names} ({how})"
-            )
-        try:
-            known[case].with_params(**override.get("params", {}))
-        except SwarmkitError as err:
-            raise ValueError(f"config key 'case_overrides.{case}.params': {err}") from None
-    online = config.get("online", {}).get("cases", [])
-    unknown = [c for c in online if c not in known]
-    if unknown:
-        raise ValueError(
-            f"config key 'online.cases': unknown case(s) {', '.join(unknown)}; expected some of {names}"
-        )
+    from swarmkit.workflow_config.problems import case_problems
+
+    problems = case_problems(config, known)
+    if problems:
+        raise ValueError("\n".join(problems))
 
 
 def cross_case_partners(cases: Sequence[str], known: Mapping[str, Any]) -> dict[str, str]:
@@ -107,23 +95,12 @@ def cross_case_partners(cases: Sequence[str], known: Mapping[str, Any]) -> dict[
 def check_imports(config: Mapping[str, Any], known: Mapping[str, Any]) -> None:
     """The start-up checks of ``imports`` (workflow/rules/import.smk): a ``ValueError`` naming the key for an
     import of a case that is not configured, and for a data-only case (no controller) of ``cases`` whose
-    datasets are not imported: nothing could make them."""
-    from swarmkit.cases._simulable import data_only_message
+    datasets are not imported: nothing could make them (one line each)."""
+    from swarmkit.workflow_config.problems import import_problems
 
-    cases = list(config["cases"])
-    imports = config.get("imports", {})
-    stray = [c for c in imports if c not in cases]
-    if stray:
-        raise ValueError(
-            f"config key 'imports.{stray[0]}': case {stray[0]} is not in 'cases'; expected some of "
-            f"{', '.join(cases)}"
-        )
-    for case in cases:
-        if case in known and not known[case].simulable and case not in imports:
-            raise ValueError(
-                f"config key 'imports': no datasets for case {case}: {data_only_message(case)} "
-                f"(imports: {{{case}: {{train: TABLE, vs1: TABLE, vs2: TABLE, vs3: TABLE}}}})"
-            )
+    problems = import_problems(config, known)
+    if problems:
+        raise ValueError("\n".join(problems))
 
 
 def import_table(config: Mapping[str, Any], case: str, dataset: str, key: str = "table") -> str | None:
