@@ -4,12 +4,12 @@ Each entry names where its command is declared, ``"module:NAME"`` or ``"module"`
 ``add_arguments(parser)`` and ``run(args) -> int``. A step's command is its
 :class:`~swarmkit.cli_steps.StepCommand`, declared in the step's module beside the ``Settings``, ``Inputs``
 and ``Outputs`` it is built from; the modules of this package are the few commands that are no step
-(``estimate``, ``progress``, ``check-case``, ``config-schema``, ``policy show``) and ``online``, whose step
-module declares no argument fields. The list holds what the CLI needs before it imports one: the name, the
-declaration's place and the one-line help. Why a list and not discovery by importing every module: a step's
-module brings its libraries (torch for Model 1, numba for the engine, pandas for tables), and
-``swarmkit --help`` or a dataset shard must not pay for all of them at start-up (every workflow job starts
-one ``swarmkit`` process; docs/performance.md, "Job start-up").
+(``estimate``, ``progress``, ``check-case``, ``config show``, ``config-schema``, ``policy show``) and
+``online``, whose step module declares no argument fields. The list holds what the CLI needs before it
+imports one: the name, the declaration's place and the one-line help. Why a list and not discovery by
+importing every module: a step's module brings its libraries (torch for Model 1, numba for the engine,
+pandas for tables), and ``swarmkit --help`` or a dataset shard must not pay for all of them at start-up
+(every workflow job starts one ``swarmkit`` process; docs/performance.md, "Job start-up").
 """
 
 from __future__ import annotations
@@ -134,6 +134,10 @@ COMMANDS: dict[str, Command] = {
     "check-case": Command(
         C + "check_case",
         "check a case study (--case-module adds one): its declarations, then a short run in both engines",
+    ),
+    "config": Command(
+        C + "config_show",
+        "show the merged config a run will use: config/config.yaml, your --configfile, defaults, cases",
     ),
     "config-schema": Command(
         C + "config_schema",
