@@ -54,9 +54,11 @@ rule reproduce_paper:
     """The main job: every figure and report of every configured case, and the summary page."""
     input:
         all_case_outputs(CASES),
-        rules.summary.output[0],
-        rules.reproduction_report.output[0] if SIMULATED_CASES else [],
-        rules.sim2sim_all.output[0] if "vs4" in config["datasets"] and SIMULATED_CASES else [],
+        made(
+            [rules.summary.output[0]]
+            + ([rules.reproduction_report.output[0]] if SIMULATED_CASES else [])
+            + ([rules.sim2sim_all.output[0]] if "vs4" in config["datasets"] and SIMULATED_CASES else [])
+        ),
     output:
         touch("reproduce-paper"),
 
@@ -67,4 +69,4 @@ rule standalone:
     Figs. 4-6, 9-10 and Table 2."""
     input:
         [path for case in CASES for path in standalone_outputs(case)],
-        rules.reproduction_report_standalone.output[0] if SIMULATED_CASES else [],
+        made([rules.reproduction_report_standalone.output[0]] if SIMULATED_CASES else []),

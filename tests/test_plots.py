@@ -566,3 +566,21 @@ def test_online_one_panel_per_method(tmp_path, monkeypatch):
     assert axes[0].get_ylim() == axes[1].get_ylim()  # one F_g axis
     with pytest.raises(SwarmkitError, match="method"):
         FIGURES["online"].function(df.assign(method="gradient"), case="B1", out=tmp_path / "bad")
+
+
+def test_the_index_of_a_partial_run_is_rewritten_only_when_it_changes(tmp_path) -> None:
+    """What every run that ends well calls (workflow/rules/figures.smk, onsuccess): the page of what the
+    folder holds; an unchanged page keeps its file, so a full run's `summary` record stays."""
+    results = tmp_path / "results"
+    assert summary.refresh_index(results, results / "index.md") is False  # no results folder: nothing
+    (results / "A" / "figures").mkdir(parents=True)
+    (results / "A" / "figures" / "fig4_learning_curve.png").write_bytes(b"png")
+    assert summary.refresh_index(results, results / "index.md") is True
+    text = (results / "index.md").read_text()
+    assert "A/figures/fig4_learning_curve.png" in text and "**Not run yet**: Case B1, Case B2, Case C" in text
+    stamp = (results / "index.md").stat().st_mtime_ns
+    assert summary.refresh_index(results, results / "index.md") is False
+    assert (results / "index.md").stat().st_mtime_ns == stamp
+    (results / "A" / "verification.md").write_text("# Table 2\n")
+    assert summary.refresh_index(results, results / "index.md") is True
+    assert "# Table 2" not in text and "Table 2" in (results / "index.md").read_text()

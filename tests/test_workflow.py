@@ -287,6 +287,14 @@ def test_a_case_from_a_case_module_checks_and_simulates(tmp_path: Path) -> None:
 
     ds = read_dataset(tmp_path / "results" / "D" / "data" / "train")
     assert ds.case == "D" and len(ds.runs) == 6 and ds.config["params"]["decision_period"] == 21.0
+    # A partial run ends as a full one does: with the summary page of what results/ holds (figures.smk's
+    # onsuccess), and Snakemake's report works on it (before: "File results/D/figures/... marked for report
+    # but does not exist").
+    index = (tmp_path / "results" / "index.md").read_text()
+    assert "- **Case D" in index and "0 figures, no verification report" in index
+    res = snakemake("--report", "report.html", "--configfile", str(config), workdir=tmp_path, budget_s=600)
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    assert (tmp_path / "report.html").stat().st_size > 0
 
 
 @pytest.mark.slow

@@ -217,3 +217,20 @@ def test_each_problem_names_the_file_its_key_came_from(tmp_path: Path) -> None:
         "mine.yaml: config key 'evolutoin': unknown key (did you mean 'evolution'?); expected one of "
         + ", ".join(yaml.safe_load((ROOT / "workflow/schemas/config.schema.yaml").read_text())["properties"]),
     ]
+
+
+@pytest.mark.parametrize(
+    ("argv", "only"),
+    [
+        (["snakemake", "--report"], True),
+        (["snakemake", "--report", "r.html", "case_A"], True),
+        (["snakemake", "--report=r.zip"], True),
+        (["snakemake", "-j2", "--report", "r.html", "--report-after-run"], False),  # runs the jobs first
+        (["snakemake", "-j2", "case_A"], False),
+        (["snakemake", "--report-stylesheet", "s.css", "-j2"], False),
+    ],
+)
+def test_a_report_only_process_is_told_from_its_arguments(argv: list[str], only: bool) -> None:
+    from swarmkit.workflow_config import report_only
+
+    assert report_only(argv) is only

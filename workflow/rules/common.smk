@@ -30,6 +30,7 @@ from swarmkit.workflow_config import (
     cross_case_partners,
     export_workflow_command,
     import_table,
+    report_only,
     snakemake_layers,
 )
 from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
@@ -70,6 +71,10 @@ if _bin not in os.environ.get("PATH", "").split(os.pathsep):
     os.environ["PATH"] = _bin + os.pathsep + os.environ.get("PATH", "")
 
 RESULTS = "results"
+#: Whether this process only writes Snakemake's HTML report (`snakemake --report FILE [TARGET]`): the targets
+#: then collect only the products that exist (paths.smk, `made`), so that a report after a partial run shows
+#: what it made instead of failing on the first figure it did not make.
+REPORT_ONLY = report_only(sys.argv)
 CASES = list(config["cases"])
 #: Cases whose datasets are imported (workflow/rules/import.smk), the data-only ones (no controller: the steps
 #: that need a simulator are left out for them, paths.smk) and the others.

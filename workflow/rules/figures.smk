@@ -65,6 +65,17 @@ rule summary:
         "swarmkit summary --results {params.results} --out {output} 2> {log}"
 
 
+# Every run that ends well ends with the summary page of what results/ holds, as a full run does: a partial
+# one (`case_A`, `standalone`, `fig7`, a suite of one's own cases) rewrites results/index.md, whose `summary`
+# rule needs every configured case. The page is a function of the folder alone (swarmkit.plots.summary), so
+# after a full run this writes nothing (the text is the same) and the rule's record stays.
+onsuccess:
+    from swarmkit.plots.summary import refresh_index
+
+    if refresh_index(RESULTS, rules.summary.output[0]):
+        print(f"{rules.summary.output[0]}: the summary page of what {RESULTS}/ holds", file=sys.stderr)
+
+
 # One target per case study: `snakemake -j2 case_B2`.
 for _case in KNOWN_CASES:
 
@@ -82,4 +93,4 @@ for _spec in _BY_STEM.values():
         name:
             f"fig{_spec.paper_figure}"
         input:
-            [p for c in CASES if _spec in case_figures(c) for p in figure_files(c, _spec)],
+            made([p for c in CASES if _spec in case_figures(c) for p in figure_files(c, _spec)]),

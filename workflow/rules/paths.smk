@@ -98,9 +98,15 @@ def sim2sim_outputs(case):
     return expand([rules.sim2sim_case.output.table, rules.sim2sim_case.output.png], case=case)
 
 
+def made(paths):
+    """``paths``, or in a report-only process (`snakemake --report`, common.smk's REPORT_ONLY) those of them
+    that exist: the report of a partial run shows what it made."""
+    return [p for p in paths if os.path.exists(p)] if REPORT_ONLY else list(paths)
+
+
 def case_outputs(case):
-    """Every product of one case study."""
-    return (
+    """Every product of one case study (in a report-only process, those that exist: `made`)."""
+    return made(
         [path for spec in case_figures(case) for path in figure_files(case, spec)]
         + expand(
             [rules.verify_policy.output.md, rules.verify_policy.output.json, rules.optimize_policy.output[0]],
@@ -137,7 +143,7 @@ def standalone_outputs(case):
     tables = [rules.verify_policy.output.md, rules.verify_policy.output.json]
     if case in SIMULATED_CASES:
         tables += [rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0], rules.benchmark_random.output[0]]
-    return figs + expand(tables, case=case) + inspect_outputs(case)
+    return made(figs + expand(tables, case=case) + inspect_outputs(case))
 
 
 def all_case_outputs(cases):

@@ -213,6 +213,27 @@ def render_index(results_dir: str | os.PathLike[str], out_md: str | os.PathLike[
     return "\n".join(lines).rstrip() + "\n"
 
 
+def refresh_index(results_dir: str | os.PathLike[str], out_md: str | os.PathLike[str]) -> bool:
+    """Write the summary page of ``results_dir`` to ``out_md`` (atomically) unless it already says the same;
+    whether it wrote. Nothing when ``results_dir`` does not exist.
+
+    What the workflow calls when any run ends well (``onsuccess``, workflow/rules/figures.smk), so that a
+    partial run (``case_A``) ends with the index a full one does; an unchanged page keeps its file (and its
+    time stamp, which Snakemake compares with the ``summary`` rule's inputs)."""
+    results, out = Path(results_dir), Path(out_md)
+    if not results.is_dir():
+        return False
+    text = render_index(results, out)
+    try:
+        if out.read_text(encoding="utf-8") == text:
+            return False
+    except OSError:
+        pass
+    with atomic_path(out) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return True
+
+
 def write_index(results_dir: str | os.PathLike[str], out_md: str | os.PathLike[str]) -> Path:
     """Write the summary page of ``results_dir`` to ``out_md`` (atomically) and return its path."""
     out = Path(out_md)

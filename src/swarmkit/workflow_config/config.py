@@ -263,6 +263,20 @@ def export_workflow_command(argv: Sequence[str]) -> str:
     return command
 
 
+def report_only(argv: Sequence[str]) -> bool:
+    """Whether this Snakemake process only writes the HTML report (``snakemake --report [FILE] [TARGET]``),
+    and runs no job (``--report-after-run`` runs the workflow first).
+
+    Why the workflow needs to know: Snakemake's report fails on the first output marked for it that does not
+    exist ("File ... marked for report but does not exist"), so after a partial run (``case_A``) a plain
+    ``--report`` failed on B1's figures; in a report-only process the targets collect only the products
+    that exist (workflow/rules/paths.smk, ``made``). Read from the arguments because Snakemake tells a
+    Snakefile nothing of its mode while it is parsed."""
+    args = list(argv[1:])
+    wants = any(a == "--report" or a.startswith("--report=") for a in args)
+    return wants and "--report-after-run" not in args
+
+
 def option_flags(settings_cls: type) -> dict[str, str]:
     """``{field: --flag}`` of the command options of ``settings_cls``."""
     return {f.name: flag_of(f) for f in dataclasses.fields(settings_cls) if meta_of(f)["cli"]}
@@ -279,6 +293,7 @@ __all__ = [
     "load_config",
     "merge_config",
     "option_flags",
+    "report_only",
     "step_argv",
     "step_values",
     "validate_config",
