@@ -1,5 +1,5 @@
-# swarmkit workflow: the figures of Coppola et al. (2020) that swarmkit.plots.registry lists and the workflow
-# draws (Figs. 4-11; Fig. 12, online learning, has no producer yet) and Table 2, per case study.
+# swarmkit workflow: the figures of Coppola et al. (2020) that swarmkit.plots.registry lists (Figs. 4-11 per
+# case study; Fig. 12, online learning, for the cases of `online.cases`) and Table 2, per case study.
 #
 #   snakemake -j2 reproduce-paper            everything, paper scale (config/config.yaml)
 #   snakemake -j2 case_B2                    one case study

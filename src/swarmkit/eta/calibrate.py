@@ -71,7 +71,8 @@ EVO_RERUNS = 5
 EVO_ROBOTS = (10, 19)
 BENCH_POLICIES = 4
 PYMUNK_SECONDS = 20.0
-MEMBERS = (2, 14)  # ensemble sizes measured (the paper config's K - 1 = 14)
+MEMBERS = (2, 14)  # ensemble sizes measured, for the line through them (K - 1 = 14: desired.members 15, the
+# paper config's until S_des came from one network, desired.members' default 1: no extra networks to price)
 SEED = 1
 
 #: A generation's cost over a whole paper-scale evolution against its first generations, from the measured

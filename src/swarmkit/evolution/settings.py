@@ -25,8 +25,9 @@ class EvolutionSettings:
     """Everything that defines one evolution.
 
     ``duration`` None is the case's duration (A/B 200 s, C 500 s). ``model1_lr`` 1e-3 rather than the case's
-    Table-1 rate (1e-5, C 1e-6), which moves the network too little in one generation's few hundred Adam
-    steps for S_des to mean anything early on, when the hybrid matters (None: the case's rate).
+    rate (paper Table 1: 1e-5, C 1e-6; C's module now sets 1e-5 for its memory network, cases/c.py), which
+    moves the network too little in one generation's few hundred Adam steps for S_des to mean anything
+    early on, when the hybrid matters (None: the case's rate).
     ``pr_method`` picks the hybrid's PageRank optimiser: ``exact`` (policy iteration,
     :func:`swarmkit.optimize.mdp.optimize_exact`: the maximum of F_pr, or where it reports caveats, e.g.
     states without outgoing transitions early in the evolution, its best policy of deterministic rows) or

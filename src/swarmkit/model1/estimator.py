@@ -88,8 +88,9 @@ class MicroMacroModel:
         hidden: hidden layer width (paper Table 1: 30 for A, B1, B2; 100 for C). No default: Table 1's
             values are the case modules' (``CaseStudy.model1_hidden``, :meth:`for_case`).
         layers: number of H x H hidden layers after the input layer (3, the original's depth).
-        lr: Adam learning rate (paper Table 1: 1e-5; 1e-6 for C). No default: the case modules' values
-            (``CaseStudy.model1_lr``, :meth:`for_case`), the hybrid's its own setting
+        lr: Adam learning rate (paper Table 1: 1e-5; 1e-6 for C's feed-forward network, where C's module
+            now sets 1e-5 for its memory network: src/swarmkit/cases/c.py). No default: the case modules'
+            values (``CaseStudy.model1_lr``, :meth:`for_case`), the hybrid's its own setting
             (``EvolutionSettings.model1_lr``).
         batch_size: samples per Adam step, drawn from the current run only (1 = the original).
         epochs: shuffled passes over each run before moving on to the next (1 = the original, unshuffled when

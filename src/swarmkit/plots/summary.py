@@ -115,9 +115,9 @@ INSPECT_PICTURES: tuple[tuple[str, str, str], ...] = (
     (
         "counterexamples",
         "Table 2's counterexamples on the graph",
-        "Red rings: states from which a condition of Table 2 fails (no path to the states ringed black, or "
-        "no environment exit); dotted red arrows: the missing paths; the outcome of each condition is "
-        "written beside the graph.",
+        "Vermilion (orange-red) rings: states from which a condition of Table 2 fails (no path to the states "
+        "ringed black, or no environment exit); dotted vermilion arrows: the missing paths; the outcome of "
+        "each condition is written beside the graph.",
     ),
 )
 
