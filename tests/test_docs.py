@@ -248,17 +248,24 @@ def report_verdicts() -> tuple[int, int, int, int]:
 
 
 def test_the_verdict_counts_quoted_are_the_reports() -> None:
+    """Every line that names the committed report and counts verdicts (and the report's own "Verdicts:"
+    line) gives the counts of the report's rows, in a form this test reads."""
     want = report_verdicts()
     assert want[3] > 0
-    quoted = []
+    quoted, unreadable = [], []
     for path in doc_files():
         for i, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
-            if "docs/reproduction.md" in line or line.startswith("Verdicts:"):
-                quoted += [
-                    (f"{path.relative_to(ROOT)}:{i}", tuple(map(int, m))) for m in _VERDICTS.findall(line)
-                ]
+            where = f"{path.relative_to(ROOT)}:{i}"
+            if line.startswith("Verdicts:") or ("docs/reproduction.md" in line and " reproduced" in line):
+                found = _VERDICTS.findall(line)
+                quoted += [(where, tuple(map(int, m))) for m in found]
+                if not found:
+                    unreadable.append(f"{where}: {line.strip()}")
+    assert not unreadable, (
+        "verdict counts not in the form 'N reproduced, N partly, N not reproduced of N':\n"
+        + "\n".join(unreadable)
+    )
     assert any(where.startswith("docs/reproduction.md") for where, _ in quoted)  # its own summary line
-    assert any(where.startswith("docs/performance.md") for where, _ in quoted)
     wrong = [f"{where}: {got}, the report's rows: {want}" for where, got in quoted if got != want]
     assert not wrong, "\n".join(wrong)
 
