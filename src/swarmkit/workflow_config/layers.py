@@ -68,17 +68,22 @@ def read_layer(path: str | Path, name: str | None = None) -> Layer:
 
 
 def read_layers(
-    given: Sequence[str | Path] = (), *, base: Path | None = None, cli_config: Mapping[str, Any] | None = None
+    given: Sequence[str | Path] = (),
+    *,
+    base: Path | None = None,
+    cli_config: Mapping[str, Any] | None = None,
+    replace: bool = False,
 ) -> list[Layer]:
     """The layers snakemake reads in ``base`` (default: the working directory): config/config.yaml when it
-    exists, then each given file, then ``--config`` values."""
+    exists (and ``replace``, snakemake's ``--replace-workflow-config``, is not set), then each given file,
+    then ``--config`` values."""
     base = Path.cwd() if base is None else base
     layers = []
     workflow_file = base / WORKFLOW_CONFIG
-    if workflow_file.is_file():
-        layers.append(read_layer(workflow_file, WORKFLOW_CONFIG))
-    elif not given:
+    if not given and not workflow_file.is_file():
         raise SwarmkitError(f"config file {workflow_file}: does not exist; pass --configfile FILE")
+    if workflow_file.is_file() and not (replace and given):
+        layers.append(read_layer(workflow_file, WORKFLOW_CONFIG))
     for g in given:
         p = Path(g) if Path(g).is_absolute() else base / g
         if p.resolve() == workflow_file.resolve():
@@ -135,7 +140,11 @@ def snakemake_layers(workflow: Any) -> list[Layer]:
     (absolute paths in its settings), then ``--config`` values."""
     settings = workflow.config_settings
     given = [Path(p) for p in settings.configfiles]
-    return read_layers(given, cli_config=dict(settings.config) if settings.config else None)
+    return read_layers(
+        given,
+        cli_config=dict(settings.config) if settings.config else None,
+        replace=bool(getattr(settings, "replace_workflow_config", False)),
+    )
 
 
 def check_at_start_up(config: dict[str, Any], layers: Sequence[Layer], schema: Mapping[str, Any]) -> None:
