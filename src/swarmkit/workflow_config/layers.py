@@ -157,7 +157,7 @@ def check_at_start_up(config: dict[str, Any], layers: Sequence[Layer], schema: M
     found."""
     from swarmkit.cases import CASES, load_case_modules
     from swarmkit.workflow_config.config import validate_config
-    from swarmkit.workflow_config.problems import ConfigError, _line, name_problems
+    from swarmkit.workflow_config.problems import ConfigError, name_problems, problem_line
 
     _, origins = merge_layers(layers)
 
@@ -176,7 +176,7 @@ def check_at_start_up(config: dict[str, Any], layers: Sequence[Layer], schema: M
             try:
                 load_case_modules([module])
             except SwarmkitError as err:
-                problems.append(_line(["case_modules", i], str(err), origin))
+                problems.append(problem_line(["case_modules", i], str(err), origin))
         if not problems:
             problems = name_problems(config, CASES, origin)
     if problems:

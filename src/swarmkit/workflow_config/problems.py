@@ -67,7 +67,8 @@ def _found(value: Any) -> str:
 Origin = Callable[[tuple], str]
 
 
-def _line(path: Sequence[Any], what: str, origin: Origin | None) -> str:
+def problem_line(path: Sequence[Any], what: str, origin: Origin | None = None) -> str:
+    """One problem's line: ``[file: ]config key 'a.b': what``."""
     where = origin(tuple(path)) if origin is not None else ""
     return f"{where + ': ' if where else ''}config key {key_path(path) or '(top level)'!r}: {what}"
 
@@ -127,7 +128,7 @@ def _error_lines(err: Any, root: Mapping[str, Any], origin: Origin | None) -> li
         allowed = list(schema.get("properties", {}))
         extra = [k for k in value if k not in allowed]
         return [
-            _line(
+            problem_line(
                 [*path, k],
                 "unknown key" + (did_you_mean(k, allowed) or "") + f"; expected one of {', '.join(allowed)}",
                 origin,
@@ -140,7 +141,7 @@ def _error_lines(err: Any, root: Mapping[str, Any], origin: Origin | None) -> li
         for k in missing:
             node = schema.get("properties", {}).get(k, {})
             desc = _deref(node, root).get("description", "")
-            out.append(_line([*path, k], "missing; required" + (f" ({desc})" if desc else ""), origin))
+            out.append(problem_line([*path, k], "missing; required" + (f" ({desc})" if desc else ""), origin))
         return out
     if kind in ("oneOf", "anyOf"):
         branches = [i for i, sub in enumerate(err.validator_value) if _fits(sub, value, root)]
@@ -150,30 +151,36 @@ def _error_lines(err: Any, root: Mapping[str, Any], origin: Origin | None) -> li
             ]
             if inner:
                 return [line for e in inner for line in _error_lines(e, root, origin)]
-        return [_line(path, f"expected {describe(schema, root)}; found {_found(value)}", origin)]
+        return [problem_line(path, f"expected {describe(schema, root)}; found {_found(value)}", origin)]
     if kind == "enum":
         choices = [str(c) for c in err.validator_value]
         return [
-            _line(
+            problem_line(
                 path,
                 f"expected one of {', '.join(choices)}; found {_found(value)}" + did_you_mean(value, choices),
                 origin,
             )
         ]
     if kind == "type" or kind in _BOUND_WORDS:
-        return [_line(path, f"expected {describe(schema, root)}; found {_found(value)}", origin)]
+        return [problem_line(path, f"expected {describe(schema, root)}; found {_found(value)}", origin)]
     if kind == "minItems":
         return [
-            _line(path, f"expected at least {err.validator_value} item(s); found {_found(value)}", origin)
+            problem_line(
+                path, f"expected at least {err.validator_value} item(s); found {_found(value)}", origin
+            )
         ]
     if kind == "maxItems":
-        return [_line(path, f"expected at most {err.validator_value} item(s); found {_found(value)}", origin)]
+        return [
+            problem_line(
+                path, f"expected at most {err.validator_value} item(s); found {_found(value)}", origin
+            )
+        ]
     if kind == "uniqueItems":
-        return [_line(path, f"expected no item twice; found {_found(value)}", origin)]
+        return [problem_line(path, f"expected no item twice; found {_found(value)}", origin)]
     if kind == "minLength":
-        return [_line(path, "expected a non-empty string", origin)]
+        return [problem_line(path, "expected a non-empty string", origin)]
     message = err.message.splitlines()[0] if err.message else kind
-    return [_line(path, message if len(message) <= 160 else message[:157] + "...", origin)]
+    return [problem_line(path, message if len(message) <= 160 else message[:157] + "...", origin)]
 
 
 def schema_problems(
@@ -203,7 +210,7 @@ def case_problems(
     for i, case in enumerate(config["cases"]):
         if case not in known:
             out.append(
-                _line(
+                problem_line(
                     ["cases", i],
                     f"unknown case {case!r}{did_you_mean(case, names)}; {expected} ({HOW_TO_ADD})",
                     origin,
@@ -212,7 +219,7 @@ def case_problems(
     for case, override in config.get("case_overrides", {}).items():
         if case not in known:
             out.append(
-                _line(
+                problem_line(
                     ["case_overrides", case], f"unknown case{did_you_mean(case, names)}; {expected}", origin
                 )
             )
@@ -224,7 +231,7 @@ def case_problems(
         unknown = [k for k in params if k not in have]
         for k in unknown:
             out.append(
-                _line(
+                problem_line(
                     ["case_overrides", case, "params", k],
                     f"unknown controller parameter of case {case}{did_you_mean(k, have)}; expected one of "
                     f"{', '.join(have) or '(none: the case has no controller parameters)'}",
@@ -235,11 +242,11 @@ def case_problems(
             try:
                 study.with_params(**params)
             except SwarmkitError as err:
-                out.append(_line(["case_overrides", case, "params"], str(err), origin))
+                out.append(problem_line(["case_overrides", case, "params"], str(err), origin))
     for i, case in enumerate(config.get("online", {}).get("cases", [])):
         if case not in known:
             out.append(
-                _line(
+                problem_line(
                     ["online", "cases", i],
                     f"unknown case {case!r}{did_you_mean(case, names)}; {expected}",
                     origin,
@@ -253,7 +260,7 @@ def case_problems(
             for case in node:
                 if case not in known:
                     out.append(
-                        _line(
+                        problem_line(
                             [*dotted.split("."), case],
                             f"unknown case{did_you_mean(case, names)}; {expected}",
                             origin,
@@ -272,14 +279,16 @@ def import_problems(
     cases = list(config["cases"])
     imports = config.get("imports", {})
     out = [
-        _line(["imports", c], f"case {c} is not in 'cases'; expected some of {', '.join(cases)}", origin)
+        problem_line(
+            ["imports", c], f"case {c} is not in 'cases'; expected some of {', '.join(cases)}", origin
+        )
         for c in imports
         if c not in cases
     ]
     for case in cases:
         if case in known and not known[case].simulable and case not in imports:
             out.append(
-                _line(
+                problem_line(
                     ["imports"],
                     f"no datasets for case {case}: {data_only_message(case)} "
                     f"(imports: {{{case}: {{train: TABLE, vs1: TABLE, vs2: TABLE, vs3: TABLE}}}})",
@@ -336,7 +345,7 @@ def arena_problems(
     for path, spec in found:
         problem = arena_problem(spec, where)
         if problem is not None:
-            out.append(_line(path, problem, origin))
+            out.append(problem_line(path, problem, origin))
     return out
 
 
@@ -363,5 +372,6 @@ __all__ = [
     "import_problems",
     "key_path",
     "name_problems",
+    "problem_line",
     "schema_problems",
 ]
