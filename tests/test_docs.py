@@ -53,6 +53,12 @@ JOB_COUNT_CLAIMS = [
         "reproduce-paper",
         (),
     ),
+    (
+        "README.md",
+        r"`make tiny` sets up `\.venv` and runs the tiny configuration \((\d+) jobs\)",
+        "reproduce-paper",
+        ("config/test.yaml",),
+    ),
 ]
 
 #: The report's verdict counts as pages quote them: "docs/reproduction.md` (53 reproduced, 6 partly, 1 not
