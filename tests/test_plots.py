@@ -643,3 +643,21 @@ def test_fig7_report_caption_names_every_series_the_box_plot_draws():
     assert [s for s in SERIES_ORDER if s.lower() not in report.lower()] == []
     assert '"PR-based (paper\'s method)"' in report
     assert "paper's method" in FIGURES["benchmark-box"].caption
+
+
+def test_the_index_of_a_partial_run_is_rewritten_only_when_it_changes(tmp_path) -> None:
+    """What every run that ends well calls (workflow/rules/figures.smk, onsuccess): the page of what the
+    folder holds; an unchanged page keeps its file, so a full run's `summary` record stays."""
+    results = tmp_path / "results"
+    assert summary.refresh_index(results, results / "index.md") is False  # no results folder: nothing
+    (results / "A" / "figures").mkdir(parents=True)
+    (results / "A" / "figures" / "fig4_learning_curve.png").write_bytes(b"png")
+    assert summary.refresh_index(results, results / "index.md") is True
+    text = (results / "index.md").read_text()
+    assert "A/figures/fig4_learning_curve.png" in text and "**Not run yet**: Case B1, Case B2, Case C" in text
+    stamp = (results / "index.md").stat().st_mtime_ns
+    assert summary.refresh_index(results, results / "index.md") is False
+    assert (results / "index.md").stat().st_mtime_ns == stamp
+    (results / "A" / "verification.md").write_text("# Table 2\n")
+    assert summary.refresh_index(results, results / "index.md") is True
+    assert "# Table 2" not in text and "Table 2" in (results / "index.md").read_text()

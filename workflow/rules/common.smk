@@ -20,16 +20,18 @@ import os
 import sys
 from pathlib import Path
 
-from snakemake.utils import validate
+import yaml
 
 from swarmkit.cases import CASES as KNOWN_CASES
-from swarmkit.cases import is_builtin, load_case_modules
+from swarmkit.cases import is_builtin
 from swarmkit.workflow_config import (
-    check_cases,
-    check_imports,
+    SCHEMA_PATH,
+    check_at_start_up,
     cross_case_partners,
     export_workflow_command,
     import_table,
+    report_only,
+    snakemake_layers,
 )
 from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 
@@ -37,16 +39,23 @@ from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 #: sim-to-sim products include the evolved series only then (workflow/rules/sim2sim.smk).
 EVOLUTION_CONFIGURED = "evolution" in config
 
-validate(config, schema="../schemas/config.schema.yaml", set_default=True)
+# The config validated against the schema (its defaults filled in), its case modules loaded (exported in
+# SWARMKIT_CASE_MODULES), and every name it refers to checked (cases, controller parameters, imports, the
+# cases of per-case mappings, arenas and wall files): one line per problem, naming the key, the file it came
+# from and what was expected, then exit 1 before the DAG is built (swarmkit.workflow_config.layers).
+check_at_start_up(
+    config,
+    snakemake_layers(workflow),
+    yaml.safe_load(Path(workflow.basedir, SCHEMA_PATH).read_text(encoding="utf-8")),
+)
 
 
 # The command that runs this workflow, as typed, in SWARMKIT_WORKFLOW_COMMAND: the reproduction report's
 # header (its rule is a local rule, run by this process; an environment variable and no rule parameter, so
 # that a rerun with other options reruns nothing).
 export_workflow_command(sys.argv)
-# The config's case modules, before anything looks a case up (an import error stops the run here, naming
-# it); load_case_modules exports them in SWARMKIT_CASE_MODULES (empty: none but the installed ones).
-load_case_modules(config.get("case_modules", []))
+# SWARMKIT_CASE_MODULES: the config's case modules (check_at_start_up loaded them); empty: none but the
+# installed ones.
 os.environ.setdefault("SWARMKIT_CASE_MODULES", "")
 
 
@@ -62,10 +71,11 @@ if _bin not in os.environ.get("PATH", "").split(os.pathsep):
     os.environ["PATH"] = _bin + os.pathsep + os.environ.get("PATH", "")
 
 RESULTS = "results"
+#: Whether this process only writes Snakemake's HTML report (`snakemake --report FILE [TARGET]`): the targets
+#: then collect only the products that exist (paths.smk, `made`), so that a report after a partial run shows
+#: what it made instead of failing on the first figure it did not make.
+REPORT_ONLY = report_only(sys.argv)
 CASES = list(config["cases"])
-# Unknown cases, controller parameters the case modules lack, online cases that are not cases.
-check_cases(config, KNOWN_CASES)
-check_imports(config, KNOWN_CASES)  # `imports` of configured cases; every data-only case's datasets imported
 #: Cases whose datasets are imported (workflow/rules/import.smk), the data-only ones (no controller: the steps
 #: that need a simulator are left out for them, paths.smk) and the others.
 IMPORTED_CASES = [c for c in CASES if c in config["imports"]]
