@@ -4,22 +4,59 @@
 #   make test        set up .venv and run the test suite
 #   make test-slurm  the SLURM profile end to end on a local single-node SLURM cluster (root, Debian; README
 #                    "On a cluster")
+#   make lock        refresh requirements.lock (pip-compile: the newest versions pyproject.toml allows)
+#   make test-latest the test suite against the newest allowed versions in .venv-latest, and what moved
 VENV ?= .venv
 PY := $(VENV)/bin/python
-# torch first: on the project's machines this pin takes a local CPU build; elsewhere it comes from the registry.
+# The exact versions make setup installs (every extra: test and cluster); `make lock` writes it.
+LOCK ?= requirements.lock
+PIP_SPEC ?= pip==26.3.1
+# torch first: on the project's machines this pin takes a local CPU build (2.13.0+cpu, the lock's); elsewhere
+# give pip the PyTorch CPU wheel index as an extra index (PIP_EXTRA_INDEX_URL).
 TORCH_SPEC ?= torch==2.13.0
 JOBS ?= 2
+LOCK_VENV ?= .venv-lock
+LATEST_VENV ?= .venv-latest
+# torch stays at TORCH_SPEC for make test-latest (the CPU build); TORCH_LATEST_SPEC=torch moves it too.
+TORCH_LATEST_SPEC ?= $(TORCH_SPEC)
 
-.PHONY: setup test test-all test-slurm reproduce tiny lint bench clean
+.PHONY: setup test test-all test-slurm test-latest lock reproduce tiny lint bench clean
 
 setup: $(VENV)/.installed
 
-$(VENV)/.installed: pyproject.toml
+# The lock's exact versions, then swarmkit itself without dependencies (editable), then pip check: an
+# environment that is not the lock's fails here rather than in a test.
+$(VENV)/.installed: pyproject.toml $(LOCK)
 	python3 -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet "$(PIP_SPEC)"
 	$(PY) -m pip install --quiet "$(TORCH_SPEC)"
-	$(PY) -m pip install --quiet -e ".[test]"
+	$(PY) -m pip install --quiet -r $(LOCK)
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
+	$(PY) -m pip check
+	$(PY) -m swarmkit.environment --diff $(LOCK)
 	touch $@
+
+# pip-compile in its own venv; --upgrade takes the newest allowed versions (LOCK_UPGRADE= keeps the current
+# pins and only adds or drops what pyproject.toml changed).
+LOCK_UPGRADE ?= --upgrade
+lock:
+	test -x $(LOCK_VENV)/bin/pip-compile || { python3 -m venv $(LOCK_VENV) && \
+		$(LOCK_VENV)/bin/python -m pip install --quiet "$(PIP_SPEC)" pip-tools==7.7.0; }
+	CUSTOM_COMPILE_COMMAND="make lock" $(LOCK_VENV)/bin/pip-compile --quiet $(LOCK_UPGRADE) --strip-extras \
+		--allow-unsafe --no-emit-index-url --no-emit-find-links --extra test --extra cluster \
+		--output-file $(LOCK) pyproject.toml requirements.in
+	sha256sum $(LOCK)
+
+# A scheduled-style check: a fresh venv with the newest versions pyproject.toml allows, what moved since the
+# lock, then the test suite there. A failure here, with the lock's suite green, names a release that breaks us.
+test-latest:
+	rm -rf $(LATEST_VENV)
+	python3 -m venv $(LATEST_VENV)
+	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(LATEST_VENV)/bin/python -m pip install --quiet "$(TORCH_LATEST_SPEC)"
+	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -e ".[test,cluster]"
+	$(LATEST_VENV)/bin/python -m swarmkit.environment --diff $(LOCK)
+	$(LATEST_VENV)/bin/pytest -p no:cacheprovider
 
 test: setup
 	$(VENV)/bin/pytest
@@ -27,8 +64,9 @@ test: setup
 test-all: setup
 	$(VENV)/bin/pytest -m ""
 
+# The lock holds the cluster extra too (snakemake-executor-plugin-slurm): this only checks it is there.
 $(VENV)/.installed-cluster: $(VENV)/.installed
-	$(PY) -m pip install --quiet -e ".[test,cluster]"
+	$(PY) -c "import snakemake_executor_plugin_slurm"
 	touch $@
 
 # Starts scripts/slurm-local.sh (installs Debian's SLURM packages if missing), runs the tiny configuration

@@ -40,6 +40,7 @@ include: "workflow/rules/sim2sim.smk"
 include: "workflow/rules/inspect.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/reproduction.smk"
+include: "workflow/rules/environment.smk"
 
 
 localrules:
@@ -48,6 +49,7 @@ localrules:
     summary,
     reproduction_report,
     reproduction_report_standalone,
+    environment,
 
 
 rule reproduce_paper:
@@ -57,6 +59,7 @@ rule reproduce_paper:
         rules.summary.output[0],
         rules.reproduction_report.output[0] if SIMULATED_CASES else [],
         rules.sim2sim_all.output[0] if "vs4" in config["datasets"] and SIMULATED_CASES else [],
+        rules.environment.output[0],
     output:
         touch("reproduce-paper"),
 
@@ -68,3 +71,4 @@ rule standalone:
     input:
         [path for case in CASES for path in standalone_outputs(case)],
         rules.reproduction_report_standalone.output[0] if SIMULATED_CASES else [],
+        rules.environment.output[0],
