@@ -17,6 +17,25 @@ import numpy as np
 import pandas as pd
 import pytest
 
+#: The thread-determinism tests compare 1 numba thread with 2. numba sizes its pool from NUMBA_NUM_THREADS (by
+#: default the CPU count) when it is first imported, which is after this file: on a one-core machine the pool
+#: gets 2 threads here, so those tests compare 1 with 2 rather than 1 with 1. A NUMBA_NUM_THREADS of 1 set by
+#: hand is kept, and those tests then fail saying so (numba_threads_at_least).
+if "NUMBA_NUM_THREADS" not in os.environ and (os.cpu_count() or 1) < 2:
+    os.environ["NUMBA_NUM_THREADS"] = "2"
+
+
+def numba_threads_at_least(n: int) -> None:
+    """Fail (never skip) a test that needs ``n`` numba threads when the pool has fewer."""
+    import numba
+
+    if numba.config.NUMBA_NUM_THREADS < n:
+        pytest.fail(
+            f"this test compares 1 numba thread with {n}, but NUMBA_NUM_THREADS="
+            f"{numba.config.NUMBA_NUM_THREADS}: unset it or set it to {n} or more (tests/conftest.py)"
+        )
+
+
 TRANSITION_COLUMNS = ["run_id", "from_state", "to_state", "action", "count"]
 
 

@@ -13,10 +13,9 @@ from hypothesis import strategies as st
 
 from swarmkit.cases import get_case
 from swarmkit.seeding import rng, run_seed, run_streams
+from swarmkit.sim import arenas  # our own module: an import error fails every test here, never a skip
 from swarmkit.sim.engine import Batch, RunSpec
 from swarmkit.sim.geometry import in_free_space
-
-arenas = pytest.importorskip("swarmkit.sim.arenas")
 
 SETTINGS = settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -30,9 +29,13 @@ def _arena(kind: str, seq: np.random.SeedSequence):
 
 
 def _inside(arena, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Free space by the even-odd ray test, with a ray of the test's own length (twice the walls' bounding
+    diagonal, plus 1 m) rather than the arena's ``reach``: the oracle does not trust the arena it checks."""
     walls = np.asarray(arena.walls, dtype=np.float64)
+    span = walls[:, [0, 2]].max() - walls[:, [0, 2]].min(), walls[:, [1, 3]].max() - walls[:, [1, 3]].min()
+    reach = 2.0 * float(np.hypot(*span)) + 1.0
     return np.array(
-        [in_free_space(float(a), float(b), walls, len(walls), arena.reach) for a, b in zip(x, y, strict=True)]
+        [in_free_space(float(a), float(b), walls, len(walls), reach) for a, b in zip(x, y, strict=True)]
     )
 
 
@@ -49,15 +52,16 @@ def _check(case_name: str, kind: str, seed: int, n: int, duration: float, policy
         policy[:, [0, 7]] = 0.5  # hard turns
     b = Batch(case, [RunSpec(n_robots=n, policy=policy, arena=arena, seed=seq)], duration)
     x0, y0 = b.snapshot(0)["x"], b.snapshot(0)["y"]
+    # every robot starts in free space, random arenas included: the engine's spawns draw from the spawn box
+    # and keep only points that pass the same in_free_space test
     start_inside = _inside(arena, x0, y0)
+    assert start_inside.all(), (case_name, kind, seed, "starts outside", np.flatnonzero(~start_inside))
     while not b.done:
         b.advance(100)
         snap = b.snapshot(0)
         assert np.all(np.isfinite(snap["x"])) and np.all(np.isfinite(snap["y"]))
         now_inside = _inside(arena, snap["x"], snap["y"])
-        # a robot that starts in free space stays in it (random arenas: spawns use the same test)
-        assert np.all(now_inside[start_inside]), (case_name, kind, seed, np.flatnonzero(~now_inside))
-    assert start_inside.all() or kind == "random"
+        assert now_inside.all(), (case_name, kind, seed, np.flatnonzero(~now_inside))
 
 
 @pytest.mark.parametrize("case_name", ["A", "B1", "B2", "C"])

@@ -10,6 +10,7 @@ import zipfile
 import numpy as np
 import pandas as pd
 import pytest
+from conftest import numba_threads_at_least
 
 from swarmkit.cases import get_case
 from swarmkit.errors import SwarmkitError
@@ -427,12 +428,13 @@ def test_logbook_feeds_the_evolution_figure(tmp_path):
 def test_logbook_does_not_depend_on_the_number_of_threads():
     import numba
 
+    numba_threads_at_least(2)
     case = get_case("A")
     old = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
         one = evolve(case, tiny(variant="model-based", generations=2), progress=False)
-        numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+        numba.set_num_threads(2)
         two = evolve(case, tiny(variant="model-based", generations=2), progress=False)
     finally:
         numba.set_num_threads(old)

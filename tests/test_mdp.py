@@ -3,6 +3,7 @@ policy, consistent with the PageRank power iteration, and correct on the chain's
 
 from __future__ import annotations
 
+import functools
 import itertools
 
 import numpy as np
@@ -46,17 +47,38 @@ def brute_force(model: TransitionModel, desired: list[int], eps: float) -> float
     return best
 
 
-@pytest.mark.parametrize("seed", range(40))
-def test_exact_equals_brute_force_on_small_random_models(seed):
+#: The brute-force seeds, and how many of them may be models where the optimiser claims no exact optimum
+#: (a periodic optimal chain, or a state that leaks under every policy: ``caveats``; those seeds skip). Today
+#: 2 of 40 (seeds 3 and 11, periodic); more than MAX_NOT_EXACT fails test_few_brute_force_seeds_are_skipped,
+#: so a change that made the optimiser hedge everywhere cannot pass as a column of skips.
+BRUTE_FORCE_SEEDS = range(40)
+MAX_NOT_EXACT = 4
+
+
+@functools.cache
+def _small_problem(seed: int):
+    """(model, desired, epsilon, optimize_exact's result) of brute-force seed ``seed`` (computed once)."""
     rng = np.random.default_rng(seed)
     n, m = int(rng.integers(2, 5)), int(rng.integers(1, 4))
     model = random_model(rng, n, m)
     obs = model.observed_states
     desired = sorted(rng.choice(obs, size=int(rng.integers(1, len(obs) + 1)), replace=False).tolist())
     eps = 0.05 if seed % 4 == 0 else 0.0
-    res = optimize_exact(model, desired, epsilon=eps)
+    return model, desired, eps, optimize_exact(model, desired, epsilon=eps)
+
+
+def test_few_brute_force_seeds_are_skipped():
+    not_exact = [s for s in BRUTE_FORCE_SEEDS if _small_problem(s)[3].caveats]
+    assert len(not_exact) <= MAX_NOT_EXACT, f"{len(not_exact)} of 40 seeds not claimed exact: {not_exact}"
+
+
+@pytest.mark.parametrize("seed", BRUTE_FORCE_SEEDS)
+def test_exact_equals_brute_force_on_small_random_models(seed):
+    model, desired, eps, res = _small_problem(seed)
+    n, m = model.n_states_, model.n_actions_
+    rng = np.random.default_rng([seed, 1])
     if res.caveats:  # periodic optimum or a state that leaks under every policy: not claimed exact
-        pytest.skip(f"not exact here: {res.caveats}")
+        pytest.skip(f"not exact here (counted: test_few_brute_force_seeds_are_skipped): {res.caveats}")
     assert res.fitness == pytest.approx(res.fitness_mdp, abs=1e-6)
     assert res.fitness >= brute_force(model, desired, eps) - 1e-7
     # ... and no stochastic policy does better (random policies, without leaks)

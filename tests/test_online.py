@@ -7,6 +7,7 @@ import json
 import numba
 import numpy as np
 import pytest
+from conftest import numba_threads_at_least
 
 from swarmkit.cases import get_case
 from swarmkit.model2.estimator import TransitionModel
@@ -336,9 +337,9 @@ def test_same_seed_same_result_other_seed_other_result():
     assert not np.array_equal(a.counts, c.counts)
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
 @pytest.mark.parametrize("case,variant", [("A", "local"), ("B1", "shared")])
 def test_one_thread_and_two_threads_give_identical_results(case, variant):
+    numba_threads_at_least(2)
     before = numba.get_num_threads()
     try:
         numba.set_num_threads(1)
