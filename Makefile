@@ -1,7 +1,7 @@
 # Two entry points for a fresh machine (see README.md):
 #   make reproduce   set up .venv, print this machine's projection (swarmkit estimate), run the main job
 #                    (snakemake -j2 reproduce-paper, config/config.yaml)
-#   make test        set up .venv and run the test suite
+#   make test        set up .venv and run the test suite (make test-slow: the tests marked slow)
 #   make test-slurm  the SLURM profile end to end on a local single-node SLURM cluster (root, Debian; README
 #                    "On a cluster")
 #   make lock        refresh requirements.lock (pip-compile: the newest versions pyproject.toml allows)
@@ -20,7 +20,7 @@ LATEST_VENV ?= .venv-latest
 # torch stays at TORCH_SPEC for make test-latest (the CPU build); TORCH_LATEST_SPEC=torch moves it too.
 TORCH_LATEST_SPEC ?= $(TORCH_SPEC)
 
-.PHONY: setup test test-all test-slurm test-latest lock reproduce tiny lint bench clean
+.PHONY: setup test test-all test-slow test-slurm test-latest lock reproduce tiny lint bench clean
 
 setup: $(VENV)/.installed
 
@@ -63,6 +63,12 @@ test: setup
 
 test-all: setup
 	$(VENV)/bin/pytest -m ""
+
+# Only the tests marked slow (make test deselects them): the trig_resync statistics docs/fidelity.md V10 cites,
+# the arena-escape property's long run, case D's standalone end to end. CI runs them beside make test-slurm
+# (tests/test_doc_citations.py fails when a document cites a slow test and CI stops running this).
+test-slow: setup
+	$(VENV)/bin/pytest -m slow
 
 # The lock holds the cluster extra too (snakemake-executor-plugin-slurm): this only checks it is there.
 $(VENV)/.installed-cluster: $(VENV)/.installed
