@@ -80,11 +80,14 @@ $(VENV)/.installed-cluster: $(VENV)/.installed
 test-slurm: $(VENV)/.installed-cluster
 	PATH=$(abspath $(VENV))/bin:$$PATH SNAKEMAKE=$(abspath $(VENV))/bin/snakemake scripts/test-slurm.sh
 
-# The projection for this machine first (a calibration of under a minute, cached per machine and code):
-# a failed estimate says so and the run goes on.
+# The projection for this machine first (a calibration of under a minute, cached per machine and code).
+# A failed estimate stops here, with its reason above: the same workflow and code would fail in the run
+# (a broken config, case module or install), hours later. NO_ESTIMATE=1 skips it.
 reproduce: setup
-	-PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/swarmkit estimate reproduce-paper -j $(JOBS) \
-		|| echo "make reproduce: the estimate failed (above); running the workflow anyway"
+	@if [ -z "$(NO_ESTIMATE)" ]; then \
+		PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/swarmkit estimate reproduce-paper -j $(JOBS) || { \
+		echo "make reproduce: stopped: swarmkit estimate failed (its error is above); the workflow was not" \
+			"started (NO_ESTIMATE=1 make reproduce runs it without the projection)" >&2; exit 1; }; fi
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) reproduce-paper
 
 tiny: setup
@@ -94,8 +97,15 @@ lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake --lint
 
+# Every benchmark at its default size. bench_startup and bench_decisions read a finished run of the tiny
+# configuration (its jobs, its PR policies): `make tiny` writes one to results/ (BENCH_RESULTS=DIR for another).
+BENCH_RESULTS ?= results
 bench: setup
-	for b in benchmarks/bench_*.py; do $(PY) $$b || exit 1; done
+	@test -f $(BENCH_RESULTS)/index.md || { echo "make bench: bench_startup.py and bench_decisions.py need a" \
+		"finished run of config/test.yaml in $(BENCH_RESULTS)/ (make tiny; or BENCH_RESULTS=DIR)" >&2; exit 1; }
+	for b in benchmarks/bench_*.py; do \
+		case $$b in */bench_startup.py|*/bench_decisions.py) set -- --results $(BENCH_RESULTS);; *) set --;; esac; \
+		echo "== $$b $$*"; $(PY) $$b "$$@" || exit 1; done
 
 clean:
 	rm -rf results .snakemake
