@@ -127,6 +127,12 @@ class Watched:
         self.returncode, self.stdout, self.stderr, self.elapsed = returncode, stdout, stderr, elapsed
 
 
+def scaled(seconds: float) -> float:
+    """A subprocess timeout of ``seconds`` on the slowest host seen, times ``SWARMKIT_TEST_TIME_SCALE``: every
+    ``timeout=`` in the tests goes through this (tests/test_timeouts.py), so one variable loosens them all."""
+    return seconds * TIME_SCALE
+
+
 def run_watched(
     cmd: list[str], *, budget_s: float, stall_s: float = 900.0, what: str | None = None, **popen: Any
 ) -> Watched:

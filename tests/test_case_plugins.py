@@ -17,6 +17,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+from conftest import scaled
 
 from swarmkit.errors import SwarmkitError
 
@@ -31,7 +32,7 @@ def _python(code: str, *, env: dict[str, str] | None = None, cwd: Path = ROOT) -
         [sys.executable, "-c", textwrap.dedent(code)],
         capture_output=True,
         text=True,
-        timeout=300,
+        timeout=scaled(300),
         cwd=cwd,
         env={**environ, **(env or {})},
     )

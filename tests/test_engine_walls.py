@@ -73,10 +73,13 @@ def test_no_robot_leaves_the_arena(case_name, kind, seed, policy_kind):
     _check(case_name, kind, seed, n=15, duration=duration, policy_kind=policy_kind)
 
 
+# 15 examples per (case, arena): 120 runs of 200 s. With 40, two of the eight pairs took 54 CPU-s (2026-12-24,
+# a loaded 2-core host): about 3.6 CPU-minutes for all eight; 15 take about 1.4, so that CI runs it (make
+# test-slow, beside make test-slurm).
 @pytest.mark.slow
 @pytest.mark.parametrize("case_name", ["A", "B1", "B2", "C"])
 @pytest.mark.parametrize("kind", ["square10", "random"])
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1))
 def test_no_robot_leaves_the_arena_long(case_name, kind, seed):
     _check(case_name, kind, seed, n=30, duration=200.0, policy_kind="random")

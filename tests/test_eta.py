@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import scaled
 
 from swarmkit.cli import main
 from swarmkit.eta import calibrate as cal_mod
@@ -175,10 +176,11 @@ def test_record_path_from_env_and_from_stderr(tmp_path: Path, monkeypatch: pytes
             env=env,
             stdout=subprocess.PIPE,
             check=True,
+            timeout=scaled(120),
         ).stdout
     assert out.strip() == str(tmp_path / "job.progress.json")
     out = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True
+        [sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True, timeout=scaled(120)
     ).stdout
     assert out.strip() == "None"  # stderr a pipe: no record
 

@@ -411,9 +411,17 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     assert len(err) == 1 and "--robots" in err[0]
 
 
-def test_logbook_feeds_the_evolution_figure(tmp_path):
+def test_logbook_feeds_the_evolution_figure(tmp_path, monkeypatch):
+    """The logbooks drawn as Fig. 11: one line per (variant, seed) through its generations' mean fitness, and
+    the PNG and PDF written, the PNG showing the model-based lines' green (the figure, not just a path)."""
+    from PIL import Image
+
+    from swarmkit.plots import _common
     from swarmkit.plots.evolution import plot_evolution
 
+    drawn = {}
+    save = _common.save
+    monkeypatch.setattr(_common, "save", lambda fig, out: drawn.setdefault("fig", fig) and save(fig, out))
     case = get_case("A")
     paths = []
     for variant in ("standard", "model-based"):
@@ -422,7 +430,20 @@ def test_logbook_feeds_the_evolution_figure(tmp_path):
             paths.append(write_logbook(tmp_path / f"{variant}_{rep}.csv", res.logbook))
     table = pd.concat([pd.read_csv(p) for p in paths], ignore_index=True)
     out = plot_evolution(table, case="A", out=tmp_path / "fig11")
-    assert any(str(p).endswith(".png") for p in out)
+    assert [p.suffix for p in out] == [".png", ".pdf"]
+    assert all(p.is_file() and p.stat().st_size > 0 for p in out)
+    lines = drawn["fig"].axes[0].collections
+    assert len(lines) == 2  # standard, then model-based
+    for coll, variant in zip(lines, ("standard", "model-based"), strict=True):
+        d = table[table["variant"] == variant].sort_values(["seed", "generation"])
+        want = [g[["generation", "mean"]].to_numpy(float) for _, g in d.groupby("seed", sort=True)]
+        got = coll.get_segments()
+        assert len(got) == len(want) == 2, variant
+        for a, b in zip(got, want, strict=True):
+            np.testing.assert_allclose(a, b)
+    png = np.asarray(Image.open(out[0]).convert("RGB")).reshape(-1, 3).astype(int)
+    green = np.array([0x00, 0x9E, 0x73])
+    assert (np.abs(png - green).sum(axis=1) < 30).sum() > 200  # the model-based lines are in the picture
 
 
 def test_logbook_does_not_depend_on_the_number_of_threads():

@@ -10,7 +10,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import case_registry_restored
+from conftest import case_registry_restored, scaled
 
 from swarmkit.cases import ENV_VAR, get_case
 from swarmkit.errors import SwarmkitError
@@ -89,7 +89,7 @@ def test_a_dry_run_imports_the_data_only_case_and_simulates_nothing_for_it(tmp_p
         capture_output=True,
         text=True,
         env={**os.environ, ENV_VAR: str(TOY_MODULE)},
-        timeout=600,
+        timeout=scaled(600),
         check=False,
     )
     assert done.returncode == 0, done.stderr[-3000:]
@@ -101,7 +101,7 @@ def test_a_dry_run_imports_the_data_only_case_and_simulates_nothing_for_it(tmp_p
         capture_output=True,
         text=True,
         env={**os.environ, ENV_VAR: str(TOY_MODULE)},
-        timeout=600,
+        timeout=scaled(600),
         check=False,
     ).stdout
     toy = [

@@ -13,13 +13,19 @@ import sys
 import tomllib
 from pathlib import Path
 
+from conftest import scaled
+
 ROOT = Path(__file__).resolve().parents[1]
 CHECK = ROOT / "scripts" / "check-build.py"
 
 
 def check_build(project: Path) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, str(CHECK), str(project)], capture_output=True, text=True, timeout=600, check=False
+        [sys.executable, str(CHECK), str(project)],
+        capture_output=True,
+        text=True,
+        timeout=scaled(600),
+        check=False,
     )
 
 

@@ -12,6 +12,7 @@ import subprocess
 import sys
 
 import pytest
+from conftest import scaled
 
 from swarmkit.commands import COMMANDS
 
@@ -25,7 +26,7 @@ def _modules_after(code: str) -> set[str]:
         capture_output=True,
         text=True,
         check=True,
-        timeout=300,
+        timeout=scaled(300),
     ).stdout
     return set(json.loads(out.splitlines()[-1]))
 
