@@ -18,7 +18,9 @@ JOBS ?= 2
 LOCK_VENV ?= .venv-lock
 LATEST_VENV ?= .venv-latest
 # torch stays at TORCH_SPEC for make test-latest (the CPU build); TORCH_LATEST_SPEC=torch moves it too.
+# LATEST_PYTEST_ARGS: pytest's arguments there (empty: the whole suite, as make test).
 TORCH_LATEST_SPEC ?= $(TORCH_SPEC)
+LATEST_PYTEST_ARGS ?=
 
 .PHONY: setup test test-all test-slow test-slurm test-latest lock reproduce tiny lint bench clean
 
@@ -56,7 +58,7 @@ test-latest:
 	$(LATEST_VENV)/bin/python -m pip install --quiet "$(TORCH_LATEST_SPEC)"
 	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -e ".[test,cluster]"
 	$(LATEST_VENV)/bin/python -m swarmkit.environment --diff $(LOCK)
-	$(LATEST_VENV)/bin/pytest -p no:cacheprovider
+	$(LATEST_VENV)/bin/pytest -p no:cacheprovider $(LATEST_PYTEST_ARGS)
 
 test: setup
 	$(VENV)/bin/pytest
