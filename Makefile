@@ -22,7 +22,7 @@ LATEST_VENV ?= .venv-latest
 TORCH_LATEST_SPEC ?= $(TORCH_SPEC)
 LATEST_PYTEST_ARGS ?=
 
-.PHONY: setup test test-all test-slow test-slurm test-latest lock reproduce tiny lint bench clean
+.PHONY: setup test test-all test-slow test-slurm test-latest lock reproduce tiny lint bench bench-smoke clean
 
 setup: $(VENV)/.installed
 
@@ -98,6 +98,10 @@ tiny: setup
 lint: setup
 	$(VENV)/bin/ruff check src tests benchmarks
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake --lint
+
+# Each benchmark at its smallest size (tests/test_benchmarks.py; minutes, so not in make test nor CI).
+bench-smoke: setup
+	$(VENV)/bin/pytest -m bench
 
 # Every benchmark at its default size. bench_startup and bench_decisions read a finished run of the tiny
 # configuration (its jobs, its PR policies): `make tiny` writes one to results/ (BENCH_RESULTS=DIR for another).

@@ -4,8 +4,8 @@ Why: docs/fidelity.md and the others give tests as the evidence for a claim. A t
 deselected by ``make test`` (pyproject.toml's ``-m 'not slow'``); CI (.ci/run) runs the slow ones with
 ``make test-slow`` beside ``make test-slurm``. A cited id that names no test (renamed, removed), or a slow one
 while CI stopped running ``make test-slow``, would leave a claim with no evidence run: this fails instead.
-A document cites a test as ``tests/test_x.py::test_name`` (a whole file, ``tests/test_x.py``, cites its
-tests that ``make test`` runs).
+A test marked ``bench`` (make bench-smoke) never runs in CI: citing one fails too. A document cites a test as
+``tests/test_x.py::test_name`` (a whole file, ``tests/test_x.py``, cites its tests that ``make test`` runs).
 """
 
 from __future__ import annotations
@@ -21,25 +21,32 @@ DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), *sorted(ROOT.
 CITE = re.compile(r"tests/([A-Za-z0-9_/]+\.py)::([A-Za-z0-9_]+)")
 
 
-def _is_slow_mark(node: ast.expr) -> bool:
-    """``pytest.mark.slow`` (or ``mark.slow``), called or not."""
+#: The marks that ``make test`` deselects (pyproject.toml's addopts): ``slow`` (CI runs them in make
+#: test-slow) and ``bench`` (CI never runs them).
+DESELECTED = ("slow", "bench")
+
+
+def _mark(node: ast.expr) -> str | None:
+    """The name of a ``pytest.mark.NAME`` (or ``mark.NAME``) that make test deselects, called or not."""
     node = node.func if isinstance(node, ast.Call) else node
-    return isinstance(node, ast.Attribute) and node.attr == "slow"
+    if isinstance(node, ast.Attribute) and node.attr in DESELECTED:
+        return node.attr
+    return None
 
 
-def _marks_of(path: Path) -> dict[str, bool]:
-    """``{test name: marked slow}`` of a test file, read from its source (a module-level ``pytestmark``
-    with ``slow`` marks every test)."""
+def _marks_of(path: Path) -> dict[str, set[str]]:
+    """``{test name: the deselected marks it has}`` of a test file, read from its source (a module-level
+    ``pytestmark`` marks every test)."""
     tree = ast.parse(path.read_text(encoding="utf-8"), filename=str(path))
-    module_slow = False
+    module: set[str] = set()
     for node in tree.body:
         if isinstance(node, ast.Assign) and any(getattr(t, "id", "") == "pytestmark" for t in node.targets):
             marks = node.value.elts if isinstance(node.value, ast.List | ast.Tuple) else [node.value]
-            module_slow = any(_is_slow_mark(m) for m in marks)
-    out: dict[str, bool] = {}
+            module |= {m for m in map(_mark, marks) if m}
+    out: dict[str, set[str]] = {}
     for node in ast.walk(tree):
         if isinstance(node, ast.FunctionDef) and node.name.startswith("test_"):
-            out[node.name] = module_slow or any(_is_slow_mark(d) for d in node.decorator_list)
+            out[node.name] = module | {m for m in map(_mark, node.decorator_list) if m}
     return out
 
 
@@ -78,7 +85,9 @@ def test_every_cited_test_exists_and_ci_runs_it() -> None:
         tests = _marks_of(path) if path.is_file() else {}
         if name not in tests:
             problems.append(f"{doc} cites tests/{file}::{name}: no such test")
-        elif tests[name] and not slow_run:
+        elif "bench" in tests[name]:
+            problems.append(f"{doc} cites tests/{file}::{name}: marked bench, which CI never runs")
+        elif "slow" in tests[name] and not slow_run:
             problems.append(f"{doc} cites tests/{file}::{name}: marked slow, and CI runs no make test-slow")
     assert not problems, "\n".join(problems)
 
@@ -90,7 +99,10 @@ def test_the_checker_sees_slow_marks_and_missing_tests(tmp_path: Path) -> None:
         "import pytest\n\n@pytest.mark.slow\ndef test_a():\n    pass\n\n"
         "@pytest.mark.parametrize('x', [1])\ndef test_b(x):\n    pass\n"
     )
-    assert _marks_of(f) == {"test_a": True, "test_b": False}
-    f.write_text("import pytest\npytestmark = [pytest.mark.slow]\n\ndef test_c():\n    pass\n")
-    assert _marks_of(f) == {"test_c": True}
+    assert _marks_of(f) == {"test_a": {"slow"}, "test_b": set()}
+    f.write_text(
+        "import pytest\npytestmark = [pytest.mark.slow]\n\ndef test_c():\n    pass\n\n"
+        "@pytest.mark.bench\ndef test_d():\n    pass\n"
+    )
+    assert _marks_of(f) == {"test_c": {"slow"}, "test_d": {"slow", "bench"}}
     assert ci_runs_slow_tests()  # today's .ci/run and Makefile

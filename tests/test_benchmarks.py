@@ -1,0 +1,61 @@
+"""Each benchmark runs to its end at its smallest size (``make bench-smoke``; marked ``bench``).
+
+Why: nothing ran the benchmarks, so one could stop working unseen (``make bench`` could not pass as written:
+bench_startup.py requires ``--results``). This runs each script as ``make bench`` does, on the smallest work
+its options allow: the numbers mean nothing, the exit status and the report line do. Not in ``make test``
+nor CI: on a 2-core host under load the nine took minutes each (2026-12-24), more than CI's budget leaves.
+bench_decisions.py and bench_startup.py are not here: they read a finished run of the tiny configuration
+(``make tiny``, then ``make bench``).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+from conftest import scaled
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: (script, its smallest arguments, a word its report prints)
+SMALLEST = [
+    ("bench_fractions.py", ["--repeat", "1"], "state_fractions"),
+    ("bench_framework.py", [], "PR optimisation"),
+    ("bench_model1.py", ["--quick"], "Model 1"),
+    ("bench_model1_ensemble.py", ["--runs", "2", "--members", "2"], "member"),
+    ("bench_online.py", ["--runs", "1", "--robots", "5", "--duration", "5", "--method", "exact"], "exact"),
+    ("bench_rigid.py", ["--repeat", "1", "--skip-vs4"], "pymunk"),
+    (
+        "bench_sim.py",
+        ["--runs", "1", "--repeat", "1", "--skip-compile", "--cases", "A", "--evo-runs", "1", "--skip-e2e"],
+        "A",
+    ),
+    ("bench_evolve.py", ["--cases", "A", "--generations", "1", "--skip-hybrid"], "A"),
+    (
+        "bench_reproduce.py",
+        ["--configfile", str(ROOT / "config" / "test.yaml"), "--cases", "A", "--generations", "1"],
+        "reproduce-paper",
+    ),
+]
+
+
+def test_every_benchmark_is_smoked_or_named_as_needing_a_run() -> None:
+    smoked = {s for s, _, _ in SMALLEST} | {"bench_decisions.py", "bench_startup.py"}
+    assert {p.name for p in (ROOT / "benchmarks").glob("bench_*.py")} == smoked
+
+
+@pytest.mark.bench
+@pytest.mark.parametrize("script,args,word", SMALLEST, ids=[s for s, _, _ in SMALLEST])
+def test_benchmark_runs_at_its_smallest_size(script: str, args: list[str], word: str, tmp_path: Path) -> None:
+    res = subprocess.run(
+        [sys.executable, str(ROOT / "benchmarks" / script), *args],
+        capture_output=True,
+        text=True,
+        cwd=tmp_path,
+        timeout=scaled(1200),
+        check=False,
+    )
+    assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
+    assert word in res.stdout + res.stderr, res.stdout[-2000:]
