@@ -3,7 +3,9 @@
 Why: nothing ran the benchmarks, so one could stop working unseen (``make bench`` could not pass as written:
 bench_startup.py requires ``--results``). This runs each script as ``make bench`` does, on the smallest work
 its options allow: the numbers mean nothing, the exit status and the report line do. Not in ``make test``
-nor CI: on a 2-core host under load the nine took minutes each (2026-12-24), more than CI's budget leaves.
+nor CI: on a 2-core host under load (2026-12-24) the first three took 42, 105 and 196 s, more than CI's
+budget leaves for nine. The other six's arguments are read from their options; they have not been run at
+these sizes yet (their phrase is None below).
 bench_decisions.py and bench_startup.py are not here: they read a finished run of the tiny configuration
 (``make tiny``, then ``make bench``).
 """
@@ -19,24 +21,25 @@ from conftest import scaled
 
 ROOT = Path(__file__).resolve().parents[1]
 
-#: (script, its smallest arguments, a word its report prints)
+#: (script, its smallest arguments, a phrase its report prints: None where this size's report was not seen
+#: yet, 2026-12-24, so that only its exit status and a non-empty report are asked for)
 SMALLEST = [
     ("bench_fractions.py", ["--repeat", "1"], "state_fractions"),
     ("bench_framework.py", [], "PR optimisation"),
     ("bench_model1.py", ["--quick"], "Model 1"),
-    ("bench_model1_ensemble.py", ["--runs", "2", "--members", "2"], "member"),
-    ("bench_online.py", ["--runs", "1", "--robots", "5", "--duration", "5", "--method", "exact"], "exact"),
-    ("bench_rigid.py", ["--repeat", "1", "--skip-vs4"], "pymunk"),
+    ("bench_model1_ensemble.py", ["--runs", "2", "--members", "2"], None),
+    ("bench_online.py", ["--runs", "1", "--robots", "5", "--duration", "5", "--method", "exact"], None),
+    ("bench_rigid.py", ["--repeat", "1", "--skip-vs4"], None),
     (
         "bench_sim.py",
         ["--runs", "1", "--repeat", "1", "--skip-compile", "--cases", "A", "--evo-runs", "1", "--skip-e2e"],
-        "A",
+        None,
     ),
-    ("bench_evolve.py", ["--cases", "A", "--generations", "1", "--skip-hybrid"], "A"),
+    ("bench_evolve.py", ["--cases", "A", "--generations", "1", "--skip-hybrid"], None),
     (
         "bench_reproduce.py",
         ["--configfile", str(ROOT / "config" / "test.yaml"), "--cases", "A", "--generations", "1"],
-        "reproduce-paper",
+        None,
     ),
 ]
 
@@ -48,7 +51,7 @@ def test_every_benchmark_is_smoked_or_named_as_needing_a_run() -> None:
 
 @pytest.mark.bench
 @pytest.mark.parametrize("script,args,word", SMALLEST, ids=[s for s, _, _ in SMALLEST])
-def test_benchmark_runs_at_its_smallest_size(script: str, args: list[str], word: str, tmp_path: Path) -> None:
+def test_benchmark_runs_at_its_smallest_size(script: str, args: list[str], word: str | None, tmp_path):
     res = subprocess.run(
         [sys.executable, str(ROOT / "benchmarks" / script), *args],
         capture_output=True,
@@ -58,4 +61,5 @@ def test_benchmark_runs_at_its_smallest_size(script: str, args: list[str], word:
         check=False,
     )
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
-    assert word in res.stdout + res.stderr, res.stdout[-2000:]
+    assert res.stdout.strip(), res.stderr[-2000:]
+    assert word is None or word in res.stdout, res.stdout[-2000:]
