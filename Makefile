@@ -17,9 +17,9 @@ TORCH_SPEC ?= torch==2.13.0
 JOBS ?= 2
 LOCK_VENV ?= .venv-lock
 LATEST_VENV ?= .venv-latest
-# torch stays at TORCH_SPEC for make test-latest (the CPU build); TORCH_LATEST_SPEC=torch moves it too.
+# make test-latest keeps requirements.in's lines as constraints: torch stays the CPU build (an eager upgrade
+# otherwise takes the registry's CUDA build and its nvidia packages, 2026-12-24), and the resolver hint holds.
 # LATEST_PYTEST_ARGS: pytest's arguments there (empty: the whole suite, as make test).
-TORCH_LATEST_SPEC ?= $(TORCH_SPEC)
 LATEST_PYTEST_ARGS ?=
 
 .PHONY: setup test test-all test-slow test-slurm test-latest lock reproduce tiny lint bench bench-smoke clean
@@ -55,8 +55,9 @@ test-latest:
 	rm -rf $(LATEST_VENV)
 	python3 -m venv $(LATEST_VENV)
 	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade pip
-	$(LATEST_VENV)/bin/python -m pip install --quiet "$(TORCH_LATEST_SPEC)"
-	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -e ".[test,cluster]"
+	$(LATEST_VENV)/bin/python -m pip install --quiet "$(TORCH_SPEC)"
+	$(LATEST_VENV)/bin/python -m pip install --quiet --upgrade --upgrade-strategy eager -c requirements.in \
+		-e ".[test,cluster]"
 	$(LATEST_VENV)/bin/python -m swarmkit.environment --diff $(LOCK)
 	$(LATEST_VENV)/bin/pytest -p no:cacheprovider $(LATEST_PYTEST_ARGS)
 
