@@ -19,6 +19,8 @@ rule environment:
         f"{RESULTS}/logs/environment.log",
     params:
         fingerprint=_env_fingerprint(LOCK_FILE),
+    # it needs no evolution: with the standalone chain, before them (priorities.smk)
+    priority: CHAIN_PRIORITY
     run:
         _write_env_record(output[0], LOCK_FILE)
         Path(log[0]).write_text(_env_drift(output[0]) + "\n")
