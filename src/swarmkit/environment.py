@@ -136,8 +136,8 @@ def drift_summary(path: str | Path) -> str:
     if lock["matches"]:
         return f"{path}: the environment is {lock['path']}'s (sha256 {lock['sha256'][:12]})"
     return (
-        f"{path}: NOT {lock['path']}'s (sha256 {lock['sha256'][:12]}): {len(lock['changed'])} other versions, "
-        f"{len(lock['missing'])} missing"
+        f"{path}: NOT {lock['path']}'s (sha256 {lock['sha256'][:12]}): "
+        f"{len(lock['changed'])} other versions, {len(lock['missing'])} missing"
     )
 
 
