@@ -40,6 +40,7 @@ include: "workflow/rules/sim2sim.smk"
 include: "workflow/rules/inspect.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/reproduction.smk"
+include: "workflow/rules/environment.smk"
 
 
 localrules:
@@ -48,6 +49,7 @@ localrules:
     summary,
     reproduction_report,
     reproduction_report_standalone,
+    environment,
 
 
 rule reproduce_paper:
@@ -55,7 +57,7 @@ rule reproduce_paper:
     input:
         all_case_outputs(CASES),
         made(
-            [rules.summary.output[0]]
+            [rules.summary.output[0], rules.environment.output[0]]
             + ([rules.reproduction_report.output[0]] if SIMULATED_CASES else [])
             + ([rules.sim2sim_all.output[0]] if "vs4" in config["datasets"] and SIMULATED_CASES else [])
         ),
@@ -69,4 +71,7 @@ rule standalone:
     Figs. 4-6, 9-10 and Table 2."""
     input:
         [path for case in CASES for path in standalone_outputs(case)],
-        made([rules.reproduction_report_standalone.output[0]] if SIMULATED_CASES else []),
+        made(
+            [rules.environment.output[0]]
+            + ([rules.reproduction_report_standalone.output[0]] if SIMULATED_CASES else [])
+        ),

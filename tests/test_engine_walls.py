@@ -13,10 +13,9 @@ from hypothesis import strategies as st
 
 from swarmkit.cases import get_case
 from swarmkit.seeding import rng, run_seed, run_streams
+from swarmkit.sim import arenas  # our own module: an import error fails every test here, never a skip
 from swarmkit.sim.engine import Batch, RunSpec
 from swarmkit.sim.geometry import in_free_space
-
-arenas = pytest.importorskip("swarmkit.sim.arenas")
 
 SETTINGS = settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -30,9 +29,13 @@ def _arena(kind: str, seq: np.random.SeedSequence):
 
 
 def _inside(arena, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Free space by the even-odd ray test, with a ray of the test's own length (twice the walls' bounding
+    diagonal, plus 1 m) rather than the arena's ``reach``: the oracle does not trust the arena it checks."""
     walls = np.asarray(arena.walls, dtype=np.float64)
+    span = walls[:, [0, 2]].max() - walls[:, [0, 2]].min(), walls[:, [1, 3]].max() - walls[:, [1, 3]].min()
+    reach = 2.0 * float(np.hypot(*span)) + 1.0
     return np.array(
-        [in_free_space(float(a), float(b), walls, len(walls), arena.reach) for a, b in zip(x, y, strict=True)]
+        [in_free_space(float(a), float(b), walls, len(walls), reach) for a, b in zip(x, y, strict=True)]
     )
 
 
@@ -49,15 +52,16 @@ def _check(case_name: str, kind: str, seed: int, n: int, duration: float, policy
         policy[:, [0, 7]] = 0.5  # hard turns
     b = Batch(case, [RunSpec(n_robots=n, policy=policy, arena=arena, seed=seq)], duration)
     x0, y0 = b.snapshot(0)["x"], b.snapshot(0)["y"]
+    # every robot starts in free space, random arenas included: the engine's spawns draw from the spawn box
+    # and keep only points that pass the same in_free_space test
     start_inside = _inside(arena, x0, y0)
+    assert start_inside.all(), (case_name, kind, seed, "starts outside", np.flatnonzero(~start_inside))
     while not b.done:
         b.advance(100)
         snap = b.snapshot(0)
         assert np.all(np.isfinite(snap["x"])) and np.all(np.isfinite(snap["y"]))
         now_inside = _inside(arena, snap["x"], snap["y"])
-        # a robot that starts in free space stays in it (random arenas: spawns use the same test)
-        assert np.all(now_inside[start_inside]), (case_name, kind, seed, np.flatnonzero(~now_inside))
-    assert start_inside.all() or kind == "random"
+        assert now_inside.all(), (case_name, kind, seed, np.flatnonzero(~now_inside))
 
 
 @pytest.mark.parametrize("case_name", ["A", "B1", "B2", "C"])
@@ -69,10 +73,13 @@ def test_no_robot_leaves_the_arena(case_name, kind, seed, policy_kind):
     _check(case_name, kind, seed, n=15, duration=duration, policy_kind=policy_kind)
 
 
+# 15 examples per (case, arena): 120 runs of 200 s. With 40, two of the eight pairs took 54 CPU-s (2026-12-24,
+# a loaded 2-core host): about 3.6 CPU-minutes for all eight; 15 take about 1.4, so that CI runs it (make
+# test-slow, beside make test-slurm).
 @pytest.mark.slow
 @pytest.mark.parametrize("case_name", ["A", "B1", "B2", "C"])
 @pytest.mark.parametrize("kind", ["square10", "random"])
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1))
 def test_no_robot_leaves_the_arena_long(case_name, kind, seed):
     _check(case_name, kind, seed, n=30, duration=200.0, policy_kind="random")

@@ -145,8 +145,8 @@ def _motion_out(b: BH.Behaviour) -> list[str]:
                 "else:  # the probe (1.8 m) is shorter than the cell list's reach: the list is exact",
                 "    for _kw in range(_a0, cell[1, _i]):",
                 "        _wk = _cidx[_kw]",
-                "        if _cross(_x, _y, _x + _ex, _y + _ey, _walls[_wk, 0], _walls[_wk, 1], _walls[_wk, 2], "
-                "_walls[_wk, 3]):",
+                "        if _cross(_x, _y, _x + _ex, _y + _ey, _walls[_wk, 0], _walls[_wk, 1], "
+                "_walls[_wk, 2], _walls[_wk, 3]):",
                 "            _hit = True",
                 "            break",
                 "if _hit:",
