@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import scaled
 
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
@@ -210,7 +211,7 @@ def test_a_nan_motion_stops_the_run_naming_the_part_and_writes_nothing(tmp_path:
         ],
         capture_output=True,
         text=True,
-        timeout=600,
+        timeout=scaled(600),
     )
     assert proc.returncode == 2, proc.stderr
     lines = [line for line in proc.stderr.splitlines() if line.strip()]

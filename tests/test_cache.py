@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from conftest import scaled
 
 import swarmkit
 from swarmkit.cache import DAY, eta_entries, kernel_entries, mark_used, numba_dirs, stale
@@ -45,7 +46,7 @@ def _run(checkout: Path, kernels: Path, *argv: str) -> str:
     env = {**os.environ, "PYTHONPATH": str(checkout), "SWARMKIT_KERNEL_DIR": str(kernels)}
     env.pop("NUMBA_CACHE_DIR", None)
     out = subprocess.run(
-        [sys.executable, *argv], env=env, capture_output=True, text=True, timeout=120, check=True
+        [sys.executable, *argv], env=env, capture_output=True, text=True, timeout=scaled(120), check=True
     )
     return out.stdout
 

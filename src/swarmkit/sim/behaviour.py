@@ -1,4 +1,4 @@
-"""A robot behaviour in the paper's terms: per-robot functions over named fields (docs/behaviour-api.md).
+"""A robot behaviour in the paper's terms: per-robot functions over named fields (docs/own-task.md, level 3).
 
 A case author writes small per-robot functions in plain Python and declares them in a :class:`Behaviour`:
 
@@ -21,7 +21,7 @@ same functions.
 
 A behaviour that needs more (C's nest and food items) replaces ``local_state``/``act``/``move`` by one
 ``step(me, run, params) -> motion`` that decides itself with ``me.decide(state, under)``: the lower level,
-the same names and checks (docs/behaviour-api.md, "The lower level").
+the same names and checks (docs/own-task.md, "The lower level").
 
 Motions are the value of :func:`velocity` (particle agents), :func:`forward` (oriented agents) or
 :func:`stand_still`; the robot holds the latest one until its next decision (``me.held``).
@@ -129,7 +129,7 @@ def check_part(owner: str, part: str, fn: Any) -> None:
         what = "a numba-compiled function" if hasattr(fn, "py_func") else repr(fn)
         raise SwarmkitError(
             f"{owner}: {part} = {function_name(fn)} is {what}; give the plain Python function (no "
-            "@numba.njit): swarmkit compiles it with the engine (docs/behaviour-api.md)"
+            "@numba.njit): swarmkit compiles it with the engine (docs/own-task.md)"
         )
     code = fn.__code__
     names = code.co_varnames[: code.co_argcount]
@@ -171,7 +171,7 @@ class Behaviour:
         lattice: add the lattice term (paper § 4: the equilibrium-distance interaction with neighbours) to
             every motion: True (particle: to the velocity; oriented: to speed and yaw rate), ``"forward"``
             (oriented: to the speed only) or False.
-        interrupt: what counts as the environment's at a decision (docs/behaviour-api.md, "Whose
+        interrupt: what counts as the environment's at a decision (docs/own-task.md, "Whose
             transition"): ``"until_decision"``: a wall stop interrupts the action until the robot decides
             again; ``"one_step"``: the action resumes on the next step, so only a stop in the step just
             before the decision counts; ``"never"``: walls never do (the action in force is the drawn one).

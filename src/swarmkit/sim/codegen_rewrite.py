@@ -3,7 +3,7 @@
 Every ``me.NAME`` of a part becomes the engine's array element of this robot (``me.timer`` ->
 ``_TIMER[_i]``), every ``params.NAME`` a packed parameter, ``run.NAME`` a run slot, ``me.uniform()`` a draw
 from the run's generator, and what the part reads of its own module is bound under a private alias. The
-tables below are the whole view, and the API reference (docs/behaviour-api.md) is generated from them
+tables below are the whole view, and the API reference (docs/behaviour-reference.md) is generated from them
 (:mod:`swarmkit.sim.api_reference`). Why rewriting rather than an object with attributes: numba compiles
 attribute access on a per-robot object to a structure copy or a reference count per access; a rewritten
 element access is one load, and the author never sees the layout, which a later engine changes.
@@ -32,7 +32,7 @@ class BehaviourError(SwarmkitError):
 
 # --- the robot's view: name -> (resource, doc) -----------------------------------------------------------
 #: What ``me.NAME`` reads (the engine's; read-only), with the resource array and its meaning (the API
-#: reference, docs/behaviour-api.md, is generated from these tables).
+#: reference, docs/behaviour-reference.md, is generated from these tables).
 ENGINE_VIEW: dict[str, tuple[str, str]] = {
     "x": ("_X", "position x [m] at the start of the step"),
     "y": ("_Y", "position y [m] at the start of the step"),
