@@ -22,7 +22,6 @@ exist, the other agent's motion) name the function's file and line (:class:`Beha
 from __future__ import annotations
 
 import hashlib
-import importlib.util
 import inspect
 import re
 import sys
@@ -31,11 +30,10 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from swarmkit.atomic import atomic_write_text
 from swarmkit.sim import behaviour as BH
 from swarmkit.sim.codegen_loop import PART_CODES, _call, _control, _hoist, _hook, _indent, _init, _pair
 from swarmkit.sim.codegen_rewrite import BehaviourError, Layout, Part, rewrite
-from swarmkit.sim.compose import kernel_dir, mark_used
+from swarmkit.sim.compose import load_generated
 
 __all__ = ["PART_CODES", "BehaviourError", "bindings_for", "compile_behaviour", "compile_fitness"]
 
@@ -74,24 +72,9 @@ def _module_digest(fns: list[Any]) -> str:
 
 
 def _load(name: str, text: str, binds: dict[str, Any]) -> ModuleType:
-    if name in sys.modules:
-        return sys.modules[name]
-    _PENDING[name] = binds
-    path = kernel_dir() / f"{name}.py"
-    if not path.is_file() or path.read_text() != text:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write_text(path, text)
-    spec = importlib.util.spec_from_file_location(name, path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    try:
-        spec.loader.exec_module(module)
-    except BaseException:
-        del sys.modules[name]
-        raise
-    mark_used(path)
-    return module
+    if name not in sys.modules:
+        _PENDING[name] = binds  # what the module binds when it is imported (bindings_for)
+    return load_generated(name, text)
 
 
 def _slug(*names: str) -> str:

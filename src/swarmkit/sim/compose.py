@@ -136,8 +136,17 @@ def kernel(controller: Controller, fitness: Fitness) -> ModuleType:
     if module is not None:
         return module
     _BOUND[name] = _parts(controller, fitness)
+    return load_generated(name, (_SIM / "loop.py").read_text())
+
+
+def load_generated(name: str, text: str) -> ModuleType:
+    """The module ``name`` of source ``text``, written to the kernel folder (atomically, only when it
+    differs: a file of that name is numba's cache key) and imported, its use recorded (:func:`mark_used`);
+    the one already imported in this process if there is one. Also :mod:`swarmkit.sim.codegen`'s."""
+    module = sys.modules.get(name)
+    if module is not None:
+        return module
     path = kernel_dir() / f"{name}.py"
-    text = (_SIM / "loop.py").read_text()
     if not path.is_file() or path.read_text() != text:
         path.parent.mkdir(parents=True, exist_ok=True)
         atomic_write_text(path, text)
