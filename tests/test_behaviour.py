@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import scaled
+from conftest import case_registry_restored, scaled
 
 from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
@@ -230,8 +230,9 @@ def test_the_good_case_of_the_same_kernel_runs_and_counts_its_decisions() -> Non
     from swarmkit.sim.arenas import square
     from swarmkit.sim.engine import Batch, RunSpec
 
-    load_case_modules([str(FAULTS)])
-    case = get_case("Nanny").with_params(fault=0.0)
+    with case_registry_restored():  # no case left behind for the next test
+        load_case_modules([str(FAULTS)])
+        case = get_case("Nanny").with_params(fault=0.0)
     spec = RunSpec(
         n_robots=3, policy=np.ones((2, 1)), arena=square(20.0, "square20"), seed=run_seed(1, "N", "t", 0)
     )
