@@ -11,6 +11,7 @@ import sys
 import numpy as np
 import pyarrow.parquet as pq
 import pytest
+from conftest import scaled
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -268,7 +269,7 @@ def test_simulate_command_with_pymunk(tmp_path) -> None:
         "--out",
         str(out),
     ]
-    subprocess.run(cmd, check=True, capture_output=True)
+    subprocess.run(cmd, check=True, capture_output=True, timeout=scaled(600))
     from swarmkit.data import read_dataset
 
     ds = read_dataset(out)
@@ -276,7 +277,9 @@ def test_simulate_command_with_pymunk(tmp_path) -> None:
     config = json.loads(pq.read_schema(out / "runs.parquet").metadata[b"swarmkit.config"])
     assert config["engine"] == "pymunk"
     numba_out = tmp_path / "numba"
-    subprocess.run(cmd[:5] + ["--engine", "numba"] + cmd[7:-1] + [str(numba_out)], check=True)
+    subprocess.run(
+        cmd[:5] + ["--engine", "numba"] + cmd[7:-1] + [str(numba_out)], check=True, timeout=scaled(600)
+    )
     config = json.loads(pq.read_schema(numba_out / "runs.parquet").metadata[b"swarmkit.config"])
     assert "engine" not in config  # numba datasets are the files they were before the choice existed
 

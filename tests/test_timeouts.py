@@ -14,9 +14,6 @@ from pathlib import Path
 TESTS = Path(__file__).resolve().parent
 #: subprocess calls that wait for the child (Popen does not: its tests kill what they start).
 WAITING = {"run", "check_output", "check_call", "call"}
-#: Files another change rewrites as this is written (their two runs of a pymunk script carry no timeout
-#: yet); listed so that the check covers every other file, and to be emptied by that change.
-NOT_YET = {"test_rigid.py"}
 
 
 def _scaled(value: ast.expr) -> bool:
@@ -44,7 +41,7 @@ def problems_in(path: Path) -> list[str]:
 
 
 def test_every_subprocess_timeout_is_scaled() -> None:
-    files = [p for p in sorted(TESTS.rglob("*.py")) if p.name not in NOT_YET]
+    files = sorted(TESTS.rglob("*.py"))
     assert len(files) > 40
     problems = [msg for p in files for msg in problems_in(p)]
     assert not problems, "\n".join(problems)
