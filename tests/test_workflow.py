@@ -151,6 +151,25 @@ def test_a_config_problem_is_one_line_before_the_dag(tmp_path: Path, bad: str, l
     assert ours[1].startswith("config: 1 problem (read config/config.yaml, then bad.yaml;"), ours
 
 
+#: Where the tiny run's results/ is copied when set: CI (.ci/run) compares the SLURM run of the same
+#: configuration with it (scripts/compare-results.py), instead of running the tiny configuration a third time.
+KEEP_TINY = "SWARMKIT_KEEP_TINY_RESULTS"
+
+
+def _keep_tiny_results(results: Path) -> None:
+    """Copy a finished tiny run's results/ to ``$SWARMKIT_KEEP_TINY_RESULTS`` (whole or not at all)."""
+    target = os.environ.get(KEEP_TINY)
+    if not target:
+        return
+    dest = Path(target)
+    if dest.exists():
+        raise FileExistsError(f"{KEEP_TINY}={dest}: already exists (CI gives a fresh path)")
+    partial = dest.with_name(dest.name + ".partial")
+    shutil.rmtree(partial, ignore_errors=True)
+    shutil.copytree(results, partial, symlinks=True)
+    partial.rename(dest)
+
+
 def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     res = snakemake(
         "-j2",
@@ -164,6 +183,7 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     results = tmp_path / "results"
+    _keep_tiny_results(results)
     expected = [results / "index.md", results / "reproduction.md"]
     for case in CASES:
         for fig in FIGURES:
@@ -222,6 +242,117 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     assert set(table["case"]) == set(CASES) and set(table["engine"]) == {"numba", "pymunk"}
     assert set(table["series"]) == {"PR-based", "Random", "Simulation-based"}
     assert "VS4, pymunk" in set(pd.read_csv(results / "A" / "model1" / "curve_vs4.csv")["set"])
+    assert not key_numbers_out_of_range(results)
+    assert not blank_figures(results)
+
+
+#: The distributions the tiny run's random-policy numbers are draws from, drawn at paper scale by
+#: scripts/record-tiny-ranges.py (its docstring says when to rerun it).
+TINY_RANGES = Path(__file__).resolve().parent / "data" / "tiny_ranges.json"
+
+
+def key_numbers_out_of_range(results: Path, ranges_file: Path = TINY_RANGES, k: float = 4.0) -> list[str]:
+    """The tiny run's key numbers whose mean is more than ``k`` standard errors from the paper-scale draw.
+
+    Per case: F_g at T of the random-policy benchmark and of the training runs (random policies). The
+    standard error combines both samples' (the tiny one's from the reference's sd: 4 draws have no sd of
+    their own worth the name)."""
+    import json
+    import math
+
+    from swarmkit.data import read_dataset
+    from swarmkit.evaluate.benchmark import read_benchmark
+
+    ranges = json.loads(ranges_file.read_text())["cases"]
+    problems = []
+    for case, keys in sorted(ranges.items()):
+        for key, ref in sorted(keys.items()):
+            if key == "benchmark_random":
+                table = read_benchmark(results / case / "benchmark" / "random.parquet")
+                values = table[table["time"] == table["time"].max()]["fitness"]
+            else:
+                values = read_dataset(results / case / "data" / "train").runs["fitness"]
+            se = ref["sd"] * math.sqrt(1 / len(values) + 1 / ref["n"])
+            z = (float(values.mean()) - ref["mean"]) / se
+            if not math.isfinite(z) or abs(z) > k:
+                problems.append(
+                    f"{case} {key}: tiny mean {values.mean():.4g} (n {len(values)}) is {z:+.1f} SE from the "
+                    f"paper-scale {ref['mean']:.4g} ± {ref['sd']:.3g} (n {ref['n']}; {ranges_file.name})"
+                )
+    return problems
+
+
+def blank_figures(results: Path) -> list[str]:
+    """Every PNG under ``results``, decoded: those that do not decode, or show (nearly) one colour only."""
+    import matplotlib.image as mpimg
+    import numpy as np
+
+    problems = []
+    pngs = sorted(results.rglob("*.png"))
+    if not pngs:
+        return [f"{results}: no PNG at all"]
+    for png in pngs:
+        try:
+            img = mpimg.imread(png)
+        except Exception as exc:  # a truncated or corrupt file  # noqa: BLE001
+            problems.append(f"{png}: does not decode ({exc})")
+            continue
+        pixels = img.reshape(-1, img.shape[-1]) if img.ndim == 3 else img.reshape(-1, 1)
+        background = np.all(np.isclose(pixels, pixels[0]), axis=1).mean()
+        if background > 0.995:
+            problems.append(f"{png}: {background:.1%} of its pixels are its corner's colour (blank?)")
+    return problems
+
+
+def test_the_tiny_runs_checks_catch_a_shifted_mean_and_a_blank_figure(tmp_path: Path) -> None:
+    """The end-to-end test's two content checks fail on planted faults: a random-policy benchmark whose
+    F_g is 27 % off (10 % is within 4 standard errors of 4 draws), and a figure that is all white (and one
+    that does not decode)."""
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from swarmkit.evaluate.benchmark import BENCHMARK_SCHEMA
+
+    ref = {"mean": 1.2, "sd": 0.1, "n": 400, "command": "planted"}
+    ranges = tmp_path / "ranges.json"
+    ranges.write_text(json.dumps({"cases": {"A": {"benchmark_random": ref}}}))
+    bench = tmp_path / "results" / "A" / "benchmark"
+    bench.mkdir(parents=True)
+
+    def write(fitness: list[float]) -> None:
+        n = len(fitness)
+        cols = {"series": ["Random"] * n, "policy": list(range(n)), "run": list(range(n)),
+                "n_robots": [30] * n, "time": [20.0] * n, "fitness": fitness}  # fmt: skip
+        pq.write_table(pa.Table.from_pydict(cols, schema=BENCHMARK_SCHEMA), bench / "random.parquet")
+
+    write([1.18, 1.25, 1.15, 1.22])
+    assert key_numbers_out_of_range(tmp_path / "results", ranges) == []
+    write([1.32, 1.37, 1.27, 1.34])  # +10 %: 2.5 SE, within the bound (4 draws tell no more)
+    assert key_numbers_out_of_range(tmp_path / "results", ranges) == []
+    write([1.52, 1.57, 1.47, 1.54])  # +27 %: 6.5 SE
+    (problem,) = key_numbers_out_of_range(tmp_path / "results", ranges)
+    assert problem.startswith("A benchmark_random: tiny mean 1.525 (n 4) is +6.5 SE from the paper-scale 1.2")
+
+    figs = tmp_path / "results" / "A" / "figures"
+    figs.mkdir(parents=True)
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    fig.savefig(figs / "drawn.png")
+    plt.close(fig)
+    assert blank_figures(tmp_path / "results") == []
+    fig = plt.figure()
+    fig.savefig(figs / "blank.png")
+    plt.close(fig)
+    (figs / "cut.png").write_bytes((figs / "drawn.png").read_bytes()[:200])
+    problems = blank_figures(tmp_path / "results")
+    assert len(problems) == 2, problems
+    assert "blank.png: 100.0% of its pixels" in problems[0] and "cut.png: does not decode" in problems[1]
 
 
 # ---------------------------------------------------------------- a case study from outside the package
