@@ -228,7 +228,7 @@ def test_the_case_module_option_is_not_the_command() -> None:
 
 
 def test_check_case_passes_for_a_builtin_case() -> None:
-    res = _swarmkit("check-case", "A")
+    res = _swarmkit("check-case", "A", "--quick")  # the default, at A's scale: some 20 s (docs/own-task.md)
     assert res.returncode == 0, res.stdout + res.stderr
     lines = res.stdout.splitlines()
     assert lines[0] == "PASS import: case A from case module 'swarmkit.cases.a' (entry point 'A' of swarmkit)"
@@ -243,8 +243,15 @@ def test_check_case_passes_for_an_outside_case_given_by_path() -> None:
     assert res.returncode == 0, res.stdout + res.stderr
     assert "PASS benchmark arena: 'square10'" in res.stdout
     assert "PASS engine pymunk: 2 runs x 5 robots x 1 s: states in -1..7" in res.stdout
-    assert "engine numba" not in res.stdout
-    assert res.stdout.splitlines()[-1] == "check-case D: all 9 checks passed"
+    assert "engine numba" not in res.stdout and "numba:" not in res.stdout
+    # then D at its own scale (8 robots, 20 s, square10) under pymunk: four scenarios within the budget
+    for scenario in ("benchmark", "start regions", "densities", "swarm sizes"):
+        assert f"PASS pymunk: {scenario}: " in res.stdout
+    assert (
+        "PASS pymunk: start regions: 5 runs x 8 robots x 20 s, each quarter and the centre of square10"
+        in res.stdout
+    )
+    assert res.stdout.splitlines()[-1] == "check-case D: all 13 checks passed"
 
 
 def test_check_case_names_a_module_that_fails_to_import(tmp_path) -> None:
