@@ -11,6 +11,8 @@ case_overrides: # runs of 20 s (C: 40 s, 8 robots) instead of the case modules' 
   B1: {duration: 20}
   B2: {duration: 20}
   C: {duration: 40, train_max_robots: 8, benchmark_robots: 8}
+check_case: # a case that swarmkit does not ship (none here; a task's tiny config adds one) is checked at its
+  budget: 30 # own scale for at most 30 s (the default: 300 s) before its first job
 datasets: # a few runs each; the training set in 2 shards, so that simulate_shard and combine run
   train: {runs: 12, arena: square20, shards: 2}
   vs1: {runs: 4, arena: square20}

@@ -266,6 +266,49 @@ def test_dry_run_of_a_case_from_a_case_module(tmp_path: Path) -> None:
     assert "cross_case_curve" not in out  # no other case shares D's states
 
 
+def _rules_of_a_case() -> set[str]:
+    """The rules whose outputs belong to one case (a ``{case}`` segment in an output path), read from the
+    rule files."""
+    rules = set()
+    for path in (ROOT / "workflow" / "rules").glob("*.smk"):
+        for name, body in re.findall(r"^rule (\w+):\n((?:[ \t]+.*\n|\n)*)", path.read_text(), re.M):
+            output = re.search(r"^    output:\n((?:        .*\n)+)", body, re.M)
+            if output and re.search(r"\{\{?case\b", output.group(1)):
+                rules.add(name)
+    return rules
+
+
+def test_check_case_precedes_every_job_of_a_case_that_is_not_built_in(tmp_path: Path) -> None:
+    """The DAG of D's whole workflow (VS4 and sim-to-sim too): every job of a rule of a case waits for D's
+    check_case job, the jobs that nothing of the case precedes (random benchmarks, evolutions, the pymunk
+    random series, the datasets) included; before, benchmark_random ran first and was the first to fail."""
+    datasets = {**D_CONFIG["datasets"], "vs4": {"runs": 2, "arena": "square20", "engine": "pymunk"}}
+    config = _outside_case_workdir(tmp_path, datasets=datasets)
+    res = snakemake("--dag", "dot", "--configfile", str(config), "--", "reproduce-paper", workdir=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    rule_of = {int(k): v for k, v in re.findall(r'^\s*(\d+)\[label = "(\w+)', res.stdout, re.M)}
+    parents: dict[int, set[int]] = {k: set() for k in rule_of}
+    for a, b in re.findall(r"^\s*(\d+) -> (\d+)", res.stdout, re.M):
+        parents[int(b)].add(int(a))  # a is an input of b
+
+    def ancestors(job: int) -> set[int]:
+        seen, todo = set(), [job]
+        while todo:
+            for p in parents[todo.pop()] - seen:
+                seen.add(p)
+                todo.append(p)
+        return seen
+
+    (check,) = [k for k, r in rule_of.items() if r == "check_case"]
+    of_case = _rules_of_a_case() - {"check_case"}
+    ungated = sorted({r for k, r in rule_of.items() if r in of_case and check not in ancestors(k)})
+    assert ungated == []
+    assert {"benchmark_random", "evolve", "benchmark_pymunk", "simulate_dataset"} <= set(rule_of.values())
+    # and the check's settings come from the config's check_case section
+    res = snakemake("-n", "-p", "results/D/check_case.txt", "--configfile", str(config), workdir=tmp_path)
+    assert "swarmkit check-case D --no-quick --budget 300.0" in res.stdout + res.stderr
+
+
 def test_a_case_module_that_fails_stops_the_workflow_at_start_up(tmp_path: Path) -> None:
     config = _outside_case_workdir(tmp_path, case_modules=["cases/missing.py"])
     res = snakemake("-n", "standalone", "--configfile", str(config), workdir=tmp_path)
@@ -282,7 +325,8 @@ def test_a_case_from_a_case_module_checks_and_simulates(tmp_path: Path) -> None:
     res = snakemake("-j1", target, "--configfile", str(config), workdir=tmp_path, budget_s=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     report = (tmp_path / "results" / "D" / "check_case.txt").read_text()
-    assert "PASS engine pymunk" in report and report.splitlines()[-1] == "check-case D: all 10 checks passed"
+    assert "PASS engine pymunk" in report and "PASS numba: start regions: 5 runs x 8 robots x 20 s" in report
+    assert report.splitlines()[-1] == "check-case D: all 18 checks passed"  # at its scale, in seconds
     from swarmkit.data import read_dataset
 
     ds = read_dataset(tmp_path / "results" / "D" / "data" / "train")

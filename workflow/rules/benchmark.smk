@@ -44,6 +44,8 @@ rule benchmark_pr_paper:
 
 rule benchmark_random:
     """`benchmark.random_policies` random policies, `runs_per_random_policy` runs each."""
+    input:
+        case_check,
     output:
         f"{RESULTS}/{{case}}/benchmark/random.parquet",
     log:

@@ -10,6 +10,8 @@
 
 rule evolve:
     """One evolution (standard or model-based) of one case: its logbook and its final best policy."""
+    input:
+        case_check,
     output:
         logbook=f"{RESULTS}/{{case}}/evolution/{{variant}}_{{rep}}.csv",
         policy=f"{RESULTS}/{{case}}/evolution/{{variant}}_{{rep}}.yaml",

@@ -11,6 +11,7 @@ rule import_dataset:
     three tables of a dataset (runs, log, transitions)."""
     input:
         unpack(import_inputs),
+        check=case_check,
     output:
         [
             f"{RESULTS}/{{case,{IMPORT_CASE_CHOICE}}}/data/{{dataset,{dataset_choice(IMPORTED_DATASETS)}}}/{t}.parquet"

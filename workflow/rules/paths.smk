@@ -53,7 +53,9 @@ def member_files(case):
 
 def case_check(wildcards):
     """`swarmkit check-case`'s report of a case that swarmkit does not ship (none for a built-in case): an
-    input of the case's datasets, so that a faulty case module fails before anything is simulated."""
+    input of each job of the case that no other job of the case precedes (its datasets, imported or
+    simulated, its random benchmarks, its evolutions), so that every job of the case waits for it and a
+    faulty case module fails before anything is simulated (tests/test_workflow.py checks the DAG)."""
     if wildcards.case not in EXTERNAL_CASES:
         return []
     return expand(rules.check_case.output[0], case=wildcards.case)

@@ -47,7 +47,8 @@ rule model1_curve_pymunk:
 rule benchmark_pymunk:
     """A benchmark series (PR-based, random, evolved) rerun under pymunk, with the numba series' seeds."""
     input:
-        lambda w: {
+        check=case_check,
+        policy=lambda w: {
             "pr": expand(rules.optimize_policy.output[0], case=w.case),
             "evolved": expand(rules.evolve.output.policy, case=w.case, variant="standard", rep=0),
         }.get(w.series, []),
@@ -58,7 +59,7 @@ rule benchmark_pymunk:
     wildcard_constraints:
         series="|".join(SIM2SIM_SERIES),
     params:
-        policy=lambda w, input: input[0] if input else "random",
+        policy=lambda w, input: input.policy[0] if list(input.policy) else "random",
         name=lambda w: SIM2SIM_SERIES[w.series],
         runs=lambda w: setting_value(
             "benchmark.runs_per_random_policy" if w.series == "random" else "benchmark.runs"

@@ -128,6 +128,24 @@ properties:
       left out for it: benchmarks, evolutions, VS4 and sim-to-sim, online learning)'
     additionalProperties:
       $ref: '#/$defs/case_imports'
+  check_case:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: swarmkit check-case of each configured case that swarmkit does not ship, the job before all its
+      others (workflow/rules/simulate.smk; docs/own-task.md)
+    properties:
+      quick:
+        type: boolean
+        default: false
+        description: only the declarations and the quick runs (5 robots, 1 s per engine), not the runs at the case's
+          own scale
+      budget:
+        type: number
+        exclusiveMinimum: 0
+        default: 300.0
+        description: wall-clock seconds for the runs at the case's own scale, after the quick runs; when spent,
+          the check stops and says what it did not cover
   datasets:
     type: object
     additionalProperties: false

@@ -17,7 +17,9 @@ import time
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from swarmkit.evaluate.check_case import DEFAULT_BUDGET, QUICK_DURATION, QUICK_ROBOTS
+    from swarmkit.evaluate.check_case import QUICK_DURATION, QUICK_ROBOTS
+    from swarmkit.settings import add_settings_arguments
+    from swarmkit.steps.check_case import Settings
 
     parser.add_argument(
         "case", help="case study: a built-in one (A, B1, B2, C) or one added with --case-module"
@@ -28,12 +30,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=[],
         metavar="NAME=VALUE",
         help="override a controller parameter first (repeatable), e.g. --param decision_period=41",
-    )
-    parser.add_argument(
-        "--quick",
-        action="store_true",
-        help=f"only the declarations and the quick runs ({QUICK_ROBOTS} robots, {QUICK_DURATION:g} s per "
-        "engine), not the runs at the case's own scale",
     )
     parser.add_argument(
         "--robots",
@@ -60,14 +56,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the largest training swarm, for the runs of several swarm sizes (default: the case's "
         "train_max_robots)",
     )
-    parser.add_argument(
-        "--budget",
-        type=float,
-        default=DEFAULT_BUDGET,
-        metavar="SECONDS",
-        help=f"wall-clock seconds for the runs at scale, after the quick runs (default: {DEFAULT_BUDGET:g}); "
-        "when spent, the check stops and says what it did not cover",
-    )
     parser.add_argument("--seed", type=int, default=0, help="root seed of the runs' seeds (default: 0)")
     parser.add_argument(
         "--engine",
@@ -76,6 +64,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=[],
         help="run only this engine (repeatable; default: both)",
     )
+    add_settings_arguments(parser, Settings)  # --quick, --budget SECONDS (the config's check_case section)
     parser.add_argument("--no-progress", action="store_true", help="no progress line on stderr")
 
 
@@ -112,7 +101,11 @@ def run(args: argparse.Namespace) -> int:
     from swarmkit.cli_steps import resolve_case
     from swarmkit.errors import SwarmkitError
     from swarmkit.evaluate.check_case import FAIL, PASS, SKIP, Check, check_case
+    from swarmkit.settings import settings_from_args
+    from swarmkit.steps.check_case import Settings
 
+    settings = settings_from_args(Settings, args)
+    args.quick, args.budget = settings.quick, settings.budget
     for flag, value in (("--robots", args.robots), ("--train-robots", args.train_robots)):
         if value is not None and value < 1:
             raise SwarmkitError(f"{flag} {value}: expected a whole number >= 1")

@@ -117,6 +117,13 @@ properties:
       simulated (required for a data-only case, one without a controller; the steps that need a simulator
       are then left out for it: benchmarks, evolutions, VS4 and sim-to-sim, online learning)
     additionalProperties: {$ref: "#/$defs/case_imports"}
+  check_case:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >-
+      swarmkit check-case of each configured case that swarmkit does not ship, the job before all its
+      others (workflow/rules/simulate.smk; docs/own-task.md)
   datasets:
     type: object
     additionalProperties: false
