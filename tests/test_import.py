@@ -141,6 +141,31 @@ def test_decisions_or_counts_given_separately(tmp_path, capsys):
     assert list(read_dataset(out).transitions.itertuples(index=False, name=None)) == summed
 
 
+@pytest.mark.parametrize("name", ["t.csv", "t.parquet"])
+def test_a_table_without_actions_imports_with_a_warning_that_model2_needs_transitions(tmp_path, capsys, name):
+    """No action column and neither --decisions nor --transitions: the import writes the dataset and says at
+    once, on stderr, that Model 2 will need the transitions; Model 2 then stops as the warning said."""
+    code, out = _import(tmp_path, TABLE.drop(columns="action"), name=name)
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    assert "0 transitions none: the table has no action column" in captured.out
+    (warning,) = captured.err.strip().splitlines()
+    assert warning == (
+        f"swarmkit import: warning: {tmp_path / name} has no action column, and no decisions or transition "
+        "counts were given: the dataset will have no transitions, and Model 2 (swarmkit model2) cannot be "
+        "built from it (it stops with 'has no transitions to build Model 2 from'); import it again with "
+        "--transitions FILE (counts: run_id, from_state, to_state, action, count) or --decisions FILE (the "
+        "robots' decisions: run_id, time, robot, state, action) to give them"
+    )
+    assert read_dataset(out).transitions.empty
+    m2 = ["model2", "--dataset", str(out), "--out", str(tmp_path / "m2.json")]
+    assert _cli([*m2, "--evidence-out", str(tmp_path / "ev.json")]) != 0
+    assert "has no transitions to build Model 2 from" in capsys.readouterr().err
+    # with the action column (or decisions, or counts), no warning
+    code, _ = _import(tmp_path, TABLE, name=name)
+    assert code == 0 and capsys.readouterr().err == ""
+
+
 def test_categorical_actions_are_counted_under_their_index(tmp_path, capsys):
     table = pd.DataFrame(
         {

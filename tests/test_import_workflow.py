@@ -65,12 +65,51 @@ def test_imports_are_validated_and_checked_at_start_up():
         check_imports(_config(imports={"Toy": tables, "B1": tables}), _known())
 
 
+def test_an_imported_training_set_without_actions_is_said_at_start_up(tmp_path):
+    """import_warnings (printed by common.smk before any job): one line for a training table without an
+    action column (CSV, gzipped CSV or Parquet: read from its header) and without decisions or counts; none
+    where the table has actions, where decisions or counts are given, for a validation set (Model 2 reads
+    the training set only), or for a missing table (its import job names that)."""
+    import gzip
+
+    import pandas as pd
+
+    from swarmkit.workflow_config import import_warnings
+
+    frame = pd.DataFrame({"run_id": [0], "time": [1.0], "robot": [0], "state": [0], "fitness": [1.0]})
+    frame.to_csv(tmp_path / "plain.csv", index=False)
+    frame.to_parquet(tmp_path / "plain.parquet", index=False)
+    with gzip.open(tmp_path / "plain.csv.gz", "wt") as fh:
+        frame.to_csv(fh, index=False)
+    frame.assign(action=0).to_csv(tmp_path / "acting.csv", index=False)
+    vs = {d: str(tmp_path / "plain.csv") for d in ("vs1", "vs2", "vs3")}
+
+    def warned(train):
+        return import_warnings(_config(imports={"Toy": {"train": train, **vs}}))
+
+    for name in ("plain.csv", "plain.csv.gz", "plain.parquet"):
+        (line,) = warned(str(tmp_path / name))
+        assert line.startswith(
+            f"warning: config key 'imports.Toy.train': {tmp_path / name} has no action column, and no "
+            "decisions or transition counts were given"
+        )
+        assert line.endswith(
+            "the model2 job of case Toy will stop: add `transitions: FILE` (counts) or `decisions: FILE` to "
+            f"config key 'imports.Toy.train' (a mapping with `table: {tmp_path / name}`; docs/formats.md)"
+        )
+    assert warned(str(tmp_path / "acting.csv")) == []
+    assert warned({"table": str(tmp_path / "plain.csv"), "transitions": "counts.csv"}) == []
+    assert warned({"table": str(tmp_path / "plain.csv"), "decisions": "decisions.csv"}) == []
+    assert warned(str(tmp_path / "missing.csv")) == []
+
+
 def test_a_dry_run_imports_the_data_only_case_and_simulates_nothing_for_it(tmp_path):
     import yaml
 
     imports = {"Toy": {d: str(tmp_path / f"{d}.csv") for d in DATASETS}}
     for path in imports["Toy"].values():
         Path(path).write_text("run_id,time,robot,state,action,fitness\n0,1,0,0,0,1.0\n")
+    Path(imports["Toy"]["train"]).write_text("run_id,time,robot,state,fitness\n0,1,0,0,1.0\n")  # no actions
     config = {"root_seed": 1, "cases": ["Toy", "A"], "datasets": DATASETS, "inspect": {"threshold": 0.01}}
     (tmp_path / "c.yaml").write_text(yaml.safe_dump({**config, "imports": imports}))
     snakemake = Path(sys.executable).with_name("snakemake")
@@ -95,15 +134,27 @@ def test_a_dry_run_imports_the_data_only_case_and_simulates_nothing_for_it(tmp_p
     assert done.returncode == 0, done.stderr[-3000:]
     out = done.stdout + done.stderr
     assert "case Toy is data-only (datasets imported): no benchmarks, evolutions" in out
-    plan = subprocess.run(
+    # the training table has no action column: said at start-up, before the first job
+    warning = (
+        f"warning: config key 'imports.Toy.train': {imports['Toy']['train']} has no action column, and no "
+        "decisions or transition counts were given: the dataset will have no transitions, and Model 2"
+    )
+    assert warning in done.stderr
+    assert "the model2 job of case Toy will stop: add `transitions: FILE` (counts)" in done.stderr
+    assert "imports.Toy.vs1" not in done.stderr  # Model 2 reads the training set only
+    plan = subprocess.run(  # stdout and stderr in one stream, in the order they were written
         [str(snakemake), "standalone", "-n", "-s", str(ROOT / "Snakefile"), "--directory", str(tmp_path)]
         + ["--configfile", str(tmp_path / "c.yaml")],
-        capture_output=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
         text=True,
         env={**os.environ, ENV_VAR: str(TOY_MODULE)},
         timeout=scaled(600),
         check=False,
     ).stdout
+    assert 0 <= plan.find(warning) < plan.find("rule ")
+    # Toy is not built in: its check-case job comes first, and its imports wait for it
+    assert "rule check_case" in plan and "results/Toy/check_case.txt" in plan
     toy = [
         line for line in plan.splitlines() if line.strip().startswith("output:") and "results/Toy/" in line
     ]

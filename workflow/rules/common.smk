@@ -14,7 +14,7 @@
 # Case studies: the built-in ones, those of installed packages (entry points `swarmkit.cases`) and the config's
 # `case_modules`, loaded here and exported as SWARMKIT_CASE_MODULES to every job (local or SLURM: sbatch
 # exports the environment) and to the jobs' worker processes, so that they all find the same cases. A case
-# that is not built in is checked by `swarmkit check-case` before its first dataset (simulate.smk).
+# that is not built in is checked by `swarmkit check-case` before any other job of it (simulate.smk).
 
 import os
 import sys
@@ -30,6 +30,7 @@ from swarmkit.workflow_config import (
     cross_case_partners,
     export_workflow_command,
     import_table,
+    import_warnings,
     report_only,
     snakemake_layers,
 )
@@ -81,10 +82,14 @@ CASES = list(config["cases"])
 IMPORTED_CASES = [c for c in CASES if c in config["imports"]]
 DATA_ONLY_CASES = [c for c in CASES if not KNOWN_CASES[c].simulable]
 SIMULATED_CASES = [c for c in CASES if c not in DATA_ONLY_CASES]
+# An imported training set without transitions (no action column, no decisions or counts given): said now,
+# before the first job, and not only when its model2 job stops (swarmkit.workflow_config.import_warnings).
+for _line in import_warnings(config):
+    print(_line, file=sys.stderr)
 for _case in DATA_ONLY_CASES:
     print(f"case {_case} is data-only (datasets imported): no benchmarks, evolutions, VS4 and sim-to-sim, "
           "or online learning for it", file=sys.stderr)
-#: The configured cases that swarmkit does not ship: `swarmkit check-case` runs before their datasets.
+#: The configured cases that swarmkit does not ship: `swarmkit check-case` runs before their other jobs.
 EXTERNAL_CASES = [c for c in CASES if not is_builtin(c)]
 
 DATASETS = ["train", "vs1", "vs2", "vs3"] + (["vs4"] if "vs4" in config["datasets"] else [])

@@ -117,6 +117,46 @@ def read_user_table(path: str | os.PathLike[str]) -> pa.Table:
     raise SwarmkitError(f"{p}: expected a .csv, .csv.gz, .parquet or .pq file")
 
 
+def table_columns(path: str | os.PathLike[str]) -> list[str] | None:
+    """The column names of a table to import, from its header alone (a CSV's first line, a Parquet file's
+    schema), for a warning before the import runs; None where the file is missing or unreadable (the import
+    itself names that problem)."""
+    import csv
+    import gzip
+
+    p = Path(path)
+    name = p.name.lower()
+    try:
+        if name.endswith((".parquet", ".pq")):
+            import pyarrow.parquet as pq
+
+            return list(pq.read_schema(p).names)
+        if name.endswith((".csv", ".csv.gz")):
+            with (gzip.open if name.endswith(".gz") else open)(p, "rt", encoding="utf-8", newline="") as fh:
+                return [c.strip() for c in next(csv.reader(fh), [])]
+    except (OSError, UnicodeDecodeError, EOFError, csv.Error, pa.ArrowInvalid):
+        return None
+    return None
+
+
+def no_transitions_warning(path: str | os.PathLike[str], fix: str) -> str:
+    """What an import without transitions means (``swarmkit import`` at import time, the workflow at
+    start-up): the table at ``path`` has no ``action`` column and neither decisions nor counts were given, so
+    the dataset has no transitions and Model 2 cannot be built from it; ``fix`` says how to give them."""
+    return (
+        f"{path} has no action column, and no decisions or transition counts were given: the dataset will "
+        "have no transitions, and Model 2 (swarmkit model2) cannot be built from it (it stops with 'has no "
+        f"transitions to build Model 2 from'); {fix}"
+    )
+
+
+#: How ``swarmkit import`` gives the transitions of a table without actions.
+IMPORT_FIX = (
+    "import it again with --transitions FILE (counts: run_id, from_state, to_state, action, count) or "
+    "--decisions FILE (the robots' decisions: run_id, time, robot, state, action) to give them"
+)
+
+
 def _describe(column: Column) -> str:
     return f"{column.name} ({'an integer' if column.kind == 'integer' else 'a number'}: {column.meaning})"
 
@@ -450,6 +490,8 @@ __all__ = [
     "check_log",
     "count_decisions",
     "dataset_tables",
+    "no_transitions_warning",
     "read_user_table",
+    "table_columns",
     "typed_columns",
 ]

@@ -11,6 +11,7 @@ import contextlib
 import hashlib
 import os
 import shutil
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -76,7 +77,7 @@ def file_digest(path: Path_) -> str:
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> ImportResult:
     """Read, check and convert the inputs, then write the dataset atomically into ``outputs.folder``."""
     from swarmkit.data.dataset import _DATASET_NAME
-    from swarmkit.data.importing import dataset_tables, read_user_table
+    from swarmkit.data.importing import IMPORT_FIX, dataset_tables, no_transitions_warning, read_user_table
     from swarmkit.errors import SwarmkitError
     from swarmkit.steps.simulate import _dataset_writers
 
@@ -105,6 +106,9 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> ImportResult:
         if "transitions" in given
         else None,
     )
+    if result.transitions_from == "none":  # said now, not when Model 2 stops on the dataset
+        warning = no_transitions_warning(inputs.table, IMPORT_FIX)
+        print(f"swarmkit import: warning: {warning}", file=sys.stderr)
     sources = {"table": Path(inputs.table), **given}
     config = {
         "case": case.name,

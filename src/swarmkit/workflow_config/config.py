@@ -112,6 +112,39 @@ def import_table(config: Mapping[str, Any], case: str, dataset: str, key: str = 
     return entry.get(key)
 
 
+#: The imported dataset Model 2 is counted from (workflow/rules/model2.smk: the training set's transitions).
+MODEL2_DATASET = "train"
+
+
+def import_warnings(config: Mapping[str, Any]) -> list[str]:
+    """One line per imported dataset that will leave Model 2 without transitions: ``imports.<case>.train``
+    whose table has no ``action`` column (read from its header alone) and no ``decisions`` or
+    ``transitions`` entry. The workflow prints them at start-up (workflow/rules/common.smk), before any job,
+    instead of the model2 job stopping later. A table that is missing or unreadable gets no line (its import
+    job names the problem)."""
+    from swarmkit.data.importing import no_transitions_warning, table_columns
+    from swarmkit.workflow_config.problems import key_path
+
+    out = []
+    for case, datasets in config.get("imports", {}).items():
+        if MODEL2_DATASET not in datasets:
+            continue
+        table = import_table(config, case, MODEL2_DATASET)
+        given = [import_table(config, case, MODEL2_DATASET, k) for k in ("decisions", "transitions")]
+        if table is None or any(given):
+            continue
+        columns = table_columns(table)
+        if columns is None or "action" in columns:
+            continue
+        key = key_path(["imports", case, MODEL2_DATASET])
+        fix = (
+            f"the model2 job of case {case} will stop: add `transitions: FILE` (counts) or `decisions: FILE` "
+            f"to config key {key!r} (a mapping with `table: {table}`; docs/formats.md)"
+        )
+        out.append(f"warning: config key {key!r}: {no_transitions_warning(table, fix)}")
+    return out
+
+
 def load_config(paths: Iterable[str | Path]) -> dict[str, Any]:
     """The config files merged in order (later ones update earlier ones), validated, defaults filled; its
     ``case_modules`` loaded, as the workflow loads them at start-up
@@ -287,6 +320,7 @@ __all__ = [
     "case_value",
     "check_cases",
     "check_imports",
+    "import_warnings",
     "cross_case_partners",
     "config_value",
     "import_table",
