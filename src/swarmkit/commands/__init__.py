@@ -137,7 +137,7 @@ COMMANDS: dict[str, Command] = {
     ),
     "check-case": Command(
         C + "check_case",
-        "check a case study (--case-module adds one): its declarations, then a short run in both engines",
+        "check a case study (--case-module adds one): its declarations, short runs, then runs at its scale",
     ),
     "config": Command(
         C + "config_show",
