@@ -258,6 +258,7 @@ def test_dry_run_of_a_case_from_a_case_module(tmp_path: Path) -> None:
     assert res.returncode == 0, res.stderr
     out = res.stdout + res.stderr
     assert "swarmkit check-case D" in out and "results/D/check_case.txt" in out
+    assert "swarmkit check-case D --no-quick --budget 300.0 " in out  # the config's check_case defaults
     assert "swarmkit simulate D --dataset train" in out and "--robots 1-8" in out
     benchmarks = [line for line in out.splitlines() if "swarmkit benchmark D" in line]
     assert benchmarks and all("--arena square10" in line for line in benchmarks)  # D's benchmark_arena
@@ -304,9 +305,6 @@ def test_check_case_precedes_every_job_of_a_case_that_is_not_built_in(tmp_path: 
     ungated = sorted({r for k, r in rule_of.items() if r in of_case and check not in ancestors(k)})
     assert ungated == []
     assert {"benchmark_random", "evolve", "benchmark_pymunk", "simulate_dataset"} <= set(rule_of.values())
-    # and the check's settings come from the config's check_case section
-    res = snakemake("-n", "-p", "results/D/check_case.txt", "--configfile", str(config), workdir=tmp_path)
-    assert "swarmkit check-case D --no-quick --budget 300.0" in res.stdout + res.stderr
 
 
 def test_a_case_module_that_fails_stops_the_workflow_at_start_up(tmp_path: Path) -> None:
