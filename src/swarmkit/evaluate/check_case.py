@@ -7,8 +7,12 @@ controller parameter the engine rejects, an engine that writes states outside ``
 checks the declarations first, then, for a case swarmkit can simulate (``case.simulable``), runs a short
 batch in both engines (:func:`swarmkit.sim.engine.simulate` and :func:`swarmkit.sim.rigid.simulate`): the
 logged states stay in range (or -1 before a robot's first decision), the fitness is finite, and the same seeds
-give the same arrays twice. A data-only case (no controller: its datasets are imported) gets the declaration
-checks only.
+give the same arrays twice (:func:`check_simulation`, all of ``--quick``). A fault that shows only in a crowd,
+in one region or late in a run passes that, so the default goes on at the case's own scale
+(:func:`check_at_scale`, :func:`scenarios`): its benchmark swarm for its duration, started in each quarter
+and the centre of its arena, in the arena shrunk to 1/2 and 1/4 of its width, and at the training's swarm
+sizes, within a wall-clock budget. A data-only case (no controller: its datasets are imported) gets the
+declaration checks only.
 
 Each check is one :class:`Check` (PASS, FAIL with the reason, or SKIP); :func:`check_case` returns them all,
 never raising for a fault of the case.
