@@ -258,7 +258,8 @@ def test_dry_run_of_a_case_from_a_case_module(tmp_path: Path) -> None:
     assert res.returncode == 0, res.stderr
     out = res.stdout + res.stderr
     assert "swarmkit check-case D" in out and "results/D/check_case.txt" in out
-    assert "swarmkit check-case D --no-quick --budget 300.0 " in out  # the config's check_case defaults
+    # the config's check_case defaults, and D's scale as the config sets it (here: D's module's)
+    assert "swarmkit check-case D --no-quick --budget 300.0 --robots 8 --duration 20.0 --train-robots 8 " in out
     import shlex
 
     from swarmkit.cli import build_parser
@@ -266,7 +267,7 @@ def test_dry_run_of_a_case_from_a_case_module(tmp_path: Path) -> None:
     (check,) = [line[line.index("swarmkit ") :] for line in out.splitlines() if "swarmkit check-case" in line]
     words = shlex.split(check)
     args = build_parser(["check-case"]).parse_args(words[1 : words.index(">")])  # the CLI's own options
-    assert (args.quick, args.budget, args.no_progress) == (False, 300.0, True)
+    assert (args.quick, args.budget, args.no_progress, args.arena) == (False, 300.0, True, "square10")
     assert "swarmkit simulate D --dataset train" in out and "--robots 1-8" in out
     benchmarks = [line for line in out.splitlines() if "swarmkit benchmark D" in line]
     assert benchmarks and all("--arena square10" in line for line in benchmarks)  # D's benchmark_arena

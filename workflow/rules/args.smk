@@ -57,6 +57,23 @@ def simulate_args(wildcards):
     return " ".join(a for a in args if a)
 
 
+def check_case_scale_args(wildcards):
+    """The scale of a check_case job's runs at scale: the case's benchmark swarm, duration, training sizes
+    and benchmark arena as this config sets them (`case_overrides`, `benchmark.arena`), so that the check
+    runs what the case's jobs will run; none with `check_case.quick` (no runs at scale) or for a data-only
+    case (no runs at all)."""
+    case = wildcards.case
+    if setting_value("check_case.quick") or not KNOWN_CASES[case].simulable:
+        return ""
+    arena = config_value(config, "benchmark.arena.{case}", case=case)
+    args = [
+        f"--robots {case_setting(case, 'benchmark_robots')}",
+        f"--duration {case_setting(case, 'duration')}",
+        f"--train-robots {case_setting(case, 'train_max_robots')}",
+    ]
+    return " ".join(args + ([f"--arena {shlex.quote(str(arena))}"] if arena is not None else []))
+
+
 def blind_spot_args(wildcards):
     """`--blind-spot-delta` for `swarmkit optimize` when blind spots are pinned (config optimize.blind_spots)."""
     spots = config["optimize"]["blind_spots"]

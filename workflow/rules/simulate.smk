@@ -20,8 +20,8 @@ SIMULATE_SHELL = (
 rule check_case:
     """`swarmkit check-case` of a configured case that swarmkit does not ship (from `case_modules` or an
     installed package's entry point), with its configured parameters: its declarations, a short run in both
-    engines, then runs at the case's own scale within `check_case.budget` seconds (none with
-    `check_case.quick`). Its report is an input of every job of the case that nothing else of the case
+    engines, then runs at the case's own scale as this config sets it (args.smk, check_case_scale_args)
+    within `check_case.budget` seconds (none with `check_case.quick`). Its report is an input of every job of the case that nothing else of the case
     precedes (its datasets, random benchmarks, evolutions; paths.smk, case_check): the first job of the case."""
     output:
         f"{RESULTS}/{{case}}/check_case.txt",
@@ -29,12 +29,14 @@ rule check_case:
         f"{RESULTS}/{{case}}/logs/check_case.log",
     params:
         settings=step_args(CheckCaseSettings),
+        scale=check_case_scale_args,
         case=lambda w: case_params_args(w.case),
     priority: CHAIN_PRIORITY
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit check-case {wildcards.case} {params.settings} {params.case} --no-progress > {log} 2>&1"
+        "swarmkit check-case {wildcards.case} {params.settings} {params.scale} {params.case} --no-progress"
+        " > {log} 2>&1"
         " && cp {log} {output}"
 
 
