@@ -259,7 +259,8 @@ def test_dry_run_of_a_case_from_a_case_module(tmp_path: Path) -> None:
     out = res.stdout + res.stderr
     assert "swarmkit check-case D" in out and "results/D/check_case.txt" in out
     # the config's check_case defaults, and D's scale as the config sets it (here: D's module's)
-    assert "swarmkit check-case D --no-quick --budget 300.0 --robots 8 --duration 20.0 --train-robots 8 " in out
+    scale = "--robots 8 --duration 20.0 --train-robots 8 --arena square10"
+    assert f"swarmkit check-case D --no-quick --budget 300.0 {scale} " in out
     import shlex
 
     from swarmkit.cli import build_parser
