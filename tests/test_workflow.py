@@ -389,12 +389,63 @@ def test_dry_run_of_a_case_from_a_case_module(tmp_path: Path) -> None:
     assert res.returncode == 0, res.stderr
     out = res.stdout + res.stderr
     assert "swarmkit check-case D" in out and "results/D/check_case.txt" in out
+    # the config's check_case defaults, and D's scale as the config sets it (here: D's module's)
+    scale = "--robots 8 --duration 20.0 --train-robots 8 --arena square10"
+    assert f"swarmkit check-case D --no-quick --budget 300.0 {scale} " in out
+    import shlex
+
+    from swarmkit.cli import build_parser
+
+    (check,) = [line[line.index("swarmkit ") :] for line in out.splitlines() if "swarmkit check-case" in line]
+    words = shlex.split(check)
+    args = build_parser(["check-case"]).parse_args(words[1 : words.index(">")])  # the CLI's own options
+    assert (args.quick, args.budget, args.no_progress, args.arena) == (False, 300.0, True, "square10")
     assert "swarmkit simulate D --dataset train" in out and "--robots 1-8" in out
     benchmarks = [line for line in out.splitlines() if "swarmkit benchmark D" in line]
     assert benchmarks and all("--arena square10" in line for line in benchmarks)  # D's benchmark_arena
     assert "swarmkit inspect D" in out and "--threshold 0.05" in out  # D's edge_threshold
     assert "--generations 2" not in out and "swarmkit evolve D" in out  # D's 2 generations: the step's
     assert "cross_case_curve" not in out  # no other case shares D's states
+
+
+def _rules_of_a_case() -> set[str]:
+    """The rules whose outputs belong to one case (a ``{case}`` segment in an output path), read from the
+    rule files."""
+    rules = set()
+    for path in (ROOT / "workflow" / "rules").glob("*.smk"):
+        for name, body in re.findall(r"^rule (\w+):\n((?:[ \t]+.*\n|\n)*)", path.read_text(), re.M):
+            output = re.search(r"^    output:\n((?:        .*\n)+)", body, re.M)
+            if output and re.search(r"\{\{?case\b", output.group(1)):
+                rules.add(name)
+    return rules
+
+
+def test_check_case_precedes_every_job_of_a_case_that_is_not_built_in(tmp_path: Path) -> None:
+    """The DAG of D's whole workflow (VS4 and sim-to-sim too): every job of a rule of a case waits for D's
+    check_case job, the jobs that nothing of the case precedes (random benchmarks, evolutions, the pymunk
+    random series, the datasets) included; before, benchmark_random ran first and was the first to fail."""
+    datasets = {**D_CONFIG["datasets"], "vs4": {"runs": 2, "arena": "square20", "engine": "pymunk"}}
+    config = _outside_case_workdir(tmp_path, datasets=datasets)
+    res = snakemake("--dag", "dot", "--configfile", str(config), "--", "reproduce-paper", workdir=tmp_path)
+    assert res.returncode == 0, res.stderr[-3000:]
+    rule_of = {int(k): v for k, v in re.findall(r'^\s*(\d+)\[label = "(\w+)', res.stdout, re.M)}
+    parents: dict[int, set[int]] = {k: set() for k in rule_of}
+    for a, b in re.findall(r"^\s*(\d+) -> (\d+)", res.stdout, re.M):
+        parents[int(b)].add(int(a))  # a is an input of b
+
+    def ancestors(job: int) -> set[int]:
+        seen, todo = set(), [job]
+        while todo:
+            for p in parents[todo.pop()] - seen:
+                seen.add(p)
+                todo.append(p)
+        return seen
+
+    (check,) = [k for k, r in rule_of.items() if r == "check_case"]
+    of_case = _rules_of_a_case() - {"check_case"}
+    ungated = sorted({r for k, r in rule_of.items() if r in of_case and check not in ancestors(k)})
+    assert ungated == []
+    assert {"benchmark_random", "evolve", "benchmark_pymunk", "simulate_dataset"} <= set(rule_of.values())
 
 
 def test_a_case_module_that_fails_stops_the_workflow_at_start_up(tmp_path: Path) -> None:
@@ -413,7 +464,8 @@ def test_a_case_from_a_case_module_checks_and_simulates(tmp_path: Path) -> None:
     res = snakemake("-j1", target, "--configfile", str(config), workdir=tmp_path, budget_s=600)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     report = (tmp_path / "results" / "D" / "check_case.txt").read_text()
-    assert "PASS engine pymunk" in report and report.splitlines()[-1] == "check-case D: all 10 checks passed"
+    assert "PASS engine pymunk" in report and "PASS numba: start regions: 5 runs x 8 robots x 20 s" in report
+    assert report.splitlines()[-1] == "check-case D: all 18 checks passed"  # at its scale, in seconds
     from swarmkit.data import read_dataset
 
     ds = read_dataset(tmp_path / "results" / "D" / "data" / "train")

@@ -11,6 +11,7 @@ import shlex
 
 from swarmkit.evolution.settings import EvolutionSettings
 from swarmkit.steps.benchmark import Settings as BenchmarkSettings
+from swarmkit.steps.check_case import Settings as CheckCaseSettings
 from swarmkit.steps.desired import Settings as DesiredSettings
 from swarmkit.steps.inspect import Settings as InspectSettings
 from swarmkit.steps.model1 import MembersSettings as Model1MembersSettings
@@ -54,6 +55,23 @@ def simulate_args(wildcards):
     """What a dataset job takes from the case module and the dataset's name (not settings of its own)."""
     args = [f"--robots 1-{case_setting(wildcards.case, 'train_max_robots')}", case_params_args(wildcards.case)]
     return " ".join(a for a in args if a)
+
+
+def check_case_scale_args(wildcards):
+    """The scale of a check_case job's runs at scale: the case's benchmark swarm, duration, training sizes
+    and benchmark arena as this config sets them (`case_overrides`, `benchmark.arena`), so that the check
+    runs what the case's jobs will run; none with `check_case.quick` (no runs at scale) or for a data-only
+    case (no runs at all)."""
+    case = wildcards.case
+    if setting_value("check_case.quick") or not KNOWN_CASES[case].simulable:
+        return ""
+    arena = config_value(config, "benchmark.arena.{case}", case=case)
+    args = [
+        f"--robots {case_setting(case, 'benchmark_robots')}",
+        f"--duration {case_setting(case, 'duration')}",
+        f"--train-robots {case_setting(case, 'train_max_robots')}",
+    ]
+    return " ".join(args + ([f"--arena {shlex.quote(str(arena))}"] if arena is not None else []))
 
 
 def blind_spot_args(wildcards):
