@@ -184,7 +184,7 @@ def test_the_budget_stops_the_check_and_says_what_it_did_not_cover(rare, monkeyp
     before they start."""
     import itertools
 
-    import swarmkit.evaluate.check_case as cc
+    import swarmkit.evaluate.check_at_scale as cc
     from swarmkit.cli import main
 
     ticks = itertools.count()
