@@ -22,7 +22,7 @@ measuring again (to compare configs' schedules, e.g. threads and priorities, on 
    - ``combine_dataset``: combining the two sample shards, less a start-up, scaled by runs;
    - ``train_model1``: ``swarmkit train-model1`` trained on 1 run and on SAMPLE_RUNS / 8 runs (one curve
      point each, the sample dataset x 3 as validation sets), and on the latter with two curve points: per
-     training run and per curve point x validation run, scaled to the config's;
+     training run and epoch, and per curve point x validation run, scaled to the config's;
    - ``train_model1_members``: ``swarmkit train-model1-members`` (``desired.members``) on the same 1-run and
      SAMPLE_RUNS / 8-run datasets: per training run, scaled to the training set's runs;
    - ``evolve``: one standard and one model-based generation (population 100 x 5 runs, U{10..19} robots)
@@ -34,8 +34,11 @@ measuring again (to compare configs' schedules, e.g. threads and priorities, on 
    - every other job (figures, Model 2, S_des, optimisation, verification, reports): a start-up only (a
      child process importing the plotting, torch and data modules). Their compute is NOT measured: the
      projection says how many such jobs it has and what it assumed.
-   These unit costs become per-job costs in :mod:`swarmkit.eta.cost` (``job_cost``: the one costing that
-   ``swarmkit estimate`` also uses, there from a short calibration instead, :mod:`swarmkit.eta.calibrate`).
+   These unit costs become rates per unit of the steps' declared work (:func:`as_rates`: per robot-step,
+   sample-epoch...; :data:`swarmkit.cli_steps.COST_UNITS`), priced per job by :mod:`swarmkit.eta.cost`
+   (``job_costs``: the one costing that ``swarmkit estimate`` also uses, there from a short calibration
+   instead, :mod:`swarmkit.eta.calibrate`). The hybrid's generation is measured whole: its rate is per
+   robot-step of its evaluations and reruns, its Model 1 passes and optimisers included.
 3. The projection: list scheduling of the DAG's jobs on 2 cores (``-j2``), a job taking min(threads, 2)
    cores, ready jobs started as snakemake does, by their ``priority`` (the dry run prints it: the evolve
    rule's; snakemake maximises the sum of the priorities of the jobs it starts together, which with the
@@ -150,7 +153,8 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
     t_a = child([*train, "--train", f"{tmp}/{case_name}-one", "--record-every", "1", "--out", f"{tmp}/a.pt"])
     t_b = child([*train, "--train", data_n, "--record-every", str(n), "--out", f"{tmp}/b.pt"])
     t_c = child([*train, "--train", data_n, "--record-every", str(n // 2), "--out", f"{tmp}/c.pt"])
-    out["model1_train_per_run"] = (t_b - t_a).scaled(1.0 / (n - 1))
+    epochs = int(config["model1"]["epochs"])
+    out["model1_epoch_per_run"] = (t_b - t_a).scaled(1.0 / ((n - 1) * epochs))
     out["model1_point_per_val_run"] = (t_c - t_b).scaled(1.0 / (3 * SAMPLE_RUNS))
     k = int(config["desired"]["members"])
     if k > 1:  # the S_des confidence rule's K - 1 extra networks, trained together
@@ -158,7 +162,8 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
         mem += ["--epochs", str(config["model1"]["epochs"])]
         m_a = child([*mem, "--train", f"{tmp}/{case_name}-one", "--out-dir", f"{tmp}/ma"])
         m_b = child([*mem, "--train", data_n, "--out-dir", f"{tmp}/mb"])
-        out["members_per_run"] = (m_b - m_a).scaled(1.0 / (n - 1))
+        # per network and epoch (the K - 1 networks x the epochs)
+        out["member_epoch_per_run"] = (m_b - m_a).scaled(1.0 / ((n - 1) * (k - 1) * epochs))
     bench = ["benchmark", case_name, "--policy", "random", "--series", "Random", "--runs", "1", "--seed", "1"]
     bench += ["--robots", str(case.benchmark_robots), "--no-progress"]
     b1 = child([*bench, "--random-policies", "1", "--threads", "2", "--out", f"{tmp}/{case_name}-b1.parquet"])
@@ -175,6 +180,44 @@ def measure_case(case_name: str, config: dict, tmp: str, generations: int) -> di
         out[f"gen_{variant}"] = Cost(g["wall"], g["cpu_per_thread"] * threads)
         out[f"init_{variant}"] = Cost(g["init_wall"], g["init_wall"] * threads)
     return out
+
+
+def as_rates(
+    light: Cost, units: dict[str, dict[str, Cost]]
+) -> tuple[dict[str, Cost], dict[str, dict[str, Cost]]]:
+    """(starts, rates): the unit costs measured here (each at the case module's size) as the rates per unit
+    of work that :func:`swarmkit.eta.cost.job_costs` multiplies by each job's declared amounts."""
+    from swarmkit.cases import get_case
+    from swarmkit.cli_steps import log_instants, steps_of
+    from swarmkit.evolution import EvolutionSettings
+
+    starts = {"light": light}
+    rates: dict[str, dict[str, Cost]] = {}
+    ev = EvolutionSettings()  # the population of bench_evolve.generation_times: 100 x reruns, its robots
+    for c, u in units.items():
+        case = get_case(c)
+        steps, instants = steps_of(case.duration), log_instants(case.duration)
+        train_mean = (1 + case.train_max_robots) / 2
+        starts.setdefault("numba", u["sim_one"] - u["sim_per_run"])
+        runs = 100 * ev.reruns
+        run_steps = sum(ev.robots) / 2 * steps
+        r = {
+            "robot-step": u["sim_per_run"].scaled(1 / (train_mean * steps)),
+            "pymunk robot-step": u["pymunk_per_run"].scaled(1 / (round(train_mean) * steps)),
+            "benchmark robot-step": u["bench_per_run"].scaled(1 / (case.benchmark_robots * steps)),
+            "written instant": u["combine_per_run"].scaled(1 / instants),
+            "sample-epoch": u["model1_epoch_per_run"].scaled(1 / instants),
+            "curve sample": u["model1_point_per_val_run"].scaled(1 / instants),
+            "evolution robot-step": u["gen_standard"].scaled(1 / (runs * run_steps)),
+            "hybrid robot-step": u["gen_model-based"].scaled(1 / ((runs + ev.reruns) * run_steps)),
+            "hybrid sample": Cost(0.0, 0.0),
+            "hybrid generation": Cost(0.0, 0.0),
+            "ensemble sample-epoch": Cost(0.0, 0.0),
+        }
+        if "member_epoch_per_run" in u:
+            r["member sample-epoch"] = u["member_epoch_per_run"].scaled(1 / instants)
+        rates[c] = r
+    return starts, rates
 
 
 def main() -> int:
@@ -274,7 +317,8 @@ def report(
         for c, u in units.items():
             items = (f"{k} {v.cpu:.3g}/{v.wall:.3g}" for k, v in u.items() if not k.startswith("combine"))
             print(f"unit costs {c} [CPU s/wall s]: {', '.join(items)}")
-    costs, unmeasured = job_costs(jobs, units, light, config, growth)
+    starts, rates = as_rates(light, units)
+    costs, unmeasured = job_costs(jobs, rates, starts, growth)
     results = {}
     for clock in ("cpu", "wall"):  # cpu: CPU seconds / threads (an idle machine); wall: as measured here
         p = project(jobs, costs, cores, clock)

@@ -18,17 +18,17 @@ from conftest import scaled
 
 from swarmkit.cli import main
 from swarmkit.eta import calibrate as cal_mod
-from swarmkit.eta.cost import Cost, job_cost, job_costs, project
+from swarmkit.eta.cost import Cost, job_costs, project, swarmkit_argv
 from swarmkit.eta.progress import SPEED_RANGE, read_run, render, stall_after
 from swarmkit.eta.record import JobProgress, progress_path, read_record, record_path_for_log
 from swarmkit.eta.schedule import Job, cached_dag_jobs, schedule
-from swarmkit.workflow_config import load_config, validate_config
+from swarmkit.workflow_config import load_config
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 # ------------------------------------------------------------------------------------------ the weighting
-def _job(jobid, rule, deps=(), threads=1, priority=0.0, **wild):
+def _job(jobid, rule, deps=(), threads=1, priority=0.0, command="", **wild):
     return Job(
         rule=rule,
         wildcards={k: str(v) for k, v in wild.items()},
@@ -39,67 +39,138 @@ def _job(jobid, rule, deps=(), threads=1, priority=0.0, **wild):
         priority=priority,
         deps=set(deps),
         logs=[f"results/logs/job{jobid}.log"],
+        command=command,
     )
 
 
-UNITS = {
+#: Rates per unit of declared work (swarmkit.cli_steps.COST_UNITS), and the start-ups.
+RATES = {
     "A": {
-        "sim_one": Cost(3.0, 3.0),
-        "sim_per_run": Cost(0.5, 0.5),
-        "init_standard": Cost(10.0, 10.0),
-        "gen_standard": Cost(2.0, 2.0),
-        "init_model-based": Cost(12.0, 12.0),
-        "gen_model-based": Cost(3.0, 3.0),
+        "robot-step": Cost(1e-3, 1e-3),
+        "written instant": Cost(1e-4, 1e-4),
+        "evolution robot-step": Cost(1e-4, 1e-4),
+        "hybrid robot-step": Cost(2e-4, 2e-4),
+        "hybrid sample": Cost(1e-3, 1e-3),
+        "hybrid generation": Cost(0.5, 0.5),
+        "sample-epoch": Cost(1e-2, 1e-2),
+        "curve sample": Cost(1e-3, 1e-3),
     }
 }
-#: A validated config (every default filled in, as the workflow and `swarmkit estimate` read one).
-CONFIG = validate_config(
-    {
-        "root_seed": 0,
-        "cases": ["A"],
-        "datasets": {
-            "train": {"runs": 9, "arena": "square20", "shards": 3},
-            **{vs: {"runs": 2, "arena": "square20"} for vs in ("vs1", "vs2", "vs3")},
-        },
-        "evolution": {"generations": {"A": 10}},
-    }
+STARTS = {"light": Cost(1.0, 1.0), "numba": Cost(2.0, 2.0)}
+LIGHT = STARTS["light"]
+SK = "swarmkit "
+
+
+def _shard(jobid: int, shard: int, **kw) -> Job:
+    # 9 runs of 1-3 robots (mean 2) over 10 s (200 steps, 20 logged instants), a third of them per shard
+    cmd = f"simulate A --dataset train --runs 9 --robots 1-3 --duration 10 --shard {shard}/3"
+    cmd += f" --out results/A/data/train/shards/{shard} 2> results/A/logs/simulate_train_{shard}.log"
+    return _job(jobid, "simulate_shard", command=SK + cmd, case="A", dataset="train", shard=shard, **kw)
+
+
+EVOLVE = (
+    "resume=''; if [ -f x.ckpt ]; then resume=--resume; fi; swarmkit evolve A --variant {variant} --rep 0"
+    " --generations 10 --population 4 --reruns 2 --robots 10-12 --duration 10 --model1-max-samples 100"
+    " --checkpoint x.ckpt $resume --out-logbook x.csv --out-policy x.yaml --threads 2 --no-progress 2> x.log"
 )
-LIGHT = Cost(1.0, 1.0)
 
 
-def test_job_cost_scales_by_work_and_growth() -> None:
-    shard = _job(1, "simulate_shard", case="A", dataset="train", shard=0)
-    assert job_cost(shard, UNITS, LIGHT, CONFIG)[0].cpu == pytest.approx(3.0 + 0.5 * 2)  # 3 runs a shard
-    evo = _job(2, "evolve", case="A", variant="model-based", rep=0)
-    assert job_cost(evo, UNITS, LIGHT, CONFIG)[0].cpu == pytest.approx(12.0 + 10 * 3.0)
-    grown = job_cost(evo, UNITS, LIGHT, CONFIG, {"A": {"model-based": 1.5}})[0]
-    assert grown.cpu == pytest.approx(12.0 + 10 * 3.0 * 1.5)
-    figure = _job(3, "figure", case="A", stem="fig4")
-    assert job_cost(figure, UNITS, LIGHT, CONFIG) == (LIGHT, False)
+def test_the_command_a_job_runs_is_read_from_its_shell_line() -> None:
+    argv = swarmkit_argv(EVOLVE.format(variant="standard"))
+    assert argv[:3] == ["evolve", "A", "--variant"] and argv[-3:] == ["--threads", "2", "--no-progress"]
+    assert "$resume" not in argv and "x.log" not in argv
+    line = "swarmkit check-case A > log 2>&1 && cp log out"
+    assert swarmkit_argv(line) == ["check-case", "A"]
+    assert swarmkit_argv("cp a b") is None
+
+
+def test_job_cost_is_the_steps_declared_work_times_the_rates() -> None:
+    """Each job's cost comes from its step's declaration (the command's own settings), not its rule's name:
+    a shard's robot-steps, the combined dataset's instants, Model 1's sample-epochs over the dataset the
+    earlier jobs make, an evolution's evaluations with its later generations' growth."""
+    shards = [_shard(i, i) for i in range(3)]
+    parts = " ".join(f"results/A/data/train/shards/{i}" for i in range(3))
+    combine_cmd = SK + "combine --out results/A/data/train " + parts
+    combine = _job(3, "combine_dataset", deps=[0, 1, 2], command=combine_cmd, case="A")
+    vs1 = SK + "simulate A --dataset vs1 --runs 2 --robots 1-3 --duration 10 --out results/A/data/vs1"
+    val = _job(4, "simulate_dataset", command=vs1, case="A")
+    model1 = SK + "train-model1 --train results/A/data/train --validate results/A/data/vs1 --names VS1"
+    model1 += " --epochs 2 --record-every 3 --threads 1 --out results/A/model1/model1.pt 2> log"
+    train = _job(5, "train_model1", deps=[3, 4], command=model1, case="A")
+    figure = _job(6, "figure", command=SK + "figure fig4 --case A --out x results/A/model1", case="A")
+    evo = _job(7, "evolve", command=EVOLVE.format(variant="model-based"), case="A")
+    std = _job(8, "evolve", command=EVOLVE.format(variant="standard"), case="A")
+    jobs = [train, figure, evo, std, combine, val, *shards]  # in any order: the declarations follow the deps
+    costs, unmeasured = job_costs(jobs, RATES, STARTS, {"A": {"model-based": 1.5}})
+    assert costs[0].cpu == pytest.approx(2.0 + 3 * 2 * 200 * 1e-3)  # start-up + 3 runs x 2 robots x 200 steps
+    assert costs[3].cpu == pytest.approx(2.0 + 9 * 20 * 1e-4)  # the 9 runs' 20 instants written again
+    # 9 runs x 20 instants x 2 epochs; a curve point every 3 runs (3), each over VS1's 2 runs x 20 instants
+    assert costs[5].cpu == pytest.approx(1.0 + 9 * 20 * 2 * 1e-2 + 3 * 2 * 20 * 1e-3)
+    assert (costs[6], unmeasured) == (LIGHT, {"figure": 1})
+    # population 4 x 2 reruns = 8 runs of 11 robots x 200 steps; Model 1's pass capped at 100 samples (8 runs
+    # x 20 instants), a rerun's 2 x 20; the 10 later generations grown x1.5 (the hybrid's), the standard's not
+    init = 8 * 11 * 200 * 2e-4 + 100 * 1e-3
+    later = 10 * ((8 + 2) * 11 * 200 * 2e-4 + (100 + 40) * 1e-3 + 0.5)
+    assert costs[7].cpu == pytest.approx(1.0 + init + 1.5 * later)
+    assert costs[8].cpu == pytest.approx(1.0 + 11 * 8 * 11 * 200 * 1e-4)
+    # a case without rates (not calibrated): a start-up only
+    costs, unmeasured = job_costs([std], {}, STARTS)
+    assert costs[8] == LIGHT and unmeasured == {"evolve": 1}
+
+
+def test_a_new_step_is_priced_from_its_own_declaration(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A step that eta has never heard of (here one registered at run time, as a plugin's would be) is priced
+    by what it declares: no name of it in swarmkit.eta."""
+    import types
+    from dataclasses import dataclass
+
+    from swarmkit import commands
+    from swarmkit.cli_steps import CostCall, StepCommand, Work
+    from swarmkit.settings import setting
+
+    @dataclass(frozen=True)
+    class Settings:
+        walkers: int = setting(1, "walkers")
+
+    def cost(c: CostCall) -> Work:
+        return Work({"robot-step": c.settings.walkers * 1000.0}, start="numba")
+
+    module = types.ModuleType("my_plugin_step")
+    module.CLI = StepCommand(lambda *a: None, Settings, cost=cost)
+    monkeypatch.setitem(sys.modules, "my_plugin_step", module)
+    monkeypatch.setitem(commands.COMMANDS, "walk", commands.Command("my_plugin_step:CLI", "walk"))
+    job = _job(1, "a_rule_eta_does_not_know", command=SK + "walk --walkers 3 2> log", case="A")
+    costs, unmeasured = job_costs([job], RATES, STARTS)
+    assert costs[1].cpu == pytest.approx(2.0 + 3000 * 1e-3) and not unmeasured
+    # a command that does not parse (an option this version lacks): a start-up only, said so
+    job.command = SK + "walk --runners 3"
+    assert job_costs([job], RATES, STARTS)[1] == {"a_rule_eta_does_not_know": 1}
 
 
 def test_projection_schedules_the_weighted_jobs() -> None:
     """Two shards, then two evolutions and a figure that needs neither: on 2 cores the shards run side by
     side, then the evolutions; the job that needs no evolution is done with the shards' successor."""
-    jobs = [
-        _job(1, "simulate_shard", case="A", dataset="train", shard=0, priority=100),
-        _job(2, "simulate_shard", case="A", dataset="train", shard=1, priority=100),
-        _job(3, "evolve", deps=[1, 2], case="A", variant="standard", rep=0, priority=2),
-        _job(4, "evolve", deps=[1, 2], case="A", variant="model-based", rep=0, priority=3),
+    jobs = [_shard(1, 0, priority=100), _shard(2, 1, priority=100)]
+    jobs += [
+        _job(3, "evolve", deps=[1, 2], command=EVOLVE.format(variant="standard"), case="A", priority=2),
+        _job(4, "evolve", deps=[1, 2], command=EVOLVE.format(variant="model-based"), case="A", priority=3),
         _job(5, "figure", deps=[1], case="A", stem="fig4", priority=100),
     ]
-    costs, unmeasured = job_costs(jobs, UNITS, LIGHT, CONFIG)
+    costs, unmeasured = job_costs(jobs, RATES, STARTS)
     assert unmeasured == {"figure": 1}
+    shard, std, mb = costs[1].cpu, costs[3].cpu, costs[4].cpu
+    assert shard == pytest.approx(3.2) and std == pytest.approx(1 + 11 * 8 * 11 * 200 * 1e-4)
+    assert mb > std  # the hybrid's reruns, Model 1 passes and optimisers
     p = project(jobs, costs, cores=2)
-    # shards 4 s each side by side; then the figure (1 s) and the model-based evolution (42 s) start, the
-    # standard one (30 s) when the figure ends
-    assert p.finish[5] == pytest.approx(5.0)
-    assert p.makespan == pytest.approx(max(4 + 42, 5 + 30))
-    assert p.standalone == pytest.approx(5.0)
-    assert p.core_seconds["evolve"] == pytest.approx(72.0)
+    # shards side by side; then the figure (1 s) and the model-based evolution start, the standard one when
+    # the figure ends
+    assert p.finish[5] == pytest.approx(shard + 1.0)
+    assert p.makespan == pytest.approx(max(shard + mb, shard + 1 + std))
+    assert p.standalone == pytest.approx(shard + 1.0)
+    assert p.core_seconds["evolve"] == pytest.approx(std + mb)
     # the CPU clock divides a job's CPU seconds by its threads
     jobs[3].threads = 2
-    assert project(jobs, costs, cores=2).core_seconds["evolve"] == pytest.approx(72.0)
+    assert project(jobs, costs, cores=2).core_seconds["evolve"] == pytest.approx(std + mb)
 
 
 # ------------------------------------------------------------------------------------------ the records
@@ -450,21 +521,38 @@ def test_cache_dir_is_overridable(monkeypatch: pytest.MonkeyPatch, tmp_path: Pat
     assert cache_dir() == tmp_path / "xdg" / "swarmkit"
 
 
-def test_units_scale_with_the_config() -> None:
-    """The reference calibration scaled to the paper and the tiny config: a tiny evolution's generation costs
-    what its population x reruns x duration say, relative to the paper's."""
+def test_the_tiny_dag_is_priced_by_its_steps_declarations(tiny_jobs: list[Job]) -> None:
+    """Every job of the tiny DAG that runs a step declaring its cost is priced from the reference
+    calibration's rates (its shell command parsed by the step's parser); an evolution's cost follows its own
+    command's population, and two jobs side by side cost SIDE_BY_SIDE more."""
+    from dataclasses import replace
 
+    from swarmkit.commands import COMMANDS, load
     from swarmkit.eta.reference import REFERENCE
 
+    starts, rates = cal_mod.rates_for(REFERENCE, cores=1)
+    costs, unmeasured = job_costs(tiny_jobs, rates, starts)
+    declared = [
+        j
+        for j in tiny_jobs
+        if (argv := swarmkit_argv(j.command)) and getattr(load(COMMANDS[argv[0]].target), "cost", None)
+    ]
+    assert {swarmkit_argv(j.command)[0] for j in declared} == {
+        "simulate", "combine", "benchmark", "evolve", "train-model1", "train-model1-members",
+    }  # fmt: skip
+    assert all(j.measured for j in declared), [j.rule for j in declared if not j.measured]
+    assert sum(unmeasured.values()) == len(tiny_jobs) - len(declared)
+    evo = next(j for j in declared if j.rule == "evolve" and "--variant standard" in j.command)
+    assert "--population 6 " in evo.command
+    bigger = replace(evo, command=evo.command.replace("--population 6 ", "--population 60 "))
+    big = job_costs([bigger], rates, starts)[0][evo.jobid]
+    assert big.cpu - starts["light"].cpu == pytest.approx(10 * (costs[evo.jobid].cpu - starts["light"].cpu))
+    side_starts, side = cal_mod.rates_for(REFERENCE, cores=2)
+    assert side["A"]["evolution robot-step"].cpu == pytest.approx(
+        rates["A"]["evolution robot-step"].cpu * cal_mod.SIDE_BY_SIDE
+    )
     paper = load_config([ROOT / "config" / "config.yaml"])
     tiny = load_config([ROOT / "config" / "test.yaml"])
-    _, up = cal_mod.units_for_config(REFERENCE, paper, cores=1)
-    _, ut = cal_mod.units_for_config(REFERENCE, tiny, cores=1)
-    ratio = (6 * 2 * 20.0) / (100 * 5 * 200.0)  # population x reruns x T (robots the same)
-    assert ut["A"]["gen_standard"].cpu == pytest.approx(up["A"]["gen_standard"].cpu * ratio)
-    assert ut["A"]["sim_per_run"].cpu == pytest.approx(up["A"]["sim_per_run"].cpu * 20 / 200)
-    _, side = cal_mod.units_for_config(REFERENCE, paper, cores=2)
-    assert side["A"]["gen_standard"].cpu == pytest.approx(up["A"]["gen_standard"].cpu * cal_mod.SIDE_BY_SIDE)
     growth = cal_mod.growth_for(paper, ["A", "B1"])
     assert growth["B1"]["model-based"] == cal_mod.GENERATION_GROWTH["B1"]["model-based"]
     assert cal_mod.growth_for(tiny, ["B1"])["B1"]["model-based"] < 1.01  # 2 generations: no learning yet

@@ -28,13 +28,20 @@ pandas): building one command's parser imports its step module and nothing the s
 
 Why fields and not hand-written ``add_argument`` calls: the flags restated the dataclasses' fields, one more
 copy of each name and help to keep in step (docs/design.md, "Adding a step").
+
+A step declares its cost the way it declares its progress: ``cost(CostCall) -> Work``, the amounts of work
+one call does, in the units the calibration of ``swarmkit estimate`` prices (:data:`COST_UNITS`: robot-steps
+for a simulation, sample-epochs for Model 1, evaluations' robot-steps for an evolution), read from the call's
+own settings (the job's command line); ``makes`` says the size of the dataset a step writes, which a later
+step's cost reads (``CostCall.data``). :mod:`swarmkit.eta.cost` reads these declarations and no rule names:
+a new step that declares its cost in these units is priced without a line in ``swarmkit.eta``.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 _META = "swarmkit_arg"
@@ -185,6 +192,9 @@ class StepCommand:
             callback goes to the step as ``on_progress``.
         configure: more for the parser (an epilog listing the choices).
         check: ``check(args)`` before the settings are built: a SwarmkitError in the options' own words.
+        cost: what one call costs, ``cost(CostCall) -> Work`` (None: unknown), in :data:`COST_UNITS`.
+        makes: the datasets one call writes, ``makes(CostCall) -> {folder: Data}``, for the costs of the
+            steps that read them.
     """
 
     step: Callable[..., Any]
@@ -198,6 +208,24 @@ class StepCommand:
     progress: tuple[str, Callable[[Call], str]] | None = None
     configure: Callable[[argparse.ArgumentParser], None] | None = None
     check: Callable[[argparse.Namespace], None] | None = None
+    cost: Callable[[CostCall], Work | None] | None = None
+    makes: Callable[[CostCall], dict[str, Data]] | None = None
+
+    def parse(self, argv: Sequence[str]) -> tuple[argparse.Namespace, Any]:
+        """``(args, settings)`` of the command line ``argv`` (the words after the sub-command), without
+        running anything or resolving the case (a SwarmkitError when it does not parse)."""
+        from swarmkit.errors import SwarmkitError
+        from swarmkit.settings import settings_from_args
+
+        class Parser(argparse.ArgumentParser):
+            def error(self, message: str) -> Any:  # not argparse's exit with the usage on stderr
+                raise SwarmkitError(f"{' '.join(argv)}: does not parse ({message})")
+
+        parser = Parser(add_help=False)
+        self.add_arguments(parser)
+        args = parser.parse_args(list(argv))
+        settings = None if self.settings is None else settings_from_args(self.settings, args)
+        return args, settings
 
     def _fields(self, cls: type | None) -> list[tuple[str, Arg]]:
         return [] if cls is None else field_args(cls)
@@ -254,6 +282,80 @@ class StepCommand:
         if self.call is not None:
             return self.call(self.step, c)
         return self.step(c.settings, c.inputs, c.outputs, **c.kwargs)
+
+
+#: The units a step's cost is declared in (``StepCommand.cost``), each priced per case by the calibration of
+#: ``swarmkit estimate`` (:func:`swarmkit.eta.calibrate.rates_for`): what one unit is.
+COST_UNITS = {
+    "robot-step": "one robot for one step of a dataset's simulation (numba), with its log and tables",
+    "pymunk robot-step": "one robot for one step under pymunk (one worker process)",
+    "benchmark robot-step": "one robot for one step of a benchmark run (fitness and F_g(t) only)",
+    "evolution robot-step": "one robot for one step of an evolution's evaluation (fitness only)",
+    "hybrid robot-step": "one robot for one step of a model-based evaluation (with the models' counts)",
+    "hybrid sample": "one sample of the hybrid's Model 1 pass",
+    "hybrid generation": "one model-based generation's S_des, optimiser and Model 2 (fixed per generation)",
+    "sample-epoch": "one logged instant of a training run for one epoch of Model 1",
+    "curve sample": "one logged instant of a validation run for one learning-curve point",
+    "ensemble sample-epoch": "one logged instant for one epoch of the ensemble's shared work",
+    "member sample-epoch": "one logged instant for one epoch of one ensemble network",
+    "written instant": "one logged instant of a run written again (combining shards)",
+}
+#: The start-ups a step's cost declares (``Work.start``): a job importing torch and the plots, or the engine.
+START_UPS = ("light", "numba")
+
+
+@dataclasses.dataclass(frozen=True)
+class Data:
+    """A dataset's size, as the step that writes it declares it (``StepCommand.makes``)."""
+
+    runs: float
+    #: logged instants (Model 1's samples) per run
+    instants: float
+
+
+@dataclasses.dataclass(frozen=True)
+class Work:
+    """What one call of a step does (``StepCommand.cost``): ``amounts`` of :data:`COST_UNITS`; ``growing``,
+    more of them that grow as a population learns (an evolution's later generations: scaled by the growth
+    measured for ``growth``, the variant); ``workers``: processes the wall time spreads over; ``start``: its
+    start-up (:data:`START_UPS`)."""
+
+    amounts: Mapping[str, float]
+    growing: Mapping[str, float] = dataclasses.field(default_factory=dict)
+    growth: str | None = None
+    workers: int = 1
+    start: str = "light"
+
+    def units(self) -> set[str]:
+        return set(self.amounts) | set(self.growing)
+
+
+@dataclasses.dataclass(frozen=True)
+class CostCall:
+    """What a cost declaration reads: the call's parsed arguments and settings, and ``data(folder)``, the
+    size of a dataset another step writes (None: unknown)."""
+
+    args: argparse.Namespace
+    settings: Any
+    data: Callable[[str], Data | None]
+
+    def case(self) -> Any:
+        """The call's case study (its ``case`` argument), for the settings it leaves to the case."""
+        return get_case(self.args.case)
+
+
+def steps_of(duration: float) -> int:
+    """Engine steps of a run of ``duration`` seconds."""
+    from swarmkit.sim.layout import STEPS_PER_SECOND
+
+    return round(float(duration) * STEPS_PER_SECOND)
+
+
+def log_instants(duration: float) -> float:
+    """Logged instants of a run of ``duration`` seconds (the engine logs every ``LOG_EVERY`` steps)."""
+    from swarmkit.sim.layout import K
+
+    return float(steps_of(duration) // K.LOG_EVERY)
 
 
 def add_case_arguments(parser: argparse.ArgumentParser, *, positional: bool = True) -> None:

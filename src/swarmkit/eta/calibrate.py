@@ -30,9 +30,10 @@ The cache (:func:`cache_dir`: ``$SWARMKIT_CACHE_DIR``, else ``$XDG_CACHE_HOME/sw
 swarmkit's version and a hash of the package's source. Another machine, or changed code, calibrates again;
 a rerun on the same machine and code does not.
 
-The probes are config-independent (each case at its module's size); :func:`units_for_config` scales them
-to a config's datasets, swarm sizes, durations, populations and generations, into the unit costs of
-:func:`swarmkit.eta.cost.job_cost`. Two corrections measured on full runs are applied there, and printed:
+The probes are config-independent (each case at its module's size); :func:`rates_for` turns them into
+rates per unit of the steps' declared work (:data:`swarmkit.cli_steps.COST_UNITS`), which
+:func:`swarmkit.eta.cost.job_costs` multiplies by each job's amounts (its command's datasets, swarm sizes,
+durations, populations and generations). Two corrections measured on full runs are applied there, and printed:
 :data:`GENERATION_GROWTH` (learned populations cost more per generation than random ones) and
 :data:`SIDE_BY_SIDE` (jobs sharing the machine slow each other).
 """
@@ -388,13 +389,7 @@ def load_or_calibrate(
     return fresh, False
 
 
-# ------------------------------------------------------------------------------------------ unit costs
-def _case_value(config: dict, case: Any, key: str) -> Any:
-    from swarmkit.workflow_config import case_value
-
-    return case_value(config, case.name, key)
-
-
+# ------------------------------------------------------------------------------------------ rates
 def growth_for(config: dict, cases: list[str]) -> dict[str, dict[str, float]]:
     """:data:`GENERATION_GROWTH` in proportion to the config's generations over the case's paper scale."""
     from swarmkit.cases import get_case
@@ -408,77 +403,42 @@ def growth_for(config: dict, cases: list[str]) -> dict[str, dict[str, float]]:
     return out
 
 
-def units_for_config(cal: dict[str, Any], config: dict, cores: int = 2) -> tuple[Any, dict[str, dict]]:
-    """(light, units): the calibration scaled to ``config``, in :func:`swarmkit.eta.cost.job_cost`'s terms
-    (every cost x :data:`SIDE_BY_SIDE` when ``cores`` >= 2)."""
-    from swarmkit.cases import get_case
+def rates_for(cal: dict[str, Any], cores: int = 2) -> tuple[dict[str, Any], dict[str, dict]]:
+    """(starts, rates): the calibration as :func:`swarmkit.eta.cost.job_costs` prices the steps' declared
+    work: the start-ups (``light``, ``numba``) and, per case, a Cost per unit of
+    :data:`swarmkit.cli_steps.COST_UNITS` (every cost x :data:`SIDE_BY_SIDE` when ``cores`` >= 2)."""
     from swarmkit.eta.cost import Cost
-    from swarmkit.sim.engine import STEPS_PER_SECOND
 
     side = SIDE_BY_SIDE if cores >= 2 else 1.0
 
     def cost(d: dict[str, float], k: float = 1.0) -> Cost:
         return Cost(d["wall"] * k * side, d["cpu"] * k * side)
 
-    light = cost(cal["startup_light"])
-    start_numba = cost(cal["startup_numba"])
-    ev = config["evolution"]  # validated: every setting's default filled in (swarmkit.workflow_config)
-    pop = int(ev["population"])
-    reruns = int(ev["reruns"])
-    lo, hi = ev["robots"]
-    cap = int(ev["model1_max_samples"])
-    epochs = int(config["model1"]["epochs"])
-    k_members = int(config["desired"]["members"]) - 1
-    units: dict[str, dict] = {}
-    for c in config["cases"]:
-        p = cal["cases"].get(c)
-        if p is None:
-            continue
-        case = get_case(c)
-        T = float(_case_value(config, case, "duration"))
-        steps = round(T * STEPS_PER_SECOND)
-        scale_t = T / p["duration"]
-        train_mean = (1 + int(_case_value(config, case, "train_max_robots"))) / 2
-        bench_n = int(_case_value(config, case, "benchmark_robots"))
-        samples = p["samples_per_run"] * scale_t
-        u: dict[str, Cost] = {}
-        u["sim_per_run"] = cost(p["data_per_robot_step"], train_mean * steps)
-        u["sim_one"] = start_numba + u["sim_per_run"]
-        u["combine_one"] = start_numba
-        u["combine_per_run"] = cost(p["combine_per_run"], scale_t)
-        u["pymunk_per_run"] = cost(p["pymunk_per_robot_step"], round(train_mean) * steps)
-        u["startup_torch"] = light
-        u["model1_train_per_run"] = cost(p["model1_epoch_per_sample"], samples * epochs)
-        u["model1_point_per_val_run"] = cost(p["model1_point_per_sample"], samples)
-        if k_members >= 1:
+    starts = {"light": cost(cal["startup_light"]), "numba": cost(cal["startup_numba"])}
+    rates: dict[str, dict] = {}
+    for c, p in cal["cases"].items():
+        per_instant = p["samples_per_run"] / p["log_instants_per_run"]  # a run's instants that are samples
+        u = {
+            "robot-step": cost(p["data_per_robot_step"]),
+            "pymunk robot-step": cost(p["pymunk_per_robot_step"]),
+            "benchmark robot-step": cost(p["bench_per_robot_step"]),
+            "evolution robot-step": cost(p["evolve_per_robot_step"]),
+            "hybrid robot-step": cost(p["hybrid_per_robot_step"]),
+            "hybrid sample": cost(p["hybrid_model1_per_sample"]),
+            "hybrid generation": cost(p["hybrid_fixed_per_generation"]),
+            "sample-epoch": cost(p["model1_epoch_per_sample"], per_instant),
+            "curve sample": cost(p["model1_point_per_sample"], per_instant),
+            "written instant": cost(p["combine_per_run"], 1.0 / p["log_instants_per_run"]),
+        }
+        if all(f"members{k}_epoch_per_sample" in p for k in MEMBERS):
+            # linear in the networks, through the two ensembles measured: a shared part and one per network
             a, b = (p[f"members{k}_epoch_per_sample"] for k in MEMBERS)
-            w = (k_members - MEMBERS[0]) / (MEMBERS[1] - MEMBERS[0])  # linear in the networks
-            per = {x: max(a[x] + w * (b[x] - a[x]), 0.0) for x in ("wall", "cpu")}
-            u["members_per_run"] = cost(per, samples * epochs)
-        u["bench_per_run"] = cost(p["bench_per_robot_step"], bench_n * steps)
-        u["bench_one"] = start_numba + u["bench_per_run"]
-        u["bench_pymunk_per_run"] = cost(p["pymunk_per_robot_step"], bench_n * steps)
-        runs = pop * reruns
-        run_steps = (lo + hi) / 2 * steps
-        instants = p["log_instants_per_run"] * scale_t
-
-        def passed(n_runs: int, instants: float = instants) -> float:  # Model 1's samples of one pass
-            return min(float(cap), n_runs * instants)
-
-        sim_std = cost(p["evolve_per_robot_step"], runs * run_steps)
-        u["init_standard"] = light + sim_std
-        u["gen_standard"] = sim_std
-        hyb = cost(p["hybrid_per_robot_step"], runs * run_steps)
-        m1 = p["hybrid_model1_per_sample"]
-        u["init_model-based"] = light + hyb + cost(m1, passed(runs))
-        u["gen_model-based"] = (
-            hyb
-            + cost(p["hybrid_per_robot_step"], reruns * run_steps)
-            + cost(m1, passed(runs) + passed(reruns))
-            + cost(p["hybrid_fixed_per_generation"])
-        )
-        units[c] = u
-    return light, units
+            per = {x: max((b[x] - a[x]) / (MEMBERS[1] - MEMBERS[0]), 0.0) for x in ("wall", "cpu")}
+            shared = {x: max(a[x] - MEMBERS[0] * per[x], 0.0) for x in ("wall", "cpu")}
+            u["member sample-epoch"] = cost(per, per_instant)
+            u["ensemble sample-epoch"] = cost(shared, per_instant)
+        rates[c] = u
+    return starts, rates
 
 
 def describe(cal: dict[str, Any]) -> str:
@@ -505,6 +465,6 @@ __all__ = [
     "machine_key",
     "probe_case",
     "save_calibration",
+    "rates_for",
     "source_digest",
-    "units_for_config",
 ]

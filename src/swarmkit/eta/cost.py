@@ -1,31 +1,32 @@
-"""What each job of the workflow costs, from unit costs; and the projected wall time of a run.
+"""What each job of the workflow costs, from this machine's rates per unit of work; and the projected wall
+time of a run.
 
-One costing for every projection: ``benchmarks/bench_reproduce.py`` measures its unit costs by running the
-real commands on samples, ``swarmkit estimate`` derives them from a short calibration
-(:mod:`swarmkit.eta.calibrate`), and both turn them into per-job costs here (:func:`job_cost`) and schedule
+One costing for every projection: ``benchmarks/bench_reproduce.py`` measures its rates by running the real
+commands on samples, ``swarmkit estimate`` derives them from a short calibration
+(:mod:`swarmkit.eta.calibrate`), and both turn them into per-job costs here (:func:`job_costs`) and schedule
 them with :mod:`swarmkit.eta.schedule` (:func:`project`). ``swarmkit progress`` weights a running workflow's
 jobs by the same costs.
 
-Unit costs are per case (``units[case][key]``, each a :class:`Cost`), at the config's scale:
+What a job does is its step's own declaration, not its rule's name: the job's shell command (snakemake's dry
+run prints it) names a ``swarmkit`` sub-command, whose :class:`~swarmkit.cli_steps.StepCommand` declares its
+cost (``cost``: the amounts of :data:`~swarmkit.cli_steps.COST_UNITS` one call does, from the call's own
+settings) and the datasets it writes (``makes``: read by the costs of the steps that read them, Model 1's).
+A job costs its start-up (``starts[work.start]``) plus each amount times its case's rate
+(``rates[case][unit]``, a :class:`Cost` per unit), the amounts that grow (an evolution's later generations)
+times the growth of the job's case and variant, and the wall time spread over the work's workers.
 
-- ``sim_one`` (a dataset job with one run: start-up and a run), ``sim_per_run``, ``combine_one``,
-  ``combine_per_run``, ``pymunk_per_run`` (one run of the mean training swarm under pymunk, one process);
-- ``model1_train_per_run`` (training on one run, all epochs), ``model1_point_per_val_run`` (one learning-curve
-  point on one validation run), ``members_per_run`` (the K - 1 ensemble networks on one training run);
-  ``startup_torch`` (optional: the start-up of a training job; else ``sim_one``);
-- ``bench_one``, ``bench_per_run``, ``bench_pymunk_per_run``;
-- ``init_<variant>`` and ``gen_<variant>`` for ``standard`` and ``model-based``: the initial population's
-  evaluation and one generation.
-
-A job of any other rule (figures, Model 2, S_des, the optimisers, verification, reports, online learning)
-costs ``light``: a start-up (its imports), its compute not measured.
+A job whose step declares no cost (figures, Model 2, S_des, the optimisers, verification, reports, online
+learning), or whose units the case's rates lack, costs ``starts["light"]``: a start-up (its imports), its
+compute not measured.
 """
 
 from __future__ import annotations
 
 import collections
 import os
+import shlex
 from dataclasses import dataclass
+from typing import Any
 
 from swarmkit.eta.schedule import Job, schedule, without_evolution
 
@@ -49,10 +50,110 @@ class Cost:
         return Cost(max(self.wall - other.wall, 0.0), max(self.cpu - other.cpu, 0.0))
 
 
-def _workers(one_process: Cost, threads: int) -> Cost:
-    """A cost measured with one pymunk worker, spread over the job's worker processes (CPU unchanged;
-    ``threads`` is already capped at the cores by the dry run)."""
-    return Cost(one_process.wall / max(threads, 1), one_process.cpu)
+# ------------------------------------------------------------------------------------------ declarations
+def swarmkit_argv(shell: str) -> list[str] | None:
+    """The words of the ``swarmkit`` command in a job's shell command (after ``swarmkit``, up to the first
+    redirection, ``;``, ``&&`` or pipe; unexpanded ``$variables`` left out), or None when it runs none."""
+    lex = shlex.shlex(shell, posix=True, punctuation_chars=True)
+    lex.whitespace_split = True
+    try:
+        words = list(lex)
+    except ValueError:  # unbalanced quotes
+        return None
+    for i, w in enumerate(words):
+        if os.path.basename(w) == "swarmkit":
+            out: list[str] = []
+            for v in words[i + 1 :]:
+                if v and all(ch in "();<>|&" for ch in v):
+                    if out and out[-1].isdigit() and v[0] in "<>":
+                        out.pop()  # the 2 of 2>
+                    break
+                if not v.startswith("$"):
+                    out.append(v)
+            return out
+    return None
+
+
+def _declaration(argv: list[str]) -> Any:
+    """The StepCommand of ``swarmkit argv[0]``, or None (not a step, or one that declares no cost)."""
+    from swarmkit.commands import COMMANDS, load
+
+    if not argv or argv[0] not in COMMANDS:
+        return None
+    decl = load(COMMANDS[argv[0]].target)
+    return decl if getattr(decl, "cost", None) is not None or getattr(decl, "makes", None) else None
+
+
+def _in_order(jobs: list[Job]) -> list[Job]:
+    """The jobs, each after the jobs it waits for."""
+    by_id = {j.jobid: j for j in jobs}
+    seen: set[int] = set()
+    out: list[Job] = []
+
+    def visit(j: Job) -> None:
+        stack = [(j, False)]
+        while stack:
+            cur, done = stack.pop()
+            if done:
+                out.append(cur)
+                continue
+            if cur.jobid in seen:
+                continue
+            seen.add(cur.jobid)
+            stack.append((cur, True))
+            stack += [(by_id[d], False) for d in sorted(cur.deps) if d in by_id and d not in seen]
+
+    for j in jobs:
+        visit(j)
+    return out
+
+
+def declared_work(jobs: list[Job]) -> dict[int, tuple[Any, str | None]]:
+    """{jobid: (its step's declared :class:`~swarmkit.cli_steps.Work` or None, its case)}: each job's
+    command parsed by its step's own parser, the datasets the earlier jobs make passed to the later ones."""
+    from swarmkit.cli_steps import CostCall
+    from swarmkit.errors import SwarmkitError
+
+    made: dict[str, Any] = {}
+
+    def data(folder: str) -> Any:
+        return made.get(os.path.normpath(folder))
+
+    out: dict[int, tuple[Any, str | None]] = {}
+    for j in _in_order(jobs):
+        case = j.wildcards.get("case")
+        argv = swarmkit_argv(j.command) if j.command else None
+        decl = _declaration(argv) if argv else None
+        work = None
+        if decl is not None:
+            try:
+                args, settings = decl.parse(argv[1:])
+                call = CostCall(args, settings, data)
+                case = getattr(args, "case", None) or case
+                if decl.makes is not None:
+                    made.update({os.path.normpath(k): v for k, v in decl.makes(call).items()})
+                work = decl.cost(call) if decl.cost is not None else None
+            except SwarmkitError:  # a command this version cannot read (or a case it does not know)
+                work = None
+        out[j.jobid] = (work, case)
+    return out
+
+
+def job_cost(
+    work: Any, rates: dict[str, Cost] | None, starts: dict[str, Cost], threads: int = 1, growth: float = 1.0
+) -> tuple[Cost, bool]:
+    """(Cost of one job of declared ``work`` at its case's ``rates``, whether it is measured rather than a
+    start-up-only assumption)."""
+    light = starts["light"]
+    if work is None or rates is None or not work.units() <= set(rates):
+        return light, False
+    cpu = wall = 0.0
+    for amounts, k in ((work.amounts, 1.0), (work.growing, growth)):
+        for unit, n in amounts.items():
+            cpu += rates[unit].cpu * n * k
+            wall += rates[unit].wall * n * k
+    start = starts.get(work.start, light)
+    return start + Cost(wall / max(min(work.workers, threads), 1), cpu), True
 
 
 def generation_growth(logbooks: str, cases: list[str], first: int) -> dict[str, dict[str, float]]:
@@ -87,62 +188,18 @@ def generations_of(config: dict, case: str) -> int:
     return int(gens)
 
 
-def job_cost(
-    job: Job, units: dict, light: Cost, config: dict, growth: dict | None = None
-) -> tuple[Cost, bool]:
-    """(Cost of one job, whether it is measured rather than a start-up-only assumption)."""
-    c = job.wildcards.get("case")
-    u = units.get(c) if c else None
-    ds = config["datasets"]
-    if u is None:
-        return light, False
-    if job.rule in ("simulate_shard", "simulate_dataset"):
-        d = ds[job.wildcards["dataset"]]
-        runs = d["runs"] / d["shards"]
-        if d["engine"] == "pymunk":
-            return u["sim_one"] + _workers(u["pymunk_per_run"].scaled(runs), job.threads), True
-        return u["sim_one"] + u["sim_per_run"].scaled(runs - 1), True
-    if job.rule == "combine_dataset":
-        return u["combine_one"] + u["combine_per_run"].scaled(ds[job.wildcards["dataset"]]["runs"]), True
-    start = u.get("startup_torch", u["sim_one"])
-    if job.rule == "train_model1":
-        m = config["model1"]
-        n_train = ds["train"]["runs"]
-        val = sum(ds[v]["runs"] for v in ("vs1", "vs2", "vs3") if v in ds)
-        points = n_train / m["record_every"]
-        return (
-            start
-            + u["model1_train_per_run"].scaled(n_train)
-            + u["model1_point_per_val_run"].scaled(points * val),
-            True,
-        )
-    if job.rule == "train_model1_members" and "members_per_run" in u:
-        return start + u["members_per_run"].scaled(ds["train"]["runs"]), True
-    if job.rule == "evolve":
-        variant = job.wildcards["variant"]
-        k = (growth or {}).get(c, {}).get(variant, 1.0)
-        return u[f"init_{variant}"] + u[f"gen_{variant}"].scaled(generations_of(config, c) * k), True
-    b = config["benchmark"]
-    if job.rule in ("benchmark_pr", "benchmark_pr_paper", "benchmark_evolved"):
-        return u["bench_one"] + u["bench_per_run"].scaled(b["runs"] - 1), True
-    if job.rule == "benchmark_random":
-        runs = b["random_policies"] * b["runs_per_random_policy"]
-        return u["bench_one"] + u["bench_per_run"].scaled(runs - 1), True
-    if job.rule == "benchmark_pymunk":
-        series = job.wildcards.get("series", "")
-        runs = b["random_policies"] * b["runs_per_random_policy"] if series == "random" else b["runs"]
-        return u["bench_one"] + _workers(u["bench_pymunk_per_run"].scaled(runs), job.threads), True
-    return light, False
-
-
 def job_costs(
-    jobs: list[Job], units: dict, light: Cost, config: dict, growth: dict | None = None
+    jobs: list[Job], rates: dict[str, dict[str, Cost]], starts: dict[str, Cost], growth: dict | None = None
 ) -> tuple[dict[int, Cost], collections.Counter]:
-    """{jobid: Cost} of every job, and how many jobs per rule are priced at a start-up only."""
+    """{jobid: Cost} of every job (see the module docstring), and how many jobs per rule are priced at a
+    start-up only. ``growth``: {case: {variant: factor of the later generations}}."""
     costs: dict[int, Cost] = {}
     unmeasured: collections.Counter = collections.Counter()
+    works = declared_work(jobs)
     for j in jobs:
-        cost, measured = job_cost(j, units, light, config, growth)
+        work, case = works[j.jobid]
+        k = (growth or {}).get(case, {}).get(work.growth, 1.0) if work is not None and work.growth else 1.0
+        cost, measured = job_cost(work, rates.get(case) if case else None, starts, j.threads, k)
         costs[j.jobid] = cost
         j.measured = measured
         if not measured:
@@ -189,10 +246,12 @@ __all__ = [
     "VARIANTS",
     "Cost",
     "Projection",
+    "declared_work",
     "generation_growth",
     "generations_of",
     "job_cost",
     "job_costs",
     "job_seconds",
     "project",
+    "swarmkit_argv",
 ]

@@ -79,18 +79,18 @@ def estimate(
     calibration: dict,
 ) -> Estimate:
     """Project ``target`` at ``-j cores`` with ``calibration`` (:mod:`swarmkit.eta.calibrate`)."""
-    from swarmkit.eta.calibrate import growth_for, units_for_config
+    from swarmkit.eta.calibrate import growth_for, rates_for
     from swarmkit.eta.cost import job_costs, job_seconds, project
     from swarmkit.eta.schedule import cached_dag_jobs
 
     config = read_config(configfiles)
     jobs = cached_dag_jobs([str(f) for f in configfiles], cores, workdir=workflow, target=target)
-    light, units = units_for_config(calibration, config, cores)
-    growth = growth_for(config, list(units))
-    costs, unmeasured = job_costs(jobs, units, light, config, growth)
+    starts, rates = rates_for(calibration, cores)
+    growth = growth_for(config, [c for c in config["cases"] if c in rates])
+    costs, unmeasured = job_costs(jobs, rates, starts, growth)
     proj = project(jobs, costs, cores)
     seconds = {j.jobid: job_seconds(j, costs[j.jobid], cores) for j in jobs}
-    return Estimate(target, cores, config, jobs, costs, seconds, proj, unmeasured, growth, light)
+    return Estimate(target, cores, config, jobs, costs, seconds, proj, unmeasured, growth, starts["light"])
 
 
 __all__ = ["Estimate", "config_files", "estimate", "read_config", "workflow_dir"]

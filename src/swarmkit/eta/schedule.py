@@ -26,7 +26,8 @@ from swarmkit.errors import SwarmkitError
 
 @dataclass
 class Job:
-    """One job of the DAG: its rule, wildcards, files, threads, priority, the jobs it waits for, its cost."""
+    """One job of the DAG: its rule, wildcards, files, threads, priority, the jobs it waits for, its cost,
+    and its shell command (what its step's cost declaration reads: :mod:`swarmkit.eta.cost`)."""
 
     rule: str
     wildcards: dict[str, str]
@@ -39,6 +40,7 @@ class Job:
     seconds: float = 0.0
     measured: bool = True
     logs: list[str] = field(default_factory=list)
+    command: str = ""
 
     def as_dict(self) -> dict:
         """The job as JSON data (what the dry run gave: no cost)."""
@@ -52,6 +54,7 @@ class Job:
             "priority": self.priority,
             "deps": sorted(self.deps),
             "logs": self.logs,
+            "command": self.command,
         }
 
     @classmethod
@@ -73,10 +76,10 @@ def dag_jobs(
     target: str = "reproduce-paper",
 ) -> list[Job]:
     """Every job of ``target`` (forced: as from an empty results/) in the workflow of ``workdir``, from
-    snakemake's dry run with ``--cores cores`` (which caps each job's threads); ``configfile`` one file or
-    several (layered, as snakemake's ``--configfile a b``)."""
+    snakemake's dry run with ``--cores cores`` (which caps each job's threads) and its shell commands
+    (``-p``); ``configfile`` one file or several (layered, as snakemake's ``--configfile a b``)."""
     files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
-    cmd = [_snakemake(), "-n", "-F", target, "--cores", str(cores), "--configfile", *map(str, files)]
+    cmd = [_snakemake(), "-n", "-p", "-F", target, "--cores", str(cores), "--configfile", *map(str, files)]
     try:
         proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
     except FileNotFoundError:
@@ -90,10 +93,21 @@ def dag_jobs(
 
 
 def parse_dry_run(text: str) -> list[Job]:
-    """The jobs of a ``snakemake -n`` listing, with their dependencies."""
+    """The jobs of a ``snakemake -n [-p]`` listing, with their dependencies (and shell commands)."""
     jobs: list[Job] = []
     cur: dict[str, str] | None = None
+    shell: list[str] | None = None  # the lines of the shell command being read
     for line in text.splitlines() + ["rule end:"]:
+        if shell is not None:
+            if line.strip() and not line.startswith(("[", "rule ", "localrule ", "Job stats")):
+                shell.append(line.strip())
+                continue
+            if cur is not None:
+                cur["command"] = " ".join(shell)
+            shell = None
+        if cur is not None and line.startswith("Shell command:"):
+            shell = [line[len("Shell command:") :].strip()]
+            continue
         m = re.match(r"^(?:local)?rule (\w+):$", line)
         if m or line.startswith("Job stats") or line.startswith("["):
             if cur is not None and "jobid" in cur:
@@ -108,6 +122,7 @@ def parse_dry_run(text: str) -> list[Job]:
                         jobid=int(cur["jobid"]),
                         priority=float(cur.get("priority", "0")),
                         logs=[p for p in cur.get("log", "").split(", ") if p],
+                        command=cur.get("command", ""),
                     )
                 )
             cur = {"rule": m.group(1)} if m else None
@@ -131,7 +146,7 @@ def parse_dry_run(text: str) -> list[Job]:
 
 
 #: Version of the cached DAG files (bump when Job's fields change).
-DAG_CACHE_VERSION = 1
+DAG_CACHE_VERSION = 2
 
 
 def _workflow_digest(workdir: Path, files: Sequence[str | os.PathLike[str]], extra: str) -> str:

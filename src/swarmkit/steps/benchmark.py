@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from swarmkit.cli_steps import THREADS, Call, StepCommand, arg, case_arg
+from swarmkit.cli_steps import THREADS, Call, CostCall, StepCommand, Work, arg, case_arg, steps_of
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -156,5 +156,27 @@ def _job_name(c: Call) -> str:
     return f"benchmark {c.inputs.case.name} {c.settings.series or c.inputs.policy} ({c.settings.engine})"
 
 
+def _cost(c: CostCall) -> Work:
+    """Robot-steps: the runs (of every random policy) x the swarm size x the steps (pymunk: spread over its
+    worker processes)."""
+    s = c.settings
+    runs = s.runs * (s.random_policies if str(c.args.policy) == "random" else 1)
+    robots = s.robots if s.robots is not None else c.case().benchmark_robots
+    duration = s.duration if s.duration is not None else c.case().duration
+    robot_steps = runs * robots * steps_of(duration)
+    if s.engine == "pymunk":
+        return Work({"pymunk robot-step": robot_steps}, workers=c.args.threads or 1, start="numba")
+    return Work({"benchmark robot-step": robot_steps}, start="numba")
+
+
 #: ``swarmkit benchmark`` (swarmkit.cli_steps).
-CLI = StepCommand(run, Settings, Inputs, Outputs, extra=(THREADS,), call=_call, progress=("run", _job_name))
+CLI = StepCommand(
+    run,
+    Settings,
+    Inputs,
+    Outputs,
+    extra=(THREADS,),
+    call=_call,
+    progress=("run", _job_name),
+    cost=_cost,
+)

@@ -13,7 +13,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from swarmkit.cases.base import CaseStudy
-from swarmkit.cli_steps import THREADS, Arg, Call, StepCommand, arg, case_arg
+from swarmkit.cli_steps import (
+    THREADS,
+    Arg,
+    Call,
+    CostCall,
+    StepCommand,
+    Work,
+    arg,
+    case_arg,
+    log_instants,
+    steps_of,
+)
 from swarmkit.errors import SwarmkitError
 from swarmkit.evolution.settings import EvolutionSettings
 from swarmkit.settings import setting
@@ -163,6 +174,37 @@ def _call(step: Callable[..., EvolutionResult], c: Call) -> EvolutionResult:
         return step(s, c.inputs, c.outputs, progress=not quiet, on_progress=on_progress)
 
 
+def _cost(c: CostCall) -> Work:
+    """The evaluations' robot-steps: the initial population's, then each generation's (the hybrid's also
+    its reruns of the best, its Model 1 passes and its per-generation S_des and optimiser), the later
+    generations' growing as the population learns."""
+    s = c.settings
+    case = c.case()
+    generations = s.generations if s.generations is not None else case.evolution_generations
+    duration = s.duration if s.duration is not None else case.duration
+    runs = s.population * s.reruns
+    run_steps = sum(s.robots) / 2 * steps_of(duration)
+    if s.variant == "standard":
+        return Work(
+            {"evolution robot-step": runs * run_steps},
+            growing={"evolution robot-step": generations * runs * run_steps},
+            growth=s.variant,
+        )
+
+    def passed(n_runs: int) -> float:  # Model 1's samples of one pass over n_runs runs
+        return min(float(s.model1_max_samples), n_runs * log_instants(duration))
+
+    return Work(
+        {"hybrid robot-step": runs * run_steps, "hybrid sample": passed(runs)},
+        growing={
+            "hybrid robot-step": generations * (runs + s.reruns) * run_steps,
+            "hybrid sample": generations * (passed(runs) + passed(s.reruns)),
+            "hybrid generation": generations,
+        },
+        growth=s.variant,
+    )
+
+
 #: ``swarmkit evolve`` (swarmkit.cli_steps).
 CLI = StepCommand(
     run,
@@ -175,6 +217,7 @@ CLI = StepCommand(
     ),
     call=_call,
     check=_check,
+    cost=_cost,
 )
 
 

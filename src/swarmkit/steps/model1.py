@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from swarmkit import seeding
-from swarmkit.cli_steps import Arg, Call, StepCommand, arg
+from swarmkit.cli_steps import Arg, Call, CostCall, StepCommand, Work, arg
 from swarmkit.errors import SwarmkitError
 from swarmkit.settings import same_as, setting
 
@@ -385,6 +385,37 @@ def _report_evaluation(table: pd.DataFrame, c: Call) -> str:
     )
 
 
+def _cost(c: CostCall) -> Work | None:
+    """Sample-epochs: the training runs' samples x the epochs; a learning-curve point every
+    ``record_every`` training runs, each over the validation runs' samples."""
+    train = c.data(str(c.args.train))
+    vsets = [c.data(str(v)) for v in c.args.validate or ()]
+    if train is None or any(v is None for v in vsets):
+        return None
+    points = train.runs / c.settings.record_every
+    return Work(
+        {
+            "sample-epoch": train.runs * train.instants * c.settings.epochs,
+            "curve sample": points * sum(v.runs * v.instants for v in vsets),
+        }
+    )
+
+
+def _members_cost(c: CostCall) -> Work | None:
+    """The K - 1 networks' sample-epochs, trained together (a shared part, and one per network)."""
+    train = c.data(str(c.args.train))
+    if train is None:
+        return None
+    sample_epochs = train.runs * train.instants * c.settings.epochs
+    extra = max(c.settings.members - 1, 0)
+    return Work(
+        {
+            "ensemble sample-epoch": sample_epochs if extra else 0.0,
+            "member sample-epoch": extra * sample_epochs,
+        }
+    )
+
+
 #: ``swarmkit train-model1`` (swarmkit.cli_steps).
 CLI = StepCommand(
     run,
@@ -393,6 +424,7 @@ CLI = StepCommand(
     Outputs,
     report=_report_training,
     progress=("training run", lambda c: f"train-model1 {c.args.train}"),
+    cost=_cost,
 )
 #: ``swarmkit train-model1-members``.
 MEMBERS = StepCommand(
@@ -411,6 +443,7 @@ MEMBERS = StepCommand(
     call=lambda step, c: step(c.settings, c.inputs, c.extra["out_dir"], **c.kwargs),
     report=_report_members,
     progress=("training run", lambda c: f"train-model1-members {c.args.train}"),
+    cost=_members_cost,
 )
 #: ``swarmkit evaluate-model1``.
 EVALUATE = StepCommand(

@@ -16,7 +16,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from swarmkit.cli_steps import THREADS, Arg, Call, StepCommand, arg, case_arg
+from swarmkit.cli_steps import (
+    THREADS,
+    Arg,
+    Call,
+    CostCall,
+    Data,
+    StepCommand,
+    Work,
+    arg,
+    case_arg,
+    log_instants,
+    steps_of,
+)
 from swarmkit.settings import setting
 
 if TYPE_CHECKING:
@@ -341,12 +353,57 @@ def _job_name(c: Call) -> str:
     return f"simulate {c.args.case} {c.settings.dataset}{shard}"
 
 
+def _made(c: CostCall) -> Data:
+    """The runs this call writes (its shard's share of the dataset's) and their logged instants."""
+    s = c.settings
+    share = 1.0 / int(s.shard.split("/")[1]) if s.shard else 1.0
+    duration = s.duration if s.duration is not None else c.case().duration
+    return Data(runs=s.runs * share, instants=log_instants(duration))
+
+
+def _cost(c: CostCall) -> Work:
+    """Robot-steps: the runs' mean swarm size x their steps (pymunk: spread over its worker processes)."""
+    from swarmkit.sim.plan import parse_robots
+
+    s = c.settings
+    lo, hi = parse_robots(s.robots) if s.robots is not None else (1, c.case().train_max_robots)
+    duration = s.duration if s.duration is not None else c.case().duration
+    robot_steps = _made(c).runs * (lo + hi) / 2 * steps_of(duration)
+    if s.engine == "pymunk":
+        return Work({"pymunk robot-step": robot_steps}, workers=c.args.threads or 1, start="numba")
+    return Work({"robot-step": robot_steps}, start="numba")
+
+
+def _combine_cost(c: CostCall) -> Work | None:
+    """The shards' runs written once more (read and written again)."""
+    made = _combined(c)
+    return None if made is None else Work({"written instant": made.runs * made.instants}, start="numba")
+
+
+def _combined(c: CostCall) -> Data | None:
+    shards = [c.data(str(p)) for p in c.args.shards]
+    if not shards or any(d is None for d in shards):
+        return None
+    return Data(runs=sum(d.runs for d in shards), instants=shards[0].instants)
+
+
 #: ``swarmkit simulate`` (swarmkit.cli_steps).
-CLI = StepCommand(run, Settings, Inputs, Outputs, extra=(THREADS,), progress=("run", _job_name))
+CLI = StepCommand(
+    run,
+    Settings,
+    Inputs,
+    Outputs,
+    extra=(THREADS,),
+    progress=("run", _job_name),
+    cost=_cost,
+    makes=lambda c: {str(c.args.out): _made(c)},
+)
 #: ``swarmkit combine``.
 COMBINE = StepCommand(
     run_combine,
     outputs=Outputs,
     extra=(Arg(("shards",), "the shard folders (any order)", nargs="+", metavar="SHARD_DIR"),),
     call=lambda step, c: step(c.extra["shards"], c.outputs),
+    cost=_combine_cost,
+    makes=lambda c: {} if _combined(c) is None else {str(c.args.out): _combined(c)},
 )
