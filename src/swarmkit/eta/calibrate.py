@@ -174,73 +174,78 @@ def _robot_steps(specs, duration: float) -> float:
     return float(sum(int(s.n_robots) for s in specs)) * round(duration * STEPS_PER_SECOND)
 
 
-def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
-    """One case's probes (see the module docstring); ``small``: a warm-up of every code path (1-s runs)."""
+def _robots_simulated(folder: Path, duration: float) -> float:
+    """Robot-steps of the dataset in ``folder`` (its runs table's swarm sizes x the steps of a run)."""
     import pyarrow.parquet as pq
 
+    from swarmkit.cli_steps import steps_of
+    from swarmkit.data.io import TABLE_FILES
+
+    robots = pq.read_table(folder / TABLE_FILES["runs"], columns=["n_robots"]).column("n_robots")
+    return float(sum(int(n) for n in robots.to_pylist())) * steps_of(duration)
+
+
+def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
+    """One case's probes (see the module docstring); ``small``: a warm-up of every code path (2-s runs).
+
+    The dataset, combine, Model 1, ensemble, benchmark and pymunk probes call the steps' own functions (what
+    their jobs run: ``swarmkit.steps.simulate.run`` and ``run_combine``, ``steps.model1.run`` and
+    ``train_members``, ``steps.benchmark.run``) at a small size; the evolution's probes time its
+    evaluations alone (``swarmkit.evolution``), which no step runs without a whole evolution's files."""
     from swarmkit.cases import get_case
-    from swarmkit.data.dataset import plan_runs, result_tables
-    from swarmkit.data.runs import RunSet
-    from swarmkit.data.samples import state_fractions
-    from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
+    from swarmkit.data.runs import load_runs
     from swarmkit.evolution import EvolutionSettings, Simulator, new_state, start, step
-    from swarmkit.model1.ensemble import fit_ensemble
-    from swarmkit.model1.estimator import MicroMacroModel
     from swarmkit.optimize.pagerank import decode_genome
-    from swarmkit.sim import simulate
     from swarmkit.sim.engine import STEPS_PER_SECOND
+    from swarmkit.steps import benchmark as bench_step
+    from swarmkit.steps import model1 as m1_step
+    from swarmkit.steps import simulate as sim_step
 
     case = get_case(name)
     T = 2.0 if small else float(case.duration)
     runs = 4 if small else DATA_RUNS
-    tag = f"{name}-{'w' if small else 'p'}"
+    here = tmp / f"{name}-{'w' if small else 'p'}"
     out: dict[str, Any] = {"duration": T}
 
-    # a dataset job: the engine with its log, the rows of the three tables, the Parquet files (the same
-    # calls as swarmkit.steps.simulate, which lies above this layer); writing the tables once more stands
-    # for combining shards (read and written again)
-    planned = plan_runs(
-        case,
-        dataset="train",
-        run_ids=range(runs),
-        robots=(1, case.train_max_robots),
-        arena="square20",
-        policy=None,
-        root_seed=SEED,
-    )
+    # a dataset job, as two shards (swarmkit simulate's function: the engine with its log, the three tables,
+    # their Parquet files), then combining them (swarmkit combine's)
+    shards = [here / f"shard{k}" for k in range(2)]
 
-    def dataset() -> dict[str, Any]:
-        result = simulate(case, [p.spec for p in planned], T)
-        tables = result_tables(
-            result, planned, case=name, dataset="train", root_seed=SEED, policy_source="random", duration=T
-        )
-        for table_name, table in tables.items():
-            pq.write_table(table, tmp / f"{tag}-{table_name}.parquet")
-        return tables
+    def dataset() -> None:
+        for k, shard in enumerate(shards):
+            settings = sim_step.Settings(
+                dataset="train",
+                runs=runs,
+                robots=f"1-{case.train_max_robots}",
+                duration=T,
+                arena="square20",
+                seed=SEED,
+                shard=f"{k}/2",
+                progress=False,
+            )
+            sim_step.run(settings, sim_step.Inputs(case), sim_step.Outputs(shard), threads=1)
 
-    t_sim, tables = _timed(dataset)
-    t_write, _ = _timed(
-        lambda: [pq.write_table(t, tmp / f"{tag}-{k}-again.parquet") for k, t in tables.items()]
-    )
-    out["data_per_robot_step"] = _per(t_sim, _robot_steps([p.spec for p in planned], T))
+    t_sim, _ = _timed(dataset)
+    t_write, _ = _timed(lambda: sim_step.run_combine(shards, sim_step.Outputs(here / "train")))
+    out["data_per_robot_step"] = _per(t_sim, _robots_simulated(here / "train", T))
     out["combine_per_run"] = _per(t_write, runs)
 
-    # Model 1: an epoch (per sample), a curve point (per sample), ensembles of 2 and 14 networks
-    fractions = [r for r in state_fractions(tables["log"], case.n_states) if len(r.F_g) > 0]
-    out["samples_per_run"] = float(sum(len(r.F_g) for r in fractions)) / runs
-    train = RunSet(name="train", runs=tuple(fractions[:MODEL1_RUNS]), case=name)
+    # Model 1 (swarmkit train-model1's function): an epoch over the first shard (per sample), a learning-curve
+    # point on it (per sample); the ensembles of 2 and 14 networks (train-model1-members')
+    train = load_runs(shards[0], name="train")
     samples = float(train.n_samples)
-    model = MicroMacroModel.for_case(name, epochs=1, threads=1, keep_snapshots=False)
-    t, _ = _timed(lambda: model.fit(train, None, record_every=runs))
+    out["samples_per_run"] = samples / len(train.runs)
+    m1 = m1_step.Settings(epochs=1, threads=1, record_every=runs, seed=SEED)
+    t, model = _timed(
+        lambda: m1_step.run(m1, m1_step.Inputs(train=shards[0]), m1_step.Outputs(here / "m1.pt"))
+    )
     out["model1_epoch_per_sample"] = _per(t, samples)
     t, _ = _timed(lambda: model.correlations(train))
     out["model1_point_per_sample"] = _per(t, samples)
     for k in (2,) if small else MEMBERS:
-        members = [
-            MicroMacroModel.for_case(name, epochs=1, threads=1, seed=SEED + i, keep_snapshots=False)
-            for i in range(k)
-        ]
-        t, _ = _timed(lambda members=members: fit_ensemble(members, train))
+        ms = m1_step.MembersSettings(members=k + 1, epochs=1, threads=1, seed=SEED)
+        inputs = m1_step.MembersInputs(train=shards[0])
+        t, _ = _timed(lambda ms=ms, inputs=inputs, k=k: m1_step.train_members(ms, inputs, here / f"m{k}"))
         out[f"members{k}_epoch_per_sample"] = _per(t, samples)
 
     # evolution conditions: the initial population's simulations (fitness only)
@@ -291,35 +296,33 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     out["hybrid_fixed_per_generation"] = {"wall": fixed, "cpu": fixed}
     out["log_instants_per_run"] = round(T * STEPS_PER_SECOND) / 10.0  # the engine logs every 0.5 s
 
-    # benchmarks: random policies at the benchmark swarm size (fitness and F_g(t) only)
-    pols = random_policies(case, 1 if small else BENCH_POLICIES, SEED)
+    # benchmarks (swarmkit benchmark's function): random policies at the benchmark swarm size
+    n_pols = 1 if small else BENCH_POLICIES
+    bench = bench_step.Settings(
+        runs=1, random_policies=n_pols, robots=case.benchmark_robots, duration=T, seed=SEED, progress=False
+    )
     t, _ = _timed(
-        lambda: benchmark_policies(
-            case,
-            pols,
-            runs_per_policy=1,
-            n_robots=case.benchmark_robots,
-            duration=T,
-            root_seed=SEED,
-            series="calibration",
-            progress=False,
+        lambda: bench_step.run(
+            bench, bench_step.Inputs(case, "random"), bench_step.Outputs(here / "bench.parquet"), threads=1
         )
     )
-    out["bench_per_robot_step"] = _per(t, len(pols) * case.benchmark_robots * round(T * STEPS_PER_SECOND))
+    out["bench_per_robot_step"] = _per(t, n_pols * case.benchmark_robots * round(T * STEPS_PER_SECOND))
 
-    # pymunk: one run of the mean training swarm, in this process
+    # pymunk: one run of the mean training swarm (swarmkit simulate's function, one worker process)
     n_mean = (1 + case.train_max_robots + 1) // 2
     T_rigid = 1.0 if small else min(PYMUNK_SECONDS, T)
-    rigid = plan_runs(
-        case,
+    rigid = sim_step.Settings(
         dataset="vs4",
-        run_ids=[0],
-        robots=(n_mean, n_mean),
-        arena="square20",
-        policy=None,
-        root_seed=SEED,
+        runs=1,
+        robots=str(n_mean),
+        duration=T_rigid,
+        seed=SEED,
+        engine="pymunk",
+        progress=False,
     )
-    t, _ = _timed(lambda: simulate(case, [p.spec for p in rigid], T_rigid, engine="pymunk", processes=1))
+    t, _ = _timed(
+        lambda: sim_step.run(rigid, sim_step.Inputs(case), sim_step.Outputs(here / "vs4"), threads=1)
+    )
     out["pymunk_per_robot_step"] = _per(t, n_mean * round(T_rigid * STEPS_PER_SECOND))
     return out
 
