@@ -279,6 +279,29 @@ def test_save_load_round_trip(tmp_path, trained):
     np.testing.assert_allclose(again["mean"], model.learning_curve_["mean"], rtol=0, atol=1e-12)
 
 
+def test_state_dict_round_trip_and_its_errors(trained):
+    """The estimator's learned state (every attribute ending in _) is one state dict that a fresh model of
+    the same hyper-parameters loads (what Model 1's files write and read); an unfitted model has none, and
+    weights of another architecture are refused by name."""
+    from swarmkit.errors import NotFittedError
+
+    model, _, val = trained
+    state = model.state_dict()
+    assert set(state["learned"]) == {*MicroMacroModel.LEARNED, "learning_curve_"}
+    assert all(k.startswith(("net.", "snapshot.")) for k in state["tensors"])
+    back = MicroMacroModel(**model.get_params()).load_state_dict(state)
+    p = np.concatenate([r[2] for r in val])
+    np.testing.assert_array_equal(back.predict(p), model.predict(p))
+    assert sorted(back.snapshots_) == sorted(model.snapshots_) and back.runs_seen_ == model.runs_seen_
+    pd.testing.assert_frame_equal(back.learning_curve_, model.learning_curve_, check_dtype=False)
+    with pytest.raises(NotFittedError, match="not trained"):
+        fast_model().state_dict()
+    with pytest.raises(SwarmkitError, match="weights do not fit the architecture"):
+        fast_model(hidden=8).load_state_dict(state)
+    with pytest.raises(SwarmkitError, match="target_mean_"):
+        fast_model().load_state_dict({**state, "learned": {**state["learned"], "target_mean_": None}})
+
+
 def test_same_seed_same_files(tmp_path):
     """Two trainings with one seed write byte-identical weights and sidecar files."""
     train, val = planted_runs(5, seed=1), planted_runs(2, seed=3)

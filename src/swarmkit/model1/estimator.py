@@ -532,6 +532,60 @@ class MicroMacroModel:
                 rows.append({"runs_seen": runs_seen, "set": name or runs.name, **_summary(r, constant)})
         return pd.DataFrame(rows, columns=list(CURVE_COLUMNS))
 
+    # -- learned state ---------------------------------------------------------------------------------------
+
+    #: The learned attributes that :meth:`state_dict` holds besides the network (``net_``, ``snapshots_``).
+    LEARNED = ("target_mean_", "target_std_", "training_data_", "metrics_", "runs_seen_", "n_steps_")
+
+    def state_dict(self) -> dict[str, Any]:
+        """The learned state, scikit-learn style (every learned attribute ends in ``_``; a model that is not
+        fitted raises :class:`~swarmkit.errors.NotFittedError`): ``tensors``, the network's weights
+        (``net.<name>``) and the learning curve's snapshots (``snapshot.<runs seen>.<name>``), and
+        ``learned``, the other learned attributes (:data:`LEARNED`, JSON-able) and the learning curve as
+        records. :meth:`load_state_dict` restores it; :mod:`swarmkit.model1.files` writes it to disk."""
+        check_is_fitted(self)
+        tensors = {f"net.{k}": v.detach().clone() for k, v in self.net_.state_dict().items()}
+        for runs_seen, sd in (getattr(self, "snapshots_", {}) or {}).items():
+            tensors.update({f"snapshot.{runs_seen}.{k}": v for k, v in sd.items()})
+        learned = {name: getattr(self, name, None) for name in self.LEARNED}
+        curve = getattr(self, "learning_curve_", pd.DataFrame(columns=list(CURVE_COLUMNS)))
+        learned["learning_curve_"] = curve.to_dict("records")
+        return {"tensors": tensors, "learned": learned}
+
+    def load_state_dict(self, state: Mapping[str, Any]) -> MicroMacroModel:
+        """Set every learned attribute from ``state`` (what :meth:`state_dict` returned): a SwarmkitError when
+        the weights do not fit this model's architecture or a learned value is missing; returns self."""
+        tensors, learned = state.get("tensors"), state.get("learned")
+        if not isinstance(tensors, Mapping) or not isinstance(learned, Mapping):
+            raise SwarmkitError("Model 1 state: expected a mapping with 'tensors' and 'learned'")
+        missing = [k for k in ("target_mean_", "target_std_") if learned.get(k) is None]
+        if missing:
+            raise SwarmkitError(f"Model 1 state: no {', '.join(missing)}; expected the target scaling")
+        main: dict[str, torch.Tensor] = {}
+        snaps: dict[int, dict[str, torch.Tensor]] = {}
+        for key, value in tensors.items():
+            if key.startswith("net."):
+                main[key[4:]] = value
+            elif key.startswith("snapshot."):
+                _, runs_seen, name = key.split(".", 2)
+                snaps.setdefault(int(runs_seen), {})[name] = value
+        net = self._build()
+        try:
+            net.load_state_dict(main)
+            for sd in snaps.values():
+                self._build().load_state_dict(sd)
+        except RuntimeError as exc:
+            first = str(exc).splitlines()[0]
+            raise SwarmkitError(f"weights do not fit the architecture ({first})") from None
+        self.net_ = net
+        self.snapshots_ = snaps
+        for name in self.LEARNED:
+            setattr(self, name, learned.get(name))
+        self.target_mean_ = float(learned["target_mean_"])
+        self.target_std_ = float(learned["target_std_"])
+        self.learning_curve_ = pd.DataFrame(learned.get("learning_curve_") or [], columns=list(CURVE_COLUMNS))
+        return self
+
     # -- persistence -----------------------------------------------------------------------------------------
 
     def sidecar(self) -> dict[str, Any]:

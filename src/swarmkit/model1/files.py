@@ -15,12 +15,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 import torch
 
 from swarmkit.atomic import atomic_path
 from swarmkit.errors import SwarmkitError, check_is_fitted
-from swarmkit.model1.network import MLP
 
 #: Format tag and version of the JSON sidecar; bump the version when its meaning changes.
 if TYPE_CHECKING:  # the estimator imports this module; this one only reads and builds estimators
@@ -73,10 +71,11 @@ def read_sidecar(path: str | os.PathLike) -> dict[str, Any]:
     return meta
 
 
-def sidecar(model: MicroMacroModel) -> dict[str, Any]:
-    """The JSON sidecar's content (everything but the weights)."""
+def sidecar(model: MicroMacroModel, learned: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The JSON sidecar's content (everything but the weights): the hyper-parameters and the learned state
+    but the tensors (``learned``: ``model.state_dict()["learned"]``, taken from the model when None)."""
     check_is_fitted(model)
-    curve = getattr(model, "learning_curve_", pd.DataFrame(columns=list(CURVE_COLUMNS)))
+    learned = model.state_dict()["learned"] if learned is None else learned
     return {
         "format": SIDECAR_FORMAT,
         "version": SIDECAR_VERSION,
@@ -99,18 +98,18 @@ def sidecar(model: MicroMacroModel) -> dict[str, Any]:
                 else ")"
             ),
             "target": model.target_scaling,
-            "target_mean": model.target_mean_,
-            "target_std": model.target_std_,
+            "target_mean": learned["target_mean_"],
+            "target_std": learned["target_std_"],
         },
-        "training_data": getattr(model, "training_data_", None),
+        "training_data": learned["training_data_"],
         "training": {
-            "runs_seen": getattr(model, "runs_seen_", None),
-            "adam_steps": getattr(model, "n_steps_", None),
+            "runs_seen": learned["runs_seen_"],
+            "adam_steps": learned["n_steps_"],
             "torch": torch.__version__,
         },
-        "metrics": getattr(model, "metrics_", {}),
+        "metrics": learned["metrics_"] if learned["metrics_"] is not None else {},
         "snapshots": sorted(getattr(model, "snapshots_", {}) or {}),
-        "learning_curve": [{k: jsonable(v) for k, v in row.items()} for row in curve.to_dict("records")],
+        "learning_curve": [{k: jsonable(v) for k, v in row.items()} for row in learned["learning_curve_"]],
     }
 
 
@@ -120,13 +119,11 @@ def save(model: MicroMacroModel, path: str | os.PathLike) -> tuple[Path, Path]:
     Both files are written to temporary files first and then renamed, so a failure leaves any previous
     model untouched. Returns the two paths.
     """
-    check_is_fitted(model)
+    state = model.state_dict()  # not fitted: NotFittedError
     path = Path(path)
     side = sidecar_path(path)
-    tensors = {f"net.{k}": v.detach().clone() for k, v in model.net_.state_dict().items()}
-    for runs_seen, sd in (getattr(model, "snapshots_", {}) or {}).items():
-        tensors.update({f"snapshot.{runs_seen}.{k}": v for k, v in sd.items()})
-    text = json.dumps(sidecar(model), indent=2, allow_nan=True)
+    tensors = state["tensors"]
+    text = json.dumps(sidecar(model, state["learned"]), indent=2, allow_nan=True)
     with atomic_path(path) as tmp_pt, atomic_path(side) as tmp_js:
         buf = io.BytesIO()  # a file object: the zip's inner folder is then "archive", not the temp name
         torch.save(tensors, buf)
@@ -166,35 +163,20 @@ def load(
         ) from None
     if not isinstance(tensors, dict):
         raise SwarmkitError(f"model {path}: expected a dict of tensors, got {type(tensors).__name__}")
-    net = MLP(model.n_inputs, model.hidden, model.layers, model.tied_hidden)
-    snaps: dict[int, dict[str, torch.Tensor]] = {}
-    main: dict[str, torch.Tensor] = {}
-    for key, value in tensors.items():
-        if key.startswith("net."):
-            main[key[4:]] = value
-        elif key.startswith("snapshot."):
-            _, runs_seen, name = key.split(".", 2)
-            snaps.setdefault(int(runs_seen), {})[name] = value
+    norm, training = meta["normalisation"], meta.get("training", {})
+    learned = {
+        "target_mean_": norm.get("target_mean"),
+        "target_std_": norm.get("target_std"),
+        "training_data_": meta.get("training_data"),
+        "metrics_": meta.get("metrics", {}),
+        "runs_seen_": training.get("runs_seen"),
+        "n_steps_": training.get("adam_steps"),
+        "learning_curve_": meta.get("learning_curve", []),
+    }
     try:
-        net.load_state_dict(main)
-        for sd in snaps.values():
-            MLP(model.n_inputs, model.hidden, model.layers, model.tied_hidden).load_state_dict(sd)
-    except RuntimeError as exc:
-        first = str(exc).splitlines()[0]
-        raise SwarmkitError(
-            f"model {path}: weights do not fit the architecture in {side.name} ({first})"
-        ) from None
-    norm = meta["normalisation"]
-    model.net_ = net
-    model.target_mean_ = float(norm["target_mean"])
-    model.target_std_ = float(norm["target_std"])
-    model.snapshots_ = snaps
-    model.training_data_ = meta.get("training_data")
-    model.metrics_ = meta.get("metrics", {})
-    model.runs_seen_ = meta.get("training", {}).get("runs_seen")
-    model.n_steps_ = meta.get("training", {}).get("adam_steps")
-    model.learning_curve_ = pd.DataFrame(meta.get("learning_curve", []), columns=list(CURVE_COLUMNS))
-    return model
+        return model.load_state_dict({"tensors": tensors, "learned": learned})
+    except SwarmkitError as exc:
+        raise SwarmkitError(f"model {path} ({side.name}): {exc}") from None
 
 
 __all__ = ["SIDECAR_FORMAT", "SIDECAR_VERSION", "load", "read_sidecar", "save", "sidecar", "sidecar_path"]
