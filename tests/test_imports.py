@@ -17,10 +17,17 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = ROOT / "src"
-#: The layers allowed to import ``swarmkit.steps``: the steps themselves, the CLI's commands and the CLI, and
-#: the workflow's view of the steps (``swarmkit.workflow_config``: the config schema and the rules' arguments
-#: from every step's Settings).
-ABOVE_STEPS = ("swarmkit.steps", "swarmkit.commands", "swarmkit.cli", "swarmkit.workflow_config")
+#: The layers allowed to import ``swarmkit.steps``: the steps themselves, the CLI's commands and the CLI, the
+#: workflow's view of the steps (``swarmkit.workflow_config``: the config schema and the rules' arguments
+#: from every step's Settings), and the ETA's calibration (``swarmkit.eta.calibrate``, layer 1 with the rest
+#: of eta but its progress record: it times the steps' own functions).
+ABOVE_STEPS = (
+    "swarmkit.steps",
+    "swarmkit.commands",
+    "swarmkit.cli",
+    "swarmkit.workflow_config",
+    "swarmkit.eta.calibrate",
+)
 
 
 def _module_name(path: Path, base: Path) -> str:
