@@ -367,6 +367,77 @@ def test_a_run_with_no_job_running_is_stopped_unless_snakemake_holds_its_lock(tm
     assert "holds the workflow's lock" in text and "cluster's queue" in text
 
 
+def test_a_target_rule_without_output_is_done_once_its_jobs_are(tmp_path: Path) -> None:
+    """A finished `case_A` run: its target rule has no output, and read from the files alone it is done
+    once the jobs it waits for are (it had said '96.8 % ... 40 of 41 done ... the run has stopped')."""
+    res = tmp_path / "results"
+    jobs = [_job(1, "evolve", case="A", variant="standard", rep=0), _job(2, "figure", deps=[1], case="A")]
+    target = _job(3, "case_A", deps=[1, 2])
+    target.outputs, target.logs = [], []
+    (res / "logs").mkdir(parents=True)
+    (res / "out1").write_text("done")
+    p = read_run(res, [*jobs, target], {1: 100.0, 2: 1.0, 3: 1.0}, cores=2)
+    assert {s.job.jobid: s.state for s in p.jobs} == {1: "done", 2: "pending", 3: "pending"}
+    (res / "out2").write_text("done")
+    p = read_run(res, [*jobs, target], {1: 100.0, 2: 1.0, 3: 1.0}, cores=2)
+    assert p.complete and p.fraction == 1.0
+    text = "\n".join(render(p, target="case_A", results=str(res)))
+    assert "complete: every job of case_A is done" in text and "stopped" not in text
+
+
+def test_snakemakes_verdict_decides_what_is_done_and_what_is_outdated(tmp_path: Path) -> None:
+    """Given what snakemake's dry run would run (``todo``), a job it would not run is done, outputs or
+    not; one whose outputs are there but made with other parameters is outdated: work still to do."""
+    from swarmkit.eta.progress import job_key
+
+    res = tmp_path / "results"
+    jobs = [_job(i, "simulate_dataset", case="A", dataset=f"vs{i}") for i in (1, 2, 3)]
+    (res / "logs").mkdir(parents=True)
+    (res / "out1").write_text("done")
+    (res / "out2").write_text("made with --runs 4")
+    todo = {
+        job_key(jobs[1]): "Params have changed since last execution: before: '--runs 4', now: '--runs 5'",
+        job_key(jobs[2]): "Missing output files: results/out3",
+    }
+    p = read_run(res, jobs, {1: 10.0, 2: 10.0, 3: 10.0}, cores=2, todo=todo)
+    assert [s.state for s in p.jobs] == ["done", "outdated", "pending"]
+    assert p.fraction == pytest.approx(1 / 3) and not p.complete and p.checked
+    text = "\n".join(render(p, target="case_A", results=str(res)))
+    assert "1 job(s) have outputs made with other parameters" in text and "Params have changed" in text
+    p = read_run(
+        res, jobs, {1: 10.0, 2: 10.0, 3: 10.0}, cores=2, todo={}
+    )  # nothing to do: done, files or not
+    assert p.complete
+    assert "snakemake's dry run has nothing to do" in "\n".join(render(p, target="x", results=str(res)))
+
+
+def test_progress_reads_the_run_it_follows(tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A real run (one dataset job of the tiny config, in a folder of its own): the workflow records its
+    target, -j and config at its start (results/logs/run.json), and `swarmkit progress` without flags
+    reads that run, says it is complete, and finds outputs made with other parameters when given another
+    config."""
+    monkeypatch.setenv("SWARMKIT_CACHE_DIR", str(tmp_path / "cache"))
+    target = "results/A/data/vs1/runs.parquet"
+    cmd = [str(Path(sys.executable).parent / "snakemake"), "-s", str(ROOT / "Snakefile"), "-d", str(tmp_path)]
+    cmd += ["-j1", target, "--configfile", str(ROOT / "config" / "test.yaml")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=scaled(600))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    record = json.loads((tmp_path / "results" / "logs" / "run.json").read_text())
+    assert record["targets"] == [target] and record["cores"] == 1
+    assert record["config"]["datasets"]["vs1"]["runs"] == 4 and "evolution" in record["config"]
+    results = str(tmp_path / "results")
+    assert main(["progress", results, "--workflow", str(ROOT)]) == 0
+    out = capsys.readouterr().out
+    assert "the run's own, as" in out and "config/test.yaml" in out
+    assert f"complete: every job of {target} is done" in out and "1 of 1 done" in out
+    other = tmp_path / "other.yaml"
+    other.write_text((ROOT / "config" / "test.yaml").read_text().replace("vs1: {runs: 4", "vs1: {runs: 5"))
+    assert main(["progress", results, "--workflow", str(ROOT), "--configfile", str(other)]) == 0
+    out = capsys.readouterr().out
+    assert "complete" not in out and "0 of 1 done" in out
+    assert "outdated: snakemake reruns it: Params have changed since last execution" in out
+
+
 def test_reader_weights_by_cost_not_by_jobs(tmp_path: Path, live_pid: int) -> None:
     res, jobs, costs, now = _synthetic_run(tmp_path, live_pid)
     costs = {**costs, 1: 1000.0}  # the one done job is the dear one

@@ -16,6 +16,7 @@
 # exports the environment) and to the jobs' worker processes, so that they all find the same cases. A case
 # that is not built in is checked by `swarmkit check-case` before its first dataset (simulate.smk).
 
+import copy
 import os
 import sys
 from pathlib import Path
@@ -38,6 +39,10 @@ from swarmkit.plots.registry import FIGURES as FIGURE_REGISTRY
 #: Whether the config has an `evolution` section of its own (validation adds an empty one with defaults): the
 #: sim-to-sim products include the evolved series only then (workflow/rules/sim2sim.smk).
 EVOLUTION_CONFIGURED = "evolution" in config
+
+#: The config as Snakemake merged its files (and --config), before validation fills the defaults in: the run
+#: record keeps it (below), so that a dry run given it builds this run's DAG.
+RUN_CONFIG = copy.deepcopy(config)
 
 # The config validated against the schema (its defaults filled in), its case modules loaded (exported in
 # SWARMKIT_CASE_MODULES), and every name it refers to checked (cases, controller parameters, imports, the
@@ -98,6 +103,15 @@ ROOT_SEED = config["root_seed"]
 ONLINE_CASES = [c for c in config["online"]["cases"] if c in CASES] if "online" in config else []
 #: The online optimisers run for each of them and drawn in Fig. 12 (`online.methods`).
 ONLINE_METHODS = config["online"]["methods"] if "online" in config else []
+
+
+# The run's own record, results/logs/run.json: its targets, -j, config files and config, written when its
+# jobs start (a dry run writes none), so that `swarmkit progress results/` follows this run without being told
+# its target or config (swarmkit.eta.record.write_run_record). Never an input: no output depends on it.
+onstart:
+    from swarmkit.eta.record import write_run_record
+
+    write_run_record(RESULTS, workflow, RUN_CONFIG)
 
 
 wildcard_constraints:

@@ -11,14 +11,14 @@ from __future__ import annotations
 import argparse
 
 
-def add_workflow_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--configfile``, ``--workflow``, ``-j`` (shared with ``swarmkit progress``)."""
+def add_workflow_arguments(parser: argparse.ArgumentParser, default: str = "config/config.yaml") -> None:
+    """``--configfile``, ``--workflow`` (shared with ``swarmkit progress``)."""
     parser.add_argument(
         "--configfile",
         nargs="+",
         default=None,
         metavar="FILE",
-        help="the run's config file(s), layered as snakemake's (default: the workflow's config/config.yaml)",
+        help=f"the run's config file(s), layered on config/config.yaml as snakemake's (default: {default})",
     )
     parser.add_argument(
         "--workflow",

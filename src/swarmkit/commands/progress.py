@@ -16,7 +16,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "results", nargs="?", default="results", help="the run's results folder (default results)"
     )
     parser.add_argument(
-        "--target", default="reproduce-paper", help="the target the run builds (default reproduce-paper)"
+        "--target",
+        nargs="+",
+        default=None,
+        help="the target(s) the run builds (default: those the run recorded, results/logs/run.json; "
+        "else reproduce-paper)",
     )
     parser.add_argument(
         "-j",
@@ -24,9 +28,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=int,
         default=None,
         metavar="N",
-        help="the run's -j (default: this machine's cores)",
+        help="the run's -j (default: the run's own, else this machine's cores)",
     )
-    add_workflow_arguments(parser)
+    add_workflow_arguments(parser, default="the config the run recorded, else config/config.yaml")
     parser.add_argument("--detail", action="store_true", help="also the pending jobs' projected work")
     parser.add_argument(
         "--watch",
@@ -42,15 +46,26 @@ def run(args: argparse.Namespace) -> int:
 
     from swarmkit.errors import SwarmkitError
     from swarmkit.eta.calibrate import core_count, load_calibration, machine_key
-    from swarmkit.eta.estimate import config_files, estimate, read_config, workflow_dir
-    from swarmkit.eta.progress import check_results_folder, read_run, render
+    from swarmkit.eta.estimate import config_files, estimate, read_config, run_config_file, workflow_dir
+    from swarmkit.eta.progress import check_results_folder, jobs_to_run, read_run, render
+    from swarmkit.eta.record import RUN_RECORD, read_run_record
+    from swarmkit.eta.schedule import dag_jobs
 
-    cores = core_count() if args.cores is None else args.cores
+    res = check_results_folder(args.results)
+    record = read_run_record(res)
+    workflow = workflow_dir(args.workflow)
+    if args.configfile is None and record is not None:
+        files = config_files([str(run_config_file(record))], workflow)
+        given = ", ".join(record["configfiles"]) or "config/config.yaml alone"
+        whose = f"the run's own, as {res / RUN_RECORD} recorded it at its start ({given})"
+    else:
+        files = config_files(args.configfile, workflow)
+        whose = ", ".join(str(f) for f in files)
+        whose += "" if record else f" (the run recorded none: no {RUN_RECORD})"
+    target = args.target or (record["targets"] if record else ["reproduce-paper"])
+    cores = args.cores if args.cores is not None else (record or {}).get("cores") or core_count()
     if cores < 1:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
-    check_results_folder(args.results)
-    workflow = workflow_dir(args.workflow)
-    files = config_files(args.configfile, workflow)
     config = read_config(files)
     cal = load_calibration(machine_key())
     source = "this machine's calibration"
@@ -62,10 +77,20 @@ def run(args: argparse.Namespace) -> int:
             REFERENCE,
             f"the reference calibration ({cpu}; `swarmkit estimate` makes this machine's)",
         )
-    est = estimate(args.target, cores, files, workflow, cal)
+    here = res.parent.resolve()  # the folder the run works in
+    est = estimate(target, cores, files, workflow, cal, rundir=here)
+    name = " ".join(target)
+    print(f"config: {whose}")
     while True:
-        p = read_run(args.results, est.jobs, est.seconds, cores=cores)
-        for line in render(p, target=args.target, results=args.results, detail=args.detail):
+        try:  # what snakemake would run now, and why: outputs made with other parameters show
+            todo = jobs_to_run(
+                dag_jobs(files, cores, workdir=workflow, target=target, forced=False, rundir=here)
+            )
+        except SwarmkitError as err:
+            todo = None
+            print(f"(snakemake's dry run failed, so only the files are read: {str(err).splitlines()[0]})")
+        p = read_run(res, est.jobs, est.seconds, cores=cores, todo=todo)
+        for line in render(p, target=name, results=args.results, detail=args.detail):
             print(line)
         if args.watch is None or p.complete or not (p.active or p.locked):  # locked: jobs may be queued
             break

@@ -55,6 +55,31 @@ def config_files(given: list[str] | None, workflow: Path) -> list[Path]:
     return out
 
 
+def run_config_file(record: dict[str, Any]) -> Path:
+    """The config a run recorded (:func:`swarmkit.eta.record.write_run_record`) as a file to layer on the
+    workflow's own, as the run's files were: content-addressed in the cache (so that the DAG's cache hits),
+    else in a temporary folder."""
+    import hashlib
+    import json
+    import tempfile
+
+    from swarmkit.atomic import atomic_write_text
+    from swarmkit.eta.cache import cache_dir
+
+    text = json.dumps(record["config"], sort_keys=True, default=str)
+    name = f"config-{hashlib.sha256(text.encode()).hexdigest()[:16]}.json"
+    for folder in (cache_dir() / "runs", Path(tempfile.gettempdir())):
+        try:
+            if not (folder / name).is_file():
+                atomic_write_text(folder / name, text + "\n")
+            return folder / name
+        except OSError:
+            continue
+    raise SwarmkitError(
+        f"the run's config: cannot be written in {cache_dir() / 'runs'} nor in a temporary folder"
+    )
+
+
 @dataclass
 class Estimate:
     """A target's jobs with their costs on this machine, and its projection."""
@@ -72,19 +97,22 @@ class Estimate:
 
 
 def estimate(
-    target: str,
+    target: str | list[str],
     cores: int,
     configfiles: list[Path],
     workflow: Path,
     calibration: dict,
+    rundir: Path | None = None,
 ) -> Estimate:
-    """Project ``target`` at ``-j cores`` with ``calibration`` (:mod:`swarmkit.eta.calibrate`)."""
+    """Project ``target`` at ``-j cores`` with ``calibration`` (:mod:`swarmkit.eta.calibrate`); ``rundir``:
+    the folder the run works in, if not the workflow's (``snakemake --directory``)."""
     from swarmkit.eta.calibrate import growth_for, rates_for
     from swarmkit.eta.cost import job_costs, job_seconds, project
     from swarmkit.eta.schedule import cached_dag_jobs
 
     config = read_config(configfiles)
-    jobs = cached_dag_jobs([str(f) for f in configfiles], cores, workdir=workflow, target=target)
+    files = [str(f) for f in configfiles]
+    jobs = cached_dag_jobs(files, cores, workdir=workflow, target=target, rundir=rundir)
     starts, rates = rates_for(calibration, cores)
     growth = growth_for(config, [c for c in config["cases"] if c in rates])
     costs, unmeasured = job_costs(jobs, rates, starts, growth)
@@ -93,4 +121,4 @@ def estimate(
     return Estimate(target, cores, config, jobs, costs, seconds, proj, unmeasured, growth, starts["light"])
 
 
-__all__ = ["Estimate", "config_files", "estimate", "read_config", "workflow_dir"]
+__all__ = ["Estimate", "config_files", "estimate", "read_config", "run_config_file", "workflow_dir"]

@@ -14,6 +14,12 @@ forced: every job of the target, as from an empty ``results/``), prices each wit
   with no outputs is stalled too;
 - else it is **pending**.
 
+Snakemake's own verdict comes first where it is given (``todo``: the jobs a dry run *not* forced would run
+now, each with its reason, :func:`jobs_to_run`): a job it would not run is **done** (a target rule with no
+output, such as ``case_A``, included); one it would rerun although its outputs are there is **outdated**
+(made with other parameters or code, or from inputs made since), and counted as work still to do. Without
+it, a job with no output is done once the jobs it waits for are.
+
 The run's fraction done is each job's fraction (1, done/total units, or 0) weighted by its projected cost.
 The ETA schedules what is left (:func:`swarmkit.eta.schedule.schedule`) on the run's cores: the running
 jobs first, each for its own remaining time at its own rate (a job without a record: its projected cost);
@@ -48,7 +54,10 @@ SPEED_EVIDENCE_S = 10.0
 SPEED_RANGE = (0.1, 10.0)
 RESULTS = "results"  # the workflow's results folder (workflow/rules/common.smk)
 
-STATES = ("done", "running", "started", "stalled", "stopped", "failed", "pending")
+STATES = ("done", "running", "started", "stalled", "stopped", "failed", "outdated", "pending")
+#: Snakemake's reasons that say only that a job has not run (yet) to the end: any other reason for a job whose
+#: outputs are there says they were made otherwise (other parameters or code, or older inputs).
+NOT_RUN = ("Missing output files", "Incomplete output files")
 
 
 @dataclass
@@ -87,6 +96,8 @@ class RunProgress:
     #: a snakemake holds the workflow folder's lock (``.snakemake/locks/``): the run may only be waiting,
     #: e.g. for a cluster's queue, when no job is running
     locked: bool = False
+    #: whether snakemake's dry run said which jobs it would run (``todo``)
+    checked: bool = False
 
     @property
     def active(self) -> bool:
@@ -96,6 +107,16 @@ class RunProgress:
     @property
     def complete(self) -> bool:
         return all(j.state == "done" for j in self.jobs)
+
+
+def job_key(job: Job) -> tuple:
+    """What identifies a job across dry runs (their job ids differ): its rule and outputs, or wildcards."""
+    return (job.rule, tuple(job.outputs) or tuple(sorted(job.wildcards.items())))
+
+
+def jobs_to_run(jobs: list[Job]) -> dict[tuple, str]:
+    """{:func:`job_key`: snakemake's reason} of a dry run's jobs (not forced: those it would run now)."""
+    return {job_key(j): j.reason for j in jobs}
 
 
 def run_path(results: Path, path: str) -> Path:
@@ -157,9 +178,10 @@ def read_run(
     *,
     cores: int,
     now: float | None = None,
+    todo: dict[tuple, str] | None = None,
 ) -> RunProgress:
     """The progress of the run whose results folder is ``results`` (see the module docstring); ``costs``:
-    each job's projected seconds."""
+    each job's projected seconds; ``todo``: :func:`jobs_to_run` of snakemake's dry run, if any."""
     res = check_results_folder(results)
     now = time.time() if now is None else now
     states: list[JobState] = []
@@ -170,7 +192,10 @@ def read_run(
         cost = float(costs.get(j.jobid, 0.0))
         st = JobState(j, cost)
         outputs = [run_path(res, o) for o in j.outputs]
-        done = bool(outputs) and all(_present(p) for p in outputs)
+        present = bool(outputs) and all(_present(p) for p in outputs)
+        reason = None if todo is None else todo.get(job_key(j))
+        done = present if todo is None else reason is None
+        redo = present and reason is not None and not reason.startswith(NOT_RUN)
         logs = [run_path(res, p) for p in j.logs]
         record = read_record(record_path_for_log(logs[0])) if logs else None
         seen_any = seen_any or done or any(p.exists() for p in logs) or any(p.exists() for p in outputs)
@@ -180,8 +205,11 @@ def read_run(
         spans += [
             (t, t) for p in [*logs, *(outputs if done else [])] if p.exists() for t in [p.stat().st_mtime]
         ]
-        if done and (record is None or record.get("state") != "running" or _process_gone(record)):
+        rerunning = record is not None and record.get("state") == "running"
+        if done and (not rerunning or _process_gone(record)):
             st.state, st.fraction = "done", 1.0
+        elif redo and not rerunning:
+            st.state, st.note = "outdated", f"snakemake reruns it: {reason[:100]}"
         elif record is not None and record.get("state") == "done" and not done:
             st.state = "pending"  # it ended, its outputs have gone since (removed to rerun)
         elif record is not None:
@@ -206,6 +234,12 @@ def read_run(
             else:
                 st.state = "started"
         states.append(st)
+    by_id = {s.job.jobid: s for s in states}
+    waiting = [s for s in states if todo is None and not s.job.outputs and s.state == "pending"]
+    while any(all(by_id[d].state == "done" for d in s.job.deps if d in by_id) for s in waiting):
+        for s in [s for s in waiting if all(by_id[d].state == "done" for d in s.job.deps if d in by_id)]:
+            s.state, s.fraction = "done", 1.0  # a target rule with no output (case_A): its jobs are done
+            waiting.remove(s)
     if jobs and not seen_any:
         raise SwarmkitError(
             f"results folder {res}: holds no output or log of any of the {len(jobs)} jobs of this "
@@ -224,7 +258,17 @@ def read_run(
     counts = {k: sum(1 for s in states if s.state == k) for k in STATES}
     locked = any((res.parent / ".snakemake" / "locks").glob("*.lock"))
     return RunProgress(
-        states, now, cores, fraction, speed, evidence, eta, min(started, default=None), counts, locked
+        states,
+        now,
+        cores,
+        fraction,
+        speed,
+        evidence,
+        eta,
+        min(started, default=None),
+        counts,
+        locked,
+        todo is not None,
     )
 
 
@@ -344,7 +388,8 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
             f"first job record started {format_clock(p.started)} ({format_duration(p.now - p.started)} ago)"
         )
     if p.complete:
-        lines.append("every job is done")
+        checked = " (and snakemake's dry run has nothing to do)" if p.checked else ""
+        lines.append(f"complete: every job of {target} is done{checked}")
         return lines
     speed = (
         f"running at x{p.speed:.2f} the projected time"
@@ -352,6 +397,14 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
         else "speed: as projected (too little done yet to measure it)"
     )
     trouble = [s for s in p.jobs if s.state in ("stalled", "stopped", "failed")]
+    outdated = [s for s in p.jobs if s.state == "outdated"]
+    if outdated:
+        lines.append(
+            f"{len(outdated)} job(s) have outputs made with other parameters or code, or from older inputs: "
+            "snakemake reruns them, and the ETA counts them as to do"
+        )
+        lines += [_job_line(s, p.now) for s in outdated[:8]]
+        lines += [f"  ... and {len(outdated) - 8} more"] if len(outdated) > 8 else []
     if p.active:
         lines.append(
             f"ETA {format_clock(p.now + p.eta)} (in {format_duration(p.eta)}) at -j {p.cores}; {speed}"
@@ -390,7 +443,7 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
 def _job_line(s: JobState, now: float) -> str:
     from swarmkit.eta.record import format_clock, format_duration
 
-    r = s.record
+    r = None if s.state == "outdated" else s.record  # its record is the earlier run's
     text = f"  {s.name}"
     if r is not None and r["total"] <= 0:
         text += ": starting"

@@ -266,6 +266,53 @@ def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
     return data
 
 
+#: The run's own record, under its results folder: what ``swarmkit progress`` reads the run's target, -j and
+#: config from (written by the workflow when its jobs start: workflow/rules/common.smk's ``onstart``).
+RUN_RECORD = "logs/run.json"
+RUN_FORMAT = "swarmkit.run"
+
+
+def write_run_record(results: str | os.PathLike[str], workflow: Any, config: dict) -> Path | None:
+    """Write ``results/logs/run.json`` for the Snakemake ``workflow`` starting its jobs: its targets (the
+    default rule when none was given), its cores, the config files it layered, and ``config`` (as Snakemake
+    merged the files, before validation filled the defaults in, so that a dry run given it builds the same
+    DAG), with the time, host and process; atomically. None when it cannot be written (a courtesy: the run
+    goes on)."""
+    dag = getattr(workflow, "dag_settings", None)
+    targets = sorted(getattr(dag, "targets", None) or []) or [getattr(workflow, "default_target", "all")]
+    settings = getattr(workflow, "config_settings", None)
+    record = {
+        "format": RUN_FORMAT,
+        "version": VERSION,
+        "targets": [str(t) for t in targets],
+        "cores": getattr(getattr(workflow, "resource_settings", None), "cores", None),
+        "configfiles": [str(f) for f in getattr(settings, "configfiles", None) or []],
+        "config": config,
+        "directory": os.getcwd(),
+        "started": round(time.time(), 3),
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+    }
+    path = Path(results) / RUN_RECORD
+    try:
+        atomic_write_text(path, json.dumps(record, indent=1, default=str) + "\n")
+    except OSError as exc:
+        print(f"swarmkit: run record {path} not written: {exc}", file=sys.stderr)
+        return None
+    return path
+
+
+def read_run_record(results: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The run record of the results folder ``results`` (:func:`write_run_record`), or None (missing,
+    unreadable, not one)."""
+    try:
+        data = json.loads((Path(results) / RUN_RECORD).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    ok = isinstance(data, dict) and data.get("format") == RUN_FORMAT and isinstance(data.get("targets"), list)
+    return data if ok and isinstance(data.get("config"), dict) else None
+
+
 def format_duration(seconds: float) -> str:
     """``1 h 05 min``, ``4 min 33 s``, ``12 s``."""
     s = max(int(round(seconds)), 0)
@@ -288,6 +335,7 @@ def format_clock(when: float) -> str:
 __all__ = [
     "ENV",
     "FORMAT",
+    "RUN_RECORD",
     "SUFFIX",
     "VERSION",
     "JobProgress",
@@ -297,5 +345,7 @@ __all__ = [
     "job_progress",
     "progress_path",
     "read_record",
+    "read_run_record",
     "record_path_for_log",
+    "write_run_record",
 ]

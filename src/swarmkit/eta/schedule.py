@@ -41,21 +41,13 @@ class Job:
     measured: bool = True
     logs: list[str] = field(default_factory=list)
     command: str = ""
+    #: why snakemake would run it (a dry run's ``reason:``; not kept in the DAG's cache)
+    reason: str = ""
 
     def as_dict(self) -> dict:
-        """The job as JSON data (what the dry run gave: no cost)."""
-        return {
-            "rule": self.rule,
-            "wildcards": self.wildcards,
-            "inputs": self.inputs,
-            "outputs": self.outputs,
-            "threads": self.threads,
-            "jobid": self.jobid,
-            "priority": self.priority,
-            "deps": sorted(self.deps),
-            "logs": self.logs,
-            "command": self.command,
-        }
+        """The job as JSON data (what the forced dry run gave: no cost, no reason)."""
+        saved = ("rule", "wildcards", "inputs", "outputs", "threads", "jobid", "priority", "logs", "command")
+        return {**{k: getattr(self, k) for k in saved}, "deps": sorted(self.deps)}
 
     @classmethod
     def from_dict(cls, d: dict) -> Job:
@@ -68,20 +60,33 @@ def _snakemake() -> str:
     return here if os.path.exists(here) else (shutil.which("snakemake") or "snakemake")
 
 
+def targets_of(target: str | Sequence[str]) -> list[str]:
+    """A target or several, as a list."""
+    return [target] if isinstance(target, str) else list(target)
+
+
 def dag_jobs(
     configfile: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     cores: int = 2,
     *,
     workdir: str | os.PathLike[str],
-    target: str = "reproduce-paper",
+    target: str | Sequence[str] = "reproduce-paper",
+    forced: bool = True,
+    rundir: str | os.PathLike[str] | None = None,
 ) -> list[Job]:
-    """Every job of ``target`` (forced: as from an empty results/) in the workflow of ``workdir``, from
-    snakemake's dry run with ``--cores cores`` (which caps each job's threads) and its shell commands
-    (``-p``); ``configfile`` one file or several (layered, as snakemake's ``--configfile a b``)."""
+    """The jobs of ``target`` (one or several) in the workflow of ``workdir``, from snakemake's dry run with
+    ``--cores cores`` (which caps each job's threads) and its shell commands (``-p``); ``configfile`` one file
+    or several (layered, as snakemake's ``--configfile a b``). ``forced``: every job, as from an empty
+    results/; else the jobs snakemake would run now in ``rundir`` (default ``workdir``), each with its
+    ``reason``."""
     files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
-    cmd = [_snakemake(), "-n", "-p", "-F", target, "--cores", str(cores), "--configfile", *map(str, files)]
+    cmd = [_snakemake(), "-n", "-p", *(["-F"] if forced else []), *targets_of(target), "--cores", str(cores)]
+    cmd += ["--configfile", *map(str, files)]
+    where = Path(workdir if rundir is None else rundir)
+    if where.resolve() != Path(workdir).resolve():
+        cmd += ["--snakefile", str(Path(workdir) / "Snakefile"), "--directory", str(where)]
     try:
-        proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+        proc = subprocess.run(cmd, cwd=where, capture_output=True, text=True)
     except FileNotFoundError:
         raise SwarmkitError(f"{cmd[0]}: not found; the DAG comes from snakemake's dry run") from None
     if proc.returncode != 0:
@@ -123,6 +128,7 @@ def parse_dry_run(text: str) -> list[Job]:
                         priority=float(cur.get("priority", "0")),
                         logs=[p for p in cur.get("log", "").split(", ") if p],
                         command=cur.get("command", ""),
+                        reason=cur.get("reason", ""),
                     )
                 )
             cur = {"rule": m.group(1)} if m else None
@@ -166,19 +172,23 @@ def cached_dag_jobs(
     cores: int = 2,
     *,
     workdir: str | os.PathLike[str],
-    target: str = "reproduce-paper",
+    target: str | Sequence[str] = "reproduce-paper",
     cache: str | os.PathLike[str] | None = None,
+    rundir: str | os.PathLike[str] | None = None,
 ) -> list[Job]:
-    """:func:`dag_jobs`, kept in ``cache`` (a folder; None: :func:`swarmkit.eta.calibrate.cache_dir`) under
-    a hash of the workflow's files, the config files, the target and the cores, so that reading a run's
-    progress every minute does not repeat the dry run (a few seconds)."""
+    """:func:`dag_jobs` (forced, in ``rundir``), kept in ``cache`` (a folder; None:
+    :func:`swarmkit.eta.cache.cache_dir`) under a hash of the workflow's files, the config files, the
+    target(s), the cores and the folders, so that reading a run's progress every minute does not repeat the
+    dry run (a few seconds)."""
     from swarmkit.eta.cache import cache_dir, source_digest
 
     files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
     work = Path(workdir).resolve()
     # the rules read the case modules (swarmkit.cases) too: the package's source is part of the key
-    key = _workflow_digest(work, files, f"{target} {cores} {work} {_snakemake()} {source_digest()}")
-    path = Path(cache if cache is not None else cache_dir()) / "dags" / f"{target}-j{cores}-{key}.json"
+    name = "+".join(targets_of(target))
+    where = work if rundir is None else Path(rundir).resolve()
+    key = _workflow_digest(work, files, f"{name} {cores} {work} {where} {_snakemake()} {source_digest()}")
+    path = Path(cache if cache is not None else cache_dir()) / "dags" / f"{name[:60]}-j{cores}-{key}.json"
     try:
         jobs = [Job.from_dict(d) for d in json.loads(path.read_text())]
     except (OSError, ValueError, TypeError, KeyError):
@@ -188,7 +198,7 @@ def cached_dag_jobs(
 
         mark_used(path)  # swarmkit cache prune keeps what was used lately
         return jobs
-    jobs = dag_jobs(files, cores, workdir=work, target=target)
+    jobs = dag_jobs(files, cores, workdir=work, target=target, rundir=where)
     from swarmkit.atomic import atomic_write_text
 
     try:
