@@ -582,6 +582,60 @@ def test_calibration_cache_hit_and_miss_by_key(tmp_path: Path, monkeypatch: pyte
     assert not cached
 
 
+def test_a_busy_machines_calibration_is_measured_again_once_it_is_idle(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A case calibrated at load 2.6 on 2 cores is measured again when the machine's load is 0.2 (and only
+    that case); while the machine is still busy the cached one is kept. The load now is the one thing
+    faked: no test can choose the machine's load."""
+    calls: list = []
+
+    def measure(cases, *, log=None):
+        calls.append(list(cases))
+        load = 2.6 if len(calls) == 1 else 0.2
+        return {"when": f"call {len(calls)}", "seconds": 1.0, "warmup_seconds": 9.0 * len(calls),
+                "cases": {c: {"probe": 1, "load": load} for c in cases}}  # fmt: skip
+
+    monkeypatch.setattr(cal_mod, "core_count", lambda: 2)
+    monkeypatch.setattr(cal_mod, "load_now", lambda: 3.0)
+    cal_mod.load_or_calibrate(["A"], cache=tmp_path, measure=measure)
+    cal, cached = cal_mod.load_or_calibrate(["A"], cache=tmp_path, measure=measure)
+    assert cached and calls == [["A"]]  # busy then, busy now: kept
+    cal, _ = cal_mod.load_or_calibrate(["A", "B1"], cache=tmp_path, measure=measure)
+    assert calls[-1] == ["B1"] and cal["warmup_seconds"] == 18.0  # the merged file says this measurement's
+    monkeypatch.setattr(cal_mod, "load_now", lambda: 0.2)
+    said: list[str] = []
+    cal, cached = cal_mod.load_or_calibrate(["A", "B1"], cache=tmp_path, measure=measure, log=said.append)
+    assert not cached and calls[-1] == ["A"] and cal["cases"]["A"]["load"] == 0.2
+    assert said == ["A measured at load 2.6 on 2 cores; the machine is idle now (load 0.2): measuring again"]
+    assert cal_mod.load_or_calibrate(["A", "B1"], cache=tmp_path, measure=measure)[1]  # now idle's: kept
+
+
+def test_estimate_lists_the_configured_cases_and_says_how_far_off_a_busy_calibration_may_be(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The calibration cache is shared by every checkout: one that also holds another checkout's case
+    (here "Zed") lists only the configured ones. Calibrated at load 2.6 and still busy: the estimate says
+    how far off that has been."""
+    from swarmkit.eta.reference import REFERENCE
+
+    monkeypatch.setenv("SWARMKIT_CACHE_DIR", str(tmp_path))
+    key = cal_mod.machine_key()
+    monkeypatch.setattr(cal_mod, "load_now", lambda: 1.5 * key["cores"])  # busy now, on any machine
+    cases = {c: {**p, "load": 0.6 * key["cores"] + 1.4} for c, p in REFERENCE["cases"].items()}
+    cases["Zed"] = cases["A"]
+    cal_mod.save_calibration({**REFERENCE, "key": key, "cases": cases})
+    assert main(["estimate", "case_A", "-j", "2", "--configfile", str(ROOT / "config" / "test.yaml")]) == 0
+    out = capsys.readouterr().out
+    engine = next(line for line in out.splitlines() if line.startswith("engine under evolution"))
+    assert "A " in engine and "C " in engine and "Zed" not in engine
+    assert (
+        "calibration: cached" in out
+        and f"calibrated on a busy machine (load {1.5 * key['cores']:.1f} now)" in out
+    )
+    assert f"off by x{cal_mod.BUSY_ERROR:.2f}" in out
+
+
 def test_cache_dir_is_overridable(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     from swarmkit.eta.cache import cache_dir
 

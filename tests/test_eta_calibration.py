@@ -31,7 +31,9 @@ def test_the_real_calibration_prices_the_tiny_config(tmp_path: Path, monkeypatch
     monkeypatch.setattr(cal_mod, "probe_case", small_probe)
     cal = cal_mod.calibrate(["A"])
     assert sizes == [True, False]  # the warm-up, then the measurement (run here at the warm-up's size)
-    probes = cal["cases"]["A"]
+    probes = dict(cal["cases"]["A"])
+    # the load average it was measured at (busy: measured again once the machine is idle)
+    assert probes.pop("load") == cal_mod.calibration_load({**cal, "cases": {}}) is not None
     # every probe the projection reads was measured, as CPU and wall seconds per unit of work (at the warm-up
     # size, the ensemble of 2 networks only: the 14-network one is the full calibration's)
     assert set(probes) == set(REFERENCE["cases"]["A"]) - {"members14_epoch_per_sample"}

@@ -53,10 +53,15 @@ def run(args: argparse.Namespace) -> int:
 
     from swarmkit.errors import SwarmkitError
     from swarmkit.eta.calibrate import (
+        BUSY_ERROR,
+        BUSY_SHARE,
         SIDE_BY_SIDE,
+        busy,
         cache_file,
+        calibration_load,
         core_count,
         describe,
+        load_now,
         load_or_calibrate,
         machine_key,
     )
@@ -80,8 +85,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  calibrating: {msg}", file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
+    cases = list(config["cases"])
     try:
-        cal, cached = load_or_calibrate(list(config["cases"]), refresh=args.refresh, log=log)
+        cal, cached = load_or_calibrate(cases, refresh=args.refresh, log=log)
     except (SwarmkitError, KeyboardInterrupt):
         raise
     except Exception as exc:  # a probe that cannot run here: one line, as the CLI's other errors
@@ -94,20 +100,20 @@ def run(args: argparse.Namespace) -> int:
             f"{cal.get('warmup_seconds', 0):.0f} s warm-up, compiling what the numba cache lacked); "
             f"cached in {cache_file(cal['key'])}"
         )
-    # the load before, and after less the calibration's own process (one, busy all along)
-    after = cal.get("load_after")
-    loads = [x for x in (cal.get("load_before"), None if after is None else after - 1.0) if x is not None]
-    load = max(loads) if loads else None
+    load = calibration_load(cal, cases)
     if load is not None:
         how += f"; load average {load:.1f} on {key['cores']} cores while calibrating"
     print(f"calibration: {how}")
-    if load is not None and load > 0.5 * key["cores"]:
+    if busy(load, key["cores"]):
+        now = load_now()
         print(
-            "  note: the machine was busy while calibrating; CPU time is measured, but processes sharing the "
-            "cores still slow it (caches, hyper-threads): the projection is then a busy machine's. "
-            "`swarmkit estimate --refresh` on an idle machine measures again"
+            f"  note: calibrated on a busy machine (load {now if now is not None else float('nan'):.1f} now);"
+            f" it is measured again once the load is under {BUSY_SHARE * key['cores']:.1f} (or with "
+            "--refresh). CPU time is measured, but processes sharing the cores still change it (caches, "
+            f"hyper-threads): a busy machine's calibration has been off by x{BUSY_ERROR:.2f} against the run "
+            "on the idle machine (docs/performance.md), and this projection may be as far off"
         )
-    print(f"engine under evolution conditions (robot-steps per CPU-second, one core): {describe(cal)}")
+    print("engine under evolution conditions (robot-steps per CPU-second, one core): " + describe(cal, cases))
     if cores > key["cores"]:
         print(
             f"  note: -j {cores} on {key['cores']} cores: the projection assumes {cores} cores of this speed"

@@ -81,6 +81,14 @@ SEED = 1
 #: run of 46f8181 (docs/performance.md, "The arithmetic"): learned B1 swarms decide more per step. Applied in
 #: proportion to the config's generations over the case's paper-scale ones.
 GENERATION_GROWTH = {"B1": {"standard": 1.09, "model-based": 1.29}, "B2": {"standard": 1.09}}
+#: A load average above this share of the cores is a busy machine: a calibration measured on one is measured
+#: again once the machine is idle (:func:`load_or_calibrate`), and until then the estimate says how far off
+#: such a calibration has been (``swarmkit estimate``).
+BUSY_SHARE = 0.5
+#: What a busy machine's calibration has come to: a `standalone` projected 4 min 14 s from a calibration at
+#: load 2.6 on 2 cores took 5 min 39 s on the idle machine (docs/performance.md).
+BUSY_ERROR = 1.33
+
 #: Jobs running side by side (``-j`` >= 2) slow each other: two evolutions together took about 10 % longer
 #: than one alone (docs/performance.md; bench_evolve: B1 1.45 s against 1.27 s per generation).
 SIDE_BY_SIDE = 1.10
@@ -336,7 +344,7 @@ def calibrate(cases: list[str], *, log: Callable[[str], None] | None = None) -> 
 
     say = log or (lambda _msg: None)
     t_start = time.perf_counter()
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    load = load_now()
     out: dict[str, Any] = {
         "key": machine_key(),
         "when": time.strftime("%Y-%m-%d %H:%M:%S"),
@@ -365,8 +373,31 @@ def calibrate(cases: list[str], *, log: Callable[[str], None] | None = None) -> 
     finally:
         torch.set_num_threads(torch_threads)
     out["seconds"] = time.perf_counter() - t_start
-    out["load_after"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    out["load_after"] = load_now()
+    for probes in out["cases"].values():  # each case keeps the load it was measured at
+        probes["load"] = calibration_load(out)
     return out
+
+
+def load_now() -> float | None:
+    """This machine's load average over the last minute (None where the platform has none)."""
+    return os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+
+
+def calibration_load(cal: dict[str, Any], cases: list[str] | None = None) -> float | None:
+    """The load average while ``cases`` (default all) were calibrated: each case's own, else the
+    calibration's, the higher of the load before and the load after less the calibration's own process
+    (one, busy all along)."""
+    after = cal.get("load_after")
+    loads = [x for x in (cal.get("load_before"), None if after is None else after - 1.0) if x is not None]
+    whole = max(loads) if loads else None
+    per_case = [cal["cases"][c].get("load", whole) for c in (cases or cal["cases"]) if c in cal["cases"]]
+    return max((x for x in per_case if x is not None), default=whole)
+
+
+def busy(load: float | None, cores: int) -> bool:
+    """Whether a load average is a busy machine's (:data:`BUSY_SHARE` of its cores)."""
+    return load is not None and load > BUSY_SHARE * cores
 
 
 def load_or_calibrate(
@@ -378,15 +409,24 @@ def load_or_calibrate(
     measure: Callable[..., dict[str, Any]] | None = None,
 ) -> tuple[dict[str, Any], bool]:
     """(The calibration of this machine and code for ``cases``, whether it came from the cache). Cases the
-    cache lacks are measured and added (``measure``: :func:`calibrate`, replaceable in tests)."""
+    cache lacks are measured and added (``measure``: :func:`calibrate`, replaceable in tests), and so are
+    cases measured on a busy machine once this one is idle (:func:`busy`)."""
     key = machine_key()
     cal = None if refresh else load_calibration(key, cache)
     missing = list(cases) if cal is None else [c for c in cases if c not in cal["cases"]]
+    if cal is not None and not busy(load_now(), key["cores"]):
+        again = [c for c in cases if c not in missing and busy(calibration_load(cal, [c]), key["cores"])]
+        if again and log is not None:
+            log(
+                f"{', '.join(again)} measured at load {calibration_load(cal, again):.1f} on {key['cores']} "
+                f"cores; the machine is idle now (load {load_now():.1f}): measuring again"
+            )
+        missing += again
     if not missing:
         return cal, True
     fresh = (measure or calibrate)(missing, log=log)
-    if cal is not None:  # the cached cases stay; the new ones join them
-        fresh = {**cal, "cases": {**cal["cases"], **fresh["cases"]}, "seconds": fresh["seconds"]}
+    if cal is not None:  # the cached cases stay, the new ones join them; the rest is this measurement's
+        fresh = {**cal, **fresh, "cases": {**cal["cases"], **fresh["cases"]}}
     fresh["key"] = key
     save_calibration(fresh, cache)
     return fresh, False
@@ -444,26 +484,32 @@ def rates_for(cal: dict[str, Any], cores: int = 2) -> tuple[dict[str, Any], dict
     return starts, rates
 
 
-def describe(cal: dict[str, Any]) -> str:
-    """One line: the engine's throughput per case under evolution conditions (robot-steps per CPU-second)."""
-    parts = [f"{c} {1.0 / p['evolve_per_robot_step']['cpu']:.2g}" for c, p in cal["cases"].items()]
+def describe(cal: dict[str, Any], cases: list[str]) -> str:
+    """One line: the engine's throughput per case of ``cases`` under evolution conditions (robot-steps per
+    CPU-second); a cached calibration may hold other checkouts' cases too."""
+    parts = [f"{c} {1.0 / cal['cases'][c]['evolve_per_robot_step']['cpu']:.2g}" for c in cases]
     return ", ".join(parts)
 
 
 __all__ = [
+    "BUSY_ERROR",
+    "BUSY_SHARE",
     "CALIBRATION_FORMAT",
     "ENV_CACHE",
     "GENERATION_GROWTH",
     "LIGHT_IMPORTS",
     "SIDE_BY_SIDE",
     "cache_dir",
+    "busy",
     "cache_file",
     "calibrate",
+    "calibration_load",
     "core_count",
     "cpu_model",
     "describe",
     "growth_for",
     "load_calibration",
+    "load_now",
     "load_or_calibrate",
     "machine_key",
     "probe_case",
