@@ -11,7 +11,8 @@ byte-identical except state.json, which must match once its `wall_s` and `second
 The reproduction reports (reproduction*.md) are compared without their `- command: ...` header line, which
 records how each run was started (`snakemake -j2 ...` locally, `--workflow-profile profiles/slurm` on SLURM).
 Figures (PNG/PDF/GIF/SVG) only have to exist in both: they carry metadata such as creation dates. Logs
-(the rules' *.log files, the jobs' *.progress.json progress records beside them, SLURM's logs) and
+(the rules' *.log files, the jobs' *.progress.json progress records beside them, the run's record
+logs/run.json, SLURM's logs) and
 Snakemake's markers are not compared. Prints what was compared
 per kind and every difference; exit status 0 when the trees agree, 1 when they do not, 2 on a usage error.
 """
@@ -38,6 +39,7 @@ COMMAND_LINE = b"- command: "  # the reproduction report's header line naming th
 def kind(path: Path) -> str | None:
     """'figure', 'skip' or the file's suffix (a kind that is byte-compared)."""
     skipped = path.name in SKIPPED_NAMES or path.suffix == ".log" or path.name.endswith(".progress.json")
+    skipped = skipped or path.parts[-2:] == ("logs", "run.json")  # the run's own record: its time, -j, config
     if skipped or SKIPPED_DIRS & set(path.parts):
         return "skip"
     if path.suffix.lower() in FIGURES:
