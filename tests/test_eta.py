@@ -747,11 +747,11 @@ def test_a_given_config_file_is_layered_on_the_workflows_as_snakemake_does():
     """``--configfile`` overrides config/config.yaml rather than replacing it: the dispersion example's file
     names no vs4, yet the run makes VS4 (the default's), so the estimate must price it (it raised KeyError
     'vs4' when it read the given file alone)."""
-    from swarmkit.eta.estimate import config_files, read_config
+    from swarmkit.eta.estimate import config_files
 
     given = "examples/dispersion/config.yaml"
     files = config_files([given], ROOT)
     assert files == [(ROOT / "config" / "config.yaml").resolve(), (ROOT / given).resolve()]
     assert config_files(None, ROOT) == files[:1]
-    config = read_config(files)
+    config = load_config(files)
     assert config["datasets"]["vs4"]["engine"] == "pymunk" and config["datasets"]["train"]["runs"] == 120

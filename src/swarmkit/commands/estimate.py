@@ -52,6 +52,7 @@ def run(args: argparse.Namespace) -> int:
     import time
 
     from swarmkit.errors import SwarmkitError
+    from swarmkit.eta.cache import core_count
     from swarmkit.eta.calibrate import (
         BUSY_ERROR,
         BUSY_SHARE,
@@ -59,21 +60,21 @@ def run(args: argparse.Namespace) -> int:
         busy,
         cache_file,
         calibration_load,
-        core_count,
         describe,
         load_now,
         load_or_calibrate,
         machine_key,
     )
-    from swarmkit.eta.estimate import config_files, estimate, read_config, workflow_dir
+    from swarmkit.eta.estimate import config_files, estimate, workflow_dir
     from swarmkit.eta.record import format_clock, format_duration
+    from swarmkit.workflow_config import load_config
 
     cores = core_count() if args.cores is None else args.cores
     if cores < 1:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
     workflow = workflow_dir(args.workflow)
     files = config_files(args.configfile, workflow)
-    config = read_config(files)
+    config = load_config(files)
     key = machine_key()
     print(
         f"swarmkit estimate: {args.target} at -j {cores}, {', '.join(_rel(f, workflow) for f in files)}; "

@@ -45,11 +45,13 @@ def run(args: argparse.Namespace) -> int:
     import time
 
     from swarmkit.errors import SwarmkitError
-    from swarmkit.eta.calibrate import core_count, load_calibration, machine_key
-    from swarmkit.eta.estimate import config_files, estimate, read_config, run_config_file, workflow_dir
+    from swarmkit.eta.cache import core_count
+    from swarmkit.eta.calibrate import load_calibration, machine_key
+    from swarmkit.eta.estimate import config_files, estimate, run_config_file, workflow_dir
     from swarmkit.eta.progress import check_results_folder, jobs_to_run, read_run, render
     from swarmkit.eta.record import RUN_RECORD, read_run_record
     from swarmkit.eta.schedule import dag_jobs
+    from swarmkit.workflow_config import load_config
 
     res = check_results_folder(args.results)
     record = read_run_record(res)
@@ -66,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
     cores = args.cores if args.cores is not None else (record or {}).get("cores") or core_count()
     if cores < 1:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
-    config = read_config(files)
+    config = load_config(files)
     cal = load_calibration(machine_key())
     source = "this machine's calibration"
     if cal is None or any(c not in cal["cases"] for c in config["cases"]):

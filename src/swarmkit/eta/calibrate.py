@@ -40,7 +40,7 @@ durations, populations and generations). Two corrections measured on full runs a
 
 from __future__ import annotations
 
-import contextlib
+import dataclasses
 import hashlib
 import json
 import os
@@ -49,12 +49,12 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from swarmkit.cache import mark_used
-from swarmkit.eta.cache import ENV_CACHE, cache_dir, core_count, cpu_model, source_digest
+from swarmkit.eta.cache import cache_dir, core_count, cpu_model, source_digest
 
 #: Version of the calibration file (bump when the probes change meaning).
 CALIBRATION_FORMAT = 1
@@ -140,23 +140,13 @@ def save_calibration(cal: dict[str, Any], cache: str | os.PathLike[str] | None =
 
 
 # ------------------------------------------------------------------------------------------ measuring
-@contextlib.contextmanager
-def _timer(out: dict[str, float]) -> Iterator[None]:
-    """CPU seconds of this process and its waited-for children, and wall seconds, into ``out``."""
-    c0 = time.process_time()
-    ch0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    yield
-    ch1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    out["wall"] = time.perf_counter() - t0
-    out["cpu"] = time.process_time() - c0 + (ch1.ru_utime - ch0.ru_utime) + (ch1.ru_stime - ch0.ru_stime)
-
-
 def _timed(fn: Callable[[], Any]) -> tuple[dict[str, float], Any]:
-    t: dict[str, float] = {}
-    with _timer(t):
-        value = fn()
-    return t, value
+    """(CPU seconds of this process and its waited-for children, and wall seconds, of ``fn()``; its value)."""
+    c0, ch0, t0 = time.process_time(), resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
+    value = fn()
+    ch1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = time.process_time() - c0 + (ch1.ru_utime - ch0.ru_utime) + (ch1.ru_stime - ch0.ru_stime)
+    return {"wall": time.perf_counter() - t0, "cpu": cpu}, value
 
 
 def _per(t: dict[str, float], n: float) -> dict[str, float]:
@@ -164,22 +154,17 @@ def _per(t: dict[str, float], n: float) -> dict[str, float]:
 
 
 def _child(argv: list[str]) -> dict[str, float]:
-    """CPU (the child's) and wall seconds of a child process."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    proc = subprocess.run(argv, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
+    """CPU (with the child's) and wall seconds of a child process."""
+    t, proc = _timed(lambda: subprocess.run(argv, capture_output=True, text=True))
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(argv)} failed:\n{proc.stderr[-2000:]}")
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"wall": wall, "cpu": cpu}
+    return t
 
 
 def _robot_steps(specs, duration: float) -> float:
-    from swarmkit.sim.engine import STEPS_PER_SECOND
+    from swarmkit.cli_steps import steps_of
 
-    return float(sum(int(s.n_robots) for s in specs)) * round(duration * STEPS_PER_SECOND)
+    return float(sum(int(s.n_robots) for s in specs)) * steps_of(duration)
 
 
 def _robots_simulated(folder: Path, duration: float) -> float:
@@ -201,10 +186,10 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     ``train_members``, ``steps.benchmark.run``) at a small size; the evolution's probes time its
     evaluations alone (``swarmkit.evolution``), which no step runs without a whole evolution's files."""
     from swarmkit.cases import get_case
+    from swarmkit.cli_steps import steps_of
     from swarmkit.data.runs import load_runs
     from swarmkit.evolution import EvolutionSettings, Simulator, new_state, start, step
     from swarmkit.optimize.pagerank import decode_genome
-    from swarmkit.sim.engine import STEPS_PER_SECOND
     from swarmkit.steps import benchmark as bench_step
     from swarmkit.steps import model1 as m1_step
     from swarmkit.steps import simulate as sim_step
@@ -258,7 +243,7 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
 
     # evolution conditions: the initial population's simulations (fitness only)
     lo, hi = EVO_POPULATION
-    per_individual = EVO_RERUNS * sum(EVO_ROBOTS) / 2 * round(T * STEPS_PER_SECOND)
+    per_individual = EVO_RERUNS * sum(EVO_ROBOTS) / 2 * steps_of(T)
     pop = 2 if small else max(lo, min(hi, int(EVO_ROBOT_STEPS / per_individual)))
     s = EvolutionSettings(
         variant="standard", population=pop, reruns=EVO_RERUNS, robots=EVO_ROBOTS, root_seed=SEED, duration=T
@@ -280,14 +265,7 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
 
     # the hybrid's models: the initial population, then one measured generation (the warm-up ran one
     # first: the optimisers compile on their first call)
-    mb = EvolutionSettings(
-        variant="model-based",
-        population=2 if small else max(lo, pop // 2),
-        reruns=EVO_RERUNS,
-        robots=EVO_ROBOTS,
-        root_seed=SEED,
-        duration=T,
-    )
+    mb = dataclasses.replace(s, variant="model-based", population=2 if small else max(lo, pop // 2))
     sim = Simulator(case, mb)
     state = new_state(case, mb)
     start(state, sim)
@@ -297,12 +275,11 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     models.seconds = dict.fromkeys(models.seconds, 0.0)
     n0 = models.n_samples
     step(state, sim)
-    m1 = models.seconds["model1"]
-    out["hybrid_model1_per_sample"] = {"wall": m1 / max(models.n_samples - n0, 1)}
-    out["hybrid_model1_per_sample"]["cpu"] = out["hybrid_model1_per_sample"]["wall"]
+    per_sample = models.seconds["model1"] / max(models.n_samples - n0, 1)
+    out["hybrid_model1_per_sample"] = {"wall": per_sample, "cpu": per_sample}
     fixed = models.seconds["desired"] + models.seconds["optimize"] + models.seconds["model2"]
     out["hybrid_fixed_per_generation"] = {"wall": fixed, "cpu": fixed}
-    out["log_instants_per_run"] = round(T * STEPS_PER_SECOND) / 10.0  # the engine logs every 0.5 s
+    out["log_instants_per_run"] = steps_of(T) / 10.0  # the engine logs every 0.5 s
 
     # benchmarks (swarmkit benchmark's function): random policies at the benchmark swarm size
     n_pols = 1 if small else BENCH_POLICIES
@@ -314,7 +291,7 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
             bench, bench_step.Inputs(case, "random"), bench_step.Outputs(here / "bench.parquet"), threads=1
         )
     )
-    out["bench_per_robot_step"] = _per(t, n_pols * case.benchmark_robots * round(T * STEPS_PER_SECOND))
+    out["bench_per_robot_step"] = _per(t, n_pols * case.benchmark_robots * steps_of(T))
 
     # pymunk: one run of the mean training swarm (swarmkit simulate's function, one worker process)
     n_mean = (1 + case.train_max_robots + 1) // 2
@@ -331,7 +308,7 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     t, _ = _timed(
         lambda: sim_step.run(rigid, sim_step.Inputs(case), sim_step.Outputs(here / "vs4"), threads=1)
     )
-    out["pymunk_per_robot_step"] = _per(t, n_mean * round(T_rigid * STEPS_PER_SECOND))
+    out["pymunk_per_robot_step"] = _per(t, n_mean * steps_of(T_rigid))
     return out
 
 
@@ -495,17 +472,13 @@ __all__ = [
     "BUSY_ERROR",
     "BUSY_SHARE",
     "CALIBRATION_FORMAT",
-    "ENV_CACHE",
     "GENERATION_GROWTH",
     "LIGHT_IMPORTS",
     "SIDE_BY_SIDE",
-    "cache_dir",
     "busy",
     "cache_file",
     "calibrate",
     "calibration_load",
-    "core_count",
-    "cpu_model",
     "describe",
     "growth_for",
     "load_calibration",
@@ -515,5 +488,4 @@ __all__ = [
     "probe_case",
     "save_calibration",
     "rates_for",
-    "source_digest",
 ]

@@ -23,6 +23,7 @@ compute not measured.
 from __future__ import annotations
 
 import collections
+import graphlib
 import os
 import shlex
 from dataclasses import dataclass
@@ -84,30 +85,6 @@ def _declaration(argv: list[str]) -> Any:
     return decl if getattr(decl, "cost", None) is not None or getattr(decl, "makes", None) else None
 
 
-def _in_order(jobs: list[Job]) -> list[Job]:
-    """The jobs, each after the jobs it waits for."""
-    by_id = {j.jobid: j for j in jobs}
-    seen: set[int] = set()
-    out: list[Job] = []
-
-    def visit(j: Job) -> None:
-        stack = [(j, False)]
-        while stack:
-            cur, done = stack.pop()
-            if done:
-                out.append(cur)
-                continue
-            if cur.jobid in seen:
-                continue
-            seen.add(cur.jobid)
-            stack.append((cur, True))
-            stack += [(by_id[d], False) for d in sorted(cur.deps) if d in by_id and d not in seen]
-
-    for j in jobs:
-        visit(j)
-    return out
-
-
 def declared_work(jobs: list[Job]) -> dict[int, tuple[Any, str | None]]:
     """{jobid: (its step's declared :class:`~swarmkit.cli_steps.Work` or None, its case)}: each job's
     command parsed by its step's own parser, the datasets the earlier jobs make passed to the later ones."""
@@ -120,7 +97,9 @@ def declared_work(jobs: list[Job]) -> dict[int, tuple[Any, str | None]]:
         return made.get(os.path.normpath(folder))
 
     out: dict[int, tuple[Any, str | None]] = {}
-    for j in _in_order(jobs):
+    by_id = {j.jobid: j for j in jobs}
+    order = graphlib.TopologicalSorter({j.jobid: j.deps & by_id.keys() for j in jobs}).static_order()
+    for j in (by_id[i] for i in order):  # each job after the jobs it waits for (their datasets made)
         case = j.wildcards.get("case")
         argv = swarmkit_argv(j.command) if j.command else None
         decl = _declaration(argv) if argv else None

@@ -26,16 +26,6 @@ def workflow_dir(given: str | os.PathLike[str] | None = None) -> Path:
     )
 
 
-def read_config(configfiles: list[Path]) -> dict:
-    """The config files layered as snakemake does (later ones win, mappings merged), validated against the
-    config schema with its defaults filled in (:func:`swarmkit.workflow_config.load_config`: every setting's
-    one default is its Settings declaration; the schema is generated from the same Settings as the
-    workflow's file)."""
-    from swarmkit.workflow_config import load_config
-
-    return load_config(configfiles)
-
-
 def config_files(given: list[str] | None, workflow: Path) -> list[Path]:
     """The config files as snakemake layers them: the workflow's config/config.yaml (the Snakefile's
     ``configfile:``), then the given ones, each relative to the current folder, else to the workflow's.
@@ -109,8 +99,9 @@ def estimate(
     from swarmkit.eta.calibrate import growth_for, rates_for
     from swarmkit.eta.cost import job_costs, job_seconds, project
     from swarmkit.eta.schedule import cached_dag_jobs
+    from swarmkit.workflow_config import load_config
 
-    config = read_config(configfiles)
+    config = load_config(configfiles)  # validated, its defaults filled in, as the workflow reads it
     files = [str(f) for f in configfiles]
     jobs = cached_dag_jobs(files, cores, workdir=workflow, target=target, rundir=rundir)
     starts, rates = rates_for(calibration, cores)
@@ -121,4 +112,4 @@ def estimate(
     return Estimate(target, cores, config, jobs, costs, seconds, proj, unmeasured, growth, starts["light"])
 
 
-__all__ = ["Estimate", "config_files", "estimate", "read_config", "run_config_file", "workflow_dir"]
+__all__ = ["Estimate", "config_files", "estimate", "run_config_file", "workflow_dir"]

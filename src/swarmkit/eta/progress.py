@@ -41,7 +41,13 @@ from pathlib import Path
 from typing import Any
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.eta.record import read_record, record_path_for_log
+from swarmkit.eta.record import (
+    format_clock,
+    format_duration,
+    read_record,
+    record_path_for_log,
+    seconds_per_unit,
+)
 from swarmkit.eta.schedule import Job, schedule
 
 #: A record older than this (seconds) with no output is stalled, unless the job's own time per unit is longer.
@@ -157,13 +163,6 @@ def _process_gone(record: dict[str, Any]) -> bool:
     return False
 
 
-def seconds_per_unit(record: dict[str, Any]) -> float | None:
-    """The record's own time per unit since its baseline, or None before its first unit."""
-    n = record["done"] - int(record.get("done_at_start", 0))
-    since = float(record.get("since", record["started"]))
-    return (record["updated"] - since) / n if n > 0 else None
-
-
 def stall_after(record: dict[str, Any] | None, per_unit: float | None) -> float:
     """Seconds without an update after which a job with no output counts as stalled."""
     rate = seconds_per_unit(record) if record else None
@@ -236,9 +235,9 @@ def read_run(
         states.append(st)
     by_id = {s.job.jobid: s for s in states}
     waiting = [s for s in states if todo is None and not s.job.outputs and s.state == "pending"]
-    while any(all(by_id[d].state == "done" for d in s.job.deps if d in by_id) for s in waiting):
-        for s in [s for s in waiting if all(by_id[d].state == "done" for d in s.job.deps if d in by_id)]:
-            s.state, s.fraction = "done", 1.0  # a target rule with no output (case_A): its jobs are done
+    while ready := [s for s in waiting if all(by_id[d].state == "done" for d in s.job.deps if d in by_id)]:
+        for s in ready:  # a target rule with no output (case_A) is done once the jobs it waits for are
+            s.state, s.fraction = "done", 1.0
             waiting.remove(s)
     if jobs and not seen_any:
         raise SwarmkitError(
@@ -254,22 +253,12 @@ def read_run(
         states, timeline, {j.jobid: float(costs.get(j.jobid, 0.0)) for j in jobs}, elapsed
     )
     eta = _eta(states, cores, speed, now)
-    started = [s.record["started"] for s in states if s.record is not None]
+    first = min((s.record["started"] for s in states if s.record is not None), default=None)
     counts = {k: sum(1 for s in states if s.state == k) for k in STATES}
     locked = any((res.parent / ".snakemake" / "locks").glob("*.lock"))
-    return RunProgress(
-        states,
-        now,
-        cores,
-        fraction,
-        speed,
-        evidence,
-        eta,
-        min(started, default=None),
-        counts,
-        locked,
-        todo is not None,
-    )
+    run = RunProgress(states, now, cores, fraction, speed, evidence, eta, first, counts, locked)
+    run.checked = todo is not None
+    return run
 
 
 def projected_timeline(
@@ -374,8 +363,6 @@ def bar(fraction: float, width: int = 40) -> str:
 
 def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -> list[str]:
     """The printed report of :func:`read_run` (lines)."""
-    from swarmkit.eta.record import format_clock, format_duration
-
     c = p.counts
     lines = [
         f"{target} in {results}, read {format_clock(p.now)}: {100 * p.fraction:.1f} % of the work done "
@@ -405,21 +392,19 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
         )
         lines += [_job_line(s, p.now) for s in outdated[:8]]
         lines += [f"  ... and {len(outdated) - 8} more"] if len(outdated) > 8 else []
+    end = f"{format_clock(p.now + p.eta)} (in {format_duration(p.eta)})"
     if p.active:
-        lines.append(
-            f"ETA {format_clock(p.now + p.eta)} (in {format_duration(p.eta)}) at -j {p.cores}; {speed}"
-        )
+        lines.append(f"ETA {end} at -j {p.cores}; {speed}")
     elif p.locked:
         lines.append(
             "no job is running now, but a snakemake holds the workflow's lock (.snakemake/locks/): its jobs "
             "may be waiting in a cluster's queue (or a killed snakemake left the lock: then "
-            f"`snakemake --unlock`). Run from now at -j {p.cores}, it would end about "
-            f"{format_clock(p.now + p.eta)} (in {format_duration(p.eta)}); {speed}"
+            f"`snakemake --unlock`). Run from now at -j {p.cores}, it would end about {end}; {speed}"
         )
     else:
         lines.append(
             f"nothing is running: the run has stopped. Restarted now at -j {p.cores} it would end about "
-            f"{format_clock(p.now + p.eta)} (in {format_duration(p.eta)}); {speed}"
+            f"{end}; {speed}"
         )
     if trouble and p.active:
         lines.append(f"  (the ETA counts the {len(trouble)} stalled/stopped job(s) below as rerun)")
@@ -441,8 +426,6 @@ def render(p: RunProgress, *, target: str, results: str, detail: bool = False) -
 
 
 def _job_line(s: JobState, now: float) -> str:
-    from swarmkit.eta.record import format_clock, format_duration
-
     r = None if s.state == "outdated" else s.record  # its record is the earlier run's
     text = f"  {s.name}"
     if r is not None and r["total"] <= 0:

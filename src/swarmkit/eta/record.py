@@ -177,17 +177,17 @@ class JobProgress:
         self.since = self.updated = self._clock()
         self.write()
 
-    def callback(self) -> Callable[[int, int], None]:
+    def callback(self, then: Callable[[int, int, bool], None] | None = None) -> Callable[[int, int], None]:
         """``on_progress(done, total)`` for a step: its first call is the baseline (:meth:`rebase`: the
-        work starts, or resumes, there), every later one an :meth:`update`."""
+        work starts, or resumes, there), every later one an :meth:`update`; each then ``then(done, total,
+        first)``."""
         first = [True]
 
         def on_progress(done: int, total: int) -> None:
-            if first[0]:
-                first[0] = False
-                self.rebase(done, total)
-            else:
-                self.update(done, total)
+            (self.rebase if first[0] else self.update)(done, total)
+            if then is not None:
+                then(done, total, first[0])
+            first[0] = False
 
         return on_progress
 
@@ -220,32 +220,36 @@ def generation_reporter(
     """An evolution's progress record and its ``on_progress``; with ``log_lines`` (no progress bar) also one
     line on stderr (the job's log) per generation at most every 10 s: its generation and its expected end."""
     record = job_progress(command, name, "generation", generations)
-    first = [True]
     last_line = [float("-inf")]
 
-    def on_progress(done: int, total: int) -> None:
-        if first[0]:  # the initial population evaluated (or the checkpoint read): rates count from here
-            first[0] = False
-            record.rebase(done, total)
-            if log_lines:
-                what = "resumed at" if done else "initial population evaluated,"
-                print(f"{name}: {what} generation {done}/{total}", file=sys.stderr, flush=True)
-            return
-        record.update(done, total)
+    def log(done: int, total: int, first: bool) -> None:
         now = time.time()
-        if log_lines and (now - last_line[0] >= 10.0 or done >= total):
-            last_line[0] = now
-            rate = record.seconds_per_unit
-            end = record.expected_end
-            line = f"{name}: generation {done}/{total}"
-            if rate is not None and end is not None:
-                line += (
-                    f", {rate:.2f} s per generation, expected end {format_clock(end)} "
-                    f"(in {format_duration(end - now)})"
-                )
-            print(line, file=sys.stderr, flush=True)
+        if not log_lines:
+            return
+        if first:  # the initial population evaluated (or the checkpoint read): rates count from here
+            what = "resumed at" if done else "initial population evaluated,"
+            print(f"{name}: {what} generation {done}/{total}", file=sys.stderr, flush=True)
+            return
+        if now - last_line[0] < 10.0 and done < total:
+            return
+        last_line[0] = now
+        rate, end = record.seconds_per_unit, record.expected_end
+        line = f"{name}: generation {done}/{total}"
+        if rate is not None and end is not None:
+            line += (
+                f", {rate:.2f} s per generation, expected end {format_clock(end)} "
+                f"(in {format_duration(end - now)})"
+            )
+        print(line, file=sys.stderr, flush=True)
 
-    return record, on_progress
+    return record, record.callback(log)
+
+
+def seconds_per_unit(record: dict[str, Any]) -> float | None:
+    """A record's time per unit since its baseline (``since``), or None before its first unit."""
+    n = record["done"] - int(record.get("done_at_start", 0))
+    since = float(record.get("since", record["started"]))
+    return (record["updated"] - since) / n if n > 0 else None
 
 
 def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
@@ -347,5 +351,6 @@ __all__ = [
     "read_record",
     "read_run_record",
     "record_path_for_log",
+    "seconds_per_unit",
     "write_run_record",
 ]

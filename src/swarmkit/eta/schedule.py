@@ -60,9 +60,9 @@ def _snakemake() -> str:
     return here if os.path.exists(here) else (shutil.which("snakemake") or "snakemake")
 
 
-def targets_of(target: str | Sequence[str]) -> list[str]:
-    """A target or several, as a list."""
-    return [target] if isinstance(target, str) else list(target)
+def listed(one_or_more):
+    """A target or config file, or several, as a list."""
+    return [one_or_more] if isinstance(one_or_more, (str, os.PathLike)) else list(one_or_more)
 
 
 def dag_jobs(
@@ -79,8 +79,8 @@ def dag_jobs(
     or several (layered, as snakemake's ``--configfile a b``). ``forced``: every job, as from an empty
     results/; else the jobs snakemake would run now in ``rundir`` (default ``workdir``), each with its
     ``reason``."""
-    files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
-    cmd = [_snakemake(), "-n", "-p", *(["-F"] if forced else []), *targets_of(target), "--cores", str(cores)]
+    files = listed(configfile)
+    cmd = [_snakemake(), "-n", "-p", *(["-F"] if forced else []), *listed(target), "--cores", str(cores)]
     cmd += ["--configfile", *map(str, files)]
     where = Path(workdir if rundir is None else rundir)
     if where.resolve() != Path(workdir).resolve():
@@ -182,10 +182,10 @@ def cached_dag_jobs(
     dry run (a few seconds)."""
     from swarmkit.eta.cache import cache_dir, source_digest
 
-    files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
+    files = listed(configfile)
     work = Path(workdir).resolve()
     # the rules read the case modules (swarmkit.cases) too: the package's source is part of the key
-    name = "+".join(targets_of(target))
+    name = "+".join(listed(target))
     where = work if rundir is None else Path(rundir).resolve()
     key = _workflow_digest(work, files, f"{name} {cores} {work} {where} {_snakemake()} {source_digest()}")
     path = Path(cache if cache is not None else cache_dir()) / "dags" / f"{name[:60]}-j{cores}-{key}.json"
