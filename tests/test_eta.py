@@ -438,6 +438,31 @@ def test_progress_reads_the_run_it_follows(tmp_path: Path, capsys, monkeypatch: 
     assert "outdated: snakemake reruns it: Params have changed since last execution" in out
 
 
+def test_progress_of_a_users_own_case_needs_no_flags(
+    tmp_path: Path, capsys, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A run of case D, from a case module the config names relative to the run's folder: read without
+    --configfile or --target, from another folder, it is complete."""
+    import shutil
+
+    import yaml
+    from test_workflow import D_CONFIG
+
+    monkeypatch.setenv("SWARMKIT_CACHE_DIR", str(tmp_path / "cache"))
+    run = tmp_path / "run"
+    (run / "cases").mkdir(parents=True)
+    shutil.copy(ROOT / "tests" / "cases" / "case_d.py", run / "cases" / "case_d.py")
+    (run / "d.yaml").write_text(yaml.safe_dump(D_CONFIG))
+    cmd = [str(Path(sys.executable).parent / "snakemake"), "-s", str(ROOT / "Snakefile"), "-d", str(run)]
+    cmd += ["-j1", "results/D/data/vs1/runs.parquet", "--configfile", str(run / "d.yaml")]
+    proc = subprocess.run(cmd, capture_output=True, text=True, timeout=scaled(600))
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    monkeypatch.chdir(tmp_path)
+    assert main(["progress", str(run / "results"), "--workflow", str(ROOT)]) == 0
+    out = capsys.readouterr().out
+    assert "complete: every job of results/D/data/vs1/runs.parquet is done" in out and "2 of 2 done" in out
+
+
 def test_reader_weights_by_cost_not_by_jobs(tmp_path: Path, live_pid: int) -> None:
     res, jobs, costs, now = _synthetic_run(tmp_path, live_pid)
     costs = {**costs, 1: 1000.0}  # the one done job is the dear one

@@ -42,6 +42,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    import contextlib
     import time
 
     from swarmkit.errors import SwarmkitError
@@ -68,7 +69,9 @@ def run(args: argparse.Namespace) -> int:
     cores = args.cores if args.cores is not None else (record or {}).get("cores") or core_count()
     if cores < 1:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
-    config = load_config(files)
+    here = res.parent.resolve()  # the folder the run works in: its config's case modules are relative to it
+    with contextlib.chdir(here):
+        config = load_config(files)
     cal = load_calibration(machine_key())
     source = "this machine's calibration"
     if cal is None or any(c not in cal["cases"] for c in config["cases"]):
@@ -79,8 +82,8 @@ def run(args: argparse.Namespace) -> int:
             REFERENCE,
             f"the reference calibration ({cpu}; `swarmkit estimate` makes this machine's)",
         )
-    here = res.parent.resolve()  # the folder the run works in
-    est = estimate(target, cores, files, workflow, cal, rundir=here)
+    with contextlib.chdir(here):
+        est = estimate(target, cores, files, workflow, cal, rundir=here)
     name = " ".join(target)
     print(f"config: {whose}")
     while True:
