@@ -435,7 +435,8 @@ def test_progress_reads_the_run_it_follows(tmp_path: Path, capsys, monkeypatch: 
     assert main(["progress", results, "--workflow", str(ROOT), "--configfile", str(other)]) == 0
     out = capsys.readouterr().out
     assert "complete" not in out and "0 of 1 done" in out
-    assert "outdated: snakemake reruns it: Params have changed since last execution" in out
+    assert "outdated: snakemake reruns it: Params have changed\n" in out
+    assert "the run recorded its own target and config in logs/run.json" in out
 
 
 def test_progress_of_a_users_own_case_needs_no_flags(

@@ -97,6 +97,8 @@ def run(args: argparse.Namespace) -> int:
         p = read_run(res, est.jobs, est.seconds, cores=cores, todo=todo)
         for line in render(p, target=name, results=args.results, detail=args.detail):
             print(line)
+        if p.counts["outdated"] and record is not None and (args.configfile or args.target):
+            print(f"(the run recorded its own target and config in {RUN_RECORD}: without flags, read that)")
         if args.watch is None or p.complete or not (p.active or p.locked):  # locked: jobs may be queued
             break
         print(flush=True)

@@ -208,7 +208,8 @@ def read_run(
         if done and (not rerunning or _process_gone(record)):
             st.state, st.fraction = "done", 1.0
         elif redo and not rerunning:
-            st.state, st.note = "outdated", f"snakemake reruns it: {reason[:100]}"
+            said = reason.split(" since last execution")[0]  # its list of params is long
+            st.state, st.note = "outdated", f"snakemake reruns it: {said[:100]}"
         elif record is not None and record.get("state") == "done" and not done:
             st.state = "pending"  # it ended, its outputs have gone since (removed to rerun)
         elif record is not None:
