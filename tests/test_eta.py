@@ -453,7 +453,11 @@ def test_progress_of_a_users_own_case_needs_no_flags(
     run = tmp_path / "run"
     (run / "cases").mkdir(parents=True)
     shutil.copy(ROOT / "tests" / "cases" / "case_d.py", run / "cases" / "case_d.py")
-    (run / "d.yaml").write_text(yaml.safe_dump(D_CONFIG))
+    config = dict(D_CONFIG)
+    schema = yaml.safe_load((ROOT / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    if "check_case" in schema["properties"]:  # its check at the case's own scale takes up to its budget
+        config["check_case"] = {"quick": True}
+    (run / "d.yaml").write_text(yaml.safe_dump(config))
     cmd = [str(Path(sys.executable).parent / "snakemake"), "-s", str(ROOT / "Snakefile"), "-d", str(run)]
     cmd += ["-j1", "results/D/data/vs1/runs.parquet", "--configfile", str(run / "d.yaml")]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=scaled(600))
