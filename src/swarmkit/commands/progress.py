@@ -69,20 +69,19 @@ def run(args: argparse.Namespace) -> int:
     cores = args.cores if args.cores is not None else (record or {}).get("cores") or core_count()
     if cores < 1:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
-    here = res.parent.resolve()  # the folder the run works in: its config's case modules are relative to it
-    with contextlib.chdir(here):
-        config = load_config(files)
-    cal = load_calibration(machine_key())
-    source = "this machine's calibration"
-    if cal is None or any(c not in cal["cases"] for c in config["cases"]):
-        from swarmkit.eta.reference import REFERENCE
+    here = res.parent.resolve()
+    with contextlib.chdir(here):  # the folder the run works in: its config's case modules are relative to it
+        cases = load_config(files)["cases"]
+        cal = load_calibration(machine_key())
+        source = "this machine's calibration"
+        if cal is None or any(c not in cal["cases"] for c in cases):
+            from swarmkit.eta.reference import REFERENCE
 
-        cpu = REFERENCE["key"]["cpu"]
-        cal, source = (
-            REFERENCE,
-            f"the reference calibration ({cpu}; `swarmkit estimate` makes this machine's)",
-        )
-    with contextlib.chdir(here):
+            cpu = REFERENCE["key"]["cpu"]
+            cal, source = (
+                REFERENCE,
+                f"the reference calibration ({cpu}; `swarmkit estimate` makes this machine's)",
+            )
         est = estimate(target, cores, files, workflow, cal, rundir=here)
     name = " ".join(target)
     print(f"config: {whose}")
