@@ -11,14 +11,14 @@ from __future__ import annotations
 import argparse
 
 
-def add_workflow_arguments(parser: argparse.ArgumentParser) -> None:
-    """``--configfile``, ``--workflow``, ``-j`` (shared with ``swarmkit progress``)."""
+def add_workflow_arguments(parser: argparse.ArgumentParser, default: str = "config/config.yaml") -> None:
+    """``--configfile``, ``--workflow`` (shared with ``swarmkit progress``)."""
     parser.add_argument(
         "--configfile",
         nargs="+",
         default=None,
         metavar="FILE",
-        help="the run's config file(s), layered as snakemake's (default: the workflow's config/config.yaml)",
+        help=f"the run's config file(s), layered on config/config.yaml as snakemake's (default: {default})",
     )
     parser.add_argument(
         "--workflow",
@@ -52,23 +52,29 @@ def run(args: argparse.Namespace) -> int:
     import time
 
     from swarmkit.errors import SwarmkitError
+    from swarmkit.eta.cache import core_count
     from swarmkit.eta.calibrate import (
+        BUSY_ERROR,
+        BUSY_SHARE,
         SIDE_BY_SIDE,
+        busy,
         cache_file,
-        core_count,
+        calibration_load,
         describe,
+        load_now,
         load_or_calibrate,
         machine_key,
     )
-    from swarmkit.eta.estimate import config_files, estimate, read_config, workflow_dir
+    from swarmkit.eta.estimate import config_files, estimate, workflow_dir
     from swarmkit.eta.record import format_clock, format_duration
+    from swarmkit.workflow_config import load_config
 
     cores = core_count() if args.cores is None else args.cores
     if cores < 1:
         raise SwarmkitError(f"-j {cores}: expected a positive number of cores")
     workflow = workflow_dir(args.workflow)
     files = config_files(args.configfile, workflow)
-    config = read_config(files)
+    config = load_config(files)
     key = machine_key()
     print(
         f"swarmkit estimate: {args.target} at -j {cores}, {', '.join(_rel(f, workflow) for f in files)}; "
@@ -80,8 +86,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"  calibrating: {msg}", file=sys.stderr, flush=True)
 
     t0 = time.perf_counter()
+    cases = list(config["cases"])
     try:
-        cal, cached = load_or_calibrate(list(config["cases"]), refresh=args.refresh, log=log)
+        cal, cached = load_or_calibrate(cases, refresh=args.refresh, log=log)
     except (SwarmkitError, KeyboardInterrupt):
         raise
     except Exception as exc:  # a probe that cannot run here: one line, as the CLI's other errors
@@ -94,20 +101,20 @@ def run(args: argparse.Namespace) -> int:
             f"{cal.get('warmup_seconds', 0):.0f} s warm-up, compiling what the numba cache lacked); "
             f"cached in {cache_file(cal['key'])}"
         )
-    # the load before, and after less the calibration's own process (one, busy all along)
-    after = cal.get("load_after")
-    loads = [x for x in (cal.get("load_before"), None if after is None else after - 1.0) if x is not None]
-    load = max(loads) if loads else None
+    load = calibration_load(cal, cases)
     if load is not None:
         how += f"; load average {load:.1f} on {key['cores']} cores while calibrating"
     print(f"calibration: {how}")
-    if load is not None and load > 0.5 * key["cores"]:
+    if busy(load, key["cores"]):
+        now = load_now()
         print(
-            "  note: the machine was busy while calibrating; CPU time is measured, but processes sharing the "
-            "cores still slow it (caches, hyper-threads): the projection is then a busy machine's. "
-            "`swarmkit estimate --refresh` on an idle machine measures again"
+            f"  note: calibrated on a busy machine (load {now if now is not None else float('nan'):.1f} now);"
+            f" it is measured again once the load is under {BUSY_SHARE * key['cores']:.1f} (or with "
+            "--refresh). CPU time is measured, but processes sharing the cores still change it (caches, "
+            f"hyper-threads): a busy machine's calibration has been off by x{BUSY_ERROR:.2f} against the run "
+            "on the idle machine (docs/performance.md), and this projection may be as far off"
         )
-    print(f"engine under evolution conditions (robot-steps per CPU-second, one core): {describe(cal)}")
+    print("engine under evolution conditions (robot-steps per CPU-second, one core): " + describe(cal, cases))
     if cores > key["cores"]:
         print(
             f"  note: -j {cores} on {key['cores']} cores: the projection assumes {cores} cores of this speed"

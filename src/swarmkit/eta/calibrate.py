@@ -30,16 +30,17 @@ The cache (:func:`cache_dir`: ``$SWARMKIT_CACHE_DIR``, else ``$XDG_CACHE_HOME/sw
 swarmkit's version and a hash of the package's source. Another machine, or changed code, calibrates again;
 a rerun on the same machine and code does not.
 
-The probes are config-independent (each case at its module's size); :func:`units_for_config` scales them
-to a config's datasets, swarm sizes, durations, populations and generations, into the unit costs of
-:func:`swarmkit.eta.cost.job_cost`. Two corrections measured on full runs are applied there, and printed:
+The probes are config-independent (each case at its module's size); :func:`rates_for` turns them into
+rates per unit of the steps' declared work (:data:`swarmkit.cli_steps.COST_UNITS`), which
+:func:`swarmkit.eta.cost.job_costs` multiplies by each job's amounts (its command's datasets, swarm sizes,
+durations, populations and generations). Two corrections measured on full runs are applied there, and printed:
 :data:`GENERATION_GROWTH` (learned populations cost more per generation than random ones) and
 :data:`SIDE_BY_SIDE` (jobs sharing the machine slow each other).
 """
 
 from __future__ import annotations
 
-import contextlib
+import dataclasses
 import hashlib
 import json
 import os
@@ -48,12 +49,12 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from swarmkit.cache import mark_used
-from swarmkit.eta.cache import ENV_CACHE, cache_dir, core_count, cpu_model, source_digest
+from swarmkit.eta.cache import cache_dir, core_count, cpu_model, source_digest
 
 #: Version of the calibration file (bump when the probes change meaning).
 CALIBRATION_FORMAT = 1
@@ -80,6 +81,14 @@ SEED = 1
 #: run of 46f8181 (docs/performance.md, "The arithmetic"): learned B1 swarms decide more per step. Applied in
 #: proportion to the config's generations over the case's paper-scale ones.
 GENERATION_GROWTH = {"B1": {"standard": 1.09, "model-based": 1.29}, "B2": {"standard": 1.09}}
+#: A load average above this share of the cores is a busy machine: a calibration measured on one is measured
+#: again once the machine is idle (:func:`load_or_calibrate`), and until then the estimate says how far off
+#: such a calibration has been (``swarmkit estimate``).
+BUSY_SHARE = 0.5
+#: What a busy machine's calibration has come to: a `standalone` projected 4 min 14 s from a calibration at
+#: load 2.6 on 2 cores took 5 min 39 s on the idle machine (docs/performance.md).
+BUSY_ERROR = 1.33
+
 #: Jobs running side by side (``-j`` >= 2) slow each other: two evolutions together took about 10 % longer
 #: than one alone (docs/performance.md; bench_evolve: B1 1.45 s against 1.27 s per generation).
 SIDE_BY_SIDE = 1.10
@@ -131,23 +140,13 @@ def save_calibration(cal: dict[str, Any], cache: str | os.PathLike[str] | None =
 
 
 # ------------------------------------------------------------------------------------------ measuring
-@contextlib.contextmanager
-def _timer(out: dict[str, float]) -> Iterator[None]:
-    """CPU seconds of this process and its waited-for children, and wall seconds, into ``out``."""
-    c0 = time.process_time()
-    ch0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    yield
-    ch1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-    out["wall"] = time.perf_counter() - t0
-    out["cpu"] = time.process_time() - c0 + (ch1.ru_utime - ch0.ru_utime) + (ch1.ru_stime - ch0.ru_stime)
-
-
 def _timed(fn: Callable[[], Any]) -> tuple[dict[str, float], Any]:
-    t: dict[str, float] = {}
-    with _timer(t):
-        value = fn()
-    return t, value
+    """(CPU seconds of this process and its waited-for children, and wall seconds, of ``fn()``; its value)."""
+    c0, ch0, t0 = time.process_time(), resource.getrusage(resource.RUSAGE_CHILDREN), time.perf_counter()
+    value = fn()
+    ch1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = time.process_time() - c0 + (ch1.ru_utime - ch0.ru_utime) + (ch1.ru_stime - ch0.ru_stime)
+    return {"wall": time.perf_counter() - t0, "cpu": cpu}, value
 
 
 def _per(t: dict[str, float], n: float) -> dict[str, float]:
@@ -155,96 +154,96 @@ def _per(t: dict[str, float], n: float) -> dict[str, float]:
 
 
 def _child(argv: list[str]) -> dict[str, float]:
-    """CPU (the child's) and wall seconds of a child process."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    proc = subprocess.run(argv, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
+    """CPU (with the child's) and wall seconds of a child process."""
+    t, proc = _timed(lambda: subprocess.run(argv, capture_output=True, text=True))
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(argv)} failed:\n{proc.stderr[-2000:]}")
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return {"wall": wall, "cpu": cpu}
+    return t
 
 
 def _robot_steps(specs, duration: float) -> float:
-    from swarmkit.sim.engine import STEPS_PER_SECOND
+    from swarmkit.cli_steps import steps_of
 
-    return float(sum(int(s.n_robots) for s in specs)) * round(duration * STEPS_PER_SECOND)
+    return float(sum(int(s.n_robots) for s in specs)) * steps_of(duration)
+
+
+def _robots_simulated(folder: Path, duration: float) -> float:
+    """Robot-steps of the dataset in ``folder`` (its runs table's swarm sizes x the steps of a run)."""
+    import pyarrow.parquet as pq
+
+    from swarmkit.cli_steps import steps_of
+    from swarmkit.data.io import TABLE_FILES
+
+    robots = pq.read_table(folder / TABLE_FILES["runs"], columns=["n_robots"]).column("n_robots")
+    return float(sum(int(n) for n in robots.to_pylist())) * steps_of(duration)
 
 
 def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
-    """One case's probes (see the module docstring); ``small``: a warm-up of every code path (1-s runs)."""
-    import pyarrow.parquet as pq
+    """One case's probes (see the module docstring); ``small``: a warm-up of every code path (2-s runs).
 
+    The dataset, combine, Model 1, ensemble, benchmark and pymunk probes call the steps' own functions (what
+    their jobs run: ``swarmkit.steps.simulate.run`` and ``run_combine``, ``steps.model1.run`` and
+    ``train_members``, ``steps.benchmark.run``) at a small size; the evolution's probes time its
+    evaluations alone (``swarmkit.evolution``), which no step runs without a whole evolution's files."""
     from swarmkit.cases import get_case
-    from swarmkit.data.dataset import plan_runs, result_tables
-    from swarmkit.data.runs import RunSet
-    from swarmkit.data.samples import state_fractions
-    from swarmkit.evaluate.benchmark import benchmark_policies, random_policies
+    from swarmkit.cli_steps import steps_of
+    from swarmkit.data.runs import load_runs
     from swarmkit.evolution import EvolutionSettings, Simulator, new_state, start, step
-    from swarmkit.model1.ensemble import fit_ensemble
-    from swarmkit.model1.estimator import MicroMacroModel
     from swarmkit.optimize.pagerank import decode_genome
-    from swarmkit.sim import simulate
-    from swarmkit.sim.engine import STEPS_PER_SECOND
+    from swarmkit.steps import benchmark as bench_step
+    from swarmkit.steps import model1 as m1_step
+    from swarmkit.steps import simulate as sim_step
 
     case = get_case(name)
     T = 2.0 if small else float(case.duration)
     runs = 4 if small else DATA_RUNS
-    tag = f"{name}-{'w' if small else 'p'}"
+    here = tmp / f"{name}-{'w' if small else 'p'}"
     out: dict[str, Any] = {"duration": T}
 
-    # a dataset job: the engine with its log, the rows of the three tables, the Parquet files (the same
-    # calls as swarmkit.steps.simulate, which lies above this layer); writing the tables once more stands
-    # for combining shards (read and written again)
-    planned = plan_runs(
-        case,
-        dataset="train",
-        run_ids=range(runs),
-        robots=(1, case.train_max_robots),
-        arena="square20",
-        policy=None,
-        root_seed=SEED,
-    )
+    # a dataset job, as two shards (swarmkit simulate's function: the engine with its log, the three tables,
+    # their Parquet files), then combining them (swarmkit combine's)
+    shards = [here / f"shard{k}" for k in range(2)]
 
-    def dataset() -> dict[str, Any]:
-        result = simulate(case, [p.spec for p in planned], T)
-        tables = result_tables(
-            result, planned, case=name, dataset="train", root_seed=SEED, policy_source="random", duration=T
-        )
-        for table_name, table in tables.items():
-            pq.write_table(table, tmp / f"{tag}-{table_name}.parquet")
-        return tables
+    def dataset() -> None:
+        for k, shard in enumerate(shards):
+            settings = sim_step.Settings(
+                dataset="train",
+                runs=runs,
+                robots=f"1-{case.train_max_robots}",
+                duration=T,
+                arena="square20",
+                seed=SEED,
+                shard=f"{k}/2",
+                progress=False,
+            )
+            sim_step.run(settings, sim_step.Inputs(case), sim_step.Outputs(shard), threads=1)
 
-    t_sim, tables = _timed(dataset)
-    t_write, _ = _timed(
-        lambda: [pq.write_table(t, tmp / f"{tag}-{k}-again.parquet") for k, t in tables.items()]
-    )
-    out["data_per_robot_step"] = _per(t_sim, _robot_steps([p.spec for p in planned], T))
+    t_sim, _ = _timed(dataset)
+    t_write, _ = _timed(lambda: sim_step.run_combine(shards, sim_step.Outputs(here / "train")))
+    out["data_per_robot_step"] = _per(t_sim, _robots_simulated(here / "train", T))
     out["combine_per_run"] = _per(t_write, runs)
 
-    # Model 1: an epoch (per sample), a curve point (per sample), ensembles of 2 and 14 networks
-    fractions = [r for r in state_fractions(tables["log"], case.n_states) if len(r.F_g) > 0]
-    out["samples_per_run"] = float(sum(len(r.F_g) for r in fractions)) / runs
-    train = RunSet(name="train", runs=tuple(fractions[:MODEL1_RUNS]), case=name)
+    # Model 1 (swarmkit train-model1's function): an epoch over the first shard (per sample), a learning-curve
+    # point on it (per sample); the ensembles of 2 and 14 networks (train-model1-members')
+    train = load_runs(shards[0], name="train")
     samples = float(train.n_samples)
-    model = MicroMacroModel.for_case(name, epochs=1, threads=1, keep_snapshots=False)
-    t, _ = _timed(lambda: model.fit(train, None, record_every=runs))
+    out["samples_per_run"] = samples / len(train.runs)
+    m1 = m1_step.Settings(epochs=1, threads=1, record_every=runs, seed=SEED)
+    t, model = _timed(
+        lambda: m1_step.run(m1, m1_step.Inputs(train=shards[0]), m1_step.Outputs(here / "m1.pt"))
+    )
     out["model1_epoch_per_sample"] = _per(t, samples)
     t, _ = _timed(lambda: model.correlations(train))
     out["model1_point_per_sample"] = _per(t, samples)
     for k in (2,) if small else MEMBERS:
-        members = [
-            MicroMacroModel.for_case(name, epochs=1, threads=1, seed=SEED + i, keep_snapshots=False)
-            for i in range(k)
-        ]
-        t, _ = _timed(lambda members=members: fit_ensemble(members, train))
+        ms = m1_step.MembersSettings(members=k + 1, epochs=1, threads=1, seed=SEED)
+        inputs = m1_step.MembersInputs(train=shards[0])
+        t, _ = _timed(lambda ms=ms, inputs=inputs, k=k: m1_step.train_members(ms, inputs, here / f"m{k}"))
         out[f"members{k}_epoch_per_sample"] = _per(t, samples)
 
     # evolution conditions: the initial population's simulations (fitness only)
     lo, hi = EVO_POPULATION
-    per_individual = EVO_RERUNS * sum(EVO_ROBOTS) / 2 * round(T * STEPS_PER_SECOND)
+    per_individual = EVO_RERUNS * sum(EVO_ROBOTS) / 2 * steps_of(T)
     pop = 2 if small else max(lo, min(hi, int(EVO_ROBOT_STEPS / per_individual)))
     s = EvolutionSettings(
         variant="standard", population=pop, reruns=EVO_RERUNS, robots=EVO_ROBOTS, root_seed=SEED, duration=T
@@ -266,14 +265,7 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
 
     # the hybrid's models: the initial population, then one measured generation (the warm-up ran one
     # first: the optimisers compile on their first call)
-    mb = EvolutionSettings(
-        variant="model-based",
-        population=2 if small else max(lo, pop // 2),
-        reruns=EVO_RERUNS,
-        robots=EVO_ROBOTS,
-        root_seed=SEED,
-        duration=T,
-    )
+    mb = dataclasses.replace(s, variant="model-based", population=2 if small else max(lo, pop // 2))
     sim = Simulator(case, mb)
     state = new_state(case, mb)
     start(state, sim)
@@ -283,43 +275,40 @@ def probe_case(name: str, tmp: Path, *, small: bool = False) -> dict[str, Any]:
     models.seconds = dict.fromkeys(models.seconds, 0.0)
     n0 = models.n_samples
     step(state, sim)
-    m1 = models.seconds["model1"]
-    out["hybrid_model1_per_sample"] = {"wall": m1 / max(models.n_samples - n0, 1)}
-    out["hybrid_model1_per_sample"]["cpu"] = out["hybrid_model1_per_sample"]["wall"]
+    per_sample = models.seconds["model1"] / max(models.n_samples - n0, 1)
+    out["hybrid_model1_per_sample"] = {"wall": per_sample, "cpu": per_sample}
     fixed = models.seconds["desired"] + models.seconds["optimize"] + models.seconds["model2"]
     out["hybrid_fixed_per_generation"] = {"wall": fixed, "cpu": fixed}
-    out["log_instants_per_run"] = round(T * STEPS_PER_SECOND) / 10.0  # the engine logs every 0.5 s
+    out["log_instants_per_run"] = steps_of(T) / 10.0  # the engine logs every 0.5 s
 
-    # benchmarks: random policies at the benchmark swarm size (fitness and F_g(t) only)
-    pols = random_policies(case, 1 if small else BENCH_POLICIES, SEED)
+    # benchmarks (swarmkit benchmark's function): random policies at the benchmark swarm size
+    n_pols = 1 if small else BENCH_POLICIES
+    bench = bench_step.Settings(
+        runs=1, random_policies=n_pols, robots=case.benchmark_robots, duration=T, seed=SEED, progress=False
+    )
     t, _ = _timed(
-        lambda: benchmark_policies(
-            case,
-            pols,
-            runs_per_policy=1,
-            n_robots=case.benchmark_robots,
-            duration=T,
-            root_seed=SEED,
-            series="calibration",
-            progress=False,
+        lambda: bench_step.run(
+            bench, bench_step.Inputs(case, "random"), bench_step.Outputs(here / "bench.parquet"), threads=1
         )
     )
-    out["bench_per_robot_step"] = _per(t, len(pols) * case.benchmark_robots * round(T * STEPS_PER_SECOND))
+    out["bench_per_robot_step"] = _per(t, n_pols * case.benchmark_robots * steps_of(T))
 
-    # pymunk: one run of the mean training swarm, in this process
+    # pymunk: one run of the mean training swarm (swarmkit simulate's function, one worker process)
     n_mean = (1 + case.train_max_robots + 1) // 2
     T_rigid = 1.0 if small else min(PYMUNK_SECONDS, T)
-    rigid = plan_runs(
-        case,
+    rigid = sim_step.Settings(
         dataset="vs4",
-        run_ids=[0],
-        robots=(n_mean, n_mean),
-        arena="square20",
-        policy=None,
-        root_seed=SEED,
+        runs=1,
+        robots=str(n_mean),
+        duration=T_rigid,
+        seed=SEED,
+        engine="pymunk",
+        progress=False,
     )
-    t, _ = _timed(lambda: simulate(case, [p.spec for p in rigid], T_rigid, engine="pymunk", processes=1))
-    out["pymunk_per_robot_step"] = _per(t, n_mean * round(T_rigid * STEPS_PER_SECOND))
+    t, _ = _timed(
+        lambda: sim_step.run(rigid, sim_step.Inputs(case), sim_step.Outputs(here / "vs4"), threads=1)
+    )
+    out["pymunk_per_robot_step"] = _per(t, n_mean * steps_of(T_rigid))
     return out
 
 
@@ -332,7 +321,7 @@ def calibrate(cases: list[str], *, log: Callable[[str], None] | None = None) -> 
 
     say = log or (lambda _msg: None)
     t_start = time.perf_counter()
-    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    load = load_now()
     out: dict[str, Any] = {
         "key": machine_key(),
         "when": time.strftime("%Y-%m-%d %H:%M:%S"),
@@ -361,8 +350,31 @@ def calibrate(cases: list[str], *, log: Callable[[str], None] | None = None) -> 
     finally:
         torch.set_num_threads(torch_threads)
     out["seconds"] = time.perf_counter() - t_start
-    out["load_after"] = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+    out["load_after"] = load_now()
+    for probes in out["cases"].values():  # each case keeps the load it was measured at
+        probes["load"] = calibration_load(out)
     return out
+
+
+def load_now() -> float | None:
+    """This machine's load average over the last minute (None where the platform has none)."""
+    return os.getloadavg()[0] if hasattr(os, "getloadavg") else None
+
+
+def calibration_load(cal: dict[str, Any], cases: list[str] | None = None) -> float | None:
+    """The load average while ``cases`` (default all) were calibrated: each case's own, else the
+    calibration's, the higher of the load before and the load after less the calibration's own process
+    (one, busy all along)."""
+    after = cal.get("load_after")
+    loads = [x for x in (cal.get("load_before"), None if after is None else after - 1.0) if x is not None]
+    whole = max(loads) if loads else None
+    per_case = [cal["cases"][c].get("load", whole) for c in (cases or cal["cases"]) if c in cal["cases"]]
+    return max((x for x in per_case if x is not None), default=whole)
+
+
+def busy(load: float | None, cores: int) -> bool:
+    """Whether a load average is a busy machine's (:data:`BUSY_SHARE` of its cores)."""
+    return load is not None and load > BUSY_SHARE * cores
 
 
 def load_or_calibrate(
@@ -374,27 +386,30 @@ def load_or_calibrate(
     measure: Callable[..., dict[str, Any]] | None = None,
 ) -> tuple[dict[str, Any], bool]:
     """(The calibration of this machine and code for ``cases``, whether it came from the cache). Cases the
-    cache lacks are measured and added (``measure``: :func:`calibrate`, replaceable in tests)."""
+    cache lacks are measured and added (``measure``: :func:`calibrate`, replaceable in tests), and so are
+    cases measured on a busy machine once this one is idle (:func:`busy`)."""
     key = machine_key()
     cal = None if refresh else load_calibration(key, cache)
     missing = list(cases) if cal is None else [c for c in cases if c not in cal["cases"]]
+    if cal is not None and not busy(load_now(), key["cores"]):
+        again = [c for c in cases if c not in missing and busy(calibration_load(cal, [c]), key["cores"])]
+        if again and log is not None:
+            log(
+                f"{', '.join(again)} measured at load {calibration_load(cal, again):.1f} on {key['cores']} "
+                f"cores; the machine is idle now (load {load_now():.1f}): measuring again"
+            )
+        missing += again
     if not missing:
         return cal, True
     fresh = (measure or calibrate)(missing, log=log)
-    if cal is not None:  # the cached cases stay; the new ones join them
-        fresh = {**cal, "cases": {**cal["cases"], **fresh["cases"]}, "seconds": fresh["seconds"]}
+    if cal is not None:  # the cached cases stay, the new ones join them; the rest is this measurement's
+        fresh = {**cal, **fresh, "cases": {**cal["cases"], **fresh["cases"]}}
     fresh["key"] = key
     save_calibration(fresh, cache)
     return fresh, False
 
 
-# ------------------------------------------------------------------------------------------ unit costs
-def _case_value(config: dict, case: Any, key: str) -> Any:
-    from swarmkit.workflow_config import case_value
-
-    return case_value(config, case.name, key)
-
-
+# ------------------------------------------------------------------------------------------ rates
 def growth_for(config: dict, cases: list[str]) -> dict[str, dict[str, float]]:
     """:data:`GENERATION_GROWTH` in proportion to the config's generations over the case's paper scale."""
     from swarmkit.cases import get_case
@@ -408,103 +423,69 @@ def growth_for(config: dict, cases: list[str]) -> dict[str, dict[str, float]]:
     return out
 
 
-def units_for_config(cal: dict[str, Any], config: dict, cores: int = 2) -> tuple[Any, dict[str, dict]]:
-    """(light, units): the calibration scaled to ``config``, in :func:`swarmkit.eta.cost.job_cost`'s terms
-    (every cost x :data:`SIDE_BY_SIDE` when ``cores`` >= 2)."""
-    from swarmkit.cases import get_case
+def rates_for(cal: dict[str, Any], cores: int = 2) -> tuple[dict[str, Any], dict[str, dict]]:
+    """(starts, rates): the calibration as :func:`swarmkit.eta.cost.job_costs` prices the steps' declared
+    work: the start-ups (``light``, ``numba``) and, per case, a Cost per unit of
+    :data:`swarmkit.cli_steps.COST_UNITS` (every cost x :data:`SIDE_BY_SIDE` when ``cores`` >= 2)."""
     from swarmkit.eta.cost import Cost
-    from swarmkit.sim.engine import STEPS_PER_SECOND
 
     side = SIDE_BY_SIDE if cores >= 2 else 1.0
 
     def cost(d: dict[str, float], k: float = 1.0) -> Cost:
         return Cost(d["wall"] * k * side, d["cpu"] * k * side)
 
-    light = cost(cal["startup_light"])
-    start_numba = cost(cal["startup_numba"])
-    ev = config["evolution"]  # validated: every setting's default filled in (swarmkit.workflow_config)
-    pop = int(ev["population"])
-    reruns = int(ev["reruns"])
-    lo, hi = ev["robots"]
-    cap = int(ev["model1_max_samples"])
-    epochs = int(config["model1"]["epochs"])
-    k_members = int(config["desired"]["members"]) - 1
-    units: dict[str, dict] = {}
-    for c in config["cases"]:
-        p = cal["cases"].get(c)
-        if p is None:
-            continue
-        case = get_case(c)
-        T = float(_case_value(config, case, "duration"))
-        steps = round(T * STEPS_PER_SECOND)
-        scale_t = T / p["duration"]
-        train_mean = (1 + int(_case_value(config, case, "train_max_robots"))) / 2
-        bench_n = int(_case_value(config, case, "benchmark_robots"))
-        samples = p["samples_per_run"] * scale_t
-        u: dict[str, Cost] = {}
-        u["sim_per_run"] = cost(p["data_per_robot_step"], train_mean * steps)
-        u["sim_one"] = start_numba + u["sim_per_run"]
-        u["combine_one"] = start_numba
-        u["combine_per_run"] = cost(p["combine_per_run"], scale_t)
-        u["pymunk_per_run"] = cost(p["pymunk_per_robot_step"], round(train_mean) * steps)
-        u["startup_torch"] = light
-        u["model1_train_per_run"] = cost(p["model1_epoch_per_sample"], samples * epochs)
-        u["model1_point_per_val_run"] = cost(p["model1_point_per_sample"], samples)
-        if k_members >= 1:
+    starts = {"light": cost(cal["startup_light"]), "numba": cost(cal["startup_numba"])}
+    rates: dict[str, dict] = {}
+    for c, p in cal["cases"].items():
+        per_instant = p["samples_per_run"] / p["log_instants_per_run"]  # a run's instants that are samples
+        u = {
+            "robot-step": cost(p["data_per_robot_step"]),
+            "pymunk robot-step": cost(p["pymunk_per_robot_step"]),
+            "benchmark robot-step": cost(p["bench_per_robot_step"]),
+            "evolution robot-step": cost(p["evolve_per_robot_step"]),
+            "hybrid robot-step": cost(p["hybrid_per_robot_step"]),
+            "hybrid sample": cost(p["hybrid_model1_per_sample"]),
+            "hybrid generation": cost(p["hybrid_fixed_per_generation"]),
+            "sample-epoch": cost(p["model1_epoch_per_sample"], per_instant),
+            "curve sample": cost(p["model1_point_per_sample"], per_instant),
+            "written instant": cost(p["combine_per_run"], 1.0 / p["log_instants_per_run"]),
+        }
+        if all(f"members{k}_epoch_per_sample" in p for k in MEMBERS):
+            # linear in the networks, through the two ensembles measured: a shared part and one per network
             a, b = (p[f"members{k}_epoch_per_sample"] for k in MEMBERS)
-            w = (k_members - MEMBERS[0]) / (MEMBERS[1] - MEMBERS[0])  # linear in the networks
-            per = {x: max(a[x] + w * (b[x] - a[x]), 0.0) for x in ("wall", "cpu")}
-            u["members_per_run"] = cost(per, samples * epochs)
-        u["bench_per_run"] = cost(p["bench_per_robot_step"], bench_n * steps)
-        u["bench_one"] = start_numba + u["bench_per_run"]
-        u["bench_pymunk_per_run"] = cost(p["pymunk_per_robot_step"], bench_n * steps)
-        runs = pop * reruns
-        run_steps = (lo + hi) / 2 * steps
-        instants = p["log_instants_per_run"] * scale_t
-
-        def passed(n_runs: int, instants: float = instants) -> float:  # Model 1's samples of one pass
-            return min(float(cap), n_runs * instants)
-
-        sim_std = cost(p["evolve_per_robot_step"], runs * run_steps)
-        u["init_standard"] = light + sim_std
-        u["gen_standard"] = sim_std
-        hyb = cost(p["hybrid_per_robot_step"], runs * run_steps)
-        m1 = p["hybrid_model1_per_sample"]
-        u["init_model-based"] = light + hyb + cost(m1, passed(runs))
-        u["gen_model-based"] = (
-            hyb
-            + cost(p["hybrid_per_robot_step"], reruns * run_steps)
-            + cost(m1, passed(runs) + passed(reruns))
-            + cost(p["hybrid_fixed_per_generation"])
-        )
-        units[c] = u
-    return light, units
+            per = {x: max((b[x] - a[x]) / (MEMBERS[1] - MEMBERS[0]), 0.0) for x in ("wall", "cpu")}
+            shared = {x: max(a[x] - MEMBERS[0] * per[x], 0.0) for x in ("wall", "cpu")}
+            u["member sample-epoch"] = cost(per, per_instant)
+            u["ensemble sample-epoch"] = cost(shared, per_instant)
+        rates[c] = u
+    return starts, rates
 
 
-def describe(cal: dict[str, Any]) -> str:
-    """One line: the engine's throughput per case under evolution conditions (robot-steps per CPU-second)."""
-    parts = [f"{c} {1.0 / p['evolve_per_robot_step']['cpu']:.2g}" for c, p in cal["cases"].items()]
+def describe(cal: dict[str, Any], cases: list[str]) -> str:
+    """One line: the engine's throughput per case of ``cases`` under evolution conditions (robot-steps per
+    CPU-second); a cached calibration may hold other checkouts' cases too."""
+    parts = [f"{c} {1.0 / cal['cases'][c]['evolve_per_robot_step']['cpu']:.2g}" for c in cases]
     return ", ".join(parts)
 
 
 __all__ = [
+    "BUSY_ERROR",
+    "BUSY_SHARE",
     "CALIBRATION_FORMAT",
-    "ENV_CACHE",
     "GENERATION_GROWTH",
     "LIGHT_IMPORTS",
     "SIDE_BY_SIDE",
-    "cache_dir",
+    "busy",
     "cache_file",
     "calibrate",
-    "core_count",
-    "cpu_model",
+    "calibration_load",
     "describe",
     "growth_for",
     "load_calibration",
+    "load_now",
     "load_or_calibrate",
     "machine_key",
     "probe_case",
     "save_calibration",
-    "source_digest",
-    "units_for_config",
+    "rates_for",
 ]

@@ -26,16 +26,6 @@ def workflow_dir(given: str | os.PathLike[str] | None = None) -> Path:
     )
 
 
-def read_config(configfiles: list[Path]) -> dict:
-    """The config files layered as snakemake does (later ones win, mappings merged), validated against the
-    config schema with its defaults filled in (:func:`swarmkit.workflow_config.load_config`: every setting's
-    one default is its Settings declaration; the schema is generated from the same Settings as the
-    workflow's file)."""
-    from swarmkit.workflow_config import load_config
-
-    return load_config(configfiles)
-
-
 def config_files(given: list[str] | None, workflow: Path) -> list[Path]:
     """The config files as snakemake layers them: the workflow's config/config.yaml (the Snakefile's
     ``configfile:``), then the given ones, each relative to the current folder, else to the workflow's.
@@ -55,6 +45,31 @@ def config_files(given: list[str] | None, workflow: Path) -> list[Path]:
     return out
 
 
+def run_config_file(record: dict[str, Any]) -> Path:
+    """The config a run recorded (:func:`swarmkit.eta.record.write_run_record`) as a file to layer on the
+    workflow's own, as the run's files were: content-addressed in the cache (so that the DAG's cache hits),
+    else in a temporary folder."""
+    import hashlib
+    import json
+    import tempfile
+
+    from swarmkit.atomic import atomic_write_text
+    from swarmkit.eta.cache import cache_dir
+
+    text = json.dumps(record["config"], sort_keys=True, default=str)
+    name = f"config-{hashlib.sha256(text.encode()).hexdigest()[:16]}.json"
+    for folder in (cache_dir() / "runs", Path(tempfile.gettempdir())):
+        try:
+            if not (folder / name).is_file():
+                atomic_write_text(folder / name, text + "\n")
+            return folder / name
+        except OSError:
+            continue
+    raise SwarmkitError(
+        f"the run's config: cannot be written in {cache_dir() / 'runs'} nor in a temporary folder"
+    )
+
+
 @dataclass
 class Estimate:
     """A target's jobs with their costs on this machine, and its projection."""
@@ -72,25 +87,29 @@ class Estimate:
 
 
 def estimate(
-    target: str,
+    target: str | list[str],
     cores: int,
     configfiles: list[Path],
     workflow: Path,
     calibration: dict,
+    rundir: Path | None = None,
 ) -> Estimate:
-    """Project ``target`` at ``-j cores`` with ``calibration`` (:mod:`swarmkit.eta.calibrate`)."""
-    from swarmkit.eta.calibrate import growth_for, units_for_config
+    """Project ``target`` at ``-j cores`` with ``calibration`` (:mod:`swarmkit.eta.calibrate`); ``rundir``:
+    the folder the run works in, if not the workflow's (``snakemake --directory``)."""
+    from swarmkit.eta.calibrate import growth_for, rates_for
     from swarmkit.eta.cost import job_costs, job_seconds, project
     from swarmkit.eta.schedule import cached_dag_jobs
+    from swarmkit.workflow_config import load_config
 
-    config = read_config(configfiles)
-    jobs = cached_dag_jobs([str(f) for f in configfiles], cores, workdir=workflow, target=target)
-    light, units = units_for_config(calibration, config, cores)
-    growth = growth_for(config, list(units))
-    costs, unmeasured = job_costs(jobs, units, light, config, growth)
+    config = load_config(configfiles)  # validated, its defaults filled in, as the workflow reads it
+    files = [str(f) for f in configfiles]
+    jobs = cached_dag_jobs(files, cores, workdir=workflow, target=target, rundir=rundir)
+    starts, rates = rates_for(calibration, cores)
+    growth = growth_for(config, [c for c in config["cases"] if c in rates])
+    costs, unmeasured = job_costs(jobs, rates, starts, growth)
     proj = project(jobs, costs, cores)
     seconds = {j.jobid: job_seconds(j, costs[j.jobid], cores) for j in jobs}
-    return Estimate(target, cores, config, jobs, costs, seconds, proj, unmeasured, growth, light)
+    return Estimate(target, cores, config, jobs, costs, seconds, proj, unmeasured, growth, starts["light"])
 
 
-__all__ = ["Estimate", "config_files", "estimate", "read_config", "workflow_dir"]
+__all__ = ["Estimate", "config_files", "estimate", "run_config_file", "workflow_dir"]

@@ -177,17 +177,17 @@ class JobProgress:
         self.since = self.updated = self._clock()
         self.write()
 
-    def callback(self) -> Callable[[int, int], None]:
+    def callback(self, then: Callable[[int, int, bool], None] | None = None) -> Callable[[int, int], None]:
         """``on_progress(done, total)`` for a step: its first call is the baseline (:meth:`rebase`: the
-        work starts, or resumes, there), every later one an :meth:`update`."""
+        work starts, or resumes, there), every later one an :meth:`update`; each then ``then(done, total,
+        first)``."""
         first = [True]
 
         def on_progress(done: int, total: int) -> None:
-            if first[0]:
-                first[0] = False
-                self.rebase(done, total)
-            else:
-                self.update(done, total)
+            (self.rebase if first[0] else self.update)(done, total)
+            if then is not None:
+                then(done, total, first[0])
+            first[0] = False
 
         return on_progress
 
@@ -220,32 +220,36 @@ def generation_reporter(
     """An evolution's progress record and its ``on_progress``; with ``log_lines`` (no progress bar) also one
     line on stderr (the job's log) per generation at most every 10 s: its generation and its expected end."""
     record = job_progress(command, name, "generation", generations)
-    first = [True]
     last_line = [float("-inf")]
 
-    def on_progress(done: int, total: int) -> None:
-        if first[0]:  # the initial population evaluated (or the checkpoint read): rates count from here
-            first[0] = False
-            record.rebase(done, total)
-            if log_lines:
-                what = "resumed at" if done else "initial population evaluated,"
-                print(f"{name}: {what} generation {done}/{total}", file=sys.stderr, flush=True)
-            return
-        record.update(done, total)
+    def log(done: int, total: int, first: bool) -> None:
         now = time.time()
-        if log_lines and (now - last_line[0] >= 10.0 or done >= total):
-            last_line[0] = now
-            rate = record.seconds_per_unit
-            end = record.expected_end
-            line = f"{name}: generation {done}/{total}"
-            if rate is not None and end is not None:
-                line += (
-                    f", {rate:.2f} s per generation, expected end {format_clock(end)} "
-                    f"(in {format_duration(end - now)})"
-                )
-            print(line, file=sys.stderr, flush=True)
+        if not log_lines:
+            return
+        if first:  # the initial population evaluated (or the checkpoint read): rates count from here
+            what = "resumed at" if done else "initial population evaluated,"
+            print(f"{name}: {what} generation {done}/{total}", file=sys.stderr, flush=True)
+            return
+        if now - last_line[0] < 10.0 and done < total:
+            return
+        last_line[0] = now
+        rate, end = record.seconds_per_unit, record.expected_end
+        line = f"{name}: generation {done}/{total}"
+        if rate is not None and end is not None:
+            line += (
+                f", {rate:.2f} s per generation, expected end {format_clock(end)} "
+                f"(in {format_duration(end - now)})"
+            )
+        print(line, file=sys.stderr, flush=True)
 
-    return record, on_progress
+    return record, record.callback(log)
+
+
+def seconds_per_unit(record: dict[str, Any]) -> float | None:
+    """A record's time per unit since its baseline (``since``), or None before its first unit."""
+    n = record["done"] - int(record.get("done_at_start", 0))
+    since = float(record.get("since", record["started"]))
+    return (record["updated"] - since) / n if n > 0 else None
 
 
 def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
@@ -264,6 +268,53 @@ def read_record(path: str | os.PathLike[str]) -> dict[str, Any] | None:
     except (KeyError, TypeError, ValueError):
         return None
     return data
+
+
+#: The run's own record, under its results folder: what ``swarmkit progress`` reads the run's target, -j and
+#: config from (written by the workflow when its jobs start: workflow/rules/common.smk's ``onstart``).
+RUN_RECORD = "logs/run.json"
+RUN_FORMAT = "swarmkit.run"
+
+
+def write_run_record(results: str | os.PathLike[str], workflow: Any, config: dict) -> Path | None:
+    """Write ``results/logs/run.json`` for the Snakemake ``workflow`` starting its jobs: its targets (the
+    default rule when none was given), its cores, the config files it layered, and ``config`` (as Snakemake
+    merged the files, before validation filled the defaults in, so that a dry run given it builds the same
+    DAG), with the time, host and process; atomically. None when it cannot be written (a courtesy: the run
+    goes on)."""
+    dag = getattr(workflow, "dag_settings", None)
+    targets = sorted(getattr(dag, "targets", None) or []) or [getattr(workflow, "default_target", "all")]
+    settings = getattr(workflow, "config_settings", None)
+    record = {
+        "format": RUN_FORMAT,
+        "version": VERSION,
+        "targets": [str(t) for t in targets],
+        "cores": getattr(getattr(workflow, "resource_settings", None), "cores", None),
+        "configfiles": [str(f) for f in getattr(settings, "configfiles", None) or []],
+        "config": config,
+        "directory": os.getcwd(),
+        "started": round(time.time(), 3),
+        "host": socket.gethostname(),
+        "pid": os.getpid(),
+    }
+    path = Path(results) / RUN_RECORD
+    try:
+        atomic_write_text(path, json.dumps(record, indent=1, default=str) + "\n")
+    except OSError as exc:
+        print(f"swarmkit: run record {path} not written: {exc}", file=sys.stderr)
+        return None
+    return path
+
+
+def read_run_record(results: str | os.PathLike[str]) -> dict[str, Any] | None:
+    """The run record of the results folder ``results`` (:func:`write_run_record`), or None (missing,
+    unreadable, not one)."""
+    try:
+        data = json.loads((Path(results) / RUN_RECORD).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    ok = isinstance(data, dict) and data.get("format") == RUN_FORMAT and isinstance(data.get("targets"), list)
+    return data if ok and isinstance(data.get("config"), dict) else None
 
 
 def format_duration(seconds: float) -> str:
@@ -288,6 +339,7 @@ def format_clock(when: float) -> str:
 __all__ = [
     "ENV",
     "FORMAT",
+    "RUN_RECORD",
     "SUFFIX",
     "VERSION",
     "JobProgress",
@@ -297,5 +349,8 @@ __all__ = [
     "job_progress",
     "progress_path",
     "read_record",
+    "read_run_record",
     "record_path_for_log",
+    "seconds_per_unit",
+    "write_run_record",
 ]

@@ -26,7 +26,8 @@ from swarmkit.errors import SwarmkitError
 
 @dataclass
 class Job:
-    """One job of the DAG: its rule, wildcards, files, threads, priority, the jobs it waits for, its cost."""
+    """One job of the DAG: its rule, wildcards, files, threads, priority, the jobs it waits for, its cost,
+    and its shell command (what its step's cost declaration reads: :mod:`swarmkit.eta.cost`)."""
 
     rule: str
     wildcards: dict[str, str]
@@ -39,20 +40,14 @@ class Job:
     seconds: float = 0.0
     measured: bool = True
     logs: list[str] = field(default_factory=list)
+    command: str = ""
+    #: why snakemake would run it (a dry run's ``reason:``; not kept in the DAG's cache)
+    reason: str = ""
 
     def as_dict(self) -> dict:
-        """The job as JSON data (what the dry run gave: no cost)."""
-        return {
-            "rule": self.rule,
-            "wildcards": self.wildcards,
-            "inputs": self.inputs,
-            "outputs": self.outputs,
-            "threads": self.threads,
-            "jobid": self.jobid,
-            "priority": self.priority,
-            "deps": sorted(self.deps),
-            "logs": self.logs,
-        }
+        """The job as JSON data (what the forced dry run gave: no cost, no reason)."""
+        saved = ("rule", "wildcards", "inputs", "outputs", "threads", "jobid", "priority", "logs", "command")
+        return {**{k: getattr(self, k) for k in saved}, "deps": sorted(self.deps)}
 
     @classmethod
     def from_dict(cls, d: dict) -> Job:
@@ -65,20 +60,33 @@ def _snakemake() -> str:
     return here if os.path.exists(here) else (shutil.which("snakemake") or "snakemake")
 
 
+def listed(one_or_more):
+    """A target or config file, or several, as a list."""
+    return [one_or_more] if isinstance(one_or_more, (str, os.PathLike)) else list(one_or_more)
+
+
 def dag_jobs(
     configfile: str | os.PathLike[str] | Sequence[str | os.PathLike[str]],
     cores: int = 2,
     *,
     workdir: str | os.PathLike[str],
-    target: str = "reproduce-paper",
+    target: str | Sequence[str] = "reproduce-paper",
+    forced: bool = True,
+    rundir: str | os.PathLike[str] | None = None,
 ) -> list[Job]:
-    """Every job of ``target`` (forced: as from an empty results/) in the workflow of ``workdir``, from
-    snakemake's dry run with ``--cores cores`` (which caps each job's threads); ``configfile`` one file or
-    several (layered, as snakemake's ``--configfile a b``)."""
-    files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
-    cmd = [_snakemake(), "-n", "-F", target, "--cores", str(cores), "--configfile", *map(str, files)]
+    """The jobs of ``target`` (one or several) in the workflow of ``workdir``, from snakemake's dry run with
+    ``--cores cores`` (which caps each job's threads) and its shell commands (``-p``); ``configfile`` one file
+    or several (layered, as snakemake's ``--configfile a b``). ``forced``: every job, as from an empty
+    results/; else the jobs snakemake would run now in ``rundir`` (default ``workdir``), each with its
+    ``reason``."""
+    files = listed(configfile)
+    cmd = [_snakemake(), "-n", "-p", *(["-F"] if forced else []), *listed(target), "--cores", str(cores)]
+    cmd += ["--configfile", *map(str, files)]
+    where = Path(workdir if rundir is None else rundir)
+    if where.resolve() != Path(workdir).resolve():
+        cmd += ["--snakefile", str(Path(workdir) / "Snakefile"), "--directory", str(where)]
     try:
-        proc = subprocess.run(cmd, cwd=workdir, capture_output=True, text=True)
+        proc = subprocess.run(cmd, cwd=where, capture_output=True, text=True)
     except FileNotFoundError:
         raise SwarmkitError(f"{cmd[0]}: not found; the DAG comes from snakemake's dry run") from None
     if proc.returncode != 0:
@@ -90,10 +98,21 @@ def dag_jobs(
 
 
 def parse_dry_run(text: str) -> list[Job]:
-    """The jobs of a ``snakemake -n`` listing, with their dependencies."""
+    """The jobs of a ``snakemake -n [-p]`` listing, with their dependencies (and shell commands)."""
     jobs: list[Job] = []
     cur: dict[str, str] | None = None
+    shell: list[str] | None = None  # the lines of the shell command being read
     for line in text.splitlines() + ["rule end:"]:
+        if shell is not None:
+            if line.strip() and not line.startswith(("[", "rule ", "localrule ", "Job stats")):
+                shell.append(line.strip())
+                continue
+            if cur is not None:
+                cur["command"] = " ".join(shell)
+            shell = None
+        if cur is not None and line.startswith("Shell command:"):
+            shell = [line[len("Shell command:") :].strip()]
+            continue
         m = re.match(r"^(?:local)?rule (\w+):$", line)
         if m or line.startswith("Job stats") or line.startswith("["):
             if cur is not None and "jobid" in cur:
@@ -108,6 +127,8 @@ def parse_dry_run(text: str) -> list[Job]:
                         jobid=int(cur["jobid"]),
                         priority=float(cur.get("priority", "0")),
                         logs=[p for p in cur.get("log", "").split(", ") if p],
+                        command=cur.get("command", ""),
+                        reason=cur.get("reason", ""),
                     )
                 )
             cur = {"rule": m.group(1)} if m else None
@@ -131,7 +152,7 @@ def parse_dry_run(text: str) -> list[Job]:
 
 
 #: Version of the cached DAG files (bump when Job's fields change).
-DAG_CACHE_VERSION = 1
+DAG_CACHE_VERSION = 2
 
 
 def _workflow_digest(workdir: Path, files: Sequence[str | os.PathLike[str]], extra: str) -> str:
@@ -151,19 +172,23 @@ def cached_dag_jobs(
     cores: int = 2,
     *,
     workdir: str | os.PathLike[str],
-    target: str = "reproduce-paper",
+    target: str | Sequence[str] = "reproduce-paper",
     cache: str | os.PathLike[str] | None = None,
+    rundir: str | os.PathLike[str] | None = None,
 ) -> list[Job]:
-    """:func:`dag_jobs`, kept in ``cache`` (a folder; None: :func:`swarmkit.eta.calibrate.cache_dir`) under
-    a hash of the workflow's files, the config files, the target and the cores, so that reading a run's
-    progress every minute does not repeat the dry run (a few seconds)."""
+    """:func:`dag_jobs` (forced, in ``rundir``), kept in ``cache`` (a folder; None:
+    :func:`swarmkit.eta.cache.cache_dir`) under a hash of the workflow's files, the config files, the
+    target(s), the cores and the folders, so that reading a run's progress every minute does not repeat the
+    dry run (a few seconds)."""
     from swarmkit.eta.cache import cache_dir, source_digest
 
-    files = [configfile] if isinstance(configfile, (str, os.PathLike)) else list(configfile)
+    files = listed(configfile)
     work = Path(workdir).resolve()
     # the rules read the case modules (swarmkit.cases) too: the package's source is part of the key
-    key = _workflow_digest(work, files, f"{target} {cores} {work} {_snakemake()} {source_digest()}")
-    path = Path(cache if cache is not None else cache_dir()) / "dags" / f"{target}-j{cores}-{key}.json"
+    name = "+".join(listed(target))
+    where = work if rundir is None else Path(rundir).resolve()
+    key = _workflow_digest(work, files, f"{name} {cores} {work} {where} {_snakemake()} {source_digest()}")
+    path = Path(cache if cache is not None else cache_dir()) / "dags" / f"{name[:60]}-j{cores}-{key}.json"
     try:
         jobs = [Job.from_dict(d) for d in json.loads(path.read_text())]
     except (OSError, ValueError, TypeError, KeyError):
@@ -173,7 +198,7 @@ def cached_dag_jobs(
 
         mark_used(path)  # swarmkit cache prune keeps what was used lately
         return jobs
-    jobs = dag_jobs(files, cores, workdir=work, target=target)
+    jobs = dag_jobs(files, cores, workdir=work, target=target, rundir=where)
     from swarmkit.atomic import atomic_write_text
 
     try:
