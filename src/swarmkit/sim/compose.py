@@ -47,10 +47,12 @@ class Parts:
     oriented: bool
     n_acc: int
     item_radius: int
+    #: The profiling copy (:func:`swarmkit.sim.loop.profile_batch` times each phase); False in the engines.
+    profile: bool = False
 
 
 #: The loop module itself (imported by tools that walk the package) binds no controller.
-_UNBOUND = Parts(None, None, None, None, None, None, False, 0, -1)
+_UNBOUND = Parts(None, None, None, None, None, None, False, 0, -1, False)
 _BOUND: dict[str, Parts] = {}
 _SIM = Path(__file__).resolve().parent
 #: The engine sources every kernel depends on (beside the loop and the case's modules).
@@ -92,7 +94,7 @@ def _source_of(fn: Any) -> bytes:
             return py.__code__.co_code
 
 
-def _parts(controller: Controller, fitness: Fitness) -> Parts:
+def _parts(controller: Controller, fitness: Fitness, profile: bool = False) -> Parts:
     from swarmkit.sim import kernels as K
 
     return Parts(
@@ -105,14 +107,16 @@ def _parts(controller: Controller, fitness: Fitness) -> Parts:
         oriented=controller.agent == "oriented",
         n_acc=controller.n_acc,
         item_radius=-1 if controller.item_radius is None else controller.index(controller.item_radius),
+        profile=bool(profile),
     )
 
 
-def kernel_name(controller: Controller, fitness: Fitness) -> str:
-    """The module name of the pair's kernel: names for a reader, a hash of its sources for the cache."""
+def kernel_name(controller: Controller, fitness: Fitness, profile: bool = False) -> str:
+    """The module name of the pair's kernel: names for a reader, a hash of its sources for the cache
+    (``profile``: its profiling copy's)."""
     import numba
 
-    parts = _parts(controller, fitness)
+    parts = _parts(controller, fitness, profile)
     h = hashlib.sha256()
     for name in _ENGINE_SOURCES:
         h.update((_SIM / name).read_bytes())
@@ -120,22 +124,26 @@ def kernel_name(controller: Controller, fitness: Fitness) -> str:
         py = getattr(fn, "py_func", fn)
         h.update(f"{py.__module__}.{py.__qualname__}".encode())
         h.update(_source_of(fn))
-    h.update(repr((parts.oriented, parts.n_acc, parts.item_radius, numba.__version__)).encode())
-    slug = re.sub(r"[^0-9A-Za-z]+", "_", f"{controller.name}_{fitness.name}")
+    key = (parts.oriented, parts.n_acc, parts.item_radius, numba.__version__)
+    h.update(repr(key + ((True,) if profile else ())).encode())  # the engines' hashes as before
+    label = f"{controller.name}_{fitness.name}" + ("_profile" if profile else "")
+    slug = re.sub(r"[^0-9A-Za-z]+", "_", label)
     return f"swarmkit_kernel_{slug}_{h.hexdigest()[:16]}"
 
 
-def kernel(controller: Controller, fitness: Fitness) -> ModuleType:
+def kernel(controller: Controller, fitness: Fitness, *, profile: bool = False) -> ModuleType:
     """The compiled kernel module of (controller, fitness), composed on first use in this process.
 
     Its functions (:mod:`swarmkit.sim.loop`): ``init_batch``, ``advance_batch``, ``batch_fitness``,
-    ``control_external``, ``log_sample``, ``run_fitness``.
+    ``control_external``, ``log_sample``, ``run_fitness``. ``profile``: the loop's profiling copy, whose
+    ``profile_batch`` also sums each phase's cycles (benchmarks/bench_phases.py); the engines' copy compiles
+    the profiling code away.
     """
-    name = kernel_name(controller, fitness)
+    name = kernel_name(controller, fitness, profile)
     module = sys.modules.get(name)
     if module is not None:
         return module
-    _BOUND[name] = _parts(controller, fitness)
+    _BOUND[name] = _parts(controller, fitness, profile)
     return load_generated(name, (_SIM / "loop.py").read_text())
 
 

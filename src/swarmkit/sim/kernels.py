@@ -24,6 +24,9 @@ from typing import NamedTuple
 
 import numba as nb
 import numpy as np
+from llvmlite import ir
+from numba.core import cgutils, types
+from numba.extending import intrinsic
 
 from swarmkit.sim._rng import uniform
 from swarmkit.sim.geometry import hits_wall, in_free_space, segments_intersect
@@ -230,6 +233,74 @@ def no_pair(i, j, dx, dy, cs, sn, sensed, F, I, params):
 def no_step_hook(RS, acc, params):
     """The per-step hook of a controller without run-level state."""
     return None
+
+
+# --- profiling (the loop's profiling copy only: compose.kernel(..., profile=True)) -------------------
+
+#: Slots of a run's profile vector (:func:`swarmkit.sim.loop.profile_batch`): time-stamp-counter cycles
+#: spent in each phase of the step loop, then what the benchmark divides by. A phase's cycles are first
+#: summed per step (or per log sample) in a scratch copy of the slots (``N_PROFILE + slot``) and only kept
+#: when that step took less than :data:`PROFILE_MAX_CYCLES` in all: the counter runs while the process is
+#: descheduled, and on a shared machine a step the scheduler interrupted would put milliseconds into one
+#: phase. Which steps are interrupted does not depend on what they do, so the kept ones are a fair sample.
+P_HEAD = 0  # oriented agents: the headings' cos and sin
+P_SORT = 1  # sensing: the x-sort of the robots (sorted sweep only)
+P_SWEEP = 2  # sensing without the pair hook (a copy the profile runs first: counts and lattice only)
+P_SENSE = 3  # sensing as the engine runs it (with the pair hook)
+P_CELL = 4  # each robot's wall-grid cell
+P_CONTROL = 5  # begin_step and the controller: decisions, wall probes, motion references
+P_MOTION = 6  # commands, kinematics and the look-ahead wall kill
+P_END = 7  # end_step and the items taken during the step
+P_LOG = 8  # the robot log and the state histogram (log instants)
+P_FIT = 9  # F_g at the log instants
+P_STEPS = 10  # steps kept
+P_ROBOT_STEPS = 11  # robot-steps kept
+P_SAMPLES = 12  # log samples kept
+P_DROPPED = 13  # robot-steps and log samples not kept (interrupted)
+P_ALL_ROBOT_STEPS = 14  # robot-steps profiled, kept or not
+P_NEIGHBOURS = 15  # neighbours in range, summed over those
+N_PROFILE = 16
+PROFILE_MAX_CYCLES = 200_000  # ~0.1 ms at 2 GHz: a step of 20 aggregated robots takes a few microseconds
+
+
+@intrinsic
+def cycles(typingctx):
+    """The CPU's time-stamp counter (``llvm.readcyclecounter``: RDTSC on x86-64), for the profile."""
+
+    def codegen(context, builder, signature, args):
+        fnty = ir.FunctionType(ir.IntType(64), [])
+        fn = cgutils.get_or_insert_function(builder.module, fnty, "llvm.readcyclecounter")
+        return builder.call(fn, [])
+
+    return types.int64(), codegen
+
+
+@nb.njit(inline="always", **_JIT)
+def lap(prof, slot, t):
+    """Add the cycles since ``t`` to phase ``slot``'s scratch sum; the counter now."""
+    now = cycles()
+    prof[N_PROFILE + slot] += now - t
+    return now
+
+
+@nb.njit(inline="always", **_JIT)
+def lap_keep(prof, first, last, count_slot, count):
+    """End of a step (or a log sample): keep the scratch sums of slots ``first..last`` and add ``count`` to
+    ``prof[count_slot]`` when they total less than :data:`PROFILE_MAX_CYCLES`, else count ``count`` as
+    dropped; clear the scratch. Whether they were kept."""
+    total = 0.0
+    for k in range(first, last + 1):
+        total += prof[N_PROFILE + k]
+    keep = total < PROFILE_MAX_CYCLES
+    for k in range(first, last + 1):
+        if keep:
+            prof[k] += prof[N_PROFILE + k]
+        prof[N_PROFILE + k] = 0.0
+    if keep:
+        prof[count_slot] += count
+    else:
+        prof[P_DROPPED] += count
+    return keep
 
 
 # --- sensing --------------------------------------------------------------------------------------------

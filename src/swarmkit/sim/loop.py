@@ -42,18 +42,26 @@ fitness = _PARTS.fitness
 ORIENTED = _PARTS.oriented
 N_ACC = max(_PARTS.n_acc, 1)
 ITEM_RADIUS = _PARTS.item_radius
+PROFILE = _PARTS.profile  # the profiling copy (profile_batch); a constant, so the engines' copy has no timers
 
 _JIT = {"cache": True, "error_model": "numpy"}
 
 
 @nb.njit(inline="always", **_JIT)
 def sense(x, y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params):
+    """Neighbour counts, the lattice vectors and the controller's per-pair sensing (:func:`sweep`)."""
+    sweep(x, y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params, True)
+
+
+@nb.njit(inline="always", **_JIT)
+def sweep(x, y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params, hook):
     """Neighbour counts, global-frame lattice vectors L and the controller's per-pair sensing.
 
     L_i = (1 + 1/n_i) * sum_j g(d_ij) (dx, dy) / d_ij over neighbours d_ij < 1.8 m (strict). A coincident
     pair (d = 0, measure zero) counts as neighbours but adds nothing to L (its bearing is undefined). Pairs
     are found by a sweep over robots sorted by x (``order``, kept between calls; see
     :func:`swarmkit.sim.kernels.sort_by_x`): only pairs less than 1.8 m apart in x are looked at.
+    ``hook`` False (the profile's copy, a constant) leaves the pair hook out.
     """
     r2 = K.SENSE_RANGE * K.SENSE_RANGE
     K.sort_by_x(x, n, order)
@@ -85,7 +93,8 @@ def sense(x, y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params):
                     lgy[i] += gy
                     lgx[j] -= gx
                     lgy[j] -= gy
-                sense_pair(i, j, dx, dy, cs, sn, sensed, F, I, params)
+                if hook:
+                    sense_pair(i, j, dx, dy, cs, sn, sensed, F, I, params)
     for i in range(n):
         if cnt[i] > 0:
             f = 1.0 + 1.0 / cnt[i]
@@ -125,7 +134,7 @@ def run_view(B, r):
 
 
 @nb.njit(**_JIT)
-def run_steps(n_do, step0, resync, params, n, R, external, U, do_log):
+def run_steps(n_do, step0, resync, params, n, R, external, U, do_log, prof):
     """Advance one run (``R``, its :class:`RunArrays`) by ``n_do`` steps (``step0 + 1 .. step0 + n_do``),
     logging every 10th step when ``do_log`` (F_g into ``lf`` while it has room; the robots into
     ``lx``..``ls`` only while they have room, so zero-length robot logs give the fitness-only mode; robots
@@ -135,7 +144,8 @@ def run_steps(n_do, step0, resync, params, n, R, external, U, do_log):
     passes the run's arrays to the controller's parts every step, and the atomic reference counts of those
     passes measured about a tenth of the engine's time at the paper's swarm sizes. So the core allocates
     nothing (nor may a controller's parts); this function allocates its scratch arrays and writes the log
-    samples (F_g may allocate) between blocks of steps that end at a log instant.
+    samples (F_g may allocate) between blocks of steps that end at a log instant. ``prof``: the profiling
+    copy's per-phase cycles (:func:`profile_batch`; unused, and empty, in the engines' copy).
     """
     wi = np.zeros((3, n), np.int64)  # neighbour counts, controller's sensing, x-sort order (kept per call)
     wi[2] = np.arange(n)
@@ -163,18 +173,19 @@ def run_steps(n_do, step0, resync, params, n, R, external, U, do_log):
     while done < n_do:
         first = step0 + done + 1  # the block's first step; it ends at the next log instant or at n_do
         block = min(n_do - done, K.LOG_EVERY - (first - 1) % K.LOG_EVERY)
-        steps_core(block, first - 1, resync, params, n, R, external, U, world, wi, wf, acc, cell, ref)
+        steps_core(block, first - 1, resync, params, n, R, external, U, world, wi, wf, acc, cell, ref, prof)
         done += block
         stepno = step0 + done
         if do_log and stepno % K.LOG_EVERY == 0:
-            log_run(stepno // K.LOG_EVERY - 1, params, n, R, parent, wi[2])
+            log_run(stepno // K.LOG_EVERY - 1, params, n, R, parent, wi[2], prof)
 
 
 @nb.njit(inline="always", **_JIT)
-def log_run(smp, params, n, R, parent, order):
+def log_run(smp, params, n, R, parent, order, prof):
     """Log sample ``smp`` of one run, while the logs have room: the robots (when the robot log is kept),
     the robots per state (when the histogram is kept) and F_g."""
     if smp < R.lf.shape[0]:
+        t = K.cycles() if PROFILE else 0
         F = R.F
         ST = R.I[K.I_ST]
         if smp < R.lx.shape[0]:  # per-robot log (empty in the fitness-only mode)
@@ -187,12 +198,19 @@ def log_run(smp, params, n, R, parent, order):
             for i in range(n):
                 if ST[i] >= 0:
                     R.hist[smp, ST[i]] += 1
+        if PROFILE:
+            t = K.lap(prof, K.P_LOG, t)
         R.lf[smp] = fitness(n, F, R.I, R.RS, params, parent, order)
+        if PROFILE:
+            K.lap(prof, K.P_FIT, t)
+            K.lap_keep(prof, K.P_LOG, K.P_FIT, K.P_SAMPLES, 1)
 
 
 @nb.njit(_nrt=False, **_JIT)
-def steps_core(n_do, step0, resync, params, n, R, external, U, world, wi, wf, acc, cell, ref):
-    """Steps ``step0 + 1 .. step0 + n_do`` of one run, without logging (module docstring)."""
+def steps_core(n_do, step0, resync, params, n, R, external, U, world, wi, wf, acc, cell, ref, prof):
+    """Steps ``step0 + 1 .. step0 + n_do`` of one run, without logging (module docstring). The profiling
+    copy (``PROFILE``) also sums each phase's cycles into ``prof`` (:data:`swarmkit.sim.kernels.P_HEAD`
+    ...) and, before the sensing, times the x-sort and the sensing without the pair hook on their own."""
     cnt = wi[0]
     sensed = wi[1]
     order = wi[2]
@@ -231,18 +249,35 @@ def steps_core(n_do, step0, resync, params, n, R, external, U, world, wi, wf, ac
     rcounts = R.rcounts
     for k in range(n_do):
         stepno = step0 + k + 1
+        t = K.cycles() if PROFILE else 0
         if ORIENTED and (resync <= 1 or external or (stepno - 1) % resync == 0):
             for i in range(n):
                 cs[i] = math.cos(PSI[i])
                 sn[i] = math.sin(PSI[i])
+        if PROFILE:
+            t = K.lap(prof, K.P_HEAD, t)
+            K.sort_by_x(X, n, order)  # the step's sort (sense's own then finds the order sorted)
+            t = K.lap(prof, K.P_SORT, t)
+            sweep(X, Y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params, False)
+            t = K.lap(prof, K.P_SWEEP, t)
         sense(X, Y, cs, sn, n, cnt, lgx, lgy, sensed, order, F, I, params)
+        if PROFILE:
+            t = K.lap(prof, K.P_SENSE, t)
+            prof[K.P_ALL_ROBOT_STEPS] += n
+            for i in range(n):
+                prof[K.P_NEIGHBOURS] += cnt[i]
+            t = K.cycles()
         for i in range(n):
             cell[0, i], cell[1, i] = K.cell_range(X[i], Y[i], gm, cptr)
+        if PROFILE:
+            t = K.lap(prof, K.P_CELL, t)
         begin_step(RS, acc, params)
         control(
             n, stepno, X, Y, cs, sn, cnt, lgx, lgy, sensed, cell, F, I, RS, acc, params, policy, counts,
             stats, rng, rcounts, world, ref,
         )  # fmt: skip
+        if PROFILE:
+            t = K.lap(prof, K.P_CONTROL, t)
         for i in range(n):
             x = X[i]
             y = Y[i]
@@ -307,6 +342,8 @@ def steps_core(n_do, step0, resync, params, n, R, external, U, world, wi, wf, ac
                     else:
                         cs[i] = math.cos(PSI[i])
                         sn[i] = math.sin(PSI[i])
+        if PROFILE:
+            t = K.lap(prof, K.P_MOTION, t)
         end_step(RS, acc, params)
         if grabs[0] > 0:
             for f in range(n_items):
@@ -315,6 +352,10 @@ def steps_core(n_do, step0, resync, params, n, R, external, U, world, wi, wf, ac
                     items[1, f] = pend[1, f]
                     K.item_move(f, items[0, f], items[1, f], fg, fhead, fnext, fcell)
             grabs[0] = 0
+        if PROFILE:
+            K.lap(prof, K.P_END, t)
+            if K.lap_keep(prof, K.P_HEAD, K.P_END, K.P_ROBOT_STEPS, n):
+                prof[K.P_STEPS] += 1
 
 
 @nb.njit(parallel=True, **_JIT)
@@ -322,14 +363,25 @@ def advance_batch(n_do, step0, resync, params, n_arr, B, do_log):
     """Advance every run of a batch (``B``, its :class:`swarmkit.sim.kernels.Arrays`) by ``n_do`` steps;
     runs are independent, so ``prange`` over runs."""
     no_u = np.zeros((3, 0))
+    no_prof = np.zeros(0)
     for r in nb.prange(n_arr.shape[0]):
-        run_steps(n_do, step0, resync, params, n_arr[r], run_view(B, r), False, no_u, do_log)
+        run_steps(n_do, step0, resync, params, n_arr[r], run_view(B, r), False, no_u, do_log, no_prof)
+
+
+@nb.njit(**_JIT)
+def profile_batch(n_do, step0, resync, params, n_arr, B, do_log, prof):
+    """:func:`advance_batch` on one thread, run by run, in the profiling copy: run ``r``'s cycles per phase
+    are added to ``prof[r]`` (``2 * N_PROFILE``: :data:`swarmkit.sim.kernels.P_HEAD` ..., then their
+    scratch; benchmarks/bench_phases.py)."""
+    no_u = np.zeros((3, 0))
+    for r in range(n_arr.shape[0]):
+        run_steps(n_do, step0, resync, params, n_arr[r], run_view(B, r), False, no_u, do_log, prof[r])
 
 
 @nb.njit(**_JIT)
 def control_external(stepno, params, n, B, r, U):
     """Every robot's controller of run ``r`` for step ``stepno`` (exact cos/sin), commands into ``U``."""
-    run_steps(1, stepno - 1, 1, params, n, run_view(B, r), True, U, False)
+    run_steps(1, stepno - 1, 1, params, n, run_view(B, r), True, U, False, np.zeros(0))
 
 
 @nb.njit(**_JIT)
@@ -366,4 +418,4 @@ def batch_fitness(params, n_arr, B, out):
 def log_sample(smp, params, n, B, r, parent, order):
     """Log sample ``smp`` of run ``r``: positions, wrapped headings, states and F_g (the pymunk engine's
     log, which its Python loop writes between steps): the numba engine's :func:`log_run`."""
-    log_run(smp, params, n, run_view(B, r), parent, order)
+    log_run(smp, params, n, run_view(B, r), parent, order, np.zeros(0))
