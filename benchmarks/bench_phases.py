@@ -29,7 +29,10 @@ robots per run, the case's T, square20, ``trig_resync`` 20, fitness only. The *e
 itself (the uninstrumented kernel, :meth:`Batch.advance`, CPU time) on the same runs. Each phase's figure
 is less one counter read (measured back to back, :func:`lap_cycles`; the *counter reads* row says what the
 profile's 10 reads per step cost together), so the phases' sum can be set beside the engine's time; what is
-left between them is what the reads still cost inside the loop (they stop some overlap of the phases).
+left between them is what the reads still cost inside the loop (they stop some overlap of the phases),
+and the noise of a shared machine: the engine's lowest and highest time over the repetitions are shown
+beside its median. *profiling copy, whole*: the profiled call's own CPU time per robot-step, and its ratio
+to the engine's (the profiling overhead: the sweep copy, the x-sort timed apart and the counter reads).
 Median of ``--repeat`` per figure.
 
 Learned policy: the PR-based policy as the workflow makes it, built here in seconds (no paper-scale run):
@@ -227,7 +230,10 @@ def profile(case, policy: np.ndarray | None, n_runs: int, repeat: int, duration:
     Batch(case, runs[:1], 1.0, log=False).advance()  # compiled kernels loaded outside the timing
     profile_once(case, runs[:1], 1.0, prof_kernel)
     reps = [profile_once(case, runs, duration, prof_kernel) for _ in range(repeat)]
-    return {k: statistics.median(r[k] for r in reps) for k in reps[0]}
+    out = {k: statistics.median(r[k] for r in reps) for k in reps[0]}
+    out["engine_lo"] = min(r["engine_s"] for r in reps)  # the engine's spread over the repetitions
+    out["engine_hi"] = max(r["engine_s"] for r in reps)
+    return out
 
 
 def table(columns: dict[str, dict[str, float]], tsc: float, lap: float) -> list[str]:
@@ -251,6 +257,16 @@ def table(columns: dict[str, dict[str, float]], tsc: float, lap: float) -> list[
     total = [sum(ns(m, k, "" if k == HOOKS else "kept_steps") for k in labels) for m in cols]
     row("**sum of the phases**", [f"**{t:.1f}**" for t in total])
     row("**engine, uninstrumented**", [f"**{1e9 * m['engine_s'] / m['work']:.1f}**" for m in cols])
+    row(
+        "engine, lowest-highest of the repetitions",
+        [f"{1e9 * m['engine_lo'] / m['work']:.1f}-{1e9 * m['engine_hi'] / m['work']:.1f}" for m in cols],
+    )
+    engine = [1e9 * m["engine_s"] / m["work"] for m in cols]
+    row("sum / engine", [f"{t / e:.2f}" for t, e in zip(total, engine, strict=True)])
+    row(
+        "profiling copy, whole (its overhead)",
+        [f"{1e9 * m['profiled_s'] / m['work']:.1f} (x{m['profiled_s'] / m['engine_s']:.2f})" for m in cols],
+    )
     row("counter reads (subtracted above)", [f"{READS_PER_STEP * lap / tsc / m['mean_n']:.1f}" for m in cols])
     row("log (datasets)", [f"{ns(m, 'log', 'samples'):.1f}" for m in cols])
     row("F_g every 10th step (datasets)", [f"{ns(m, 'F_g', 'samples'):.1f}" for m in cols])

@@ -37,6 +37,11 @@ SMALLEST = [
     ),
     ("bench_evolve.py", ["--cases", "A", "--generations", "1", "--skip-hybrid"], None),
     (
+        "bench_phases.py",
+        ["--cases", "A", "--runs", "2", "--repeat", "1", "--duration", "5", "--train-runs", "4"],
+        "sum of the phases",
+    ),
+    (
         "bench_reproduce.py",
         ["--configfile", str(ROOT / "config" / "test.yaml"), "--cases", "A", "--generations", "1"],
         None,
