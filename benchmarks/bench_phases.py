@@ -120,7 +120,7 @@ def lap_cycles() -> float:
             t = K.lap(prof, 0, t)
         return (t - t0) / k
 
-    prof = np.zeros(1)
+    prof = np.zeros(2 * K.N_PROFILE)  # lap adds into the scratch slots (N_PROFILE + slot)
     laps(prof, 10)
     return min(laps(prof, 100_000) for _ in range(5))
 
