@@ -41,8 +41,9 @@ dataset ``train``, 1..train_max_robots robots, square20, T), Model 2 from their 
 blind-spot states pinned (delta 0.05) and F_pr maximised exactly (``optimize.method: exact``) for the
 paper's S_des (Table 2: A {1..5}, B1 {1..15}, B2 {1..14}, C {12, 13, 15..29}; the dispersion example
 {none}, docs/optimisation.md). It aggregates (A, B1, B2): more neighbours per robot than random policies
-(the *neighbours* row), which is what makes learned swarms dearer. ``--policy CASE=FILE`` profiles a policy
-file instead (an evolved one, or a finished run's ``results/<case>/policy_pr.yaml``).
+(the *neighbours* row), which is what makes learned swarms dearer. ``--policy CASE=FILE`` also profiles a
+policy file (an evolved one, ``swarmkit evolve``'s ``--out-policy``: its column says the generation; or a
+finished run's ``results/<case>/policy_pr.yaml``).
 
 Needs an x86-64 CPU with an invariant time-stamp counter (calibrated here against the wall clock).
 """
@@ -325,19 +326,24 @@ def main() -> int:
         case = get_case(name)
         T = float(case.duration if args.duration is None else args.duration)
         policies: list[tuple[str, np.ndarray | None, str]] = [("random", None, "random policies")]
-        if name in files:
-            pol = np.asarray(read_policy(files[name], case).matrix)
-            policies.append(("learned", pol, f"policy file {files[name]}"))
-        elif not args.skip_learned:
+        if not args.skip_learned:
             t0 = time.perf_counter()
             pol, how = pr_policy(case, args.train_runs)
             policies.append(("PR", pol, f"{how}, built in {time.perf_counter() - t0:.0f} s"))
+        if name in files:
+            doc = read_policy(files[name], case)
+            meta = doc.metadata
+            evolved = str(meta.get("source", "")).startswith("evolution")
+            tag = f"evolved g{meta.get('generation', '?')}" if evolved else "file"
+            fit = f" (F_g {meta['fitness']:.3g})" if "fitness" in meta else ""
+            how = f"policy file {files[name]}{fit}"
+            policies.append((tag, np.asarray(doc.matrix), how))
         for tag, pol, how in policies:
             m = profile(case, pol, args.runs, args.repeat, T)
             columns[f"{name} {tag}"] = m
             notes.append(f"{name} {tag}: {how}")
             print(
-                f"{name:>4} {tag:>6}: engine {1e9 * m['engine_s'] / m['work']:.1f} ns/robot-step, "
+                f"{name:>4} {tag:>12}: engine {1e9 * m['engine_s'] / m['work']:.1f} ns/robot-step, "
                 f"{m['neighbours']:.2f} neighbours per robot ({how})",
                 flush=True,
             )
