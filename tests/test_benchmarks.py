@@ -4,8 +4,8 @@ Why: nothing ran the benchmarks, so one could stop working unseen (``make bench`
 bench_startup.py requires ``--results``). This runs each script as ``make bench`` does, on the smallest work
 its options allow: the numbers mean nothing, the exit status and the report line do. Not in ``make test``
 nor CI: on a 2-core host under load (2026-12-24) the first three took 42, 105 and 196 s, more than CI's
-budget leaves for nine. The other six's arguments are read from their options; they have not been run at
-these sizes yet (their phrase is None below).
+budget leaves for all ten. Six others' arguments are read from their options; they have not been run at
+these sizes yet (their phrase is None below). bench_phases.py's ran in seconds once its kernels were cached.
 bench_decisions.py and bench_startup.py are not here: they read a finished run of the tiny configuration
 (``make tiny``, then ``make bench``).
 """
