@@ -61,17 +61,20 @@ test-latest:
 	$(LATEST_VENV)/bin/python -m swarmkit.environment --diff $(LOCK)
 	$(LATEST_VENV)/bin/pytest -p no:cacheprovider $(LATEST_PYTEST_ARGS)
 
+# Two pytest workers (pytest-xdist): the suite is mostly one process at a time, and its longest test (the tiny
+# end-to-end run, tests/conftest.py LONG_FIRST) starts at once on one of them. TEST_WORKERS=0: one process.
+TEST_WORKERS ?= 2
 test: setup
-	$(VENV)/bin/pytest
+	$(VENV)/bin/pytest -n $(TEST_WORKERS) --dist worksteal
 
 test-all: setup
-	$(VENV)/bin/pytest -m ""
+	$(VENV)/bin/pytest -m "" -n $(TEST_WORKERS) --dist worksteal
 
 # Only the tests marked slow (make test deselects them): the trig_resync statistics docs/fidelity.md V10 cites,
-# the arena-escape property's long run, case D's standalone end to end. CI runs them beside make test-slurm
+# the arena-escape property's long run, case D's standalone end to end. CI runs them after make test
 # (tests/test_doc_citations.py fails when a document cites a slow test and CI stops running this).
 test-slow: setup
-	$(VENV)/bin/pytest -m slow
+	$(VENV)/bin/pytest -m slow -n $(TEST_WORKERS) --dist worksteal
 
 # The lock holds the cluster extra too (snakemake-executor-plugin-slurm): this only checks it is there.
 $(VENV)/.installed-cluster: $(VENV)/.installed

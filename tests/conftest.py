@@ -214,3 +214,14 @@ def registry(monkeypatch):
         monkeypatch.setenv(cases.ENV_VAR, "")
         cases._state["env"] = ""
         yield cases
+
+
+#: The longest tests, started first: `make test` runs the suite on two workers (pytest-xdist, --dist
+#: worksteal), so the tiny end-to-end run (about 8 minutes of a 20-minute suite on an idle 2-core machine)
+#: starts at once on one worker while the other works through the rest, instead of starting last.
+LONG_FIRST = ("tests/test_workflow.py::test_tiny_config_end_to_end",)
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Move the tests named in :data:`LONG_FIRST` to the front (a stable sort: the rest keep their order)."""
+    items.sort(key=lambda item: item.nodeid not in LONG_FIRST)
