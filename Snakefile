@@ -5,6 +5,7 @@
 #   snakemake -j2 case_B2                    one case study
 #   snakemake -j2 fig7                       one figure type, every case
 #   snakemake -j2 standalone                 everything but the evolutions (minutes, not hours)
+#   snakemake -j2 suite --configfile config/suite.yaml    the task suite's table (docs/task-suite.md)
 #   snakemake -j2 reproduce-paper --configfile config/test.yaml    the tiny CI configuration
 #
 # Rules are thin: each calls one `swarmkit <step>` command, and each rule file mirrors one module of
@@ -41,6 +42,7 @@ include: "workflow/rules/inspect.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/reproduction.smk"
 include: "workflow/rules/environment.smk"
+include: "workflow/rules/suite.smk"
 
 
 localrules:
@@ -50,6 +52,8 @@ localrules:
     reproduction_report,
     reproduction_report_standalone,
     environment,
+    suite,
+    suite_report,
 
 
 rule reproduce_paper:

@@ -153,10 +153,14 @@ def _dry_run_groups(shown: list[Command], scratch: Path) -> dict[tuple, dict]:
 
 
 def _scratch(tmp_path: Path) -> Path:
-    """A working folder as the repository root looks to a run: config/, and stand-ins (empty files) for
-    the tables a config imports (the user's own runs, which a page makes before its commands)."""
+    """A working folder as the repository root looks to a run: config/, examples/ (the case modules that
+    config/suite.yaml names by their paths), and stand-ins (empty files) for the tables a config imports
+    (the user's own runs, which a page makes before its commands)."""
     work = tmp_path / "work"
     shutil.copytree(ROOT / "config", work / "config")
+    shutil.copytree(
+        ROOT / "examples", work / "examples", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info")
+    )
     return work
 
 

@@ -107,3 +107,9 @@ wildcard_constraints:
     variant="standard|model-based|local|shared",  # evolve.smk, online.smk
     method="exact|nelder-mead",  # online.smk
     rep=r"\d+",
+
+# The task suite (workflow/rules/suite.smk, docs/task-suite.md).
+#: Model 1 networks whose S_des the table compares (issue 33: "S_des stable for >= 4 of 5 seeds").
+SUITE_SEEDS = 5
+#: The blind-spot rule's two settings, as the suite's files name them.
+BLIND_CHOICES = {"pinned": True, "unpinned": False}

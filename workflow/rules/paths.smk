@@ -193,3 +193,22 @@ def online_figure_inputs(wildcards):
     if wildcards.case == "A" and EVOLUTION_CONFIGURED and wildcards.suffix != "_standalone":
         tables += expand(rules.benchmark_evolved.output[0], case=wildcards.case)
     return tables
+
+
+# ---------------------------------------------------------------- the task suite (suite.smk)
+
+
+def suite_inputs(case):
+    """What the suite's table reads of one case: the benchmarks (not for a data-only case), S_des of each
+    seed, the workflow's S_des and Table 2."""
+    files = expand(rules.suite_desired_seed.output[0], case=case, k=range(SUITE_SEEDS))
+    files += expand([rules.desired_states.output[0], rules.verify_policy.output.json], case=case)
+    if KNOWN_CASES[case].simulable:
+        files += expand(
+            [rules.benchmark_random.output[0], rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0]],
+            case=case,
+        )
+        files += expand(rules.suite_benchmark.output[0], case=case, blind=list(BLIND_CHOICES))
+        if EVOLUTION_CONFIGURED:
+            files += expand(rules.benchmark_evolved.output[0], case=case)
+    return files

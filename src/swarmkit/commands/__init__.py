@@ -115,6 +115,10 @@ COMMANDS: dict[str, Command] = {
         S + "figures:CLI",
         "Draw one of the paper's figures (PNG and PDF) from result tables (CSV or Parquet).",
     ),
+    "suite-report": Command(
+        S + "suite:CLI",
+        "write the task suite's table (results/suite.md): each task's benchmarks, S_des over seeds, Table 2",
+    ),
     "summary": Command(
         S + "figures:SUMMARY",
         "write the summary page (results/index.md) listing every figure and verification report",

@@ -207,6 +207,9 @@ def render_index(results_dir: str | os.PathLike[str], out_md: str | os.PathLike[
         summary.append(
             f"- **Not run yet**: {', '.join(f'Case {n}' for n in absent)} (no folder under `{results.name}/`)"
         )
+    suite = results / "suite.md"
+    if suite.is_file():  # the task suite's table (swarmkit suite-report; docs/task-suite.md)
+        summary.append(f"- **Task suite**: [the table of every task]({_link(suite, base)})")
     if summary:
         lines += ["## Contents", "", *summary, ""]
     lines += sections

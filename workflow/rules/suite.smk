@@ -1,0 +1,131 @@
+# The task suite (swarmkit.steps.suite; docs/task-suite.md): for every configured case, what the suite's
+# table needs beyond the standalone framework, and the table itself (results/suite.md).
+#
+#   snakemake -j2 suite --configfile config/suite.yaml      the suite's tasks (examples/), declared there
+#
+# Each rule calls one `swarmkit` command of another step: S_des from Model 1 networks of SUITE_SEEDS seeds
+# (common.smk; network 0 is model1.pt, the others train-model1-members'), the PR-based policy optimised
+# with the blind-spot rule on and off and benchmarked, and the report (its inputs: paths.smk, suite_inputs). The random, PR-based, paper's-method and
+# evolved benchmarks and Table 2 are benchmark.smk's, evolve.smk's and verify.smk's.
+
+
+rule suite_model1_seeds:
+    """Model 1's recipe with SUITE_SEEDS - 1 more seeds (network 0 is model1.pt): the S_des seeds."""
+    input:
+        train=lambda w: dataset_tables(w.case, "train"),
+        vs1=lambda w: dataset_tables(w.case, "vs1"),
+    output:
+        models=[f"{RESULTS}/{{case}}/suite/members/member{k}.pt" for k in range(1, SUITE_SEEDS)],
+    log:
+        f"{RESULTS}/{{case}}/logs/suite_model1_seeds.log",
+    params:
+        train=lambda w: dataset_dir(w.case, "train"),
+        vs1=lambda w: dataset_dir(w.case, "vs1"),
+        out_dir=lambda w: f"{RESULTS}/{w.case}/suite/members",
+        settings=step_args(Model1MembersSettings, skip=("threads", "members")),
+        members=SUITE_SEEDS,
+    threads: setting_value("model1.threads")
+    resources:
+        mem_mb=4000,
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit train-model1-members --train {params.train} --validate {params.vs1} --members {params.members}"
+        " {params.settings} --threads {threads} --out-dir {params.out_dir} > {log} 2>&1"
+
+
+rule suite_desired_seed:
+    """S_des of one Model 1 network alone (seed k; k = 0: model1.pt)."""
+    input:
+        model=lambda w: (
+            rules.train_model1.output.model if int(w.k) == 0 else f"{RESULTS}/{w.case}/suite/members/member{w.k}.pt"
+        ),
+        train=lambda w: dataset_tables(w.case, "train"),
+    output:
+        f"{RESULTS}/{{case}}/suite/desired_seed{{k}}.json",
+    log:
+        f"{RESULTS}/{{case}}/logs/suite_desired_seed{{k}}.log",
+    wildcard_constraints:
+        k=r"\d+",
+    params:
+        train=lambda w: dataset_dir(w.case, "train"),
+        settings=step_args(DesiredSettings),
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit desired-states --model {input.model} --train {params.train} {params.settings}"
+        " --out {output} 2> {log}"
+
+
+rule suite_optimize:
+    """The PR-based policy with the blind-spot rule on (`pinned`) or off (`unpinned`), whatever the config
+    says: the table's evidence on that default."""
+    input:
+        model2=rules.model2.output.model,
+        evidence=rules.model2.output.evidence,
+        desired=rules.desired_states.output[0],
+    output:
+        f"{RESULTS}/{{case}}/suite/policy_{{blind}}.yaml",
+    log:
+        f"{RESULTS}/{{case}}/logs/suite_optimize_{{blind}}.log",
+    wildcard_constraints:
+        blind="|".join(BLIND_CHOICES),
+    params:
+        settings=step_args(OptimizeSettings),
+        pin=lambda w: (
+            f"--blind-spot-delta {config['optimize']['blind_spots']['delta']}" if BLIND_CHOICES[w.blind] else ""
+        ),
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit optimize --model2 {input.model2} --desired {input.desired} {params.settings}"
+        " --evidence {input.evidence} {params.pin} --no-progress --out {output} 2> {log}"
+
+
+rule suite_benchmark:
+    """The pinned or unpinned PR-based policy over `benchmark.runs` fresh runs."""
+    input:
+        rules.suite_optimize.output[0],
+    output:
+        f"{RESULTS}/{{case}}/suite/benchmark_{{blind}}.parquet",
+    log:
+        f"{RESULTS}/{{case}}/logs/suite_benchmark_{{blind}}.log",
+    wildcard_constraints:
+        blind="|".join(BLIND_CHOICES),
+    params:
+        settings=step_args(BenchmarkSettings),
+        case=lambda w: case_params_args(w.case),
+        series=lambda w: f"PR-based ({w.blind})",
+    threads: setting_value("benchmark.threads")
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit benchmark {wildcards.case} --policy {input} --series '{params.series}' {params.settings}"
+        " {params.case} --threads {threads} --no-progress --out {output} 2> {log}"
+
+
+rule suite_report:
+    """The suite's table: results/suite.md (and suite.json, its numbers)."""
+    input:
+        [path for case in CASES for path in suite_inputs(case)],
+    output:
+        md=f"{RESULTS}/suite.md",
+        json=f"{RESULTS}/suite.json",
+    log:
+        f"{RESULTS}/logs/suite_report.log",
+    params:
+        results=lambda w, output: str(Path(output.md).parent),
+        cases=" ".join(CASES),
+        seed=ROOT_SEED,
+    conda:
+        "../envs/swarmkit.yaml"
+    shell:
+        "swarmkit suite-report --results {params.results} --cases {params.cases} --out {output.md}"
+        " --json-out {output.json} --header \"command=$SWARMKIT_WORKFLOW_COMMAND\" --header 'root seed={params.seed}'"
+        " 2> {log}"
+
+
+rule suite:
+    """The task suite's table of every configured case (`snakemake -j2 suite --configfile config/suite.yaml`)."""
+    input:
+        rules.suite_report.output.md,
