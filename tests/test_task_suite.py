@@ -183,7 +183,8 @@ def test_the_report_computes_the_table_and_judges_the_targets(suite, tmp_path: P
     assert c["targets"]["PR-based > random, Welch t > 5"] is False  # t is about 2
     text = (tmp_path / "suite.md").read_text()
     assert "## Pairs:" in text and "## Cons:" in text
-    assert "P 2.1 **fails**" in text and "| PR-based, nothing pinned (`pin: false`) | not run |" in text
+    assert "P 2.1 **fails**" in text and "| simulation-based (the standard GA evolution) | not run |" in text
+    assert "pin: false" not in text and "pin: true" not in text  # neither blind-spot variant: no row
 
 
 def test_the_report_refuses_an_unknown_task(tmp_path: Path) -> None:
@@ -270,12 +271,25 @@ def test_the_tiny_suite_runs_end_to_end(tmp_path: Path) -> None:
     rows = {r["case"]: r for r in json.loads((results / "suite.json").read_text())}
     assert list(rows) == SUITE["cases"]
     runs, randoms = TINY["benchmark"]["runs"], TINY["benchmark"]["random_policies"]
+    from swarmkit.steps.optimize import BlindSpots
+
+    pin = BlindSpots().pin  # the default: neither suite config sets it
+    assert "blind_spots" not in SUITE.get("optimize", {}) and "blind_spots" not in TINY.get("optimize", {})
     text = (results / "suite.md").read_text()
     for case, row in rows.items():
-        assert set(row["series"]) == {"pr", "pinned", "unpinned", "paper", "evolved", "random"}
+        # the config's blind-spot setting is benchmark_pr's; the suite adds the other one (suite.smk)
+        other = {"unpinned"} if pin else {"pinned"}
+        assert set(row["series"]) == {"pr", "paper", "evolved", "random"} | other
         for key, s in row["series"].items():
             assert s["n"] == (randoms if key == "random" else runs)
             assert math.isfinite(s["mean"]) and s["std"] >= 0
+            assert key == "random" or math.isfinite(s["t_random"])
+        assert all(isinstance(v, bool) for v in row["table2"].values())
+        judged = row["targets"]
+        assert (
+            judged["PR-based > random, Welch t > 5"] is not None
+            and judged["S_des equal for ≥ 4 of 5 seeds"] is not None
+        )
         assert len(row["seeds"]) == 5 and 1 <= row["seeds_agreeing"] <= 5
         assert set(row["table2"]) == {"P 1", "P 2.1", "P 2.2"}
         line = next(ln for ln in text.splitlines() if ln.startswith(f"| {case} |"))

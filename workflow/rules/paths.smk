@@ -199,8 +199,8 @@ def online_figure_inputs(wildcards):
 
 
 def suite_inputs(case):
-    """What the suite's table reads of one case: the benchmarks (not for a data-only case), S_des of each
-    seed, the workflow's S_des and Table 2."""
+    """What the suite's table reads of one case: the benchmarks (not for a data-only case; the blind-spot
+    rule the other way than the config's, suite.smk), S_des of each seed, the workflow's S_des and Table 2."""
     files = expand(rules.suite_desired_seed.output[0], case=case, k=range(SUITE_SEEDS))
     files += expand([rules.desired_states.output[0], rules.verify_policy.output.json], case=case)
     if KNOWN_CASES[case].simulable:
@@ -208,7 +208,7 @@ def suite_inputs(case):
             [rules.benchmark_random.output[0], rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0]],
             case=case,
         )
-        files += expand(rules.suite_benchmark.output[0], case=case, blind=list(BLIND_CHOICES))
+        files += expand(rules.suite_benchmark.output[0], case=case, blind=SUITE_BLIND_OTHER)
         if EVOLUTION_CONFIGURED:
             files += expand(rules.benchmark_evolved.output[0], case=case)
     return files

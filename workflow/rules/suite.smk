@@ -4,9 +4,22 @@
 #   snakemake -j2 suite --configfile config/suite.yaml      the suite's tasks (examples/), declared there
 #
 # Each rule calls one `swarmkit` command of another step: S_des from Model 1 networks of SUITE_SEEDS seeds
-# (common.smk; network 0 is model1.pt, the others train-model1-members'), the PR-based policy optimised
-# with the blind-spot rule on and off and benchmarked, and the report (its inputs: paths.smk, suite_inputs). The random, PR-based, paper's-method and
-# evolved benchmarks and Table 2 are benchmark.smk's, evolve.smk's and verify.smk's.
+# (below; network 0 is model1.pt, the others train-model1-members'), the PR-based policy optimised
+# with the blind-spot rule set the other way than the config's and benchmarked, and the report (its inputs: paths.smk,
+# suite_inputs). The random, PR-based, paper's-method and evolved benchmarks and Table 2 are
+# benchmark.smk's, evolve.smk's and verify.smk's.
+
+#: Model 1 networks whose S_des the table compares (issue 33: "S_des stable for >= 4 of 5 seeds").
+SUITE_SEEDS = 5
+#: The blind-spot rule's two settings, as the suite's files name them (pin or not).
+BLIND_CHOICES = {"pinned": True, "unpinned": False}
+#: The setting the config does not use: the suite optimises and benchmarks it beside the config's own
+#: (benchmark_pr), so that the table shows what the rule costs or gains on each task.
+SUITE_BLIND_OTHER = [
+    b for b, pin in BLIND_CHOICES.items() if pin != lookup(dpath="optimize/blind_spots/pin", within=config)
+]
+#: The blind-spot rule's threshold when the suite pins (the config's `optimize.blind_spots.delta`).
+SUITE_BLIND_DELTA = lookup(dpath="optimize/blind_spots/delta", within=config)
 
 
 rule suite_model1_seeds:
@@ -58,8 +71,8 @@ rule suite_desired_seed:
 
 
 rule suite_optimize:
-    """The PR-based policy with the blind-spot rule on (`pinned`) or off (`unpinned`), whatever the config
-    says: the table's evidence on that default."""
+    """The PR-based policy with the blind-spot rule on (`pinned`) or off (`unpinned`): the suite asks for the
+    one the config does not use (SUITE_BLIND_OTHER), the table's evidence on that default."""
     input:
         model2=rules.model2.output.model,
         evidence=rules.model2.output.evidence,
@@ -72,9 +85,7 @@ rule suite_optimize:
         blind="|".join(BLIND_CHOICES),
     params:
         settings=step_args(OptimizeSettings),
-        pin=lambda w: (
-            f"--blind-spot-delta {config['optimize']['blind_spots']['delta']}" if BLIND_CHOICES[w.blind] else ""
-        ),
+        pin=lambda w: f"--blind-spot-delta {SUITE_BLIND_DELTA}" if BLIND_CHOICES[w.blind] else "",
     conda:
         "../envs/swarmkit.yaml"
     shell:

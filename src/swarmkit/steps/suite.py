@@ -9,9 +9,10 @@ Welch's t > 5, and S_des the same for at least 4 of 5 seeds. Nothing is computed
 those files; a file that is absent is said to be, and its target is "not run".
 
 Where each file comes from (workflow/rules/suite.smk): ``benchmark/{random,pr,pr_paper,evolved}.parquet``
-(benchmark.smk), ``suite/benchmark_{pinned,unpinned}.parquet`` (the PR-based policy optimised with the
-blind-spot rule on and off), ``suite/desired_seed<k>.json`` (S_des of Model 1 network k, k = 0 being
-model1.pt), ``verification.json`` (Table 2 of the PR-based policy).
+(benchmark.smk; ``pr.parquet`` is the config's own blind-spot setting), ``suite/benchmark_{pinned,unpinned}
+.parquet`` (the PR-based policy optimised with the blind-spot rule the other way than the config's: one of
+the two), ``suite/desired_seed<k>.json`` (S_des of Model 1 network k alone, k = 0 being model1.pt),
+``verification.json`` (Table 2 of the PR-based policy).
 """
 
 from __future__ import annotations
@@ -30,12 +31,16 @@ Path_ = str | os.PathLike[str]
 #: The benchmarked series of a task: (key, file under results/<case>/, what the table calls it).
 SERIES: tuple[tuple[str, str, str], ...] = (
     ("pr", "benchmark/pr.parquet", "PR-based (the config's defaults)"),
+    # the blind-spot rule the other way than the config's (the workflow makes one of these two)
     ("pinned", "suite/benchmark_pinned.parquet", "PR-based, blind spots pinned (`pin: true`)"),
     ("unpinned", "suite/benchmark_unpinned.parquet", "PR-based, nothing pinned (`pin: false`)"),
     ("paper", "benchmark/pr_paper.parquet", "PR-based, the paper's method (GA optimiser, nothing pinned)"),
     ("evolved", "benchmark/evolved.parquet", "simulation-based (the standard GA evolution)"),
     ("random", "benchmark/random.parquet", "random policies (one run each)"),
 )
+
+#: The series of the blind-spot rule set the other way than the config's: one of them is benchmarked.
+BLIND_OTHER = ("pinned", "unpinned")
 
 #: The targets (issue 33): within this fraction of the paper's method, above random by this Welch t, and
 #: S_des the same for this many of the seeds.
@@ -219,7 +224,8 @@ def render(tasks: Sequence[Task], header: Mapping[str, str] | None = None) -> st
         for key, _, label in SERIES:
             s = task.series.get(key)
             if s is None:
-                lines.append(f"| {label} | not run | | | |")
+                if key not in BLIND_OTHER:  # the workflow makes one of the two
+                    lines.append(f"| {label} | not run | | | |")
                 continue
             t = task.t_against_random(key) if key != "random" else None
             rel = (
