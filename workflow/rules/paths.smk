@@ -201,7 +201,7 @@ def online_figure_inputs(wildcards):
 def suite_inputs(case):
     """What the suite's table reads of one case: the benchmarks (not for a data-only case; the blind-spot
     rule the other way than the config's, suite.smk), S_des of each seed, the workflow's S_des and Table 2."""
-    files = expand(rules.suite_desired_seed.output[0], case=case, k=range(SUITE_SEEDS))
+    files = expand(rules.suite_desired_seeds.output, case=case)
     files += expand([rules.desired_states.output[0], rules.verify_policy.output.json], case=case)
     if KNOWN_CASES[case].simulable:
         files += expand(

@@ -3,10 +3,10 @@
 #
 #   snakemake -j2 suite --configfile config/suite.yaml      the suite's tasks (examples/), declared there
 #
-# Each rule calls one `swarmkit` command of another step: S_des from Model 1 networks of SUITE_SEEDS seeds
-# (below; network 0 is model1.pt, the others train-model1-members'), the PR-based policy optimised
-# with the blind-spot rule set the other way than the config's and benchmarked, and the report (its inputs: paths.smk,
-# suite_inputs). The random, PR-based, paper's-method and evolved benchmarks and Table 2 are
+# Each rule calls one `swarmkit` command: Model 1 networks of SUITE_SEEDS - 1 more seeds (network 0 is
+# model1.pt; train-model1-members), S_des of each network alone (suite-desired), the PR-based policy optimised
+# with the blind-spot rule set the other way than the config's and benchmarked, and the report (its inputs:
+# paths.smk, suite_inputs). The random, PR-based, paper's-method and evolved benchmarks and Table 2 are
 # benchmark.smk's, evolve.smk's and verify.smk's.
 
 #: Model 1 networks whose S_des the table compares (issue 33: "S_des stable for >= 4 of 5 seeds").
@@ -47,27 +47,24 @@ rule suite_model1_seeds:
         " {params.settings} --threads {threads} --out-dir {params.out_dir} > {log} 2>&1"
 
 
-rule suite_desired_seed:
-    """S_des of one Model 1 network alone (seed k; k = 0: model1.pt)."""
+rule suite_desired_seeds:
+    """S_des of each Model 1 network alone (seed k; k = 0: model1.pt), in one process."""
     input:
-        model=lambda w: (
-            rules.train_model1.output.model if int(w.k) == 0 else f"{RESULTS}/{w.case}/suite/members/member{w.k}.pt"
-        ),
+        models=[rules.train_model1.output.model, *rules.suite_model1_seeds.output.models],
         train=lambda w: dataset_tables(w.case, "train"),
     output:
-        f"{RESULTS}/{{case}}/suite/desired_seed{{k}}.json",
+        [f"{RESULTS}/{{case}}/suite/desired_seed{k}.json" for k in range(SUITE_SEEDS)],
     log:
-        f"{RESULTS}/{{case}}/logs/suite_desired_seed{{k}}.log",
-    wildcard_constraints:
-        k=r"\d+",
+        f"{RESULTS}/{{case}}/logs/suite_desired_seeds.log",
     params:
         train=lambda w: dataset_dir(w.case, "train"),
+        out_dir=lambda w: f"{RESULTS}/{w.case}/suite",
         settings=step_args(DesiredSettings),
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit desired-states --model {input.model} --train {params.train} {params.settings}"
-        " --out {output} 2> {log}"
+        "swarmkit suite-desired --models {input.models} --train {params.train} {params.settings}"
+        " --out-dir {params.out_dir} > {log} 2>&1"
 
 
 rule suite_optimize:

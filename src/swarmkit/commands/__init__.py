@@ -115,6 +115,10 @@ COMMANDS: dict[str, Command] = {
         S + "figures:CLI",
         "Draw one of the paper's figures (PNG and PDF) from result tables (CSV or Parquet).",
     ),
+    "suite-desired": Command(
+        S + "suite:SEEDS_CLI",
+        "S_des of each of several Model 1 networks alone, in one process (the task suite's seeds)",
+    ),
     "suite-report": Command(
         S + "suite:CLI",
         "write the task suite's table (results/suite.md): each task's benchmarks, S_des over seeds, Table 2",

@@ -25,6 +25,7 @@ from typing import Any
 
 from swarmkit.cli_steps import Arg, Call, StepCommand
 from swarmkit.settings import setting
+from swarmkit.steps.desired import Settings as DesiredSettings
 
 Path_ = str | os.PathLike[str]
 
@@ -346,6 +347,60 @@ def _report(tasks: list[Task], c: Call) -> str:
     met = sum(all(v for v in t.targets().values() if v is not None) for t in tasks)
     out = c.extra["out"]
     return f"suite-report: {len(tasks)} tasks, {met} meeting every target they have results for -> {out}"
+
+
+def desired_seeds(
+    settings: DesiredSettings, models: Sequence[Path_], train: Path_, out_dir: Path_
+) -> list[tuple[int, ...]]:
+    """S_des of each Model 1 network alone (``swarmkit desired-states`` with the same settings, in one
+    process): ``out_dir/desired_seed<k>.json`` for the k-th of ``models``, each written as that step
+    writes it."""
+    from swarmkit.errors import SwarmkitError
+    from swarmkit.steps import desired
+
+    if not models:
+        raise SwarmkitError("suite-desired: no Model 1 network given (--models FILE ...)")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    found = []
+    for k, model in enumerate(models):
+        result = desired.run(
+            settings,
+            desired.Inputs(model=model, train=train),
+            desired.Outputs(desired=out / f"desired_seed{k}.json"),
+        )
+        found.append(tuple(int(s) for s in result.desired))
+    return found
+
+
+def _call_seeds(step: Any, c: Call) -> list[tuple[int, ...]]:
+    return step(c.settings, c.extra["models"], c.extra["train"], c.extra["out_dir"])
+
+
+def _report_seeds(found: list[tuple[int, ...]], c: Call) -> list[str]:
+    return [f"seed {k}: S_des = {list(s)}" for k, s in enumerate(found)] + [
+        f"suite-desired: {len(found)} networks, {len(set(found))} distinct S_des -> {c.extra['out_dir']}"
+    ]
+
+
+#: ``swarmkit suite-desired`` (swarmkit.cli_steps): the desired step's settings, several networks.
+SEEDS_CLI = StepCommand(
+    desired_seeds,
+    DesiredSettings,
+    extra=(
+        Arg(
+            ("--models",),
+            "Model 1 networks of one recipe and several seeds (k = 0, 1, ...)",
+            nargs="+",
+            required=True,
+            metavar="FILE",
+        ),
+        Arg(("--train",), "training dataset (observed states)", required=True, metavar="DIR"),
+        Arg(("--out-dir",), "folder of desired_seed<k>.json", required=True, metavar="DIR"),
+    ),
+    call=_call_seeds,
+    report=_report_seeds,
+)
 
 
 #: ``swarmkit suite-report`` (swarmkit.cli_steps).
