@@ -4,6 +4,8 @@
 #   snakemake -j2 suite --configfile config/suite.yaml config/suite-tiny.yaml
 #
 # tests/test_task_suite.py runs it end to end (marked slow: CI's make test-slow) and checks the table.
+check_case: # the quick check only (declarations, 1 s per engine): the check at a case's scale has its own
+  quick: true # tests (tests/test_case_faults.py), and here it would cost CI up to its budget per task
 datasets:
   train: {runs: 16, arena: square20, shards: 1}
   vs1: {runs: 4, arena: square20}

@@ -138,6 +138,7 @@ TINY = {
     "cases": ["Disp"],
     "case_modules": [str(EXAMPLE)],
     "case_overrides": {"Disp": {"duration": 20.0}},
+    "check_case": {"budget": 30},  # as config/test.yaml: at most 30 s at the case's scale (default 300 s)
     "datasets": {
         "train": {"runs": 8, "arena": "square20"},
         "vs1": {"runs": 2, "arena": "square20"},

@@ -181,4 +181,24 @@ def _iter_fractions(result: Any) -> Iterator[Any]:
         yield from result
 
 
-__all__ = ["RunSamples", "RunSet", "is_constant", "load_runs", "run_length"]
+def sample_pairs(runs: Any) -> list[tuple[np.ndarray, np.ndarray]]:
+    """``(P_s, F_g)`` of every non-empty run of a RunSet, of runs, or of ``(P_s, F_g)`` pairs."""
+    if isinstance(runs, RunSet):
+        items: Iterable[Any] = runs.runs
+    elif isinstance(runs, RunSamples):
+        items = [runs]
+    else:
+        items = runs
+    out = []
+    for r in items:
+        if isinstance(r, tuple) and len(r) == 2:
+            p, f = r
+        else:
+            run = _as_run(r)
+            p, f = run.P_s, run.F_g
+        if len(f):
+            out.append((np.asarray(p), np.asarray(f, dtype=np.float64)))
+    return out
+
+
+__all__ = ["RunSamples", "RunSet", "is_constant", "load_runs", "run_length", "sample_pairs"]

@@ -15,20 +15,14 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from swarmkit.evaluate.check_case import (
-    ARRAYS,
-    DEFAULT_BUDGET,
-    FAIL,
-    PASS,
-    SKIP,
-    Check,
-    _Checks,
-    _Fail,
-)
+from swarmkit.evaluate.checks import ARRAYS, FAIL, PASS, SKIP, Check, _Checks, _Fail
 
 if TYPE_CHECKING:
     from swarmkit.cases.base import CaseStudy
 
+#: The default check's time budget [s] for its runs at the case's own scale (after the quick runs, which
+#: include any compile): ``swarmkit check-case --budget``.
+DEFAULT_BUDGET = 300.0
 #: The budget's clock (a test gives its own).
 _monotonic = time.monotonic
 #: Steps between two looks at the budget and the progress line (5 simulated seconds).
@@ -391,4 +385,4 @@ def check_at_scale(
     return list(checks)
 
 
-__all__ = ["Scenario", "Setup", "check_at_scale", "scenarios"]
+__all__ = ["DEFAULT_BUDGET", "Scenario", "Setup", "check_at_scale", "scenarios"]

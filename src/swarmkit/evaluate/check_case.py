@@ -23,40 +23,17 @@ from __future__ import annotations
 import math
 import re
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
+
+from swarmkit.evaluate.check_at_scale import DEFAULT_BUDGET, check_at_scale
+from swarmkit.evaluate.checks import ARRAYS, FAIL, PASS, SKIP, Check, _Checks, _Fail, _run
 
 if TYPE_CHECKING:
     from swarmkit.cases.base import CaseStudy
 
-PASS, FAIL, SKIP = "PASS", "FAIL", "SKIP"
 #: A case name is a path segment and a Snakemake wildcard value: letters, digits, ``_`` and ``-``.
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9_-]*")
 POLICY_KINDS = ("bernoulli", "categorical")
-
-
-@dataclass(frozen=True)
-class Check:
-    name: str
-    status: str  # PASS | FAIL | SKIP
-    detail: str
-
-    def line(self) -> str:
-        return f"{self.status} {self.name}: {self.detail}"
-
-
-class _Fail(Exception):
-    """A check's failure, with its reason."""
-
-
-def _run(name: str, fn: Callable[[], str]) -> Check:
-    """One check: ``fn`` returns what passed, raises :class:`_Fail` (or anything else) for what failed."""
-    try:
-        return Check(name, PASS, fn())
-    except _Fail as exc:
-        return Check(name, FAIL, str(exc))
-    except Exception as exc:  # noqa: BLE001 - a check reports whatever the case makes the tools raise
-        return Check(name, FAIL, f"{type(exc).__name__}: {exc}")
 
 
 def _labels(labels: Any, what: str) -> int:
@@ -187,9 +164,6 @@ def _arena(case: CaseStudy) -> str:
 #: many robots for this many seconds in the 10 m square, in each engine, each simulated twice.
 QUICK_ROBOTS = 5
 QUICK_DURATION = 1.0
-#: The default check's time budget [s] for its runs at the case's own scale (after the quick runs, which
-#: include any compile): ``swarmkit check-case --budget``.
-DEFAULT_BUDGET = 300.0
 
 
 def _runs(case: CaseStudy, robots: int, seed: int) -> list[Any]:
@@ -209,9 +183,6 @@ def _runs(case: CaseStudy, robots: int, seed: int) -> list[Any]:
         )
         for i in range(2)
     ]
-
-
-ARRAYS = ("fitness", "log_fitness", "log_x", "log_y", "log_heading", "log_state", "counts", "n_decisions")
 
 
 def _one_engine(case: CaseStudy, engine: str, robots: int, duration: float, seed: int) -> str:
@@ -312,8 +283,6 @@ def check_case(
     checks.extend(check_simulation(case, seed=seed, engines=engines))
     if any(c.status == FAIL for c in checks):
         return list(checks)
-    from swarmkit.evaluate.check_at_scale import check_at_scale
-
     return list(checks) + check_at_scale(
         case,
         budget=budget,
@@ -325,23 +294,6 @@ def check_case(
         engines=engines,
         **scale,
     )
-
-
-class _Checks(list):
-    """A list of Checks that hands each one to ``on_check`` as it is added."""
-
-    def __init__(self, on_check: Callable[[Check], None] | None):
-        super().__init__()
-        self.on_check = on_check
-
-    def append(self, check: Check) -> None:
-        super().append(check)
-        if self.on_check is not None:
-            self.on_check(check)
-
-    def extend(self, checks: Any) -> None:
-        for check in checks:
-            self.append(check)
 
 
 __all__ = [

@@ -40,34 +40,14 @@ import pandas as pd
 import torch
 from torch import nn
 
-from swarmkit.data.runs import RunSet, _as_run
+from swarmkit.data.runs import RunSet, _as_run, sample_pairs
 from swarmkit.data.samples import RunSamples
 from swarmkit.errors import SwarmkitError, check_is_fitted, is_fitted
 from swarmkit.model1 import files as model1_files
 from swarmkit.model1.evaluation import _summary, check_case, evaluate, pearson_per_run, sample_prediction
 from swarmkit.model1.files import CURVE_COLUMNS, jsonable
 from swarmkit.model1.memory import ARCHITECTURES, MEMORY_TIMESCALES, held, memory_inputs
-from swarmkit.model1.network import MLP, adam_kwargs, torch_settings
-
-
-def _sample_pairs(runs: Any) -> list[tuple[np.ndarray, np.ndarray]]:
-    """``(P_s, F_g)`` of every non-empty run of a RunSet, of runs, or of ``(P_s, F_g)`` pairs."""
-    if isinstance(runs, RunSet):
-        items: Iterable[Any] = runs.runs
-    elif isinstance(runs, RunSamples):
-        items = [runs]
-    else:
-        items = runs
-    out = []
-    for r in items:
-        if isinstance(r, tuple) and len(r) == 2:
-            p, f = r
-        else:
-            run = _as_run(r)
-            p, f = run.P_s, run.F_g
-        if len(f):
-            out.append((np.asarray(p), np.asarray(f, dtype=np.float64)))
-    return out
+from swarmkit.model1.network import MLP, adam_kwargs, pack_weights, torch_settings, unpack_weights
 
 
 @dataclass
@@ -356,10 +336,11 @@ class MicroMacroModel:
         return self
 
     def _pairs(self, runs: Any) -> list[tuple[np.ndarray, np.ndarray]]:
-        """``(network input, F_g)`` of every non-empty run (:func:`_sample_pairs` for a feed-forward model;
-        a memory model needs whole runs with their times, not bare ``(P_s, F_g)`` pairs)."""
+        """``(network input, F_g)`` of every non-empty run (:func:`~swarmkit.data.runs.sample_pairs` for a
+        feed-forward model; a memory model needs whole runs with their times, not bare ``(P_s, F_g)``
+        pairs)."""
         if self.architecture != "memory":
-            return _sample_pairs(runs)
+            return sample_pairs(runs)
         items = runs.runs if isinstance(runs, RunSet) else [runs] if isinstance(runs, RunSamples) else runs
         out = []
         for r in items:
@@ -544,9 +525,7 @@ class MicroMacroModel:
         ``learned``, the other learned attributes (:data:`LEARNED`, JSON-able) and the learning curve as
         records. :meth:`load_state_dict` restores it; :mod:`swarmkit.model1.files` writes it to disk."""
         check_is_fitted(self)
-        tensors = {f"net.{k}": v.detach().clone() for k, v in self.net_.state_dict().items()}
-        for runs_seen, sd in (getattr(self, "snapshots_", {}) or {}).items():
-            tensors.update({f"snapshot.{runs_seen}.{k}": v for k, v in sd.items()})
+        tensors = pack_weights(self.net_.state_dict(), getattr(self, "snapshots_", {}) or {})
         learned = {name: getattr(self, name, None) for name in self.LEARNED}
         curve = getattr(self, "learning_curve_", pd.DataFrame(columns=list(CURVE_COLUMNS)))
         learned["learning_curve_"] = curve.to_dict("records")
@@ -561,14 +540,7 @@ class MicroMacroModel:
         missing = [k for k in ("target_mean_", "target_std_") if learned.get(k) is None]
         if missing:
             raise SwarmkitError(f"Model 1 state: no {', '.join(missing)}; expected the target scaling")
-        main: dict[str, torch.Tensor] = {}
-        snaps: dict[int, dict[str, torch.Tensor]] = {}
-        for key, value in tensors.items():
-            if key.startswith("net."):
-                main[key[4:]] = value
-            elif key.startswith("snapshot."):
-                _, runs_seen, name = key.split(".", 2)
-                snaps.setdefault(int(runs_seen), {})[name] = value
+        main, snaps = unpack_weights(tensors)
         net = self._build()
         try:
             net.load_state_dict(main)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import contextlib
 import functools
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import torch
@@ -137,4 +137,28 @@ def adam_kwargs() -> dict[str, Any]:
     return {"fused": True}
 
 
-__all__ = ["MLP", "adam_kwargs", "stacked_mse_grad_", "torch_settings"]
+def pack_weights(
+    net: Mapping[str, torch.Tensor], snapshots: Mapping[int, Mapping[str, torch.Tensor]]
+) -> dict:
+    """One flat mapping of tensors: the network's weights as ``net.<name>``, each learning-curve snapshot's
+    as ``snapshot.<runs seen>.<name>`` (what a state dict file holds; :func:`unpack_weights` inverts it)."""
+    tensors = {f"net.{k}": v.detach().clone() for k, v in net.items()}
+    for runs_seen, sd in snapshots.items():
+        tensors.update({f"snapshot.{runs_seen}.{k}": v for k, v in sd.items()})
+    return tensors
+
+
+def unpack_weights(tensors: Mapping[str, torch.Tensor]) -> tuple[dict, dict[int, dict]]:
+    """The network's weights and the snapshots by runs seen, from :func:`pack_weights`' mapping."""
+    main: dict[str, torch.Tensor] = {}
+    snaps: dict[int, dict[str, torch.Tensor]] = {}
+    for key, value in tensors.items():
+        if key.startswith("net."):
+            main[key[4:]] = value
+        elif key.startswith("snapshot."):
+            _, runs_seen, name = key.split(".", 2)
+            snaps.setdefault(int(runs_seen), {})[name] = value
+    return main, snaps
+
+
+__all__ = ["MLP", "adam_kwargs", "pack_weights", "stacked_mse_grad_", "torch_settings", "unpack_weights"]
