@@ -44,7 +44,8 @@ runs=(slurm)
 for run in "${runs[@]}"; do
     rm -rf "${SCRATCH:?}/$run"
     mkdir -p "$SCRATCH/$run"
-    cp -r "$REPO/Snakefile" "$REPO/workflow" "$REPO/config" "$REPO/profiles" "$SCRATCH/$run/"
+    # requirements.lock too: the environment record names the lock beside the Snakefile, as in the repository
+    cp -r "$REPO/Snakefile" "$REPO/workflow" "$REPO/config" "$REPO/profiles" "$REPO/requirements.lock" "$SCRATCH/$run/"
 done
 
 # The two runs go side by side: the SLURM run mostly waits (job start-up, status polls), the local one fills
