@@ -11,6 +11,7 @@ import shlex
 
 from swarmkit.evolution.settings import EvolutionSettings
 from swarmkit.steps.benchmark import Settings as BenchmarkSettings
+from swarmkit.steps.blind_spot_check import Settings as BlindSpotCheckSettings
 from swarmkit.steps.check_case import Settings as CheckCaseSettings
 from swarmkit.steps.desired import Settings as DesiredSettings
 from swarmkit.steps.inspect import Settings as InspectSettings

@@ -5,7 +5,7 @@
 rule benchmark_pr:
     """The PR-optimised policy over `benchmark.runs` fresh runs."""
     input:
-        rules.optimize_policy.output[0],
+        rules.check_blind_spots.output[0],
     output:
         f"{RESULTS}/{{case}}/benchmark/pr.parquet",
     log:

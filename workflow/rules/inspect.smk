@@ -7,7 +7,7 @@ rule inspect_policy:
     """Policy heat map, transition graph of G under the policy (PNG, PDF, DOT) and Table 2 on that graph."""
     input:
         model2=rules.model2.output.model,
-        policy=rules.optimize_policy.output[0],
+        policy=rules.check_blind_spots.output[0],
         desired=rules.desired_states.output[0],
         verification=rules.verify_policy.output.json,
     output:

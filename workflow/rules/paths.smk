@@ -111,7 +111,7 @@ def case_outputs(case):
     return made(
         [path for spec in case_figures(case) for path in figure_files(case, spec)]
         + expand(
-            [rules.verify_policy.output.md, rules.verify_policy.output.json, rules.optimize_policy.output[0]],
+            [rules.verify_policy.output.md, rules.verify_policy.output.json, rules.check_blind_spots.output[0]],
             case=case,
         )
         + inspect_outputs(case)

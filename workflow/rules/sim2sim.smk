@@ -49,7 +49,7 @@ rule benchmark_pymunk:
     input:
         check=case_check,
         policy=lambda w: {
-            "pr": expand(rules.optimize_policy.output[0], case=w.case),
+            "pr": expand(rules.check_blind_spots.output[0], case=w.case),
             "evolved": expand(rules.evolve.output.policy, case=w.case, variant="standard", rep=0),
         }.get(w.series, []),
     output:

@@ -5,7 +5,7 @@ rule verify_policy:
     """Propositions 1-2 and the deadlock analysis of the optimised policy (Table 2), and the PageRank analysis."""
     input:
         model2=rules.model2.output.model,
-        policy=rules.optimize_policy.output[0],
+        policy=rules.check_blind_spots.output[0],
         desired=rules.desired_states.output[0],
     output:
         md=report(

@@ -258,6 +258,18 @@ properties:
         description: states where Model 2 shows no effect of the action keep the training policy (the rule passes
           --blind-spot-delta delta when pin is true)
         properties:
+          check_runs:
+            type: integer
+            minimum: 0
+            default: 30
+            description: 'fresh runs of each policy, the same starts for both (0: keep the one-step blind spots
+              unchecked)'
+          check_t:
+            type: number
+            minimum: 0
+            default: 2.0
+            description: drop the pins when the policy with nothing pinned scores higher by at least this paired
+              t
           pin:
             type: boolean
             default: true

@@ -83,6 +83,10 @@ COMMANDS: dict[str, Command] = {
     "optimize": Command(
         S + "optimize:CLI", "optimise a policy for the desired states by the PageRank fitness F_pr on Model 2"
     ),
+    "check-blind-spots": Command(
+        S + "blind_spot_check:CLI",
+        "keep a policy's blind-spot pins only if fresh runs score it higher than the optimum with nothing pinned",
+    ),
     "verify": Command(
         S + "verify:CLI",
         "verify a policy on Model 2: static states, Propositions 1 and 2 (Table 2, Markdown and JSON)",
