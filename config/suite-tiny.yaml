@@ -15,9 +15,10 @@ model1: # two passes, small batches, a curve point every 4 runs
   epochs: 2
   batch_size: 16
   record_every: 4
-optimize: # a tiny GA for the paper's-method series
+optimize: # a tiny GA for the paper's-method series; the blind-spot check on 4 runs of each policy
   population: 8
   generations: 10
+  blind_spots: {check_runs: 4}
 benchmark:
   runs: 8
   random_policies: 8

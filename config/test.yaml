@@ -31,6 +31,7 @@ optimize:
   method: exact # as config/config.yaml
   population: 8 # a tiny GA (the paper's-method series)
   generations: 10
+  blind_spots: {check_runs: 4} # the check of B1's and B2's blind spots on 4 runs of each policy
 benchmark: # 4 runs, 4 random policies
   runs: 4
   random_policies: 4

@@ -694,6 +694,7 @@ def test_the_tiny_dag_is_priced_by_its_steps_declarations(tiny_jobs: list[Job]) 
     ]
     assert {swarmkit_argv(j.command)[0] for j in declared} == {
         "simulate", "combine", "benchmark", "evolve", "train-model1", "train-model1-members",
+        "check-blind-spots",
     }  # fmt: skip
     assert all(j.measured for j in declared), [j.rule for j in declared if not j.measured]
     assert sum(unmeasured.values()) == len(tiny_jobs) - len(declared)

@@ -105,6 +105,19 @@ def paired_t(diff: Any) -> float:
     return mean / (sd / math.sqrt(d.size))
 
 
+def choose(pinned: Any, unpinned: Any, t_min: float) -> tuple[str, float]:
+    """``("unpinned" | "pinned", paired t)``: the pins go only when the runs with nothing pinned score higher
+    by a paired t of at least ``t_min`` (``pinned[j]`` and ``unpinned[j]``: run ``j``'s final F_g, the same
+    start)."""
+    import numpy as np
+
+    a, b = np.asarray(pinned, dtype=np.float64), np.asarray(unpinned, dtype=np.float64)
+    if a.shape != b.shape or a.ndim != 1 or a.size == 0:
+        raise ValueError(f"paired scores of shapes {a.shape} and {b.shape}: expected two equal, non-empty 1-D")
+    t = paired_t(b - a)
+    return ("unpinned" if t >= t_min else "pinned"), t
+
+
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> Policy:
     """Read both policies, simulate them if the pins need checking, write the chosen one atomically."""
     import numpy as np
@@ -137,8 +150,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> Policy:
         duration = s.duration if s.duration is not None else case.duration
         arena = s.arena if s.arena is not None else case.benchmark_arena
         got = {name: _final(case, pol, s, robots, duration, arena) for name, pol in (("pinned", pinned), ("unpinned", unpinned))}
-        t = paired_t(got["unpinned"] - got["pinned"])
-        chosen = "unpinned" if t >= s.t_min else "pinned"
+        chosen, t = choose(got["pinned"], got["unpinned"], s.t_min)
         check.update(
             {
                 name: {"mean": round(float(v.mean()), 6), "std": round(float(v.std(ddof=1)), 6), "n": int(v.size)}
