@@ -43,7 +43,9 @@ def _files(tmp_path, spots):
     unpinned[0, 7] = 1.0
     meta = {"blind_spots": spots, "blind_spot_delta": 0.05}
     write_policy(tmp_path / "pinned.yaml", Policy("B1", pinned, meta))
-    write_policy(tmp_path / "unpinned.yaml", Policy("B1", unpinned, {"blind_spots": [], "blind_spot_delta": None}))
+    write_policy(
+        tmp_path / "unpinned.yaml", Policy("B1", unpinned, {"blind_spots": [], "blind_spot_delta": None})
+    )
     return case
 
 

@@ -10,7 +10,8 @@ STEPS = {
     "simulate", "combine", "policy", "animate", "train-model1", "evaluate-model1", "desired-states", "model2",
     "optimize", "verify", "benchmark", "evolve", "figure", "summary", "reproduction", "inspect",
     "compare-engines", "sim2sim", "online", "train-model1-members", "config-schema", "estimate",
-    "progress", "import", "check-case", "config", "cache", "suite-desired", "suite-report", "check-blind-spots",
+    "progress", "import", "check-case", "config", "cache", "suite-desired", "suite-report",
+    "check-blind-spots",
 }  # fmt: skip
 
 

@@ -158,6 +158,14 @@ def test_the_report_computes_the_table_and_judges_the_targets(suite, tmp_path: P
     (d / "verification.json").write_text(
         json.dumps({"conditions": conditions, "static": [1], "blind_spots": [0]})
     )
+    from swarmkit.policy import Policy, write_policy
+
+    check = {"one_step_blind_spots": [0], "runs": 30, "t_min": 2.0, "chosen": "pinned", "paired_t": -4.14}
+    check |= {"pinned": {"mean": 0.9, "std": 0.1, "n": 30}, "unpinned": {"mean": 0.8, "std": 0.2, "n": 30}}
+    matrix = np.full((3, 3), 1 / 3)
+    write_policy(
+        d / "policy_pr.yaml", Policy("Pairs", matrix, {"blind_spots": [0], "blind_spot_check": check})
+    )
     e = tmp_path / "Cons"
     _bench(e / "benchmark" / "pr.parquet", "PR-based", [0.6, 0.61, 0.59])
     _bench(e / "benchmark" / "random.parquet", "Random", [0.6, 0.4, 0.5])
@@ -174,6 +182,7 @@ def test_the_report_computes_the_table_and_judges_the_targets(suite, tmp_path: P
     assert p["series"]["pr"]["t_random"] == pytest.approx(welch_t(pr, rand).statistic)
     assert p["seeds_agreeing"] == 4 and p["seeds_modal"] == [1]
     assert p["table2"] == {"P 1": True, "P 2.1": False}
+    assert p["blind_spot_check"] == check and rows["Cons"]["blind_spot_check"] is None
     assert p["targets"]["PR-based ≥ paper's method − 5 %"] is bool(pr.mean() >= 0.95 * paper.mean())
     assert p["targets"]["PR-based > random, Welch t > 5"] is True
     assert p["targets"]["S_des equal for ≥ 4 of 5 seeds"] is True
@@ -183,6 +192,10 @@ def test_the_report_computes_the_table_and_judges_the_targets(suite, tmp_path: P
     assert c["targets"]["PR-based > random, Welch t > 5"] is False  # t is about 2
     text = (tmp_path / "suite.md").read_text()
     assert "## Pairs:" in text and "## Cons:" in text
+    assert (
+        "Blind-spot check (one-step blind spots {alone}): pinned 0.900 ± 0.100, nothing pinned 0.800" in text
+    )
+    assert "paired t -4.1: pins kept." in text
     assert "P 2.1 **fails**" in text and "| simulation-based (the standard GA evolution) | not run |" in text
     assert "pin: false" not in text and "pin: true" not in text  # neither blind-spot variant: no row
 

@@ -18,11 +18,9 @@ model1:
   epochs: 30
 optimize:
   method: exact
-  # The blind-spot rule keeps the training policy where Model 2 shows no effect of the action (under 5 %
-  # total variation). Here the desired state itself ("none") is such a state: turning rather than driving
-  # changes the next local state by only 1.1 % per decision, yet it is what keeps isolated robots isolated
-  # (examples/dispersion/README.md has both results). So this task optimises every state.
-  blind_spots: {pin: false}
+  # The blind-spot rule's defaults: the desired state itself ("none") is a one-step blind spot (turning
+  # rather than driving changes the next local state by only 1.1 % per decision), and the check on fresh
+  # runs drops its pin, since it is what keeps isolated robots isolated (examples/dispersion/README.md).
 benchmark:
   runs: 50
   random_policies: 50

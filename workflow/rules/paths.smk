@@ -202,9 +202,11 @@ def online_figure_inputs(wildcards):
 
 def suite_inputs(case):
     """What the suite's table reads of one case: the benchmarks (not for a data-only case; the blind-spot
-    rule the other way than the config's, suite.smk), S_des of each seed, the workflow's S_des and Table 2."""
+    rule the other way than the config's, suite.smk), S_des of each seed, the workflow's S_des, Table 2 and the
+    PR-based policy (its blind-spot check)."""
     files = expand(rules.suite_desired_seeds.output, case=case)
     files += expand([rules.desired_states.output[0], rules.verify_policy.output.json], case=case)
+    files += expand(rules.check_blind_spots.output[0], case=case)
     if KNOWN_CASES[case].simulable:
         files += expand(
             [rules.benchmark_random.output[0], rules.benchmark_pr.output[0], rules.benchmark_pr_paper.output[0]],

@@ -85,7 +85,7 @@ COMMANDS: dict[str, Command] = {
     ),
     "check-blind-spots": Command(
         S + "blind_spot_check:CLI",
-        "keep a policy's blind-spot pins only if fresh runs score it higher than the optimum with nothing pinned",
+        "keep a policy's blind-spot pins unless fresh runs score the optimum with nothing pinned higher",
     ),
     "verify": Command(
         S + "verify:CLI",

@@ -66,13 +66,17 @@ class Settings:
 class Inputs:
     #: The case study, with its controller-parameter overrides applied (the runs simulate it).
     case: CaseStudy = case_arg()
-    pinned: Path_ = arg("the optimised policy with the one-step blind spots pinned ('swarmkit optimize')", flag="--pinned")
+    pinned: Path_ = arg(
+        "the optimised policy with the one-step blind spots pinned ('swarmkit optimize')", flag="--pinned"
+    )
     unpinned: Path_ = arg("the same optimisation with nothing pinned", flag="--unpinned")
 
 
 @dataclass(frozen=True)
 class Outputs:
-    policy: Path_ = arg("output policy file (YAML): the chosen one, with the check in its metadata", flag="--out")
+    policy: Path_ = arg(
+        "output policy file (YAML): the chosen one, with the check in its metadata", flag="--out"
+    )
 
 
 def _final(case: CaseStudy, policy: Policy, s: Settings, robots: int, duration: float, arena: str) -> Any:
@@ -113,7 +117,9 @@ def choose(pinned: Any, unpinned: Any, t_min: float) -> tuple[str, float]:
 
     a, b = np.asarray(pinned, dtype=np.float64), np.asarray(unpinned, dtype=np.float64)
     if a.shape != b.shape or a.ndim != 1 or a.size == 0:
-        raise ValueError(f"paired scores of shapes {a.shape} and {b.shape}: expected two equal, non-empty 1-D")
+        raise ValueError(
+            f"paired scores of shapes {a.shape} and {b.shape}: expected two equal, non-empty 1-D"
+        )
     t = paired_t(b - a)
     return ("unpinned" if t >= t_min else "pinned"), t
 
@@ -130,8 +136,8 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> Policy:
     unpinned = read_policy(inputs.unpinned, case=case.name)
     if unpinned.metadata.get("blind_spots"):
         raise SwarmkitError(
-            f"policy file {inputs.unpinned} pins states {unpinned.metadata['blind_spots']}: --unpinned must be "
-            "optimised with nothing pinned"
+            f"policy file {inputs.unpinned} pins states {unpinned.metadata['blind_spots']}: --unpinned must "
+            "be optimised with nothing pinned"
         )
     spots = [int(x) for x in pinned.metadata.get("blind_spots") or []]
     check: dict[str, Any] = {"one_step_blind_spots": spots, "runs": s.runs, "t_min": s.t_min}
@@ -149,16 +155,28 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> Policy:
         robots = s.robots if s.robots is not None else case.benchmark_robots
         duration = s.duration if s.duration is not None else case.duration
         arena = s.arena if s.arena is not None else case.benchmark_arena
-        got = {name: _final(case, pol, s, robots, duration, arena) for name, pol in (("pinned", pinned), ("unpinned", unpinned))}
+        got = {
+            name: _final(case, pol, s, robots, duration, arena)
+            for name, pol in (("pinned", pinned), ("unpinned", unpinned))
+        }
         chosen, t = choose(got["pinned"], got["unpinned"], s.t_min)
         check.update(
             {
-                name: {"mean": round(float(v.mean()), 6), "std": round(float(v.std(ddof=1)), 6), "n": int(v.size)}
+                name: {
+                    "mean": round(float(v.mean()), 6),
+                    "std": round(float(v.std(ddof=1)), 6),
+                    "n": int(v.size),
+                }
                 for name, v in got.items()
             }
         )
         check.update(
-            {"paired_t": round(t, 4) if math.isfinite(t) else t, "robots": robots, "duration": duration, "arena": arena}
+            {
+                "paired_t": round(t, 4) if math.isfinite(t) else t,
+                "robots": robots,
+                "duration": duration,
+                "arena": arena,
+            }
         )
         check["seed"] = s.seed
         check["series"] = CHECK_SERIES
@@ -191,7 +209,7 @@ def _report(policy: Policy, c: Call) -> str:
 
 
 def _cost(c: CostCall) -> Work:
-    """Robot-steps: at most both policies' runs (none where there is no blind spot, which only the files say)."""
+    """Robot-steps: at most both policies' runs (none where there is no blind spot: only the files say)."""
     s = c.settings
     robots = s.robots if s.robots is not None else c.case().benchmark_robots
     duration = s.duration if s.duration is not None else c.case().duration

@@ -84,6 +84,8 @@ class Task:
     table2: dict[str, bool] = field(default_factory=dict)
     static: tuple[int, ...] = ()
     blind_spots: tuple[int, ...] = ()
+    #: The PR-based policy's ``blind_spot_check`` (swarmkit.steps.blind_spot_check; None: not recorded).
+    check: dict | None = None
     duration: float | None = None
 
     def t_against_random(self, key: str) -> float | None:
@@ -163,7 +165,31 @@ def collect_task(results: Path, case: str) -> Task:
         task.table2 = {c["name"]: bool(c["outcome"]) for c in v["conditions"]}
         task.static = tuple(v.get("static", ()))
         task.blind_spots = tuple(v.get("blind_spots", ()))
+    if (d / "policy_pr.yaml").is_file():
+        import yaml
+
+        task.check = (
+            (yaml.safe_load((d / "policy_pr.yaml").read_text(encoding="utf-8")) or {})
+            .get("metadata", {})
+            .get("blind_spot_check")
+        )
     return task
+
+
+def _check_line(task: Task) -> str | None:
+    """The blind-spot check's verdict in words (None: the policy file records no check)."""
+    c = task.check
+    if not c:
+        return None
+    if "paired_t" not in c:
+        return f"- Blind-spot check: {c.get('reason', 'not simulated')}."
+    verdict = "kept" if c["chosen"] == "pinned" else "dropped"
+    return (
+        f"- Blind-spot check (one-step blind spots {_states(task, c['one_step_blind_spots'])}): pinned "
+        f"{c['pinned']['mean']:.3f} ± {c['pinned']['std']:.3f}, nothing pinned {c['unpinned']['mean']:.3f} ± "
+        f"{c['unpinned']['std']:.3f} (n {c['runs']} each, the same starts), paired t {c['paired_t']:.1f}: "
+        f"pins {verdict}."
+    )
 
 
 def _states(task: Task, states: Sequence[int] | None) -> str:
@@ -260,6 +286,8 @@ def render(tasks: Sequence[Task], header: Mapping[str, str] | None = None) -> st
             )
         else:
             lines.append("- Table 2: not run.")
+        if (check := _check_line(task)) is not None:
+            lines.append(check)
         lines.append(
             "- Targets: " + "; ".join(f"{name}: {_verdict(ok)}" for name, ok in task.targets().items()) + "."
         )
@@ -293,6 +321,7 @@ def to_json(tasks: Sequence[Task]) -> list[dict[str, Any]]:
                 "table2": task.table2,
                 "static": list(task.static),
                 "blind_spots": list(task.blind_spots),
+                "blind_spot_check": task.check,
                 "targets": task.targets(),
             }
         )
