@@ -17,7 +17,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from swarmkit.desired.search import DesiredStates, _predict, _queries, desired_states
+from swarmkit.desired.search import DesiredStates, _predict, _queries, _state_labels, desired_states
 from swarmkit.errors import SwarmkitError, check_is_fitted, is_fitted
 from swarmkit.model1.estimator import MicroMacroModel
 from swarmkit.model1.network import torch_settings
@@ -68,13 +68,17 @@ def t_quantile(level: float, df: int) -> float:
     return 0.5 * (lo + hi)
 
 
-def confident_states(effects: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray]:
+def confident_states(
+    effects: np.ndarray, level: float, *, abstain_flat: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """Which states have a positive effect with confidence ``level`` over K networks; and their t statistics.
 
     ``effects`` is (K, n): :func:`state_effects` of K networks trained from different seeds. Each row is
     divided by its standard deviation over the states first: how far a network moved from its initial
     weights (and so the scale of all its effects) varies between seeds, and only the sign pattern is of
     interest. A state is kept when the one-sided t bound ``mean − t_{level, K−1} · sd / √K`` is above 0.
+    A network that gives every state the same effect has nothing to rank by: an error, or with
+    ``abstain_flat`` a row of zeros (it votes for no state; the tie rule's use).
 
     Why a confidence rule: a state that the data barely inform gets an effect near 0 whose sign follows the
     seed, so "positive in this network" puts it in S_des for some seeds and not others (C's states 1, 4,
@@ -87,9 +91,10 @@ def confident_states(effects: np.ndarray, level: float) -> tuple[np.ndarray, np.
             f"effects have shape {e.shape}: the confidence rule needs (K >= 2 networks, n states)"
         )
     scale = e.std(axis=1, keepdims=True)
-    if (scale <= 0).any():
+    flat = (scale <= 0)[:, 0]
+    if flat.any() and (not abstain_flat or flat.all()):
         raise SwarmkitError("a network gives every state the same effect: it has learned nothing to rank by")
-    z = e / scale
+    z = np.where(flat[:, None], 0.0, e / np.where(flat[:, None], 1.0, scale))
     k = z.shape[0]
     mean, sd = z.mean(axis=0), z.std(axis=0, ddof=1)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -142,46 +147,141 @@ class _Shrunk:
         return self.model._forward_states(self.reference + self.factor * (x - self.reference))
 
 
+#: How an ensemble's S_des is decided (``desired.resolve``; docs/optimisation.md § 4c).
+RESOLVE = ("mean", "confidence", "tie")
+
+
+def member_scores(
+    members: Sequence[MicroMacroModel],
+    sets: Sequence[Sequence[int]],
+    observed: np.ndarray,
+    reference: np.ndarray,
+    factor: float = 1.0,
+) -> np.ndarray:
+    """(K, T): each member's mixture score of each set (F_g units), with each state's share as the search
+    gave it (``factor``: see :class:`_Shrunk`; 1 for a search over every observed state)."""
+    obs = np.asarray(observed, dtype=np.int64)
+    pos = {int(s): i for i, s in enumerate(obs)}
+    bits = np.zeros((len(sets), len(obs)), dtype=np.float32)
+    for row, states in enumerate(sets):
+        bits[row, [pos[int(s)] for s in states]] = 1.0
+    n_states = members[0].n_states
+    ref = np.asarray(reference, dtype=np.float32)
+    x = _queries(bits, obs, n_states, "mixture", np.asarray(reference, dtype=np.float64))
+    x = ref + factor * (x - ref)
+    with torch_settings(members[0].threads):
+        return np.stack([_predict(m, x) for m in members]).astype(np.float64)
+
+
+def near_ties(scores: np.ndarray, level: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Which of the mean network's best sets the members cannot tell from the best (column 0).
+
+    ``scores`` is (K, T): member k's score of set j, the sets in the mean network's order. For set j the
+    members' differences ``d_k = F_k(best) − F_k(B_j)`` are a sample of how much better the best is; B_j is
+    *tied* with it when the one-sided t bound at ``level`` does not put the mean difference above 0
+    (``mean(d) <= t_{level, K−1} · sd(d) / √K``): another K networks of other seeds could rank B_j first.
+    Returns the tie mask (column 0 is always tied), the mean differences and their standard errors.
+    """
+    s = np.asarray(scores, dtype=np.float64)
+    k = s.shape[0]
+    d = s[:, :1] - s
+    mean = d.mean(axis=0)
+    if k < 2:
+        return np.arange(s.shape[1]) == 0, mean, np.zeros_like(mean)
+    se = d.std(axis=0, ddof=1) / math.sqrt(k)
+    tied = mean <= t_quantile(level, k - 1) * se
+    tied[0] = True
+    return tied, mean, se
+
+
 def desired_states_ensemble(
     members: Sequence[MicroMacroModel],
     observed_states: Sequence[int] | np.ndarray,
     *,
     reference: np.ndarray,
     level: float,
+    resolve: str = "confidence",
     method: str = "auto",
     seed: int = 0,
     top: int = 10,
     ga_settings: dict[str, float | int] | None = None,
 ) -> DesiredStates:
-    """S_des from K networks: the mixture query's best set of the ensemble mean, among the confident states.
+    """S_des from K networks: the mixture query's best set of the ensemble mean, decided by ``resolve``.
 
-    With one member this is :func:`desired_states` with the mixture query. With K >= 2, only the states that
-    :func:`confident_states` keeps are searched (the others are held at their share of P̄, like unobserved
-    ones); the rest of the answer is the search of the mean network over them.
+    * ``mean``: the best set of the mean network over every observed state.
+    * ``confidence``: only the states that :func:`confident_states` keeps are searched (the others are held at
+      their share of P̄, like unobserved ones); the rest is the search of the mean network over them.
+    * ``tie``: the mean network's best sets that the members cannot tell from its best (:func:`near_ties` at
+      ``level``) are a near-tie; it is resolved state by state: S_des holds the states every tied set holds,
+      and of the states the tied sets differ in, those whose effect is positive with confidence ``level``
+      over the members (:func:`confident_states`). A clear winner is kept as it is.
+
+    With one member every rule is :func:`desired_states` with the mixture query. The answer's ``tie``
+    records the near-tie (the sets, their mean scores, the members' spread) and how it was resolved.
     """
+    if resolve not in RESOLVE:
+        raise SwarmkitError(f"resolve={resolve!r}: expected one of {', '.join(RESOLVE)}")
     members = list(members)
     search = functools.partial(
         desired_states,
         method=method,
         seed=seed,
-        top=top,
+        top=max(top, 32) if resolve == "tie" else top,
         query="mixture",
         ga_settings=ga_settings,
         reference=reference,
     )
     if len(members) == 1:
-        return search(members[0], observed_states)
+        result = search(members[0], observed_states)
+        return dataclasses.replace(result, top=result.top[:top])
     obs = np.unique(np.asarray(observed_states, dtype=np.int64))
     ens = EnsembleMean(members)
     check_is_fitted(ens)
     effects = np.stack([state_effects(m, obs, reference) for m in members])
-    keep, t = confident_states(effects, level)
-    if not keep.any():
-        raise SwarmkitError(
-            f"no state has a positive effect with confidence {level} over {len(members)} Model 1 networks: "
-            "S_des would be empty (train more members or lower the level)"
-        )
-    result = search(_Shrunk(ens, reference, int(keep.sum()) / len(obs)), obs[keep])
+    keep, t = confident_states(effects, level, abstain_flat=resolve != "confidence")
+    factor = 1.0
+    if resolve == "confidence":
+        if not keep.any():
+            raise SwarmkitError(
+                f"no state has a positive effect with confidence {level} over {len(members)} Model 1 "
+                "networks: S_des would be empty (train more members or lower the level)"
+            )
+        factor = int(keep.sum()) / len(obs)
+        result = search(_Shrunk(ens, reference, factor), obs[keep])
+    else:
+        result = search(ens, obs)
+    sets = [s for s, _ in result.top]
+    scores = member_scores(members, sets, obs, reference, factor)
+    tied, gap, se = near_ties(scores, level)
+    tied_sets = [set(s) for s, on in zip(sets, tied, strict=True) if on]
+    common = set.intersection(*tied_sets)
+    differing = sorted(set.union(*tied_sets) - common)
+    confident = {int(s) for s in obs[keep]}
+    how = {
+        "mean": "the mean network's best set",
+        "confidence": "the mean network's best set among the confident states",
+        "tie": "the states every tied set holds, and of the others those confident at the level",
+    }[resolve]
+    desired = result.desired
+    if resolve == "tie":
+        desired = tuple(sorted(common | (confident & set(differing))))
+        if not desired:  # nothing in common, nothing confident: the members know nothing better
+            desired = result.desired
+            how = "unresolved (no state in every tied set, none confident): the mean network's best set"
+    if len(tied_sets) == 1:
+        how = "clear winner"
+    tie = {
+        "rule": "sets whose mean score is within t_{level,K-1} standard errors of the members' differences",
+        "level": level,
+        "sets": [
+            {"states": list(s), "predicted_fitness": float(f), "below_best": float(g), "se": float(e)}
+            for (s, f), g, e, on in zip(result.top, gap, se, tied, strict=True)
+            if on
+        ],
+        "differing": differing,
+        "resolved": how,
+        "desired": list(desired),
+    }
     record = {
         "rule": "one-sided t bound over members of the scale-normalised one-state mixture effects > 0",
         "level": level,
@@ -190,20 +290,34 @@ def desired_states_ensemble(
         "effects": [[float(v) for v in row] for row in effects],
         "t": [float(v) for v in t],
         "t_critical": t_quantile(level, len(members) - 1),
-        "confident": [int(s) for s in obs[keep]],
+        "confident": sorted(confident),
     }
+    if desired != result.desired:
+        fitness = float(member_scores(members, [desired], obs, reference).mean())
+        top_sets = ((desired, fitness), *[(s, f) for s, f in result.top if s != desired])
+    else:
+        fitness, top_sets = result.predicted_fitness, result.top
+    all_labels = _state_labels(ens.case, ens.n_states)
     return dataclasses.replace(
         result,
+        desired=desired,
+        labels=tuple(all_labels[s] for s in desired),
+        predicted_fitness=fitness,
+        top=tuple(top_sets)[:top],
         observed=tuple(int(s) for s in obs),
         unobserved=tuple(s for s in range(ens.n_states) if s not in set(obs.tolist())),
         confidence=record,
+        tie=tie,
     )
 
 
 __all__ = [
+    "RESOLVE",
     "EnsembleMean",
     "confident_states",
     "desired_states_ensemble",
+    "member_scores",
+    "near_ties",
     "state_effects",
     "t_quantile",
 ]

@@ -87,6 +87,7 @@ class DesiredStates:
     seed: int
     ga_settings: dict[str, float | int] = field(default_factory=dict)
     confidence: dict[str, Any] = field(default_factory=dict)
+    tie: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """A JSON-ready dict; ``case`` and ``desired`` are the keys the policy optimiser reads."""
@@ -104,6 +105,7 @@ class DesiredStates:
             "seed": self.seed,
             "ga_settings": dict(self.ga_settings),
             **({"confidence": dict(self.confidence)} if self.confidence else {}),
+            **({"tie": dict(self.tie)} if self.tie else {}),
         }
 
     def to_json(self) -> str:

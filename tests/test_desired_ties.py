@@ -1,0 +1,83 @@
+"""The S_des tie rule (swarmkit.desired.ensemble, ``resolve="tie"``) on synthetic Model 1 networks.
+
+Each member is a linear network ``F(x) = x · w_k`` with ``w_k = w + noise``: the mixture score of a set is then
+exactly additive in its states' effects, and a state whose true effect is about 0 is in or out of one
+network's (and of the mean network's) best set by the luck of its noise: a planted near-tie. The rule must
+give the same S_des whatever the members' noise (reseeded) and order (permuted), and keep a clear winner.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from swarmkit.desired.ensemble import desired_states_ensemble, member_scores, near_ties
+
+N = 8
+#: States 0-2 clearly good, 3-4 about neutral (the near-tie), 5-7 clearly bad.
+W = np.array([3.0, 2.5, 2.0, 0.01, -0.01, -2.0, -2.5, -3.0])
+REF = np.full(N, 1.0 / N)
+OBS = np.arange(N)
+
+
+class Linear:
+    """A stand-in for a fitted Model 1 network: ``F(x) = x · w`` (what the S_des search calls)."""
+
+    def __init__(self, w: np.ndarray, seed: int) -> None:
+        self.w, self.seed = np.asarray(w, dtype=np.float64), seed
+        self.case, self.n_states, self.threads = None, N, 1
+
+    def __is_fitted__(self) -> bool:
+        return True
+
+    def _forward_states(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(x, dtype=np.float64) @ self.w
+
+
+def members(seed: int, k: int = 5, noise: float = 0.3) -> list[Linear]:
+    rng = np.random.default_rng(seed)
+    return [Linear(W + rng.normal(0.0, noise, N) * (np.abs(W) < 0.5), seed * 100 + i) for i in range(k)]
+
+
+def test_a_planted_near_tie_resolves_the_same_whatever_the_members_seeds_and_order():
+    tie, mean = set(), set()
+    for seed in range(12):
+        ms = members(seed)
+        res = desired_states_ensemble(ms, OBS, reference=REF, level=0.9, resolve="tie")
+        again = desired_states_ensemble(ms[::-1], OBS, reference=REF, level=0.9, resolve="tie")
+        assert again.desired == res.desired  # the members' order does not matter
+        tie.add(res.desired)
+        mean.add(desired_states_ensemble(ms, OBS, reference=REF, level=0.9, resolve="mean").desired)
+        record = res.tie
+        if len(record["sets"]) > 1:
+            assert set(record["differing"]) <= {3, 4} and record["resolved"].startswith("the states every")
+            assert record["sets"][0]["below_best"] == 0.0
+            assert all(s["below_best"] <= 1.6 * s["se"] + 1e-12 for s in record["sets"])  # t_{0.9,4} = 1.53
+    assert tie == {(0, 1, 2)}
+    assert len(mean) > 1  # the mean network alone is the seed lottery the rule ends
+
+
+def test_a_clear_winner_is_untouched():
+    ms = members(0, noise=0.0)
+    for i, m in enumerate(ms):  # clearly signed effects, a little noise on every state
+        m.w = np.array([3.0, 2.5, 2.0, 1.0, -1.0, -2.0, -2.5, -3.0]) + np.random.default_rng(i).normal(0, 0.05, N)
+    res = desired_states_ensemble(ms, OBS, reference=REF, level=0.9, resolve="tie")
+    mean = desired_states_ensemble(ms, OBS, reference=REF, level=0.9, resolve="mean")
+    assert res.desired == mean.desired == (0, 1, 2, 3)
+    assert res.tie["resolved"] == "clear winner" and len(res.tie["sets"]) == 1
+    assert res.predicted_fitness == mean.predicted_fitness and res.top == mean.top
+
+
+def test_near_ties_is_a_one_sided_t_bound_on_the_members_differences():
+    scores = np.array([[1.0, 0.99, 0.5], [1.0, 1.01, 0.4], [1.0, 1.0, 0.6]])
+    tied, gap, se = near_ties(scores, 0.9)
+    assert tied.tolist() == [True, True, False]
+    assert gap[1] == pytest.approx(0.0) and gap[2] == pytest.approx(0.5)
+    assert se[2] == pytest.approx(np.std([0.5, 0.6, 0.4], ddof=1) / np.sqrt(3))
+    one, _, _ = near_ties(scores[:1], 0.9)
+    assert one.tolist() == [True, False, False]  # one network: no spread, nothing tied
+    # The members' scores are their mixture queries.
+    ms = members(1, k=2)
+    s = member_scores(ms, [(0,), (0, 1)], OBS, REF)
+    x = (1 - 1 / N) * REF + np.eye(N)[0] / N
+    assert s[:, 0] == pytest.approx([x @ m.w for m in ms])
