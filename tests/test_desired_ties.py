@@ -1,7 +1,7 @@
 """The S_des tie rule (swarmkit.desired.ensemble, ``resolve="tie"``) on synthetic Model 1 networks.
 
-Each member is a linear network ``F(x) = x · w_k`` with ``w_k = w + noise``: the mixture score of a set is then
-exactly additive in its states' effects, and a state whose true effect is about 0 is in or out of one
+Each member is a linear network ``F(x) = x · w_k`` with ``w_k = w + noise``: the mixture score of a set is
+then exactly additive in its states' effects, and a state whose true effect is about 0 is in or out of one
 network's (and of the mean network's) best set by the luck of its noise: a planted near-tie. The rule must
 give the same S_des whatever the members' noise (reseeded) and order (permuted), and keep a clear winner.
 """
@@ -59,8 +59,9 @@ def test_a_planted_near_tie_resolves_the_same_whatever_the_members_seeds_and_ord
 
 def test_a_clear_winner_is_untouched():
     ms = members(0, noise=0.0)
+    clear = np.array([3.0, 2.5, 2.0, 1.0, -1.0, -2.0, -2.5, -3.0])
     for i, m in enumerate(ms):  # clearly signed effects, a little noise on every state
-        m.w = np.array([3.0, 2.5, 2.0, 1.0, -1.0, -2.0, -2.5, -3.0]) + np.random.default_rng(i).normal(0, 0.05, N)
+        m.w = clear + np.random.default_rng(i).normal(0.0, 0.05, N)
     res = desired_states_ensemble(ms, OBS, reference=REF, level=0.9, resolve="tie")
     mean = desired_states_ensemble(ms, OBS, reference=REF, level=0.9, resolve="mean")
     assert res.desired == mean.desired == (0, 1, 2, 3)

@@ -3,8 +3,9 @@
 #
 #   snakemake -j2 suite --configfile config/suite.yaml      the suite's tasks (examples/), declared there
 #
-# Each rule calls one `swarmkit` command: Model 1 networks of SUITE_SEEDS - 1 more seeds (network 0 is
-# model1.pt; train-model1-members), S_des of each network alone (suite-desired), the PR-based policy optimised
+# Each rule calls one `swarmkit` command: Model 1 networks of SUITE_SEEDS x desired.members - 1 more seeds
+# (network 0 is model1.pt; train-model1-members), S_des of each seed's ensemble of desired.members networks,
+# as the workflow's desired_states makes it (suite-desired), the PR-based policy optimised
 # with the blind-spot rule set the other way than the config's and benchmarked, and the report (its inputs:
 # paths.smk, suite_inputs). The random, PR-based, paper's-method and evolved benchmarks and Table 2 are
 # benchmark.smk's, evolve.smk's and verify.smk's.
@@ -22,13 +23,19 @@ SUITE_BLIND_OTHER = [
 SUITE_BLIND_DELTA = lookup(dpath="optimize/blind_spots/delta", within=config)
 
 
+#: Networks the suite's S_des seeds need: SUITE_SEEDS ensembles of desired.members (network 0: model1.pt).
+SUITE_NETWORKS = SUITE_SEEDS * DESIRED_MEMBERS
+
+
 rule suite_model1_seeds:
-    """Model 1's recipe with SUITE_SEEDS - 1 more seeds (network 0 is model1.pt): the S_des seeds."""
+    """Model 1's recipe with SUITE_NETWORKS - 1 more seeds (network 0 is model1.pt): the S_des seeds, each an
+    ensemble of desired.members networks as the workflow's S_des is (members 1..K-1 are the workflow's own
+    model1/members/ networks again: the same recipe and seeds)."""
     input:
         train=lambda w: dataset_tables(w.case, "train"),
         vs1=lambda w: dataset_tables(w.case, "vs1"),
     output:
-        models=[f"{RESULTS}/{{case}}/suite/members/member{k}.pt" for k in range(1, SUITE_SEEDS)],
+        models=[f"{RESULTS}/{{case}}/suite/members/member{k}.pt" for k in range(1, SUITE_NETWORKS)],
     log:
         f"{RESULTS}/{{case}}/logs/suite_model1_seeds.log",
     params:
@@ -36,7 +43,7 @@ rule suite_model1_seeds:
         vs1=lambda w: dataset_dir(w.case, "vs1"),
         out_dir=lambda w: f"{RESULTS}/{w.case}/suite/members",
         settings=step_args(Model1MembersSettings, skip=("threads", "members")),
-        members=SUITE_SEEDS,
+        members=SUITE_NETWORKS,
     threads: setting_value("model1.threads")
     resources:
         mem_mb=4000,
@@ -48,7 +55,8 @@ rule suite_model1_seeds:
 
 
 rule suite_desired_seeds:
-    """S_des of each Model 1 network alone (seed k; k = 0: model1.pt), in one process."""
+    """S_des of each seed g's ensemble (networks g*K .. g*K+K-1, K = desired.members; network 0: model1.pt),
+    as desired_states makes it, in one process: seed 0 is the workflow's own S_des."""
     input:
         models=[rules.train_model1.output.model, *rules.suite_model1_seeds.output.models],
         train=lambda w: dataset_tables(w.case, "train"),
@@ -60,11 +68,12 @@ rule suite_desired_seeds:
         train=lambda w: dataset_dir(w.case, "train"),
         out_dir=lambda w: f"{RESULTS}/{w.case}/suite",
         settings=step_args(DesiredSettings),
+        per_seed=DESIRED_MEMBERS,
     conda:
         "../envs/swarmkit.yaml"
     shell:
-        "swarmkit suite-desired --models {input.models} --train {params.train} {params.settings}"
-        " --out-dir {params.out_dir} > {log} 2>&1"
+        "swarmkit suite-desired --models {input.models} --per-seed {params.per_seed} --train {params.train}"
+        " {params.settings} --out-dir {params.out_dir} > {log} 2>&1"
 
 
 rule suite_optimize:

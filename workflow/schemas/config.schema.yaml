@@ -238,13 +238,20 @@ properties:
         minimum: 0.5
         exclusiveMaximum: 1
         default: 0.99
-        description: 'with --members: one-sided level at which a state''s effect must be positive over the networks'
+        description: 'with --members: one-sided t level of the members'' agreement (a state''s effect positive;
+          for the tie rule also a set''s score below the best)'
+      resolve:
+        enum: [tie, mean, confidence]
+        default: tie
+        description: 'with --members: tie (the mean network''s best set; sets the members cannot tell from it are
+          a near-tie, resolved by the states they share and the confident ones), mean (the mean network''s best
+          set), confidence (search the confident states only); docs/optimisation.md section 4c'
       members:
         type: integer
         minimum: 1
-        default: 1
-        description: 'networks of the S_des confidence rule, Model 1 included (1: Model 1 alone; 15 was the default
-          while C''s Model 1 was feed-forward: docs/optimisation.md section 4)'
+        default: 5
+        description: 'Model 1 networks of S_des (its ensemble), Model 1 included (1: Model 1 alone; the default
+          by the measurement of docs/optimisation.md section 4c)'
   optimize:
     type: object
     additionalProperties: false

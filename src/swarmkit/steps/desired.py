@@ -1,6 +1,8 @@
 """The ``desired-states`` step (paper Sec. 3.1): S_des, the set of observed local states that Model 1 rates
-best, from a saved Model 1 and its training dataset (docs/optimisation.md); with ensemble members, only among
-the states whose effect the networks agree is positive (the confidence rule, docs/optimisation.md §4)."""
+best, from a saved Model 1 and its training dataset (docs/optimisation.md); with ensemble members, the mean
+network's best set with its near-tie resolved by what the members agree on (``desired.resolve: tie``,
+docs/optimisation.md § 4c), or only among the states whose effect the networks agree is positive (the
+confidence rule, § 4)."""
 
 from __future__ import annotations
 
@@ -40,10 +42,19 @@ class Settings:
     top: int = setting(10, "how many best sets to report", config="desired.top", minimum=1)
     confidence: float = setting(
         0.99,
-        "with --members: one-sided level at which a state's effect must be positive over the networks",
+        "with --members: one-sided t level of the members' agreement (a state's effect positive; for the tie "
+        "rule also a set's score below the best)",
         config="desired.confidence",
         minimum=0.5,
         exclusive_maximum=1,
+    )
+    resolve: str = setting(
+        "tie",
+        "with --members: tie (the mean network's best set; sets the members cannot tell from it are a "
+        "near-tie, resolved by the states they share and the confident ones), mean (the mean network's best "
+        "set), confidence (search the confident states only); docs/optimisation.md section 4c",
+        config="desired.resolve",
+        choices=("tie", "mean", "confidence"),
     )
 
 
@@ -112,6 +123,7 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
             observed,
             reference=reference,
             level=settings.confidence,
+            resolve=settings.resolve,
             method=settings.method,
             seed=seed,
             top=settings.top,
@@ -139,15 +151,34 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> DesiredStates:
 
 
 def _report(result: DesiredStates, c: Call) -> list[str]:
+    tie = ""
+    if result.tie and len(result.tie["sets"]) > 1:
+        tie = f"; a near-tie of {len(result.tie['sets'])} sets, resolved: {result.tie['resolved']}"
     lines = [
-        f"S_des = {list(result.desired)} (predicted F_g {result.predicted_fitness:.3f}, {result.method})"
+        f"S_des = {list(result.desired)} (predicted F_g {result.predicted_fitness:.3f}, {result.method}{tie})"
     ]
     if result.confidence:
         lines.append(
             f"confident over {len(result.confidence['members'])} networks at "
             f"{result.confidence['level']}: {result.confidence['confident']}"
         )
+    if tie:
+        lines.append(tie_line(result.tie))
     return lines
+
+
+def tie_line(tie: dict) -> str:
+    """The near-tie in one line: the tied sets, their scores and spread, and how it was resolved."""
+    sets = tie["sets"]
+    shown = "; ".join(
+        f"{s['states']} {s['predicted_fitness']:.4f} (-{s['below_best']:.4f} ± {s['se']:.4f})"
+        for s in sets[:4]
+    )
+    more = f"; +{len(sets) - 4} more" if len(sets) > 4 else ""
+    return (
+        f"near-tie (score, below the best ± its standard error over the members): {shown}{more}; "
+        f"they differ in {tie['differing']} -> {tie['desired']}"
+    )
 
 
 #: ``swarmkit desired-states`` (swarmkit.cli_steps).

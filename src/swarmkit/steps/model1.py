@@ -195,9 +195,9 @@ class MembersSettings:
     so the members differ from Model 1 in their seed only."""
 
     members: int = setting(
-        1,
-        "networks of the S_des confidence rule, Model 1 included (1: Model 1 alone; 15 was the default "
-        "while C's Model 1 was feed-forward: docs/optimisation.md section 4)",
+        5,
+        "Model 1 networks of S_des (its ensemble), Model 1 included (1: Model 1 alone; the default by the "
+        "measurement of docs/optimisation.md section 4c)",
         config="desired.members",
         minimum=1,
     )

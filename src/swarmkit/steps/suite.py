@@ -350,36 +350,49 @@ def _report(tasks: list[Task], c: Call) -> str:
 
 
 def desired_seeds(
-    settings: DesiredSettings, models: Sequence[Path_], train: Path_, out_dir: Path_
+    settings: DesiredSettings,
+    models: Sequence[Path_],
+    train: Path_,
+    out_dir: Path_,
+    per_seed: int = 1,
 ) -> list[tuple[int, ...]]:
-    """S_des of each Model 1 network alone (``swarmkit desired-states`` with the same settings, in one
-    process): ``out_dir/desired_seed<k>.json`` for the k-th of ``models``, each written as that step
-    writes it."""
+    """S_des of each seed (``swarmkit desired-states`` with the same settings, in one process): seed g is the
+    ensemble of networks ``g·per_seed .. g·per_seed + per_seed − 1`` of ``models`` (the first its
+    ``--model``, the others its ``--members``), as the workflow's S_des of ``desired.members`` networks;
+    ``out_dir/desired_seed<g>.json``, each written as that step writes it."""
     from swarmkit.errors import SwarmkitError
     from swarmkit.steps import desired
 
     if not models:
         raise SwarmkitError("suite-desired: no Model 1 network given (--models FILE ...)")
+    if not isinstance(per_seed, int) or per_seed < 1 or len(models) % per_seed:
+        raise SwarmkitError(
+            f"suite-desired: --per-seed {per_seed!r} with {len(models)} networks: expected an integer >= 1 "
+            "that divides the number of networks (each seed is an ensemble of that many)"
+        )
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     found = []
-    for k, model in enumerate(models):
+    for g in range(len(models) // per_seed):
+        group = list(models[g * per_seed : (g + 1) * per_seed])
         result = desired.run(
             settings,
-            desired.Inputs(model=model, train=train),
-            desired.Outputs(desired=out / f"desired_seed{k}.json"),
+            desired.Inputs(model=group[0], train=train, members=tuple(group[1:])),
+            desired.Outputs(desired=out / f"desired_seed{g}.json"),
         )
         found.append(tuple(int(s) for s in result.desired))
     return found
 
 
 def _call_seeds(step: Any, c: Call) -> list[tuple[int, ...]]:
-    return step(c.settings, c.extra["models"], c.extra["train"], c.extra["out_dir"])
+    return step(c.settings, c.extra["models"], c.extra["train"], c.extra["out_dir"], int(c.extra["per_seed"]))
 
 
 def _report_seeds(found: list[tuple[int, ...]], c: Call) -> list[str]:
+    per = int(c.extra["per_seed"])
     return [f"seed {k}: S_des = {list(s)}" for k, s in enumerate(found)] + [
-        f"suite-desired: {len(found)} networks, {len(set(found))} distinct S_des -> {c.extra['out_dir']}"
+        f"suite-desired: {len(found)} seeds of {per} network{'s' if per > 1 else ''}, "
+        f"{len(set(found))} distinct S_des -> {c.extra['out_dir']}"
     ]
 
 
@@ -394,6 +407,14 @@ SEEDS_CLI = StepCommand(
             nargs="+",
             required=True,
             metavar="FILE",
+        ),
+        Arg(
+            ("--per-seed",),
+            "networks per seed: seed g is the ensemble of networks g*N .. g*N+N-1 (the workflow: "
+            "desired.members)",
+            type=int,
+            default=1,
+            metavar="N",
         ),
         Arg(("--train",), "training dataset (observed states)", required=True, metavar="DIR"),
         Arg(("--out-dir",), "folder of desired_seed<k>.json", required=True, metavar="DIR"),
