@@ -82,3 +82,45 @@ def test_near_ties_is_a_one_sided_t_bound_on_the_members_differences():
     s = member_scores(ms, [(0,), (0, 1)], OBS, REF)
     x = (1 - 1 / N) * REF + np.eye(N)[0] / N
     assert s[:, 0] == pytest.approx([x @ m.w for m in ms])
+
+
+def test_suite_desired_seeds_are_ensembles_of_per_seed_networks(tmp_path, capsys):
+    """``swarmkit suite-desired --per-seed K``: seed g is the ensemble of networks gK..gK+K-1, written as
+    ``desired-states --model <first> --members <others>`` writes it, near-tie record included."""
+    import json
+
+    from test_model1 import count_runs, write_dataset
+
+    from swarmkit.cli import main
+    from swarmkit.data.runs import load_runs
+    from swarmkit.model1.ensemble import fit_ensemble
+    from swarmkit.model1.estimator import MicroMacroModel
+    from swarmkit.steps.model1 import model1_seed
+
+    train = tmp_path / "train"
+    write_dataset(train, "A", count_runs(6, n_states=8, seed=5, observed=range(6)))
+    runs = load_runs(train)
+    nets = [MicroMacroModel.for_case("A", seed=model1_seed(3, "A", k), epochs=1) for k in range(4)]
+    paths = [str(m.save(tmp_path / f"net{k}.pt")[0]) for k, m in enumerate(fit_ensemble(nets, runs))]
+    out = tmp_path / "suite"
+    settings = ["--query", "mixture", "--confidence", "0.9", "--train", str(train)]
+    assert (
+        main(["suite-desired", "--models", *paths, "--per-seed", "2", *settings, "--out-dir", str(out)]) == 0
+    )
+    assert "2 seeds of 2 networks" in capsys.readouterr().out
+    for g in range(2):
+        one = tmp_path / f"one{g}.json"
+        argv = ["desired-states", "--model", paths[2 * g], "--members", paths[2 * g + 1], "--out", str(one)]
+        assert main([*argv, *settings]) == 0
+        seed = json.loads((out / f"desired_seed{g}.json").read_text())
+        alone = json.loads(one.read_text())
+        assert seed["desired"] == alone["desired"] and seed["tie"] == alone["tie"]
+        assert (
+            seed["tie"]["resolved"] and seed["top"][0]["states"] == seed["desired"] == seed["tie"]["desired"]
+        )
+    assert not (out / "desired_seed2.json").exists()
+    capsys.readouterr()
+    assert (
+        main(["suite-desired", "--models", *paths, "--per-seed", "3", *settings, "--out-dir", str(out)]) == 2
+    )
+    assert "divides the number of networks" in capsys.readouterr().err

@@ -271,7 +271,6 @@ def test_the_tiny_suite_runs_end_to_end(tmp_path: Path) -> None:
     rows = {r["case"]: r for r in json.loads((results / "suite.json").read_text())}
     assert list(rows) == SUITE["cases"]
     runs, randoms = TINY["benchmark"]["runs"], TINY["benchmark"]["random_policies"]
-    from swarmkit.steps.model1 import MembersSettings
     from swarmkit.steps.optimize import BlindSpots
 
     pin = BlindSpots().pin  # the default: neither suite config sets it
@@ -292,8 +291,8 @@ def test_the_tiny_suite_runs_end_to_end(tmp_path: Path) -> None:
             and judged["S_des equal for ≥ 4 of 5 seeds"] is not None
         )
         assert len(row["seeds"]) == 5 and 1 <= row["seeds_agreeing"] <= 5
-        if MembersSettings().members == 1:  # the workflow's S_des is then network 0's (model1.pt) alone
-            assert row["seeds"][0] == row["desired"]
+        # seed 0 is the workflow's own ensemble (model1.pt and model1/members/, desired.members networks)
+        assert row["seeds"][0] == row["desired"]
         assert set(row["table2"]) == {"P 1", "P 2.1", "P 2.2"}
         line = next(ln for ln in text.splitlines() if ln.startswith(f"| {case} |"))
         cells = [c.strip() for c in line.strip("|").split("|")]

@@ -29,8 +29,8 @@ SUITE_NETWORKS = SUITE_SEEDS * DESIRED_MEMBERS
 
 rule suite_model1_seeds:
     """Model 1's recipe with SUITE_NETWORKS - 1 more seeds (network 0 is model1.pt): the S_des seeds, each an
-    ensemble of desired.members networks as the workflow's S_des is (members 1..K-1 are the workflow's own
-    model1/members/ networks again: the same recipe and seeds)."""
+    ensemble of desired.members networks as the workflow's S_des is. Members 1..K-1 have the seeds of the
+    workflow's model1/members/ and are not used (seed 0 is the workflow's own networks)."""
     input:
         train=lambda w: dataset_tables(w.case, "train"),
         vs1=lambda w: dataset_tables(w.case, "vs1"),
@@ -55,10 +55,16 @@ rule suite_model1_seeds:
 
 
 rule suite_desired_seeds:
-    """S_des of each seed g's ensemble (networks g*K .. g*K+K-1, K = desired.members; network 0: model1.pt),
-    as desired_states makes it, in one process: seed 0 is the workflow's own S_des."""
+    """S_des of each seed g's ensemble (networks g*K .. g*K+K-1, K = desired.members), as desired_states
+    makes it, in one process. Seed 0 is the workflow's own S_des: model1.pt and model1/members/ (a network
+    trained in a batch of another size is not bit-equal: float rounding grows over training), the other
+    seeds the suite's networks K..SUITE_NETWORKS-1."""
     input:
-        models=[rules.train_model1.output.model, *rules.suite_model1_seeds.output.models],
+        models=lambda w: [
+            *expand(rules.train_model1.output.model, case=w.case),
+            *member_files(w.case),
+            *expand(rules.suite_model1_seeds.output.models[DESIRED_MEMBERS - 1 :], case=w.case),
+        ],
         train=lambda w: dataset_tables(w.case, "train"),
     output:
         [f"{RESULTS}/{{case}}/suite/desired_seed{k}.json" for k in range(SUITE_SEEDS)],
