@@ -237,7 +237,7 @@ properties:
         type: number
         minimum: 0.5
         exclusiveMaximum: 1
-        default: 0.99
+        default: 0.9
         description: 'with --members: one-sided t level of the members'' agreement (a state''s effect positive;
           for the tie rule also a set''s score below the best)'
       resolve:

@@ -41,7 +41,7 @@ class Settings:
     )
     top: int = setting(10, "how many best sets to report", config="desired.top", minimum=1)
     confidence: float = setting(
-        0.99,
+        0.9,
         "with --members: one-sided t level of the members' agreement (a state's effect positive; for the tie "
         "rule also a set's score below the best)",
         config="desired.confidence",
