@@ -143,7 +143,7 @@ def test_state_effects_are_the_one_state_mixture_queries(additive_ensemble):
 def test_ensemble_finds_the_positive_states_and_records_its_evidence(additive_ensemble):
     models, train = additive_ensemble
     obs, ref = observed_states(train), mean_distribution(train)
-    res = desired_states_ensemble(models, obs, reference=ref, level=0.9)
+    res = desired_states_ensemble(models, obs, reference=ref, level=0.9, resolve="confidence")
     assert res.desired == (0, 2, 4) and res.query == "mixture"
     conf = res.confidence
     assert conf["members"] == [0, 1000, 2000, 3000] and conf["confident"] == [0, 2, 4]
@@ -154,17 +154,20 @@ def test_ensemble_finds_the_positive_states_and_records_its_evidence(additive_en
     x = (1 - 3 / 6) * ref + np.isin(np.arange(6), [0, 2, 4]) / 6
     assert res.predicted_fitness == pytest.approx(np.mean([m.predict(x)[0] for m in models]), rel=1e-5)
     assert mean.n_states == 6
+    # The default rule: the mean network's best set, clearly ahead of every other.
+    tie = desired_states_ensemble(models, obs, reference=ref, level=0.9)
+    assert tie.desired == (0, 2, 4) and tie.tie["resolved"] == "clear winner" and "tie" in tie.to_dict()
     # One member: exactly the one-network mixture query.
     one = desired_states_ensemble(models[:1], obs, reference=ref, level=0.9)
     assert one.top == desired_states(models[0], obs, query="mixture", reference=ref).top
-    assert one.confidence == {}
+    assert one.confidence == {} and one.tie == {}
 
 
 def test_ensemble_refuses_an_empty_answer_and_mixed_members(additive_ensemble):
     models, train = additive_ensemble
     obs, ref = observed_states(train), mean_distribution(train)
     with pytest.raises(SwarmkitError, match="no state has a positive effect"):
-        desired_states_ensemble(models, obs[[1, 3, 5]], reference=ref, level=0.9)
+        desired_states_ensemble(models, obs[[1, 3, 5]], reference=ref, level=0.9, resolve="confidence")
     other = fast_model(8, seed=5).fit(planted_runs(2, seed=1), None)
     with pytest.raises(SwarmkitError, match="disagree"):
         EnsembleMean([models[0], other])
@@ -202,7 +205,7 @@ def test_cli_members_then_desired_states(tmp_path, capsys):
     )
     assert data["desired"] == list(expected.desired) and data["members"] == list(map(str, paths))
     assert data["confidence"]["members"] == [model1_seed(3, "A", k) for k in range(3)]
-    assert set(data["desired"]) <= set(data["confidence"]["confident"])
+    assert data["desired"] == data["tie"]["desired"]  # the default rule: a near-tie resolved, or none
     assert "confident over 3 networks" in capsys.readouterr().out
     # Bad input: a clear error, and the earlier output is not touched.
     before = out.read_text()
