@@ -154,9 +154,10 @@ def test_ensemble_finds_the_positive_states_and_records_its_evidence(additive_en
     x = (1 - 3 / 6) * ref + np.isin(np.arange(6), [0, 2, 4]) / 6
     assert res.predicted_fitness == pytest.approx(np.mean([m.predict(x)[0] for m in models]), rel=1e-5)
     assert mean.n_states == 6
-    # The default rule: the mean network's best set, clearly ahead of every other.
-    tie = desired_states_ensemble(models, obs, reference=ref, level=0.9)
-    assert tie.desired == (0, 2, 4) and tie.tie["resolved"] == "clear winner" and "tie" in tie.to_dict()
+    # The default rule (the mean network's best set) and the tie rule: clearly ahead of every other set.
+    for rule in ("mean", "tie"):
+        tie = desired_states_ensemble(models, obs, reference=ref, level=0.9, resolve=rule)
+        assert tie.desired == (0, 2, 4) and tie.tie["resolved"] == "clear winner" and "tie" in tie.to_dict()
     # One member: exactly the one-network mixture query.
     one = desired_states_ensemble(models[:1], obs, reference=ref, level=0.9)
     assert one.top == desired_states(models[0], obs, query="mixture", reference=ref).top
@@ -205,7 +206,8 @@ def test_cli_members_then_desired_states(tmp_path, capsys):
     )
     assert data["desired"] == list(expected.desired) and data["members"] == list(map(str, paths))
     assert data["confidence"]["members"] == [model1_seed(3, "A", k) for k in range(3)]
-    assert data["desired"] == data["tie"]["desired"]  # the default rule: a near-tie resolved, or none
+    assert data["desired"] == data["tie"]["desired"] == data["top"][0]["states"]
+    assert data["tie"]["sets"][0]["states"] == data["desired"]  # the default: the mean network's best
     assert "confident over 3 networks" in capsys.readouterr().out
     # Bad input: a clear error, and the earlier output is not touched.
     before = out.read_text()

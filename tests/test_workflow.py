@@ -226,13 +226,12 @@ def test_tiny_config_end_to_end(tmp_path: Path) -> None:
     assert "| P 1 |" in (results / "A" / "verification.md").read_text()
     import json
 
-    for case in CASES:  # S_des from Model 1 and the test config's 2 more networks, the tie rule resolving
+    for case in CASES:  # S_des from Model 1 and the test config's 2 more networks: the mean network's best
         desired = json.loads((results / case / "desired.json").read_text())
         assert len(desired["members"]) == 2 and len(desired["confidence"]["members"]) == 3
         tie = desired["tie"]
         assert desired["desired"] == tie["desired"] and tie["sets"] and tie["resolved"]
-        tied = [set(t["states"]) for t in tie["sets"]]  # every state every tied set holds, none it lacks
-        assert set.intersection(*tied) <= set(desired["desired"]) <= set.union(*tied)
+        assert tie["sets"][0]["states"] == desired["desired"] == desired["top"][0]["states"]
     report = (results / "reproduction.md").read_text()
     assert all(f"## Case {case}" in report for case in CASES)
     from swarmkit.evaluate.benchmark import read_benchmark

@@ -237,15 +237,15 @@ properties:
         type: number
         minimum: 0.5
         exclusiveMaximum: 1
-        default: 0.9
+        default: 0.99
         description: 'with --members: one-sided t level of the members'' agreement (a state''s effect positive;
           for the tie rule also a set''s score below the best)'
       resolve:
-        enum: [tie, mean, confidence]
-        default: tie
-        description: 'with --members: tie (the mean network''s best set; sets the members cannot tell from it are
-          a near-tie, resolved by the states they share and the confident ones), mean (the mean network''s best
-          set), confidence (search the confident states only); docs/optimisation.md section 4c'
+        enum: [mean, tie, confidence]
+        default: mean
+        description: 'with --members: mean (the mean network''s best set; a near-tie, the sets the members cannot
+          tell from it, is reported), tie (the near-tie resolved by the states every tied set holds and the confident
+          ones), confidence (search the confident states only); docs/optimisation.md section 4c'
       members:
         type: integer
         minimum: 1

@@ -200,7 +200,7 @@ def desired_states_ensemble(
     *,
     reference: np.ndarray,
     level: float,
-    resolve: str = "tie",
+    resolve: str = "mean",
     method: str = "auto",
     seed: int = 0,
     top: int = 10,

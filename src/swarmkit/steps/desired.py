@@ -1,8 +1,8 @@
 """The ``desired-states`` step (paper Sec. 3.1): S_des, the set of observed local states that Model 1 rates
 best, from a saved Model 1 and its training dataset (docs/optimisation.md); with ensemble members, the mean
-network's best set with its near-tie resolved by what the members agree on (``desired.resolve: tie``,
-docs/optimisation.md § 4c), or only among the states whose effect the networks agree is positive (the
-confidence rule, § 4)."""
+network's best set, the near-tie the members cannot resolve reported (``desired.resolve: mean``,
+docs/optimisation.md § 4c), that near-tie resolved by what the members agree on (``tie``), or the best set
+among the states whose effect the networks agree is positive (the confidence rule, § 4)."""
 
 from __future__ import annotations
 
@@ -41,7 +41,7 @@ class Settings:
     )
     top: int = setting(10, "how many best sets to report", config="desired.top", minimum=1)
     confidence: float = setting(
-        0.9,
+        0.99,
         "with --members: one-sided t level of the members' agreement (a state's effect positive; for the tie "
         "rule also a set's score below the best)",
         config="desired.confidence",
@@ -49,12 +49,12 @@ class Settings:
         exclusive_maximum=1,
     )
     resolve: str = setting(
-        "tie",
-        "with --members: tie (the mean network's best set; sets the members cannot tell from it are a "
-        "near-tie, resolved by the states they share and the confident ones), mean (the mean network's best "
-        "set), confidence (search the confident states only); docs/optimisation.md section 4c",
+        "mean",
+        "with --members: mean (the mean network's best set; a near-tie, the sets the members cannot tell "
+        "from it, is reported), tie (the near-tie resolved by the states every tied set holds and the "
+        "confident ones), confidence (search the confident states only); docs/optimisation.md section 4c",
         config="desired.resolve",
-        choices=("tie", "mean", "confidence"),
+        choices=("mean", "tie", "confidence"),
     )
 
 
