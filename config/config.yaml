@@ -27,9 +27,8 @@ desired:
   # can only pick the single best state, "binary" (the original's) puts a big-loss state into C's S_des
   # (docs/optimisation.md; docs/fidelity.md, M8).
   query: mixture
-  # members (5), resolve (tie) and confidence (0.9) keep their defaults: S_des is the mean of 5 networks
-  # with a near-tie resolved by what they agree on, the same for 5 of 5 seeds on every measured task
-  # (docs/optimisation.md section 4c).
+  # members (5) and resolve (mean) keep their defaults: S_des is the best set of the mean of 5 networks, the
+  # same for >= 4 of 5 seeds on every measured task, its near-tie reported (docs/optimisation.md section 4c).
 
 optimize:
   method: exact # the exact maximum of F_pr (policy iteration); the paper's GA stays the Figs. 7-8 comparison
