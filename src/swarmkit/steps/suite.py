@@ -3,16 +3,16 @@
 For every task of the suite it reads what the other steps wrote under ``results/<case>/`` and puts it side
 by side: the final fitness F_g(T) of each benchmarked series (mean ± std, n, Welch's t against the random
 policies), the PR-based policy against the paper's method and the evolved policy, the PR-based policy with
-the blind-spot rule on and off, S_des from Model 1 networks of several seeds, and Table 2's verdicts. Then
-it judges the suite's targets (issue 33): PR-based ≥ the paper's method − 5 %, PR-based above random with
+the blind-spot rule on and off, S_des under several seeds of its Model 1 networks, and Table 2's verdicts.
+Then it judges the suite's targets (issue 33): PR-based ≥ the paper's method − 5 %, PR-based above random with
 Welch's t > 5, and S_des the same for at least 4 of 5 seeds. Nothing is computed here but statistics of
 those files; a file that is absent is said to be, and its target is "not run".
 
 Where each file comes from (workflow/rules/suite.smk): ``benchmark/{random,pr,pr_paper,evolved}.parquet``
 (benchmark.smk; ``pr.parquet`` is the config's own blind-spot setting), ``suite/benchmark_{pinned,unpinned}
 .parquet`` (the PR-based policy optimised with the blind-spot rule the other way than the config's: one of
-the two), ``suite/desired_seed<k>.json`` (S_des of Model 1 network k alone, k = 0 being model1.pt),
-``verification.json`` (Table 2 of the PR-based policy).
+the two), ``suite/desired_seed<k>.json`` (S_des of seed k's ensemble of ``desired.members`` networks,
+seed 0 the workflow's own), ``verification.json`` (Table 2 of the PR-based policy).
 """
 
 from __future__ import annotations
