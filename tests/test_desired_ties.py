@@ -124,3 +124,15 @@ def test_suite_desired_seeds_are_ensembles_of_per_seed_networks(tmp_path, capsys
         main(["suite-desired", "--models", *paths, "--per-seed", "3", *settings, "--out-dir", str(out)]) == 2
     )
     assert "divides the number of networks" in capsys.readouterr().err
+
+
+def test_the_members_scores_are_the_searchs_under_every_rule():
+    """The near-tie's scores are the members' own mixture scores of the sets the search ranked: their mean
+    is the search's predicted F_g, whether it searched every state or the confident ones only."""
+    ms = members(3)
+    for rule in ("mean", "tie", "confidence"):
+        res = desired_states_ensemble(ms, OBS, reference=REF, level=0.9, resolve=rule)
+        sets = [s for s, _ in res.top]
+        mean = member_scores(ms, sets, OBS, REF).mean(axis=0)
+        assert mean == pytest.approx([f for _, f in res.top], rel=1e-6)
+        assert res.tie["sets"][0]["predicted_fitness"] == pytest.approx(max(f for _, f in res.top), rel=1e-6)

@@ -156,19 +156,15 @@ def member_scores(
     sets: Sequence[Sequence[int]],
     observed: np.ndarray,
     reference: np.ndarray,
-    factor: float = 1.0,
 ) -> np.ndarray:
-    """(K, T): each member's mixture score of each set (F_g units), with each state's share as the search
-    gave it (``factor``: see :class:`_Shrunk`; 1 for a search over every observed state)."""
+    """(K, T): each member's mixture score of each set (F_g units), each state of a set given 1/n of the
+    robots (n: the ``observed`` states), as the search gives it (:class:`_Shrunk` too, over fewer states)."""
     obs = np.asarray(observed, dtype=np.int64)
     pos = {int(s): i for i, s in enumerate(obs)}
     bits = np.zeros((len(sets), len(obs)), dtype=np.float32)
     for row, states in enumerate(sets):
         bits[row, [pos[int(s)] for s in states]] = 1.0
-    n_states = members[0].n_states
-    ref = np.asarray(reference, dtype=np.float32)
-    x = _queries(bits, obs, n_states, "mixture", np.asarray(reference, dtype=np.float64))
-    x = ref + factor * (x - ref)
+    x = _queries(bits, obs, members[0].n_states, "mixture", np.asarray(reference, dtype=np.float64))
     with torch_settings(members[0].threads):
         return np.stack([_predict(m, x) for m in members]).astype(np.float64)
 
@@ -239,19 +235,17 @@ def desired_states_ensemble(
     check_is_fitted(ens)
     effects = np.stack([state_effects(m, obs, reference) for m in members])
     keep, t = confident_states(effects, level, abstain_flat=resolve != "confidence")
-    factor = 1.0
     if resolve == "confidence":
         if not keep.any():
             raise SwarmkitError(
                 f"no state has a positive effect with confidence {level} over {len(members)} Model 1 "
                 "networks: S_des would be empty (train more members or lower the level)"
             )
-        factor = int(keep.sum()) / len(obs)
-        result = search(_Shrunk(ens, reference, factor), obs[keep])
+        result = search(_Shrunk(ens, reference, int(keep.sum()) / len(obs)), obs[keep])
     else:
         result = search(ens, obs)
     sets = [s for s, _ in result.top]
-    scores = member_scores(members, sets, obs, reference, factor)
+    scores = member_scores(members, sets, obs, reference)
     tied, gap, se = near_ties(scores, level)
     tied_sets = [set(s) for s, on in zip(sets, tied, strict=True) if on]
     common = set.intersection(*tied_sets)
