@@ -267,6 +267,7 @@ def desired_states_ensemble(
     tie = {
         "rule": "sets whose mean score is within t_{level,K-1} standard errors of the members' differences",
         "level": level,
+        "among_best": len(sets),
         "sets": [
             {"states": list(s), "predicted_fitness": float(f), "below_best": float(g), "se": float(e)}
             for (s, f), g, e, on in zip(result.top, gap, se, tied, strict=True)
