@@ -269,7 +269,9 @@ def render(tasks: Sequence[Task], header: Mapping[str, str] | None = None) -> st
         seeds = "; ".join(f"seed {k}: {_states(task, s)}" for k, s in enumerate(task.seeds)) or "not run"
         lines += [
             f"- S_des of the workflow (`desired.json`): {_states(task, task.desired)}.",
-            f"- S_des of Model 1 networks of {len(task.seeds)} seeds: {seeds}. "
+            f"- S_des of {len(task.seeds)} Model 1 seeds (each as the workflow makes it, from"
+            f" `desired.members`"
+            f" networks): {seeds}. "
             + (
                 f"The most common, {_states(task, modal)}, by {agree} of {len(task.seeds)}."
                 if task.seeds
