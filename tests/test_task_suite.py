@@ -287,7 +287,7 @@ def test_the_tiny_suite_runs_end_to_end(tmp_path: Path) -> None:
     from swarmkit.steps.optimize import BlindSpots
 
     pin = BlindSpots().pin  # the default: neither suite config sets it
-    assert "blind_spots" not in SUITE.get("optimize", {}) and "blind_spots" not in TINY.get("optimize", {})
+    assert all("pin" not in c.get("optimize", {}).get("blind_spots", {}) for c in (SUITE, TINY))
     text = (results / "suite.md").read_text()
     for case, row in rows.items():
         # the config's blind-spot setting is benchmark_pr's; the suite adds the other one (suite.smk)
