@@ -10,6 +10,7 @@ import pytest
 
 from swarmkit.cases import get_case
 from swarmkit.errors import SwarmkitError
+from swarmkit.evaluate.stats import paired_t
 from swarmkit.model2.estimator import mean_random_policy
 from swarmkit.policy import Policy, read_policy, write_policy
 from swarmkit.steps import blind_spot_check as bsc
@@ -24,8 +25,11 @@ def test_paired_t_and_the_choice():
     noise = base + rng.normal(0, 0.05, size=30)  # no gain: the pins stay (the safe default)
     chosen, t = bsc.choose(base, noise, 2.0)
     assert chosen == "pinned" and abs(t) < 2.5
-    assert bsc.paired_t(np.zeros(5)) == 0.0
-    assert bsc.paired_t(np.full(5, 0.1)) == math.inf and bsc.paired_t(np.full(5, -0.1)) == -math.inf
+    zero = np.zeros(5)
+    assert paired_t(zero, zero).statistic == 0.0
+    assert (
+        paired_t(zero, zero + 0.1).statistic == math.inf and paired_t(zero, zero - 0.1).statistic == -math.inf
+    )
     with pytest.raises(ValueError, match="paired scores"):
         bsc.choose(base, base[:3], 2.0)
 

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from swarmkit.evaluate.stats import betainc, mann_whitney, t_two_sided_p, welch_t
+from swarmkit.evaluate.stats import betainc, mann_whitney, paired_t, t_two_sided_p, welch_t
 
 
 def test_t_distribution_closed_forms() -> None:
@@ -33,6 +33,18 @@ def test_welch_by_hand() -> None:
     assert res.df == pytest.approx((va + vb) ** 2 / (va**2 / 4 + vb**2 / 5))
     assert res.p == pytest.approx(t_two_sided_p(res.statistic, res.df))
     assert 0.02 < res.p < 0.06
+
+
+def test_paired_t_by_hand() -> None:
+    """The differences' one-sample t: pairing removes what both members of a pair share."""
+    a = np.array([1.0, 5.0, 2.0, 8.0, 4.0])
+    d = np.array([0.3, 0.1, 0.4, 0.2, 0.5])
+    res = paired_t(a, a + d)
+    assert res.statistic == pytest.approx(d.mean() / (d.std(ddof=1) / math.sqrt(5)))
+    assert res.df == 4 and res.p == pytest.approx(t_two_sided_p(res.statistic, 4))
+    assert abs(welch_t(a + d, a).statistic) < 0.2 < 4.0 < res.statistic  # unpaired, the shift is lost
+    with pytest.raises(ValueError, match="paired scores"):
+        paired_t(a, a[:3])
 
 
 def test_mann_whitney() -> None:

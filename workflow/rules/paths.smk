@@ -200,6 +200,12 @@ def online_figure_inputs(wildcards):
 # ---------------------------------------------------------------- the task suite (suite.smk)
 
 
+def suite_policy(wildcards):
+    """The policy file of the suite's `pinned` or `unpinned` series."""
+    made_by = rules.optimize_policy_unpinned if wildcards.blind == "unpinned" else rules.suite_optimize
+    return expand(made_by.output[0], case=wildcards.case, blind=wildcards.blind)
+
+
 def suite_inputs(case):
     """What the suite's table reads of one case: the benchmarks (not for a data-only case; the blind-spot
     rule the other way than the config's, suite.smk), S_des of each seed, the workflow's S_des, Table 2 and the

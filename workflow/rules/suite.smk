@@ -83,8 +83,9 @@ rule suite_desired_seeds:
 
 
 rule suite_optimize:
-    """The PR-based policy with the blind-spot rule on (`pinned`) or off (`unpinned`): the suite asks for the
-    one the config does not use (SUITE_BLIND_OTHER), the table's evidence on that default."""
+    """The PR-based policy with the one-step blind spots pinned and unchecked, the suite's `pinned` series
+    when the config does not pin (SUITE_BLIND_OTHER); its `unpinned` series is the workflow's own
+    optimize_policy_unpinned (suite_policy)."""
     input:
         model2=rules.model2.output.model,
         evidence=rules.model2.output.evidence,
@@ -94,7 +95,7 @@ rule suite_optimize:
     log:
         f"{RESULTS}/{{case}}/logs/suite_optimize_{{blind}}.log",
     wildcard_constraints:
-        blind="|".join(BLIND_CHOICES),
+        blind="pinned",
     params:
         settings=step_args(OptimizeSettings),
         pin=lambda w: f"--blind-spot-delta {SUITE_BLIND_DELTA}" if BLIND_CHOICES[w.blind] else "",
@@ -108,7 +109,7 @@ rule suite_optimize:
 rule suite_benchmark:
     """The pinned or unpinned PR-based policy over `benchmark.runs` fresh runs."""
     input:
-        rules.suite_optimize.output[0],
+        suite_policy,
     output:
         f"{RESULTS}/{{case}}/suite/benchmark_{{blind}}.parquet",
     log:

@@ -95,6 +95,26 @@ def welch_t(a: Sequence[float], b: Sequence[float]) -> TestResult:
     return TestResult(float(t), float(t_two_sided_p(t, df)), float(df))
 
 
+def paired_t(a: Sequence[float], b: Sequence[float]) -> TestResult:
+    """The paired t test of mean(b − a) = 0 (``a[j]`` and ``b[j]``: one pair, e.g. two policies from the
+    same start): t, the two-sided p and n − 1 degrees of freedom; ±inf (p 0) for a constant non-zero
+    difference, 0 (p 1) for none at all."""
+    x = np.asarray(a, dtype=np.float64)
+    y = np.asarray(b, dtype=np.float64)
+    if x.shape != y.shape or x.ndim != 1 or x.size < 2:
+        raise ValueError(
+            f"paired scores of shapes {x.shape} and {y.shape}: a paired t test needs two equal 1-D samples of"
+            " at least 2"
+        )
+    d = y - x
+    mean, sd = float(d.mean()), float(d.std(ddof=1))
+    df = float(d.size - 1)
+    if sd == 0.0:
+        return TestResult(0.0, 1.0, df) if mean == 0.0 else TestResult(math.copysign(math.inf, mean), 0.0, df)
+    t = mean / (sd / math.sqrt(d.size))
+    return TestResult(float(t), float(t_two_sided_p(t, df)), df)
+
+
 def _rank(values: np.ndarray) -> np.ndarray:
     """Ranks 1..n with ties given their average rank."""
     order = np.argsort(values, kind="mergesort")

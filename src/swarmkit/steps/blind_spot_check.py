@@ -96,32 +96,26 @@ def _final(case: CaseStudy, policy: Policy, s: Settings, robots: int, duration: 
     return final_fitness(table)["fitness"].to_numpy()
 
 
-def paired_t(diff: Any) -> float:
-    """The paired t of ``diff`` (unpinned − pinned per run); ±inf for a constant non-zero difference, 0 for
-    none at all."""
-    import numpy as np
-
-    d = np.asarray(diff, dtype=np.float64)
-    mean = float(d.mean())
-    sd = float(d.std(ddof=1)) if d.size > 1 else 0.0
-    if sd == 0.0:
-        return 0.0 if mean == 0.0 else math.copysign(math.inf, mean)
-    return mean / (sd / math.sqrt(d.size))
-
-
 def choose(pinned: Any, unpinned: Any, t_min: float) -> tuple[str, float]:
     """``("unpinned" | "pinned", paired t)``: the pins go only when the runs with nothing pinned score higher
     by a paired t of at least ``t_min`` (``pinned[j]`` and ``unpinned[j]``: run ``j``'s final F_g, the same
     start)."""
-    import numpy as np
+    from swarmkit.evaluate.stats import paired_t
 
-    a, b = np.asarray(pinned, dtype=np.float64), np.asarray(unpinned, dtype=np.float64)
-    if a.shape != b.shape or a.ndim != 1 or a.size == 0:
-        raise ValueError(
-            f"paired scores of shapes {a.shape} and {b.shape}: expected two equal, non-empty 1-D"
-        )
-    t = paired_t(b - a)
+    t = paired_t(pinned, unpinned).statistic
     return ("unpinned" if t >= t_min else "pinned"), t
+
+
+def describe(check: dict[str, Any]) -> str:
+    """A ``blind_spot_check`` record's outcome in words, for the step's report and the suite's table."""
+    if "paired_t" not in check:
+        return str(check.get("reason", "not simulated"))
+    kept = "kept" if check["chosen"] == "pinned" else "dropped"
+    return (
+        f"pinned {check['pinned']['mean']:.3f} ± {check['pinned']['std']:.3f}, nothing pinned"
+        f" {check['unpinned']['mean']:.3f} ± {check['unpinned']['std']:.3f} (n {check['runs']} each, the same"
+        f" starts), paired t {check['paired_t']:.1f}: pins {kept}"
+    )
 
 
 def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> Policy:
@@ -132,6 +126,8 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> Policy:
     from swarmkit.policy import Policy, read_policy, write_policy
 
     s, case = settings, inputs.case
+    if s.runs == 1:
+        raise SwarmkitError("check-blind-spots: --runs 1 gives no paired t; use 0 (no check) or at least 2")
     pinned = read_policy(inputs.pinned, case=case.name)
     unpinned = read_policy(inputs.unpinned, case=case.name)
     if unpinned.metadata.get("blind_spots"):
@@ -197,15 +193,8 @@ def run(settings: Settings, inputs: Inputs, outputs: Outputs) -> Policy:
 
 def _report(policy: Policy, c: Call) -> str:
     check = policy.metadata["blind_spot_check"]
-    if "paired_t" not in check:
-        return f"check-blind-spots: case {policy.case}: {check['reason']}"
-    kept = "kept" if check["chosen"] == "pinned" else "dropped"
-    return (
-        f"check-blind-spots: case {policy.case}, blind spots {check['one_step_blind_spots']}: pinned "
-        f"{check['pinned']['mean']:.4g} ± {check['pinned']['std']:.3g}, nothing pinned "
-        f"{check['unpinned']['mean']:.4g} ± {check['unpinned']['std']:.3g} (n {check['runs']} each, paired t "
-        f"{check['paired_t']:.3g}): pins {kept}"
-    )
+    spots = f", blind spots {check['one_step_blind_spots']}" if "paired_t" in check else ""
+    return f"check-blind-spots: case {policy.case}{spots}: {describe(check)}"
 
 
 def _cost(c: CostCall) -> Work:

@@ -178,18 +178,15 @@ def collect_task(results: Path, case: str) -> Task:
 
 def _check_line(task: Task) -> str | None:
     """The blind-spot check's verdict in words (None: the policy file records no check)."""
+    from swarmkit.steps.blind_spot_check import describe
+
     c = task.check
     if not c:
         return None
     if "paired_t" not in c:
-        return f"- Blind-spot check: {c.get('reason', 'not simulated')}."
-    verdict = "kept" if c["chosen"] == "pinned" else "dropped"
-    return (
-        f"- Blind-spot check (one-step blind spots {_states(task, c['one_step_blind_spots'])}): pinned "
-        f"{c['pinned']['mean']:.3f} ± {c['pinned']['std']:.3f}, nothing pinned {c['unpinned']['mean']:.3f} ± "
-        f"{c['unpinned']['std']:.3f} (n {c['runs']} each, the same starts), paired t {c['paired_t']:.1f}: "
-        f"pins {verdict}."
-    )
+        return f"- Blind-spot check: {describe(c)}."
+    spots = _states(task, c["one_step_blind_spots"])
+    return f"- Blind-spot check (one-step blind spots {spots}): {describe(c)}."
 
 
 def _states(task: Task, states: Sequence[int] | None) -> str:
