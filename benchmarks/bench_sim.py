@@ -1,7 +1,8 @@
 """Benchmark of the batched engine (swarmkit.sim.engine): throughput per case and JIT compile time.
 
 Run: ``python benchmarks/bench_sim.py`` (options: ``--runs``, ``--repeat``, ``--skip-compile``,
-``--baseline REF``, ``--evo-only``).
+``--baseline REF``, ``--evo-only``, ``--engine lanes``: the lanes engine in the evolution conditions, against
+a baseline revision's scalar engine; give it ``--evo-runs 500``, a generation, so that its lanes fill).
 
 B-evo also shows the engine's optional heading rotation (``trig_resync=20``, bits-changing: without the
 option the engine takes the exact path; the evolutions use 20, ``evolution.trig_resync``, so that line is
@@ -102,14 +103,18 @@ def _baseline_src(ref: str) -> str:
 
 
 def evo_throughput(
-    cases: str, n_runs: int, src: str | None = None, resync: int = 1
+    cases: str, n_runs: int, src: str | None = None, resync: int = 1, engine: str | None = None
 ) -> dict[str, tuple[float, float]]:
     """{case: (robot-steps per CPU-second, mean F_g)} under evolution conditions, in a child process
-    (``src``: put that source tree first on the path, for a baseline; ``resync`` > 1: the engine's
-    ``trig_resync`` option, bits-changing)."""
+    (``src``: put that source tree first on the path, for a baseline, which runs its default engine;
+    ``resync`` > 1: the engine's ``trig_resync`` option, bits-changing; ``engine``: ``$SWARMKIT_ENGINE``
+    of this tree's child, :mod:`swarmkit.sim.lanes`)."""
     import json
 
     env = dict(os.environ)
+    env.pop("SWARMKIT_ENGINE", None)
+    if engine is not None and src is None:
+        env["SWARMKIT_ENGINE"] = engine
     if src is not None:
         env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
         # a baseline revision loads the paper's cases only: a case module written on a newer API would
@@ -120,27 +125,29 @@ def evo_throughput(
     return {k: (v[0], v[1]) for k, v in json.loads(proc.stdout.splitlines()[-1]).items() if v is not None}
 
 
-def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None) -> None:
-    """Print B-evo lines: best of ``repeat`` child runs, alternating with the baseline's if asked."""
+def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None, engine: str | None = None) -> None:
+    """Print B-evo lines: best of ``repeat`` child runs, alternating with the baseline's if asked
+    (``engine``: this tree's engine; the baseline runs its own default, the scalar engine)."""
     base_src = _baseline_src(baseline) if baseline else None
     best: dict[str, float] = {}
     best_base: dict[str, float] = {}
     best_rot: dict[str, float] = {}
     fit: dict[str, tuple[float, float]] = {}
     for _ in range(repeat):
-        for k, (v, _f) in evo_throughput(cases, n_runs, resync=TRIG_RESYNC).items():
+        for k, (v, _f) in evo_throughput(cases, n_runs, resync=TRIG_RESYNC, engine=engine).items():
             best_rot[k] = max(best_rot.get(k, 0.0), v)
         if base_src is not None:
             for k, (v, f) in evo_throughput(cases, n_runs, base_src).items():
                 best_base[k] = max(best_base.get(k, 0.0), v)
                 fit[k] = (f, fit.get(k, (f, f))[1])
-        for k, (v, f) in evo_throughput(cases, n_runs).items():
+        for k, (v, f) in evo_throughput(cases, n_runs, engine=engine).items():
             best[k] = max(best.get(k, 0.0), v)
             fit[k] = (fit.get(k, (f, f))[0], f)
     lo, hi = EVO_ROBOTS
     print(
         f"engine throughput, evolution conditions: fitness-only, 1 thread, U{{{lo}..{hi}}} robots, "
-        f"T = case duration, square20, {n_runs} runs per batch, per CPU-second, best of {repeat}"
+        f"T = case duration, square20, {n_runs} runs per batch, per CPU-second, best of {repeat}; "
+        f"engine {engine or 'scalar'}"
     )
     for name in cases.split(","):
         if name not in best:
@@ -302,6 +309,11 @@ def main() -> int:
     )
     parser.add_argument("--evo-only", action="store_true", help="only the evolution-conditions figures")
     parser.add_argument(
+        "--engine",
+        choices=("scalar", "lanes"),
+        help="this tree's engine in the evolution conditions (default: scalar; $SWARMKIT_ENGINE is ignored)",
+    )
+    parser.add_argument(
         "--skip-e2e", action="store_true", help="skip the end-to-end `swarmkit simulate` timing"
     )
     args = parser.parse_args()
@@ -310,7 +322,7 @@ def main() -> int:
 
         export_case_modules(args.case_module)
 
-    report_evo(args.cases, args.evo_runs, args.repeat, args.baseline)
+    report_evo(args.cases, args.evo_runs, args.repeat, args.baseline, args.engine)
     if args.evo_only:
         return 0
     import numba

@@ -57,6 +57,8 @@ _BOUND: dict[str, Parts] = {}
 _SIM = Path(__file__).resolve().parent
 #: The engine sources every kernel depends on (beside the loop and the case's modules).
 _ENGINE_SOURCES = ("loop.py", "kernels.py", "_rng.py", "geometry.py")
+#: The lanes engine's (:mod:`swarmkit.sim.loop_lanes`), whose kernels are separate modules.
+_LANES_SOURCES = ("loop_lanes.py", "lanes.py", "kernels.py", "_rng.py", "geometry.py")
 
 
 def mark_used(path: str | os.PathLike[str]) -> None:
@@ -111,14 +113,14 @@ def _parts(controller: Controller, fitness: Fitness, profile: bool = False) -> P
     )
 
 
-def kernel_name(controller: Controller, fitness: Fitness, profile: bool = False) -> str:
+def kernel_name(controller: Controller, fitness: Fitness, profile: bool = False, lanes: bool = False) -> str:
     """The module name of the pair's kernel: names for a reader, a hash of its sources for the cache
-    (``profile``: its profiling copy's)."""
+    (``profile``: its profiling copy's; ``lanes``: the lanes engine's)."""
     import numba
 
     parts = _parts(controller, fitness, profile)
     h = hashlib.sha256()
-    for name in _ENGINE_SOURCES:
+    for name in _LANES_SOURCES if lanes else _ENGINE_SOURCES:
         h.update((_SIM / name).read_bytes())
     for fn in (parts.init, parts.control, parts.pair, parts.begin_step, parts.end_step, parts.fitness):
         py = getattr(fn, "py_func", fn)
@@ -127,24 +129,28 @@ def kernel_name(controller: Controller, fitness: Fitness, profile: bool = False)
     key = (parts.oriented, parts.n_acc, parts.item_radius, numba.__version__)
     h.update(repr(key + ((True,) if profile else ())).encode())  # the engines' hashes as before
     label = f"{controller.name}_{fitness.name}" + ("_profile" if profile else "")
+    label += "_lanes" if lanes else ""
     slug = re.sub(r"[^0-9A-Za-z]+", "_", label)
     return f"swarmkit_kernel_{slug}_{h.hexdigest()[:16]}"
 
 
-def kernel(controller: Controller, fitness: Fitness, *, profile: bool = False) -> ModuleType:
+def kernel(
+    controller: Controller, fitness: Fitness, *, profile: bool = False, lanes: bool = False
+) -> ModuleType:
     """The compiled kernel module of (controller, fitness), composed on first use in this process.
 
     Its functions (:mod:`swarmkit.sim.loop`): ``init_batch``, ``advance_batch``, ``batch_fitness``,
     ``control_external``, ``log_sample``, ``run_fitness``. ``profile``: the loop's profiling copy, whose
     ``profile_batch`` also sums each phase's cycles (benchmarks/bench_phases.py); the engines' copy compiles
-    the profiling code away.
+    the profiling code away. ``lanes``: the lanes engine's kernel (:mod:`swarmkit.sim.loop_lanes`: its
+    ``advance_lanes``), composed from the same parts.
     """
-    name = kernel_name(controller, fitness, profile)
+    name = kernel_name(controller, fitness, profile, lanes)
     module = sys.modules.get(name)
     if module is not None:
         return module
     _BOUND[name] = _parts(controller, fitness, profile)
-    return load_generated(name, (_SIM / "loop.py").read_text())
+    return load_generated(name, (_SIM / ("loop_lanes.py" if lanes else "loop.py")).read_text())
 
 
 def load_generated(name: str, text: str) -> ModuleType:

@@ -36,7 +36,9 @@ import numpy as np
 from swarmkit.errors import SwarmkitError
 from swarmkit.sim import kernels as K
 from swarmkit.sim.case import CaseStudy
+from swarmkit.sim.compose import kernel
 from swarmkit.sim.controller import function_name
+from swarmkit.sim.lanes import engine_name, groups
 from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate, named_field, validate_policy_for_engine
 
 __all__ = ["STEPS_PER_SECOND", "Batch", "BatchResult", "RunSpec", "_fresh", "validate_policy_for_engine"]
@@ -152,6 +154,7 @@ class Batch:
         fitness_log: bool = False,
         state_hist: bool = False,
         trig_resync: int | None = None,
+        engine: str | None = None,
     ):
         lay = allocate(
             case, runs, duration, log=log, robot_counts=robot_counts, fitness_log=fitness_log,
@@ -183,6 +186,10 @@ class Batch:
         self._n_items = lay.n_items
         self._n_samples = lay.n_samples
         self.arrays = lay.arrays
+        self.engine = engine_name(engine)
+        if self.engine == "lanes":
+            self._lanes = kernel(lay.controller, case.fitness, lanes=True)
+            self._groups = groups(self._n)
 
     # --- stepping ---------------------------------------------------------------------------------------
     @property
@@ -212,6 +219,11 @@ class Batch:
         check_run_time(self.case, self.arrays.stats, self.arrays.lf[:, : self._done_samples()])
 
     def _advance(self, n: int) -> None:
+        if self.engine == "lanes":
+            self._lanes.advance_lanes(
+                n, self.step, self._resync, self._params, self.arrays, self._fitness_log, *self._groups
+            )
+            return
         self._kernel.advance_batch(
             n, self.step, self._resync, self._params, self._n, self.arrays, self._fitness_log
         )
