@@ -34,6 +34,21 @@ def test_simulate_writes_a_dataset_with_the_given_options(tmp_path, capsys):
     assert capsys.readouterr().err == ""  # --no-progress: nothing on stderr
 
 
+def test_the_lanes_engine_is_recorded_and_its_shards_do_not_combine_with_scalar_ones(tmp_path, monkeypatch):
+    from swarmkit.sim import lanes
+
+    if not lanes.numba_tested():
+        pytest.skip("the lanes engine falls back to the scalar one on this numba")
+    shard = ["simulate", "A", "--runs", "4", "--duration", "2", "--no-progress", "--shard"]
+    assert main(shard + ["0/2", "--out", str(tmp_path / "s0")]) == 0
+    assert "numba_engine" not in read_dataset(tmp_path / "s0").config  # scalar: the files as before
+    monkeypatch.setenv("SWARMKIT_ENGINE", "lanes")
+    assert main(shard + ["1/2", "--out", str(tmp_path / "s1")]) == 0
+    assert read_dataset(tmp_path / "s1").config["numba_engine"] == "lanes"
+    rc = main(["combine", str(tmp_path / "s0"), str(tmp_path / "s1"), "--out", str(tmp_path / "all")])
+    assert rc == 2 and not (tmp_path / "all").exists()
+
+
 def test_simulate_defaults_come_from_the_case(tmp_path):
     out = tmp_path / "d"
     assert main(["simulate", "C", "--runs", "2", "--no-progress", "--out", str(out)]) == 0

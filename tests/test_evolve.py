@@ -322,6 +322,27 @@ def test_resume_refuses_other_settings_and_missing_files(tmp_path):
         evolve(case, tiny(), checkpoint=tmp_path / "junk.ckpt", resume=True, progress=False)
 
 
+def test_resume_refuses_a_checkpoint_of_the_other_engine(tmp_path, monkeypatch):
+    """The lanes engine's runs have other bits (swarmkit.sim.lanes): an evolution continues on the engine
+    that began it, or the refusal says which to use."""
+    from swarmkit.sim import lanes
+
+    if not lanes.numba_tested():
+        pytest.skip("the lanes engine falls back to the scalar one on this numba")
+    case = get_case("A")
+    ckpt = tmp_path / "c.ckpt"
+    evolve(case, tiny(generations=1), checkpoint=ckpt, progress=False)
+    monkeypatch.setenv("SWARMKIT_ENGINE", "lanes")
+    with pytest.raises(SwarmkitError, match=r"written by the scalar engine.*SWARMKIT_ENGINE=scalar"):
+        evolve(case, tiny(generations=2), checkpoint=ckpt, resume=True, progress=False)
+    lanes_ckpt = tmp_path / "l.ckpt"
+    evolve(case, tiny(generations=1), checkpoint=lanes_ckpt, progress=False)
+    evolve(case, tiny(generations=2), checkpoint=lanes_ckpt, resume=True, progress=False)  # same engine
+    monkeypatch.delenv("SWARMKIT_ENGINE")
+    with pytest.raises(SwarmkitError, match="written by the lanes engine"):
+        evolve(case, tiny(generations=3), checkpoint=lanes_ckpt, resume=True, progress=False)
+
+
 def test_model_based_individual_is_in_every_generation():
     case = get_case("A")
     seen = []

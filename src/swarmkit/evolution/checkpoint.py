@@ -23,6 +23,7 @@ from swarmkit.cases.base import CaseStudy
 from swarmkit.errors import SwarmkitError
 from swarmkit.evolution.settings import EvolutionSettings
 from swarmkit.evolution.state import EvolutionState, new_state
+from swarmkit.sim.lanes import engine_name
 
 CHECKPOINT_FORMAT = "swarmkit.evolution-checkpoint"
 CHECKPOINT_VERSION = 1
@@ -53,6 +54,7 @@ def save_checkpoint(path: str | os.PathLike[str], state: EvolutionState) -> Path
         "numpy_state": state.models_rng.bit_generator.state,
         "model_based_index": state.model_based_index,
         "model_based_info": state.model_based_info,
+        "numba_engine": engine_name(),
     }
     arrays = {"genes": state.genes, "fitness": state.fitness}
     if state.model_based_policy is not None:
@@ -102,6 +104,14 @@ def check_resumable(
     """A SwarmkitError naming the first setting (or the case) in which the checkpoint differs."""
     if meta.get("case") != case.name:
         raise SwarmkitError(f"checkpoint {path} is for case {meta.get('case')!r}, not case {case.name!r}")
+    saved_engine = meta.get("numba_engine", "scalar")  # checkpoints from before the choice: scalar
+    engine = engine_name()
+    if saved_engine != engine:
+        raise SwarmkitError(
+            f"checkpoint {path} was written by the {saved_engine} engine, and this run uses the {engine} "
+            f"engine ($SWARMKIT_ENGINE): its generations would not continue the same runs; resume with "
+            f"SWARMKIT_ENGINE={saved_engine}, or start a new evolution"
+        )
     saved = EvolutionSettings.from_json(meta["settings"]).to_json()
     wanted = settings.to_json()
     for key in wanted:

@@ -179,7 +179,9 @@ def simulate_dataset(
             result).
         engine: ``"numba"`` (the batched engine) or ``"pymunk"`` (rigid discs, :mod:`swarmkit.sim.rigid`);
             recorded in the config (as ``engine``) only when it is not the default, so that numba datasets
-            are the same files as before the choice existed.
+            are the same files as before the choice existed. The numba engine's loop (``$SWARMKIT_ENGINE``,
+            :mod:`swarmkit.sim.lanes`) is recorded as ``numba_engine`` when it is not the scalar one: its
+            datasets have other bits, and shards of two loops do not combine.
         on_progress: called with (runs done, runs of this job) before the first batch and after each one
             (the job's progress record, :mod:`swarmkit.eta.record`); never changes the files.
 
@@ -231,6 +233,12 @@ def simulate_dataset(
     }
     if engine != "numba":
         config["engine"] = engine
+    else:
+        from swarmkit.sim.lanes import engine_name
+
+        loop = engine_name()  # $SWARMKIT_ENGINE: the numba engine's loop (swarmkit.sim.lanes)
+        if loop != "scalar":  # recorded when not the default: scalar datasets stay the same files
+            config["numba_engine"] = loop
     from tqdm import tqdm
 
     from swarmkit.sim import simulate
