@@ -77,11 +77,12 @@ def engine_name(requested: str | None = None) -> str:
     return name
 
 
-def groups(n_robots: np.ndarray, lanes_max: int = LANES_MAX) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def groups(n_robots: np.ndarray, lanes_max: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The batch's runs as groups of one swarm size: (run indices in group order, each group's start in
     them (one more entry than groups), each group's swarm size). Larger swarms first, so the threads'
     dynamic schedule ends with the cheap groups; each size is cut into near-equal groups of at most
-    ``lanes_max`` runs."""
+    ``lanes_max`` runs (default :data:`LANES_MAX`, read when called)."""
+    lanes_max = LANES_MAX if lanes_max is None else int(lanes_max)
     n = np.asarray(n_robots, np.int64)
     runs: list[np.ndarray] = []
     sizes: list[int] = []
