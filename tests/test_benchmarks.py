@@ -42,6 +42,11 @@ SMALLEST = [
         "sum of the phases",
     ),
     (
+        "bench_lanes.py",
+        ["--cases", "A", "--runs", "4", "--repeat", "1", "--lanes", "2", "--train-runs", "4"],
+        "the lanes engine, phase by phase",
+    ),
+    (
         "bench_reproduce.py",
         ["--configfile", str(ROOT / "config" / "test.yaml"), "--cases", "A", "--generations", "1"],
         None,
