@@ -666,6 +666,23 @@ def test_estimate_lists_the_configured_cases_and_says_how_far_off_a_busy_calibra
     assert f"off by x{cal_mod.BUSY_ERROR:.2f}" in out
 
 
+def test_the_lanes_engine_calibrates_on_its_own(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Unit costs are the engine's: the lanes engine's calibration has its own key (and file); the scalar
+    engine's key is as it was before the choice, so its cached calibrations stay valid."""
+    from swarmkit.sim import lanes
+
+    monkeypatch.delenv("SWARMKIT_ENGINE", raising=False)
+    scalar = cal_mod.machine_key()
+    assert "engine" not in scalar
+    monkeypatch.setenv("SWARMKIT_ENGINE", "lanes")
+    if not lanes.numba_tested():
+        assert cal_mod.machine_key() == scalar  # it falls back: the scalar engine's costs
+        return
+    key = cal_mod.machine_key()
+    assert key == {**scalar, "engine": "lanes"}
+    assert cal_mod.cache_file(key) != cal_mod.cache_file(scalar)
+
+
 def test_cache_dir_is_overridable(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     from swarmkit.eta.cache import cache_dir
 

@@ -96,16 +96,23 @@ SIDE_BY_SIDE = 1.10
 
 # ------------------------------------------------------------------------------------------ the key
 def machine_key() -> dict[str, Any]:
-    """What a calibration is valid for: this CPU model and core count, this swarmkit version and source."""
+    """What a calibration is valid for: this CPU model and core count, this swarmkit version and source, and
+    the numba engine's loop when it is not the scalar one (``$SWARMKIT_ENGINE``: the lanes engine's unit
+    costs are its own; the scalar engine's key is as before, so its cached calibrations stay valid)."""
     from swarmkit import __version__
+    from swarmkit.sim.lanes import engine_name
 
-    return {
+    key: dict[str, Any] = {
         "format": CALIBRATION_FORMAT,
         "cpu": cpu_model(),
         "cores": core_count(),
         "swarmkit": __version__,
         "source": source_digest(),
     }
+    engine = engine_name()
+    if engine != "scalar":
+        key["engine"] = engine
+    return key
 
 
 def cache_file(key: dict[str, Any], cache: str | os.PathLike[str] | None = None) -> Path:
