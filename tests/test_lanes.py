@@ -73,6 +73,24 @@ def test_a_runs_result_does_not_depend_on_its_group(case_name):
         assert_same_run(whole, i, small, i)
 
 
+def test_a_runs_result_does_not_depend_on_the_threads():
+    """Groups run in parallel (prange over groups): 1 thread and 2 give the same bits."""
+    from conftest import numba_threads_at_least
+
+    numba_threads_at_least(2)
+    runs = specs("B1", [9, 9, 11, 11, 11, 13], dataset="lanes-threads")
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = run("B1", runs, 20.0, "lanes")
+        numba.set_num_threads(2)
+        two = run("B1", runs, 20.0, "lanes")
+    finally:
+        numba.set_num_threads(before)
+    for i in range(len(runs)):
+        assert_same_run(one, i, two, i)
+
+
 def test_chunked_advance_equals_one_call():
     runs = specs("C", [11, 11, 9], dataset="lanes-chunks")
     case = get_case("C")
