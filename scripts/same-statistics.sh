@@ -29,7 +29,10 @@ while (($#)); do
             [[ ${2-} == [A-Za-z_]*=* ]] || { echo "same-statistics: $1 needs KEY=VALUE, got '${2-}'" >&2; exit 2; }
             if [[ $1 == --after-env ]]; then AFTER_ENV+=("$2"); else BEFORE_ENV+=("$2"); fi
             shift 2 ;;
-        --cases) COMMON+=(--cases "${2:?--cases needs a value}"); shift 2 ;;
+        --cases)
+            [[ ${2-} =~ ^(A|B1|B2|C)(,(A|B1|B2|C))*$ ]] \
+                || { echo "same-statistics: --cases '${2-}': a comma-separated list of A, B1, B2, C" >&2; exit 2; }
+            COMMON+=(--cases "$2"); shift 2 ;;
         --model1 | --no-model1) COMMON+=("$1"); shift ;;
         --work) WORK=${2:?--work needs a folder}; shift 2 ;;
         --evolved)

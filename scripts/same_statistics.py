@@ -41,8 +41,8 @@ PAPER_DESIRED = {
 SE_FACTOR = 3.0  # row 1 and 3: |mean_a - mean_b| <= 3 SE of the difference
 R_TOLERANCE = 0.02  # row 4: |r_a - r_b| on VS1
 REGRET_TOLERANCE = 0.01  # row 2: cross-engine F_pr regret may exceed the null's by this much (1 % of F_pr)
-ENVELOPE_WIDEN = 0.5  # row 5: the other side's min-max over reps, widened by half its width each way
-ENVELOPE_SHARE = 0.9  # row 5: ... must hold at >= 90 % of the generations
+CURVE_ALPHA = 0.01  # row 5: Welch's t of the reps' areas under the best-F_g curve must not reject at 1 %
+ENVELOPE_WIDEN = 0.5  # row 5's picture: the other side's min-max over reps, widened by half its width
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -107,26 +107,41 @@ def r_agree(r_a: float, r_b: float, tol: float = R_TOLERANCE) -> tuple[bool, flo
     return d <= tol, d
 
 
-def curves_within_spread(
-    a: np.ndarray, b: np.ndarray, widen: float = ENVELOPE_WIDEN, share: float = ENVELOPE_SHARE
-) -> tuple[bool, float]:
-    """Row 5: ``a`` and ``b`` are (reps, generations) best-F_g curves. At a generation, the curves agree
-    when each side's mean over reps lies within the other side's min-max over reps, widened by ``widen``
-    times that range on each side. The row passes when they agree at >= ``share`` of the generations.
-    Returns (ok, share of generations that agree)."""
-    a = np.atleast_2d(np.asarray(a, dtype=np.float64))
-    b = np.atleast_2d(np.asarray(b, dtype=np.float64))
-    if a.shape[1] != b.shape[1]:
-        raise ValueError(f"curves of {a.shape[1]} and {b.shape[1]} generations")
+def envelope_share(a: np.ndarray, b: np.ndarray, widen: float = ENVELOPE_WIDEN) -> float:
+    """Row 5's picture (not its verdict): the share of generations at which each side's mean over reps lies
+    within the other side's min-max over reps, widened by ``widen`` times that range on each side. ``a`` and
+    ``b`` are (reps, generations). Not the verdict because with 3 reps it is noisy: for two samples of 3 of
+    one normal law, one generation agrees with probability 0.76 only (a Monte Carlo of 200 000 pairs)."""
+    a, b = _two_curves(a, b)
 
     def inside(mean: np.ndarray, other: np.ndarray) -> np.ndarray:
         lo, hi = other.min(axis=0), other.max(axis=0)
         w = widen * (hi - lo)
         return (mean >= lo - w) & (mean <= hi + w)
 
-    ok = inside(a.mean(axis=0), b) & inside(b.mean(axis=0), a)
-    frac = float(ok.mean())
-    return frac >= share, frac
+    return float((inside(a.mean(axis=0), b) & inside(b.mean(axis=0), a)).mean())
+
+
+def curves_agree(a: np.ndarray, b: np.ndarray, alpha: float = CURVE_ALPHA) -> tuple[bool, float]:
+    """Row 5: ``a`` and ``b`` are (reps, generations) best-F_g curves. Each rep's curve is summed up by its
+    mean over the generations (the area under it: the level and the speed of the climb in one number,
+    whose reps are independent); the sides agree unless Welch's t test of the two sets of areas rejects
+    equal means at level ``alpha`` (two-sided). One test per case, not one per generation: the generations
+    of one rep are strongly correlated, and a per-generation test of 3 against 3 reps corrected for the
+    generations' number has next to no power. Returns (ok, p)."""
+    from swarmkit.evaluate.stats import welch_t
+
+    a, b = _two_curves(a, b)
+    p = welch_t(a.mean(axis=1), b.mean(axis=1)).p
+    return p >= alpha, p
+
+
+def _two_curves(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    a = np.atleast_2d(np.asarray(a, dtype=np.float64))
+    b = np.atleast_2d(np.asarray(b, dtype=np.float64))
+    if a.shape[1] != b.shape[1]:
+        raise ValueError(f"curves of {a.shape[1]} and {b.shape[1]} generations")
+    return a, b
 
 
 # ----------------------------------------------------------------------------------------------------------
@@ -374,15 +389,15 @@ def compare_case(case: str, before: Path, after: Path, model1: bool) -> list[Row
             )
         )
     cb, ca = _curves(b), _curves(a)
-    ok, frac = curves_within_spread(cb, ca)
+    ok, pval = curves_agree(cb, ca)
     rows.append(
         Row(
             case,
             f"5 evolutions' best F_g, {cb.shape[0]} reps × {cb.shape[1]} generations",
-            f"final {fmt(cb[:, -1].mean())}",
-            f"final {fmt(ca[:, -1].mean())}",
-            f"{frac:.0%} of generations agree",
-            f"≥ {ENVELOPE_SHARE:.0%} within the other's min-max ± {ENVELOPE_WIDEN} range",
+            f"area {fmt(cb.mean())}, final {fmt(cb[:, -1].mean())}",
+            f"area {fmt(ca.mean())}, final {fmt(ca[:, -1].mean())}",
+            f"Welch p {fmt(pval)} ({envelope_share(cb, ca):.0%} of generations in the other's spread)",
+            f"p ≥ {CURVE_ALPHA}",
             "PASS" if ok else "FAIL",
         )
     )
