@@ -8,7 +8,8 @@
 # a 2-generation standard evolution (population 8) of B1 and of C. Datasets and evolved policies must be
 # byte-identical (SHA-256), and logbooks too except their measured `wall_s` column. Each side compiles into
 # its own numba cache. Uses the swarmkit environment on PATH (make setup; then . .venv/bin/activate).
-# Prints the comparison; exit status 0 when both sides agree, 1 when they do not.
+# Prints the comparison; exit status 0 when both sides agree, 1 when they do not. A change that changes the
+# bits on purpose (a new engine) is judged by its statistics instead: scripts/same-statistics.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REV=${1:?usage: scripts/same-science.sh REV}

@@ -49,7 +49,15 @@ done
 [[ -n $WORK ]] || WORK=$(mktemp -d /tmp/swarmkit-same-statistics.XXXXXX)
 mkdir -p "$WORK"
 WORK=$(realpath "$WORK")
-[[ -d $WORK/rev ]] || git worktree add --detach -q "$WORK/rev" "$REV"
+# A rerun resumes from what the work folder holds: only for the same revision
+REV_HASH=$(git rev-parse "$REV^{commit}")
+if [[ -f $WORK/before.rev && $(cat "$WORK/before.rev") != "$REV_HASH" ]]; then
+    echo "same-statistics: $WORK holds the products of $(cat "$WORK/before.rev"), not of $REV ($REV_HASH):" \
+        "give another --work" >&2
+    exit 2
+fi
+echo "$REV_HASH" > "$WORK/before.rev"
+[[ -d $WORK/rev ]] || git worktree add --detach -q "$WORK/rev" "$REV_HASH"
 trap 'git worktree remove --force "$WORK/rev"' EXIT
 GATE=$(pwd)/scripts/same_statistics.py
 

@@ -364,13 +364,14 @@ def compare_case(case: str, before: Path, after: Path, model1: bool) -> list[Row
     )
     if model1 and (b / "model1_vs1.csv").exists() and (a / "model1_vs1.csv").exists():
         sb_, sa_ = _desired(b / "desired_model1.json"), _desired(a / "desired_model1.json")
+        tie = "equal sets" if sb_ == sa_ else _near_tie(b / "desired_model1.json", a / "desired_model1.json")
         rows.append(
             Row(
                 case,
                 "4 S_des from each side's Model 1",
                 str(sb_),
                 str(sa_),
-                "equal sets",
+                tie,
                 "equal",
                 "PASS" if sb_ == sa_ else "FAIL",
             )
@@ -413,6 +414,24 @@ def _matrix(policy: Path, case: str) -> np.ndarray:
 
 def _desired(path: Path) -> list[int]:
     return sorted(json.loads(path.read_text(encoding="utf-8"))["desired"])
+
+
+def _near_tie(before: Path, after: Path) -> str:
+    """Where each side's S_des ranks among the other side's best sets (desired-states' ``top``) and how far
+    below that side's best it scores: the reader's measure of a near-tie (the verdict stays "equal")."""
+    docs = [json.loads(p.read_text(encoding="utf-8")) for p in (before, after)]
+    out = []
+    for name, mine, other in (("before's", docs[0], docs[1]), ("after's", docs[1], docs[0])):
+        best = other["top"][0]["predicted_fitness"]
+        rank = next(
+            (k for k, t in enumerate(other["top"], 1) if sorted(t["states"]) == sorted(mine["desired"])), None
+        )
+        if rank is None:
+            out.append(f"{name} not in the other's top {len(other['top'])}")
+        else:
+            gap = (best - other["top"][rank - 1]["predicted_fitness"]) / abs(best)
+            out.append(f"{name} is the other's #{rank} ({gap:.2%} below)")
+    return "differ: " + "; ".join(out)
 
 
 def _mean_r(path: Path) -> float:

@@ -112,3 +112,16 @@ def test_wrapper_refuses_before_any_work(args, message):
     )
     assert r.returncode == 2
     assert message in r.stderr
+
+
+def test_wrapper_refuses_a_work_folder_of_another_revision(tmp_path):
+    (tmp_path / "before.rev").write_text("0" * 40 + "\n")
+    r = subprocess.run(
+        [str(ROOT / "scripts" / "same-statistics.sh"), "HEAD", "--work", str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=scaled(60),
+    )
+    assert r.returncode == 2
+    assert "holds the products of 0000" in r.stderr
+    assert not (tmp_path / "rev").exists()
