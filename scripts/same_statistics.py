@@ -90,6 +90,13 @@ def regret(fpr_policy: float, fpr_optimum: float) -> float:
     return max(0.0, 1.0 - fpr_policy / fpr_optimum)
 
 
+def relative_shift(value: float, reference: float) -> float:
+    """abs(value / reference - 1): how far one policy's F_pr moves when Model 2 comes from other data."""
+    if reference <= 0:
+        raise ValueError(f"reference F_pr must be positive, got {reference}")
+    return abs(value / reference - 1.0)
+
+
 def same_policy(
     cross: Sequence[float], null: Sequence[float], tol: float = REGRET_TOLERANCE
 ) -> tuple[bool, float, float]:
@@ -359,6 +366,24 @@ def compare_case(case: str, before: Path, after: Path, model1: bool) -> list[Row
             f"F_pr {fmt(opt_a)}",
             f"cross regret {fmt(worst)} (mean abs Δπ {fmt(dist)})",
             f"≤ null {fmt(bound - REGRET_TOLERANCE)} + {REGRET_TOLERANCE} ({len(null)} null)",
+            "PASS" if ok else "FAIL",
+        )
+    )
+    # row 2, the transition counts themselves: one fixed policy's F_pr under each side's Model 2
+    null_shift = [
+        relative_shift(fpr_of(pb, nd.with_name(nd.name.replace(".policy.yaml", ".model2.json")), case), opt_b)
+        for nd in sorted(b.glob("null*.policy.yaml"))
+    ]
+    shift = relative_shift(fpr_of(pb, ma_, case), opt_b)
+    ok, worst, bound = same_policy([shift], null_shift)
+    rows.append(
+        Row(
+            case,
+            "2 Model 2: F_pr of the before side's PR policy under each side's Model 2",
+            f"F_pr {fmt(opt_b)}",
+            f"F_pr {fmt(fpr_of(pb, ma_, case))}",
+            f"relative shift {fmt(shift)}",
+            f"≤ null {fmt(bound - REGRET_TOLERANCE)} + {REGRET_TOLERANCE} ({len(null_shift)} null)",
             "PASS" if ok else "FAIL",
         )
     )

@@ -53,6 +53,14 @@ def test_same_policy_against_the_null_spread():
     assert not gate.same_policy([0.02], [])[0]  # no null: the tolerance alone
 
 
+def test_relative_shift():
+    assert gate.relative_shift(0.5, 0.5) == 0.0
+    assert gate.relative_shift(0.61, 0.5) == pytest.approx(0.22)
+    assert gate.relative_shift(0.4, 0.5) == pytest.approx(0.2)
+    with pytest.raises(ValueError):
+        gate.relative_shift(0.4, 0.0)
+
+
 def test_r_agree():
     assert gate.r_agree(0.93, 0.94)[0]
     ok, d = gate.r_agree(0.93, 0.96)
