@@ -16,7 +16,7 @@ from swarmkit.sim import lanes
 from swarmkit.sim.arenas import random_rooms, square
 from swarmkit.sim.compose import kernel
 from swarmkit.sim.engine import Batch, BatchResult
-from tests.test_engine import assert_same_run, specs
+from test_engine import assert_same_run, specs
 
 SQ20 = square(20.0, "square20")
 CASES = ("A", "B1", "B2", "C")
