@@ -9,6 +9,7 @@ import warnings
 import numba
 import numpy as np
 import pytest
+from test_engine import assert_same_run, specs
 
 from swarmkit.cases import get_case
 from swarmkit.errors import SwarmkitError
@@ -16,7 +17,6 @@ from swarmkit.sim import lanes
 from swarmkit.sim.arenas import random_rooms, square
 from swarmkit.sim.compose import kernel
 from swarmkit.sim.engine import Batch, BatchResult
-from test_engine import assert_same_run, specs
 
 SQ20 = square(20.0, "square20")
 CASES = ("A", "B1", "B2", "C")
