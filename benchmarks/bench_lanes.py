@@ -37,9 +37,9 @@ from bench_phases import TRIG_RESYNC, _specs, cpu_name, pr_policy, tsc_per_ns  #
 
 PHASES = (
     ("headings", "P_HEAD"),
-    ("sensing (all pairs, lanes)", "P_SWEEP"),
+    ("in-range test (all pairs, lanes)", "P_SWEEP"),
     ("wall cells", "P_CELL"),
-    ("pair hooks (scalar, per lane)", "P_SENSE"),
+    ("pairs in range (lattice, hooks; per lane)", "P_SENSE"),
     ("controller (per lane)", "P_CONTROL"),
     ("motion & walls", "P_MOTION"),
     ("end & items", "P_END"),

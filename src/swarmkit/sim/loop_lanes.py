@@ -39,6 +39,7 @@ import math
 
 import numba as nb
 import numpy as np
+from numba.cpython.unsafe.numbers import trailing_zeros
 
 from swarmkit.sim import kernels as K
 from swarmkit.sim.compose import parts_for
@@ -75,9 +76,17 @@ def gain_over_d(d):
 
 
 @nb.njit(**_CORE)
-def sense_lanes(n, L, X, Y, cnt, lgx, lgy, near):
-    """Counts, lattice vectors and (``near``, for the pair hook) which pairs are in range, every lane."""
+def sense_lanes(n, L, X, Y, cnt, lgx, lgy, bits):
+    """Which pairs are in range, every lane, branch-free: the counts, and in ``bits[w, i, l]`` bit ``j % 64``
+    of word ``w = j // 64`` for every partner ``j > i`` of robot ``i`` (the pairs' own pass,
+    :func:`pairs_lanes`, visits only those). The test is the squared distance's, as the scalar engine's;
+    the square root and the divisions of the lattice term wait for the few pairs in range (the lattice
+    vectors are zeroed here, summed there)."""
     r2 = K.SENSE_RANGE * K.SENSE_RANGE
+    for w in range(bits.shape[0]):
+        for i in range(n):
+            for l in range(L):
+                bits[w, i, l] = 0
     for i in range(n):
         for l in range(L):
             cnt[i, l] = 0
@@ -85,24 +94,49 @@ def sense_lanes(n, L, X, Y, cnt, lgx, lgy, near):
             lgy[i, l] = 0.0
     for i in range(n):
         for j in range(i + 1, n):
+            w = j >> 6
+            b = j & 63
             for l in range(L):
                 dx = X[j, l] - X[i, l]
                 dy = Y[j, l] - Y[i, l]
-                d2 = dx * dx + dy * dy
-                m = d2 < r2
-                pos = m & (d2 > 0.0)
-                d = math.sqrt(d2 if pos else 1.0)
-                g = gain_over_d(d) if pos else 0.0
-                gx = g * dx
-                gy = g * dy
+                m = dx * dx + dy * dy < r2
                 cnt[i, l] += m
                 cnt[j, l] += m
-                lgx[i, l] += gx
-                lgy[i, l] += gy
-                lgx[j, l] -= gx
-                lgy[j, l] -= gy
+                bits[w, i, l] |= np.int64(m) << b
+
+
+@nb.njit(inline="always", **_JIT)
+def pairs_lane(n, l, X, Y, bits, lgx, lgy, cs, sn, sensed, F, I, params):
+    """Lane ``l``'s pairs in range, in the scalar engine's arithmetic: the lattice vectors (each robot's
+    terms summed in its partners' index order) and the controller's pair hook. Scalar, one lane at a
+    time: a robot has 0.1-2 neighbours, so the square root and the three divisions of a term are paid
+    for those pairs only."""
+    for i in range(n):
+        sensed[i] = 0
+    for i in range(n):
+        for w in range(bits.shape[0]):
+            word = bits[w, i, l]
+            while word != 0:
+                j = (w << 6) + trailing_zeros(word)
+                word &= word - 1
+                dx = X[j, l] - X[i, l]
+                dy = Y[j, l] - Y[i, l]
+                d2 = dx * dx + dy * dy
+                if d2 > 0.0:
+                    g = gain_over_d(math.sqrt(d2))
+                    gx = g * dx
+                    gy = g * dy
+                    lgx[i, l] += gx
+                    lgy[i, l] += gy
+                    lgx[j, l] -= gx
+                    lgy[j, l] -= gy
                 if HAS_PAIR:
-                    near[i, j, l] = m
+                    sense_pair(i, j, dx, dy, cs, sn, sensed, F, I, params)
+
+
+@nb.njit(**_CORE)
+def lattice_scale_lanes(n, L, cnt, lgx, lgy):
+    """The lattice vectors' scale, 1 + 1 / (neighbours), every lane."""
     for i in range(n):
         for l in range(L):
             c = cnt[i, l]
@@ -236,7 +270,7 @@ def world_of(B, r, l, fg, fhead, fnext, fcell, pend, grabs):
 
 
 @nb.njit(_nrt=False, **_JIT)
-def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, near, cell, ref, cand,
+def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, bits, cell, ref, cand,
                flag, rc2, acc, fg, fhead, fnext, fcell, pend, grabs, prof):  # fmt: skip
     """Steps ``step0 + 1 .. step0 + n_do`` of one group's lanes, without logging (module docstring). The
     profiling copy (``PROFILE``) sums each phase's cycles into ``prof`` (:data:`swarmkit.sim.kernels.P_HEAD`
@@ -257,7 +291,7 @@ def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, s
             headings_lanes(n, L, PSI, cs, sn)
         if PROFILE:
             t = K.lap(prof, K.P_HEAD, t)
-        sense_lanes(n, L, X, Y, cnt, lgx, lgy, near)
+        sense_lanes(n, L, X, Y, cnt, lgx, lgy, bits)
         if PROFILE:
             t = K.lap(prof, K.P_SWEEP, t)
             prof[K.P_ALL_ROBOT_STEPS] += n * L
@@ -265,6 +299,13 @@ def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, s
                 for i in range(n):
                     prof[K.P_NEIGHBOURS] += cnt[i, l]
             t = K.cycles()
+        for l in range(L):
+            Fl = FL[:, :, l]
+            Il = IL[:, :, l]
+            pairs_lane(n, l, X, Y, bits, lgx, lgy, cs[:, l], sn[:, l], sensed[:, l], Fl, Il, params)
+        lattice_scale_lanes(n, L, cnt, lgx, lgy)
+        if PROFILE:
+            t = K.lap(prof, K.P_SENSE, t)
         for l in range(L):
             r = runs[l]
             gm = B.gm[r]
@@ -280,18 +321,6 @@ def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, s
             csl = cs[:, l]
             snl = sn[:, l]
             sl = sensed[:, l]
-            for i in range(n):
-                sl[i] = 0
-            if HAS_PAIR:
-                for i in range(n):
-                    if cnt[i, l] > 0:
-                        for j in range(i + 1, n):
-                            if near[i, j, l]:
-                                dx = X[j, l] - X[i, l]
-                                dy = Y[j, l] - Y[i, l]
-                                sense_pair(i, j, dx, dy, csl, snl, sl, Fl, Il, params)
-            if PROFILE:
-                t = K.lap(prof, K.P_SENSE, t)
             RS = B.RS[r]
             begin_step(RS, acc[l], params)
             control(
@@ -373,7 +402,7 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
     lgx = np.zeros((n, L))
     lgy = np.zeros((n, L))
     sensed = np.zeros((n, L), np.int64)
-    near = np.zeros((n if HAS_PAIR else 0, n if HAS_PAIR else 0, L), np.bool_)
+    bits = np.zeros(((n + 63) // 64, n, L), np.int64)
     cell = np.zeros((2, n, L), np.int64)
     ref = np.zeros((2, n, L))
     cand = np.zeros((7, n, L))
@@ -403,7 +432,7 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
         first = step0 + done + 1
         block = min(n_do - done, K.LOG_EVERY - (first - 1) % K.LOG_EVERY)
         lanes_core(
-            block, first - 1, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, near, cell, ref,
+            block, first - 1, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, bits, cell, ref,
             cand, flag, rc2, acc, fg, fhead, fnext, fcell, pend, grabs, prof,
         )  # fmt: skip
         done += block
