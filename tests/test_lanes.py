@@ -146,7 +146,7 @@ def _noalias_arguments(fn, args, **drop) -> int:
 
 
 def _lane_loops():
-    """The sensing and kinematics lane loops of B1's lanes kernel, with arrays to call them on."""
+    """The sensing, kinematics and commit lane loops of B1's lanes kernel, with arrays to call them on."""
     case = get_case("B1")
     m = kernel(case.controller, case.fitness, lanes=True)
     n, L = 6, 16
@@ -154,12 +154,13 @@ def _lane_loops():
     i = lambda *s: np.zeros(s, np.int64)  # noqa: E731
     sense = (n, L, f(n, L), f(n, L), i(n, L), f(n, L), f(n, L), i(1, n, L))
     motion = (n, L, *(f(n, L) for _ in range(6)), f(2, n, L), i(2, n, L), f(L), f(7, n, L), i(n, L))
-    return [(m.sense_lanes, sense), (m.motion_lanes, motion)]
+    commit = (n, L, 20, *(f(n, L) for _ in range(7)), i(n, L), f(7, n, L), i(n, L))
+    return [(m.sense_lanes, sense), (m.motion_lanes, motion), (m.commit_lanes, commit)]
 
 
 @pytest.mark.skipif(not lanes.numba_tested(), reason="the lanes engine falls back on this numba")
 def test_lane_loops_compile_to_vector_code():
-    """The sensing and the kinematics must compile to SIMD code: a numba or LLVM change that makes them
+    """The sensing, the kinematics and the commit must compile to SIMD code: a numba or LLVM change that makes them
     scalar fails here rather than slowing every run down in silence. Their arrays' pointers must be
     marked ``noalias``: without, LLVM vectorises behind run-time overlap checks, which measured 1.4-2.2x
     slower for the sensing (docs/performance.md, "The lanes engine")."""

@@ -203,22 +203,37 @@ def commit_lanes(n, L, resync, X, Y, VX, VY, PSI, cs, sn, MOVING, cand, flag):
     rotated when ``resync`` > 1 (exactly recomputed where the turn is large: rare, and not vectorised)."""
     for i in range(n):
         for l in range(L):
+            # every load unconditional, then selects: a load under a condition stops LLVM's vectoriser
             hit = flag[i, l] == 2
-            dpsi = cand[4, i, l]
-            X[i, l] = X[i, l] if hit else cand[0, i, l]
-            Y[i, l] = Y[i, l] if hit else cand[1, i, l]
-            VX[i, l] = 0.0 if hit else cand[2, i, l]
-            VY[i, l] = 0.0 if hit else cand[3, i, l]
-            MOVING[i, l] = 0 if hit else MOVING[i, l]
-            if ORIENTED:
-                PSI[i, l] = PSI[i, l] if hit else PSI[i, l] + dpsi
-                if resync > 1:
-                    c = cs[i, l]
-                    s = sn[i, l]
-                    rc, rs = K.rotate(c, s, dpsi)
-                    turn = (not hit) and dpsi != 0.0
-                    cs[i, l] = rc if turn else c
-                    sn[i, l] = rs if turn else s
+            x = X[i, l]
+            y = Y[i, l]
+            moving = MOVING[i, l]
+            cx = cand[0, i, l]
+            cy = cand[1, i, l]
+            cvx = cand[2, i, l]
+            cvy = cand[3, i, l]
+            X[i, l] = x if hit else cx
+            Y[i, l] = y if hit else cy
+            VX[i, l] = 0.0 if hit else cvx
+            VY[i, l] = 0.0 if hit else cvy
+            MOVING[i, l] = 0 if hit else moving
+    if ORIENTED:
+        for i in range(n):
+            for l in range(L):
+                hit = flag[i, l] == 2
+                psi = PSI[i, l]
+                dpsi = cand[4, i, l]
+                PSI[i, l] = psi if hit else psi + dpsi
+    if ORIENTED and resync > 1:
+        for i in range(n):
+            for l in range(L):
+                c = cs[i, l]
+                s = sn[i, l]
+                dpsi = cand[4, i, l]
+                rc, rs = K.rotate(c, s, dpsi)
+                turn = (flag[i, l] != 2) & (dpsi != 0.0)
+                cs[i, l] = rc if turn else c
+                sn[i, l] = rs if turn else s
     if ORIENTED and resync > 1:
         for i in range(n):
             for l in range(L):
