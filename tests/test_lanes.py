@@ -160,8 +160,8 @@ def _lane_loops():
 
 @pytest.mark.skipif(not lanes.numba_tested(), reason="the lanes engine falls back on this numba")
 def test_lane_loops_compile_to_vector_code():
-    """The sensing, the kinematics and the commit must compile to SIMD code: a numba or LLVM change that makes them
-    scalar fails here rather than slowing every run down in silence. Their arrays' pointers must be
+    """The sensing, the kinematics and the commit must compile to SIMD code: a numba or LLVM change that
+    makes them scalar fails here rather than slowing every run down in silence. Their arrays' pointers must be
     marked ``noalias``: without, LLVM vectorises behind run-time overlap checks, which measured 1.4-2.2x
     slower for the sensing (docs/performance.md, "The lanes engine")."""
     for fn, args in _lane_loops():
