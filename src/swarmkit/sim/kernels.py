@@ -415,13 +415,18 @@ def respawn_item(rng, sbox, walls, n_walls, reach):
 
 
 # --- headings' cos and sin -----------------------------------------------------------------------------
-TRIG_SMALL = 0.05  # rad: heading steps below this rotate (cos, sin) by a Taylor series instead of cos/sin
+#: rad: heading steps below this rotate (cos, sin) by a Taylor series instead of cos/sin. Why 0.1: B's
+#: hardest turns (+-1 rad/s) step 0.05 rad, so at 0.05 a quarter of B's robot-steps at random policies paid
+#: for an exact cos and sin (10-18 % of B's step: docs/performance.md, "The lanes engine"); 0.1 also
+#: covers a lattice yaw term of up to 1 rad/s, and the series' truncation (2.8e-17) stays below an eighth
+#: of an ulp of 1.
+TRIG_SMALL = 0.1
 
 
 @nb.njit(inline="always", **_JIT)
 def rotate(c, s, d):
     """(cos, sin) of psi + d from those of psi, for |d| < TRIG_SMALL: Taylor series of cos d and sin d to
-    d^8 and d^9 (truncation below 3e-20), then a rotation. Why: cos and sin of every heading every step
+    d^8 and d^9 (truncation below 3e-17 at |d| = 0.1: d^10 / 10!), then a rotation. Why: cos and sin of every heading every step
     measured about a quarter of B's step cost; this is a few multiplications. It is not bit-identical to
     cos(psi + d): the engine uses it only when asked (``trig_resync`` > 1) and recomputes exactly every
     ``trig_resync`` steps, so the drift stays at rounding level (~1e-15)."""
