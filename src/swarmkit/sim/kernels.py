@@ -426,10 +426,10 @@ TRIG_SMALL = 0.1
 @nb.njit(inline="always", **_JIT)
 def rotate(c, s, d):
     """(cos, sin) of psi + d from those of psi, for |d| < TRIG_SMALL: Taylor series of cos d and sin d to
-    d^8 and d^9 (truncation below 3e-17 at |d| = 0.1: d^10 / 10!), then a rotation. Why: cos and sin of every heading every step
-    measured about a quarter of B's step cost; this is a few multiplications. It is not bit-identical to
-    cos(psi + d): the engine uses it only when asked (``trig_resync`` > 1) and recomputes exactly every
-    ``trig_resync`` steps, so the drift stays at rounding level (~1e-15)."""
+    d^8 and d^9 (truncation below 3e-17 at |d| = 0.1: d^10 / 10!), then a rotation. Why: cos and sin of
+    every heading every step measured about a quarter of B's step cost; this is a few multiplications. It is
+    not bit-identical to cos(psi + d): the engine uses it only when asked (``trig_resync`` > 1) and
+    recomputes exactly every ``trig_resync`` steps, so the drift stays at rounding level (~1e-15)."""
     d2 = d * d
     cd = 1.0 - d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40320.0))))
     sd = d * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0 - d2 * (1.0 / 362880.0)))))
