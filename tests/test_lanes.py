@@ -146,7 +146,8 @@ def _noalias_arguments(fn, args, **drop) -> int:
 
 
 def _lane_loops():
-    """The sensing, kinematics and commit lane loops of B1's lanes kernel, with arrays to call them on."""
+    """The sensing, wall-cell, kinematics and commit lane loops of B1's lanes kernel, with arrays to call
+    them on."""
     case = get_case("B1")
     m = kernel(case.controller, case.fitness, lanes=True)
     n, L = 6, 16
@@ -155,15 +156,18 @@ def _lane_loops():
     sense = (n, L, f(n, L), f(n, L), i(n, L), f(n, L), f(n, L), i(1, n, L))
     motion = (n, L, *(f(n, L) for _ in range(6)), f(2, n, L), i(2, n, L), f(L), f(7, n, L), i(n, L))
     commit = (n, L, 20, *(f(n, L) for _ in range(7)), i(n, L), f(7, n, L), i(n, L))
-    return [(m.sense_lanes, sense), (m.motion_lanes, motion), (m.commit_lanes, commit)]
+    grid = np.ones((5, L))
+    cells = (n, L, f(n, L), f(n, L), grid, np.arange(L), np.zeros((L, 3), np.int32), i(2, n, L))
+    loops = (m.sense_lanes, m.cells_lanes, m.motion_lanes, m.commit_lanes)
+    return list(zip(loops, (sense, cells, motion, commit), strict=True))
 
 
 @pytest.mark.skipif(not lanes.numba_tested(), reason="the lanes engine falls back on this numba")
 def test_lane_loops_compile_to_vector_code():
-    """The sensing, the kinematics and the commit must compile to SIMD code: a numba or LLVM change that
-    makes them scalar fails here rather than slowing every run down in silence. Their arrays' pointers must be
-    marked ``noalias``: without, LLVM vectorises behind run-time overlap checks, which measured 1.4-2.2x
-    slower for the sensing (docs/performance.md, "The lanes engine")."""
+    """The sensing, the wall cells, the kinematics and the commit must compile to SIMD code: a numba or
+    LLVM change that makes them scalar fails here rather than slowing every run down in silence. Their
+    arrays' pointers must be marked ``noalias``: without, LLVM vectorises behind run-time overlap checks,
+    which measured 1.4-2.2x slower for the sensing (docs/performance.md, "The lanes engine")."""
     for fn, args in _lane_loops():
         assert _packed_double_ops(fn, args) >= 5, fn.__name__
         marked = _noalias_arguments(fn, args)

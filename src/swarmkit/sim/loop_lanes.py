@@ -242,6 +242,28 @@ def commit_lanes(n, L, resync, X, Y, VX, VY, PSI, cs, sn, MOVING, cand, flag):
                     sn[i, l] = math.sin(PSI[i, l])
 
 
+@nb.njit(**_CORE)
+def cells_lanes(n, L, X, Y, gl, rows, cptr, cell):
+    """:func:`swarmkit.sim.kernels.cell_range` of every robot in every lane, branch-free: ``gl[:, l]`` is
+    lane ``l``'s wall grid (x0, y0, 1 / h, nx, ny), ``rows[l]`` its run's row of ``cptr``. The cell index is
+    taken of the clamped coordinates (the same cell inside the grid, a valid one outside, where the
+    result is -1 anyway), so that every lane's gather stays in bounds."""
+    for i in range(n):
+        for l in range(L):
+            fx = (X[i, l] - gl[0, l]) * gl[2, l]
+            fy = (Y[i, l] - gl[1, l]) * gl[2, l]
+            nx = gl[3, l]
+            ny = gl[4, l]
+            inside = (fx >= 0.0) & (fy >= 0.0) & (fx < nx) & (fy < ny)
+            ix = int(min(max(fx, 0.0), nx - 1.0))
+            iy = int(min(max(fy, 0.0), ny - 1.0))
+            c = iy * int(nx) + ix
+            a0 = cptr[rows[l], c]
+            a1 = cptr[rows[l], c + 1]
+            cell[0, i, l] = a0 if inside else -1
+            cell[1, i, l] = a1 if inside else -1
+
+
 @nb.njit(inline="always", **_JIT)
 def wall_kill(n, L, B, runs, X, Y, cell, cand, flag):
     """The look-ahead wall test of the flagged robots, one lane at a time: ``flag`` 2 where it hits."""
@@ -286,7 +308,7 @@ def world_of(B, r, l, fg, fhead, fnext, fcell, pend, grabs):
 
 @nb.njit(_nrt=False, **_JIT)
 def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, bits, cell, ref, cand,
-               flag, rc2, acc, fg, fhead, fnext, fcell, pend, grabs, prof):  # fmt: skip
+               flag, rc2, gl, acc, fg, fhead, fnext, fcell, pend, grabs, prof):  # fmt: skip
     """Steps ``step0 + 1 .. step0 + n_do`` of one group's lanes, without logging (module docstring). The
     profiling copy (``PROFILE``) sums each phase's cycles into ``prof`` (:data:`swarmkit.sim.kernels.P_HEAD`
     ...: the x-sort slot stays 0, the sweep slot is the lanes' sensing, the sense slot the pair hooks)."""
@@ -321,12 +343,7 @@ def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, s
         lattice_scale_lanes(n, L, cnt, lgx, lgy)
         if PROFILE:
             t = K.lap(prof, K.P_SENSE, t)
-        for l in range(L):
-            r = runs[l]
-            gm = B.gm[r]
-            cptr = B.cptr[r]
-            for i in range(n):
-                cell[0, i, l], cell[1, i, l] = K.cell_range(X[i, l], Y[i, l], gm, cptr)
+        cells_lanes(n, L, X, Y, gl, runs, B.cptr, cell)
         if PROFILE:
             t = K.lap(prof, K.P_CELL, t)
         for l in range(L):
@@ -423,6 +440,7 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
     cand = np.zeros((7, n, L))
     flag = np.zeros((n, L), np.int64)
     rc2 = np.empty(L)
+    gl = np.empty((5, L))
     acc = np.zeros((L, N_ACC))
     n_items = B.n_items
     fg = np.zeros((L, 5))
@@ -436,6 +454,8 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
     for l in range(L):
         r = runs[l]
         rc2[l] = B.gm[r, K.G_RCHECK2]
+        for k in range(5):
+            gl[k, l] = B.gm[r, K.G_X0 + k]
         for i in range(n):
             order[l, i] = i
         if n_items > 0:
@@ -448,7 +468,7 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
         block = min(n_do - done, K.LOG_EVERY - (first - 1) % K.LOG_EVERY)
         lanes_core(
             block, first - 1, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, bits, cell, ref,
-            cand, flag, rc2, acc, fg, fhead, fnext, fcell, pend, grabs, prof,
+            cand, flag, rc2, gl, acc, fg, fhead, fnext, fcell, pend, grabs, prof,
         )  # fmt: skip
         done += block
         stepno = step0 + done
