@@ -15,9 +15,9 @@ docs/performance.md, "The lanes engine").
 
 The phase table: the lanes kernel's profiling copy (:func:`swarmkit.sim.loop_lanes.profile_lanes`, the same
 loop with the time-stamp counter read between phases), at the largest lane count. Its phases: headings;
-sensing (all pairs, every lane: counts, lattice); wall cells; pair hooks (the per-lane scalar pass over the
-pairs in range, with the lane loop's own overhead); controller (begin_step and the controller on each lane's
-view); motion & walls (the three lane passes and the scalar wall tests); end & items.
+the in-range test (all pairs, every lane: counts and the partners' bit masks); the pairs in range (per lane,
+scalar: lattice terms and the pair hook); wall cells (every lane); controller (begin_step and the
+controller on each lane's view); motion & walls (the lane passes and the scalar wall tests); end & items.
 
 The PR-based policy: ``bench_phases.pr_policy`` (500 training runs, Model 2, the paper's S_des, exact).
 """

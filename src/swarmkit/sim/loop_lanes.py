@@ -9,17 +9,20 @@ so the rest of the package sees the batch's own ``[run, field, robot]`` arrays. 
 run over ``[robot, lane]`` rows with the lanes innermost, branch-free, so LLVM compiles them to SIMD code:
 
 - the headings' cos and sin;
-- sensing: every pair of robots tested in every lane at once (no x-sort: in a run of 10-30 robots a masked
-  all-pairs test is cheaper than a sorted sweep's branches), the counts and the lattice vectors summed in
-  robot-index order;
+- sensing, in two passes: every pair of robots tested in every lane at once (the squared distance against
+  the range; no x-sort: in a run of 10-30 robots a masked all-pairs test is cheaper than a sorted sweep's
+  branches), giving the counts and a bit mask of each robot's partners; then, one lane at a time, only the
+  pairs in range (0.1-2 neighbours per robot): their lattice terms (the square root and three divisions),
+  summed in robot-index order, and the controller's pair hook;
+- the wall-grid cell of every robot (a gather from the batch's cell pointers);
 - commands and kinematics, with the look-ahead wall test taken out of the lanes: a first pass computes the
   candidate motion and flags the robots whose look-ahead can meet a wall (their grid cell lists a wall, or
   they are outside the grid, or move farther than the cell lists reach), a scalar pass tests only those,
-  and a third pass commits.
+  and a commit pass (selects, no conditional loads) takes the motion and rotates the headings.
 
-The rare paths stay scalar, one lane at a time: the controller's pair hook (only for pairs in range), the
-controller itself (its decisions, draws and wall probes: it runs unchanged, on each lane's strided view of
-the fields), the wall tests, the items, the hooks and the logs.
+The rare paths stay scalar, one lane at a time: the pairs in range, the controller itself (its decisions,
+draws and wall probes: it runs unchanged, on each lane's strided view of the fields), the wall tests, the
+items, the hooks and the logs.
 
 Why the kernel is compiled with ``noalias``: without it LLVM must prove at run time that the rows a lane
 loop reads and writes do not overlap, gives up ("too many memory checks") and leaves the loops scalar.
@@ -311,7 +314,7 @@ def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, s
                flag, rc2, gl, acc, fg, fhead, fnext, fcell, pend, grabs, prof):  # fmt: skip
     """Steps ``step0 + 1 .. step0 + n_do`` of one group's lanes, without logging (module docstring). The
     profiling copy (``PROFILE``) sums each phase's cycles into ``prof`` (:data:`swarmkit.sim.kernels.P_HEAD`
-    ...: the x-sort slot stays 0, the sweep slot is the lanes' sensing, the sense slot the pair hooks)."""
+    ...: the x-sort slot stays 0, the sweep slot is the in-range test, the sense slot the pairs in range)."""
     L = runs.shape[0]
     X = FL[K.F_X]
     Y = FL[K.F_Y]
