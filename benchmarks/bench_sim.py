@@ -6,7 +6,8 @@ a baseline revision's scalar engine; give it ``--evo-runs 500``, a generation, s
 
 B-evo also shows the engine's optional heading rotation (``trig_resync=20``, bits-changing: without the
 option the engine takes the exact path; the evolutions use 20, ``evolution.trig_resync``, so that line is
-theirs).
+theirs; with ``--baseline`` it has the baseline's figure with the same option beside it, unless the
+revision has no such option).
 
 Evolution conditions (B-evo, the figure the evolution's wall time depends on): the fitness-only path
 (:func:`swarmkit.sim.fitness.simulate_fitness`, i.e. ``Batch(..., log=False)``), one thread, swarm sizes
@@ -132,11 +133,14 @@ def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None, engin
     best: dict[str, float] = {}
     best_base: dict[str, float] = {}
     best_rot: dict[str, float] = {}
+    best_base_rot: dict[str, float] = {}
     fit: dict[str, tuple[float, float]] = {}
     for _ in range(repeat):
         for k, (v, _f) in evo_throughput(cases, n_runs, resync=TRIG_RESYNC, engine=engine).items():
             best_rot[k] = max(best_rot.get(k, 0.0), v)
         if base_src is not None:
+            for k, (v, _f) in evo_throughput(cases, n_runs, base_src, resync=TRIG_RESYNC).items():
+                best_base_rot[k] = max(best_base_rot.get(k, 0.0), v)
             for k, (v, f) in evo_throughput(cases, n_runs, base_src).items():
                 best_base[k] = max(best_base.get(k, 0.0), v)
                 fit[k] = (f, fit.get(k, (f, f))[1])
@@ -170,12 +174,16 @@ def report_evo(cases: str, n_runs: int, repeat: int, baseline: str | None, engin
         if name in best_rot and name in best and name not in ("A",):  # A has no headings: no change there
             v = best_rot[name]
             target = EVO_TARGETS.get(name, best.get("A", v))
-            print(
+            line = (
                 f"B-evo {name:>2} with trig_resync={TRIG_RESYNC} (the evolutions' default; bits change, "
                 f"statistics do not): {v:.3g} "
                 f"robot-steps/s/core (ratio {v / target:.2f}, {'met' if v >= target else 'NOT met'}); "
                 f"x{v / best[name]:.2f} over the exact path"
             )
+            if name in best_base_rot:  # a baseline without the option ran its exact path: no line then
+                b = best_base_rot[name]
+                line += f"; baseline {baseline} with it {b:.3g}, speed-up x{v / b:.2f}"
+            print(line)
 
 
 def _against(name: str, v: float, targets: dict[str, float], measured: dict[str, float]) -> str:
