@@ -416,10 +416,10 @@ def respawn_item(rng, sbox, walls, n_walls, reach):
 
 # --- headings' cos and sin -----------------------------------------------------------------------------
 #: rad: heading steps below this rotate (cos, sin) by a Taylor series instead of cos/sin. Why 0.1: B's
-#: hardest turns (+-1 rad/s) step 0.05 rad, so at 0.05 a quarter of B's robot-steps at random policies paid
-#: for an exact cos and sin (10-18 % of B's step: docs/performance.md, "The lanes engine"); 0.1 also
-#: covers a lattice yaw term of up to 1 rad/s, and the series' truncation (2.8e-17) stays below an eighth
-#: of an ulp of 1.
+#: hardest turns (+-1 rad/s) step 0.05 rad, so at 0.05 a robot turning so paid for an exact cos and sin at
+#: every step where the lattice term's yaw did not oppose its turn; 0.1 covers a lattice yaw of up to
+#: 1 rad/s more, and the series' truncation (2.8e-17) stays below an eighth of an ulp of 1. Worth a few per
+#: cent of B's step (docs/performance.md, "The lanes engine", stage 2).
 TRIG_SMALL = 0.1
 
 
