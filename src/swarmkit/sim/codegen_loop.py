@@ -130,32 +130,35 @@ def _motion_out(b: BH.Behaviour) -> list[str]:
     if b.agent == "particle":
         out += ["_vx = _H0[_i]", "_vy = _H1[_i]"]
         if b.walls == "bounce":
+            # the probe only where the robot's cell lists a wall (or it is outside the grid): elsewhere it
+            # cannot hit, and its square root and divisions were most of a step's controller
             out += [
-                "_mag = _math.sqrt(_vx * _vx + _vy * _vy)",
-                "if _mag > 0.0:",
-                "    _ex = _K.BOUNCE_PROBE * _vx / _mag",
-                "    _ey = _K.BOUNCE_PROBE * _vy / _mag",
-                "else:",
-                "    _ex = _K.BOUNCE_PROBE",
-                "    _ey = 0.0",
                 "_a0 = cell[0, _i]",
-                "_hit = False",
-                "if _a0 < 0:",
-                "    _hit = _hits(_x, _y, _x + _ex, _y + _ey, _walls, _n_walls)",
-                "else:  # the probe (1.8 m) is shorter than the cell list's reach: the list is exact",
-                "    for _kw in range(_a0, cell[1, _i]):",
-                "        _wk = _cidx[_kw]",
-                "        if _cross(_x, _y, _x + _ex, _y + _ey, _walls[_wk, 0], _walls[_wk, 1], "
+                "if _a0 < 0 or cell[1, _i] > _a0:",
+                "    _mag = _math.sqrt(_vx * _vx + _vy * _vy)",
+                "    if _mag > 0.0:",
+                "        _ex = _K.BOUNCE_PROBE * _vx / _mag",
+                "        _ey = _K.BOUNCE_PROBE * _vy / _mag",
+                "    else:",
+                "        _ex = _K.BOUNCE_PROBE",
+                "        _ey = 0.0",
+                "    _hit = False",
+                "    if _a0 < 0:",
+                "        _hit = _hits(_x, _y, _x + _ex, _y + _ey, _walls, _n_walls)",
+                "    else:  # the probe (1.8 m) is shorter than the cell list's reach: the list is exact",
+                "        for _kw in range(_a0, cell[1, _i]):",
+                "            _wk = _cidx[_kw]",
+                "            if _cross(_x, _y, _x + _ex, _y + _ey, _walls[_wk, 0], _walls[_wk, 1], "
                 "_walls[_wk, 2], _walls[_wk, 3]):",
-                "            _hit = True",
-                "            break",
-                "if _hit:",
-                "    _theta = _K.TWO_PI * _sk_uniform(rng)",
-                "    _vx = _mag * _math.cos(_theta)",
-                "    _vy = _mag * _math.sin(_theta)",
-                "    _H0[_i] = _vx",
-                "    _H1[_i] = _vy",
-                "    _MOVING[_i] = 0",
+                "                _hit = True",
+                "                break",
+                "    if _hit:",
+                "        _theta = _K.TWO_PI * _sk_uniform(rng)",
+                "        _vx = _mag * _math.cos(_theta)",
+                "        _vy = _mag * _math.sin(_theta)",
+                "        _H0[_i] = _vx",
+                "        _H1[_i] = _vy",
+                "        _MOVING[_i] = 0",
             ]
         if b.lattice:
             out += ["ref[0, _i] = _LGX[_i] + _vx", "ref[1, _i] = _LGY[_i] + _vy"]
