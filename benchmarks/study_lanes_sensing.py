@@ -4,8 +4,8 @@ at lane counts 16, 32 and 64, spread out and aggregated.
 Run: ``python benchmarks/study_lanes_sensing.py`` (about a minute; one thread). Each form is a copy of
 stage 1's one-pass sensing of :mod:`swarmkit.sim.loop_lanes` (counts and lattice vectors of every pair of 15
 robots in every lane; stage 2 split it into an in-range test and a pass over the pairs in range,
-docs/performance.md): ``f64`` as stage 1 had it (three divisions), ``f64, 1 div`` the same term rewritten with one
-division, ``f32 pairs`` the pair arithmetic in float32 (positions stay float64: their differences are
+docs/performance.md): ``f64`` as stage 1 had it (three divisions), ``f64, 1 div`` the same term rewritten
+with one division, ``f32 pairs`` the pair arithmetic in float32 (positions stay float64: their differences are
 rounded to float32, 16 lanes per 512-bit vector instead of 8). Compiled twice, with the engine's options
 (``_noalias``, :mod:`swarmkit.sim.lanes`) and without it. Positions uniform in a 20 x 20 m square (0.3
 neighbours per robot, as random policies) or a 5 x 5 m one (4 neighbours, an aggregate); ns per robot-step,
