@@ -4,7 +4,8 @@
 #
 #   scripts/slurm-local.sh start    install what is missing, write the configuration, start the daemons
 #   scripts/slurm-local.sh status   what runs, and the node as SLURM sees it
-#   scripts/slurm-local.sh stop     stop the daemons this script started (and nothing else)
+#   scripts/slurm-local.sh stop     cancel the jobs left in its partition, then stop the daemons this script
+#                                   started (and nothing else)
 #
 # What runs: munged (authentication), a MariaDB server of its own (own data directory, socket and port
 # 127.0.0.1:$SLURM_LOCAL_DB_PORT), slurmdbd (accounting: the executor plugin reads job states with
@@ -276,9 +277,26 @@ start() {
     say "up: $(sinfo -h -o 'partition %P, %D node, %c CPUs, %m MB, %T')"
 }
 
+# Why cancel: slurmctld saves its job state and restores it at its next start, so a job left behind (a run
+# interrupted) would be pending again, in front of the next run's jobs, which then wait behind it.
+cancel_jobs() {
+    local i left
+    our_pid slurmctld >/dev/null || return 0
+    left=$(squeue -h -p "$PARTITION" -o %i 2>/dev/null | tr '\n' ' ') || return 0
+    [[ -n ${left// /} ]] || return 0
+    say "cancelling the jobs left in partition $PARTITION: $left"
+    scancel -p "$PARTITION" 2>/dev/null || true
+    for ((i = 0; i < 60; i++)); do
+        [[ -z $(squeue -h -p "$PARTITION" -o %i 2>/dev/null) ]] && return 0
+        sleep 0.5
+    done
+    say "still listed after 30 s: $(squeue -h -p "$PARTITION" -o '%i %T' | tr '\n' ' ')"
+}
+
 stop() {
     local name pid i
     if [[ ! -s $STARTED ]]; then say "nothing to stop (no daemon started by this script runs)"; return 0; fi
+    cancel_jobs
     for name in slurmd slurmctld slurmdbd mariadbd munged; do
         pid=$(our_pid "$name") || { forget "$name"; continue; }
         kill "$pid" 2>/dev/null || true
