@@ -82,7 +82,7 @@ def gain_over_d(d):
 def sense_lanes(n, L, X, Y, cnt, lgx, lgy, bits):
     """Which pairs are in range, every lane, branch-free: the counts, and in ``bits[w, i, l]`` bit ``j % 64``
     of word ``w = j // 64`` for every partner ``j > i`` of robot ``i`` (the pairs' own pass,
-    :func:`pairs_lanes`, visits only those). The test is the squared distance's, as the scalar engine's;
+    :func:`pairs_lane`, visits only those). The test is the squared distance's, as the scalar engine's;
     the square root and the divisions of the lattice term wait for the few pairs in range (the lattice
     vectors are zeroed here, summed there)."""
     r2 = K.SENSE_RANGE * K.SENSE_RANGE
