@@ -248,15 +248,16 @@ def commit_lanes(n, L, resync, X, Y, VX, VY, PSI, cs, sn, MOVING, cand, flag):
 @nb.njit(**_CORE)
 def cells_lanes(n, L, X, Y, gl, rows, cptr, cell):
     """:func:`swarmkit.sim.kernels.cell_range` of every robot in every lane, branch-free: ``gl[:, l]`` is
-    lane ``l``'s wall grid (x0, y0, 1 / h, nx, ny), ``rows[l]`` its run's row of ``cptr``. The cell index is
+    lane ``l``'s wall grid (its run's ``B.gm`` row: x0, y0, 1 / h, nx, ny, ...), ``rows[l]`` its run's row of
+    ``cptr``. The cell index is
     taken of the clamped coordinates (the same cell inside the grid, a valid one outside, where the
     result is -1 anyway), so that every lane's gather stays in bounds."""
     for i in range(n):
         for l in range(L):
-            fx = (X[i, l] - gl[0, l]) * gl[2, l]
-            fy = (Y[i, l] - gl[1, l]) * gl[2, l]
-            nx = gl[3, l]
-            ny = gl[4, l]
+            fx = (X[i, l] - gl[K.G_X0, l]) * gl[K.G_INVH, l]
+            fy = (Y[i, l] - gl[K.G_Y0, l]) * gl[K.G_INVH, l]
+            nx = gl[K.G_NX, l]
+            ny = gl[K.G_NY, l]
             inside = (fx >= 0.0) & (fy >= 0.0) & (fx < nx) & (fy < ny)
             ix = int(min(max(fx, 0.0), nx - 1.0))
             iy = int(min(max(fy, 0.0), ny - 1.0))
@@ -311,7 +312,7 @@ def world_of(B, r, l, fg, fhead, fnext, fcell, pend, grabs):
 
 @nb.njit(_nrt=False, **_JIT)
 def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, bits, cell, ref, cand,
-               flag, rc2, gl, acc, fg, fhead, fnext, fcell, pend, grabs, prof):  # fmt: skip
+               flag, gl, acc, fg, fhead, fnext, fcell, pend, grabs, prof):  # fmt: skip
     """Steps ``step0 + 1 .. step0 + n_do`` of one group's lanes, without logging (module docstring). The
     profiling copy (``PROFILE``) sums each phase's cycles into ``prof`` (:data:`swarmkit.sim.kernels.P_HEAD`
     ...: the x-sort slot stays 0, the sweep slot is the in-range test, the sense slot the pairs in range)."""
@@ -365,7 +366,7 @@ def lanes_core(n_do, step0, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, s
             )  # fmt: skip
             if PROFILE:
                 t = K.lap(prof, K.P_CONTROL, t)
-        motion_lanes(n, L, X, Y, VX, VY, cs, sn, ref, cell, rc2, cand, flag)
+        motion_lanes(n, L, X, Y, VX, VY, cs, sn, ref, cell, gl[K.G_RCHECK2], cand, flag)
         wall_kill(n, L, B, runs, X, Y, cell, cand, flag)
         commit_lanes(n, L, resync, X, Y, VX, VY, PSI, cs, sn, MOVING, cand, flag)
         if PROFILE:
@@ -442,8 +443,7 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
     ref = np.zeros((2, n, L))
     cand = np.zeros((7, n, L))
     flag = np.zeros((n, L), np.int64)
-    rc2 = np.empty(L)
-    gl = np.empty((5, L))
+    gl = np.empty((K.NG, L))  # every lane's wall grid (B.gm's rows), lanes innermost
     acc = np.zeros((L, N_ACC))
     n_items = B.n_items
     fg = np.zeros((L, 5))
@@ -456,9 +456,8 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
     parent = np.empty(n, np.int64)
     for l in range(L):
         r = runs[l]
-        rc2[l] = B.gm[r, K.G_RCHECK2]
-        for k in range(5):
-            gl[k, l] = B.gm[r, K.G_X0 + k]
+        for k in range(K.NG):
+            gl[k, l] = B.gm[r, k]
         for i in range(n):
             order[l, i] = i
         if n_items > 0:
@@ -471,7 +470,7 @@ def run_group(n_do, step0, resync, params, n, runs, B, do_log, prof):
         block = min(n_do - done, K.LOG_EVERY - (first - 1) % K.LOG_EVERY)
         lanes_core(
             block, first - 1, resync, params, n, runs, B, FL, IL, cnt, lgx, lgy, sensed, bits, cell, ref,
-            cand, flag, rc2, gl, acc, fg, fhead, fnext, fcell, pend, grabs, prof,
+            cand, flag, gl, acc, fg, fhead, fnext, fcell, pend, grabs, prof,
         )  # fmt: skip
         done += block
         stepno = step0 + done
