@@ -100,7 +100,7 @@ tiny: setup
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake -j$(JOBS) reproduce-paper --configfile config/test.yaml
 
 lint: setup
-	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff check src tests benchmarks scripts examples
 	PATH=$(abspath $(VENV))/bin:$$PATH $(VENV)/bin/snakemake --lint
 
 # Each benchmark at its smallest size (tests/test_benchmarks.py; minutes, so not in make test nor CI).

@@ -88,7 +88,9 @@ CASE = CaseStudy(
     state_labels=("agree", "disagree"),
     action_labels=("switch",),
     policy_kind="bernoulli",
-    policy_meaning="policy[s, 0] = P(switch to another opinion, one sensed around me if any | agree or disagree)",
+    policy_meaning=(
+        "policy[s, 0] = P(switch to another opinion, one sensed around me if any | agree or disagree)"
+    ),
     fitness=AGREEMENT,
     params={"decision_period": 41, "speed": 1.0},
     duration=200.0, train_max_robots=20, benchmark_robots=20, evolution_generations=20,

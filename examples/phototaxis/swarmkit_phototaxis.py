@@ -43,7 +43,13 @@ def in_the_light(swarm, run, params):
 LIGHT = Behaviour(
     name="light",
     agent="oriented",
-    params={"decision_period": None, "speed": None, "turn_rate": None, "bright_radius": None, "dim_radius": None},
+    params={
+        "decision_period": None,
+        "speed": None,
+        "turn_rate": None,
+        "bright_radius": None,
+        "dim_radius": None,
+    },
     local_state=local_state,
     act=act,
     walls="turn",
@@ -60,7 +66,9 @@ CASE = CaseStudy(
     state_labels=tuple(f"{band}/{side}" for band in ("bright", "dim", "dark") for side in ("ahead", "aside")),
     action_labels=("forward", "turn"),
     policy_kind="categorical",
-    policy_meaning="policy[s, a] = P(drive forward (a = 0) or turn on the spot (a = 1) | light band and side)",
+    policy_meaning=(
+        "policy[s, a] = P(drive forward (a = 0) or turn on the spot (a = 1) | light band and side)"
+    ),
     fitness=IN_THE_LIGHT,
     params={"decision_period": 41, "speed": 0.5, "turn_rate": 0.8, "bright_radius": 4.0, "dim_radius": 10.0},
     duration=100.0, train_max_robots=20, benchmark_robots=20, evolution_generations=20,
