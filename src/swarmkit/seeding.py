@@ -51,6 +51,21 @@ def run_streams(seq: np.random.SeedSequence) -> dict[str, np.random.SeedSequence
     return dict(zip(STREAMS, seq.spawn(len(STREAMS)), strict=True))
 
 
+def stream(seq: np.random.SeedSequence, role: str) -> np.random.SeedSequence:
+    """The child stream ``role`` of a run's seed sequence, alone: ``run_streams(seq)[role]`` for a sequence
+    that has spawned nothing yet, whatever ``seq`` has spawned.
+
+    Why: the engine and the planner need two or three of a run's five streams, and every
+    :class:`numpy.random.SeedSequence` costs a hash of its pool; building only those saves most of a
+    generation's set-up (500 runs, every generation of an evolution). It is the child ``spawn`` builds:
+    the same entropy, the spawn key extended by the role's index, the same pool size."""
+    try:
+        k = STREAMS.index(role)
+    except ValueError:
+        raise ValueError(f"unknown stream {role!r}; expected one of {', '.join(STREAMS)}") from None
+    return np.random.SeedSequence(seq.entropy, spawn_key=(*seq.spawn_key, k), pool_size=seq.pool_size)
+
+
 def rng(seq: np.random.SeedSequence) -> np.random.Generator:
     """A numpy Generator (PCG64) on a seed sequence."""
     return np.random.Generator(np.random.PCG64(seq))

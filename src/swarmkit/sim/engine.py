@@ -39,9 +39,9 @@ from swarmkit.sim.case import CaseStudy
 from swarmkit.sim.compose import kernel
 from swarmkit.sim.controller import function_name
 from swarmkit.sim.lanes import engine_name, groups
-from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate, named_field, validate_policy_for_engine
+from swarmkit.sim.layout import STEPS_PER_SECOND, allocate, named_field, validate_policy_for_engine
 
-__all__ = ["STEPS_PER_SECOND", "Batch", "BatchResult", "RunSpec", "_fresh", "validate_policy_for_engine"]
+__all__ = ["STEPS_PER_SECOND", "Batch", "BatchResult", "RunSpec", "validate_policy_for_engine"]
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from swarmkit.errors import SwarmkitError
-from swarmkit.seeding import engine_state, rng, run_streams
+from swarmkit.seeding import engine_state, rng, stream
 from swarmkit.sim import kernels as K
 from swarmkit.sim.case import CaseStudy, require_simulable
 from swarmkit.sim.compose import kernel
@@ -43,16 +43,6 @@ class RunLayout:
     n_steps: int
     n_items: int
     n_samples: int
-
-
-def _fresh(seq: np.random.SeedSequence) -> np.random.SeedSequence:
-    """A copy of ``seq`` that has spawned no children yet.
-
-    ``SeedSequence.spawn`` is stateful: if a caller already split the run's sequence (to draw its policy,
-    say), splitting the same object again would give *different* streams. Rebuilding it from its entropy and
-    spawn key makes the engine's streams a function of the run's seed alone.
-    """
-    return np.random.SeedSequence(seq.entropy, spawn_key=seq.spawn_key, pool_size=seq.pool_size)
 
 
 def validate_policy_for_engine(case: CaseStudy, policy: Any, where: str) -> np.ndarray:
@@ -89,6 +79,20 @@ def _arena_walls(arena: Any, where: str) -> np.ndarray:
     if not np.all(np.isfinite(walls)):
         raise SwarmkitError(f"{where}: arena walls have non-finite coordinates")
     return walls
+
+
+def _spawn_box(arena: Any, where: str) -> tuple[np.ndarray, float]:
+    """The arena's spawn box and reach, checked (and that it can sample spawn points)."""
+    try:
+        box = np.asarray(arena.spawn_box, dtype=np.float64).reshape(4)
+        reach = float(arena.reach)
+    except (AttributeError, TypeError, ValueError):
+        raise SwarmkitError(f"{where}: arena needs a spawn_box (4 numbers) and a reach") from None
+    if not (np.all(np.isfinite(box)) and box[0] <= box[1] and box[2] <= box[3] and reach > 0):
+        raise SwarmkitError(f"{where}: arena spawn_box={tuple(box)} / reach={reach} are not valid")
+    if not callable(getattr(arena, "sample_points", None)):
+        raise SwarmkitError(f"{where}: arena has no sample_points(rng, n) method (see swarmkit.sim.arenas)")
+    return box, reach
 
 
 def named_field(controller: Any, arrays: K.Arrays, name: str) -> np.ndarray:
@@ -138,13 +142,18 @@ def allocate(
     n_runs = len(runs)
     n_arr = np.zeros(n_runs, np.int64)
     walls_list = []
+    # An arena is immutable and most runs share one (an evolution's 500 runs, a dataset's shard), so its
+    # walls are read and checked once per arena object, not per run.
+    arena_walls: dict[int, np.ndarray] = {}
     for r, spec in enumerate(runs):
         where = f"run {r}"
         n = spec.n_robots
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
             raise SwarmkitError(f"{where}: n_robots={n!r} must be a whole number >= 1")
         n_arr[r] = n
-        walls_list.append(_arena_walls(spec.arena, where))
+        if id(spec.arena) not in arena_walls:
+            arena_walls[id(spec.arena)] = _arena_walls(spec.arena, where)
+        walls_list.append(arena_walls[id(spec.arena)])
     max_n = int(n_arr.max())
     n_items = controller.n_items(params)
     ni_alloc = max(n_items, 1)
@@ -169,9 +178,13 @@ def allocate(
 
     grids: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     run_grids = []
+    arena_box: dict[int, tuple[np.ndarray, float]] = {}
+    last_policy: tuple[Any, np.ndarray] | None = None  # consecutive runs often share one policy object
     for r, spec in enumerate(runs):
         where = f"run {r}"
-        policy[r, :] = validate_policy_for_engine(case, spec.policy, where)
+        if last_policy is None or last_policy[0] is not spec.policy:
+            last_policy = (spec.policy, validate_policy_for_engine(case, spec.policy, where))
+        policy[r, :] = last_policy[1]
         walls = walls_list[r]
         walls_arr[r, : len(walls)] = walls
         n_walls[r] = len(walls)
@@ -179,23 +192,12 @@ def allocate(
         if key not in grids:
             grids[key] = wall_grid(walls)
         run_grids.append(grids[key])
-        try:
-            box = np.asarray(spec.arena.spawn_box, dtype=np.float64).reshape(4)
-            reach = float(spec.arena.reach)
-        except (AttributeError, TypeError, ValueError):
-            raise SwarmkitError(f"{where}: arena needs a spawn_box (4 numbers) and a reach") from None
-        if not (np.all(np.isfinite(box)) and box[0] <= box[1] and box[2] <= box[3] and reach > 0):
-            raise SwarmkitError(f"{where}: arena spawn_box={tuple(box)} / reach={reach} are not valid")
-        sbox[r] = box
-        reach_arr[r] = reach
+        if id(spec.arena) not in arena_box:
+            arena_box[id(spec.arena)] = _spawn_box(spec.arena, where)
+        sbox[r], reach_arr[r] = arena_box[id(spec.arena)]
         if not isinstance(spec.seed, np.random.SeedSequence):
             raise SwarmkitError(f"{where}: seed must be a numpy SeedSequence (see swarmkit.seeding.run_seed)")
-        if not callable(getattr(spec.arena, "sample_points", None)):
-            raise SwarmkitError(
-                f"{where}: arena has no sample_points(rng, n) method (see swarmkit.sim.arenas)"
-            )
-        streams = run_streams(_fresh(spec.seed))
-        spawn = rng(streams["spawn"])
+        spawn = rng(stream(spec.seed, "spawn"))
         n = int(n_arr[r])
         pts = np.asarray(spec.arena.sample_points(spawn, n), dtype=np.float64)
         if pts.shape != (n, 2):
@@ -206,7 +208,7 @@ def allocate(
         if n_items:
             placed = np.asarray(spec.arena.sample_points(spawn, n_items), dtype=np.float64)
             items[r, :, :n_items] = placed.T
-        rngs[r] = engine_state(streams["engine"])
+        rngs[r] = engine_state(stream(spec.seed, "engine"))
 
     max_cells = max(len(g[1]) for g in run_grids)
     max_nnz = max(1, max(len(g[2]) for g in run_grids))

@@ -53,20 +53,23 @@ class ArenaSource:
         self.spec = str(spec)
         self._fixed: Any = None
 
-    def get(self, rng: np.random.Generator) -> Any:
+    def get(self, rng: np.random.Generator | Callable[[], np.random.Generator]) -> Any:
+        """Run's arena: drawn from ``rng`` for ``random``, else the shared one. ``rng`` may be a function
+        that makes the generator, called only when one is drawn (most runs of a fixed arena need none)."""
         from swarmkit.sim.arenas import make_arena
 
-        if self.spec == "random":
-            return make_arena(self.spec, rng)
-        if self._fixed is None:
-            self._fixed = make_arena(self.spec, rng)
+        if self.spec == "random" or self._fixed is None:
+            arena = make_arena(self.spec, rng() if callable(rng) else rng)
+            if self.spec == "random":
+                return arena
+            self._fixed = arena
         return self._fixed
 
 
 def random_policy(case: Any, root_seed: int, dataset: str, run_index: int) -> np.ndarray:
     """The random policy of run ``run_index`` of a dataset (its ``policy`` stream)."""
-    streams = seeding.run_streams(seeding.run_seed(root_seed, case.name, dataset, run_index))
-    return case.random_policy(seeding.rng(streams["policy"]))
+    seq = seeding.run_seed(root_seed, case.name, dataset, run_index)
+    return case.random_policy(seeding.rng(seeding.stream(seq, "policy")))
 
 
 def plan(
@@ -93,17 +96,16 @@ def plan(
     lo, hi = int(robots[0]), int(robots[1])
     specs = []
     for j in run_ids:
-        streams = seeding.run_streams(seeding.run_seed(root_seed, case.name, dataset, j))
-        n = int(seeding.rng(streams["swarm_size"]).integers(lo, hi + 1))
+        # only the streams this run needs (seeding.stream: no spawn, so the engine gets the same sequence)
+        seq = seeding.run_seed(root_seed, case.name, dataset, j)
+        n = int(seeding.rng(seeding.stream(seq, "swarm_size")).integers(lo, hi + 1))
         if policy is None:
-            pol = case.random_policy(seeding.rng(streams["policy"]))
+            pol = case.random_policy(seeding.rng(seeding.stream(seq, "policy")))
         elif callable(policy):
             pol = policy(int(j))
         else:
             pol = policy
-        world = source.get(seeding.rng(streams["arena"]))
-        # A fresh SeedSequence for the engine: spawn() is stateful, and the one above has spawned already.
-        seq = seeding.run_seed(root_seed, case.name, dataset, j)
+        world = source.get(lambda seq=seq: seeding.rng(seeding.stream(seq, "arena")))
         specs.append(RunSpec(n_robots=n, policy=pol, arena=world, seed=seq))
     return specs
 

@@ -53,11 +53,11 @@ import numpy as np
 
 from swarmkit.errors import SwarmkitError
 from swarmkit.seeding import rng as make_rng
-from swarmkit.seeding import run_streams
+from swarmkit.seeding import stream
 from swarmkit.sim import kernels as K
 from swarmkit.sim.case import CaseStudy
 from swarmkit.sim.engine import BatchResult, check_run_time
-from swarmkit.sim.layout import STEPS_PER_SECOND, _fresh, allocate, named_field
+from swarmkit.sim.layout import STEPS_PER_SECOND, allocate, named_field
 
 #: Disc radius of a robot [m] (the original draws a robot as a disc of radius ``scale`` = 0.2 m).
 ROBOT_RADIUS = 0.2
@@ -239,7 +239,7 @@ class RigidRun:
             self._F[K.F_Y, :n],
             spec.arena,
             self._walls[:nw],
-            run_streams(_fresh(spec.seed))["spawn"],
+            stream(spec.seed, "spawn"),
         )
         self._U = np.zeros((3, n))  # the controllers' commands of a step: ux, uy, dpsi per robot
         self._parent = np.empty(n, np.int64)
