@@ -37,6 +37,11 @@ SMALLEST = [
     ),
     ("bench_evolve.py", ["--cases", "A", "--generations", "1", "--skip-hybrid"], None),
     (
+        "bench_generation.py",
+        ["--cases", "A", "--generations", "1", "--repeat", "1", "--population", "4"],
+        "outside the engine",
+    ),
+    (
         "bench_phases.py",
         ["--cases", "A", "--runs", "2", "--repeat", "1", "--duration", "5", "--train-runs", "4"],
         "sum of the phases",
