@@ -94,7 +94,13 @@ def child(case: str, variant: str, generations: int, population: int, src: str |
         env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
         env.pop("SWARMKIT_CASE_MODULES", None)
     argv = [sys.executable, "-c", _CHILD, case, variant, str(generations), str(population)]
-    proc = subprocess.run(argv, env=env, capture_output=True, text=True, check=True)
+    proc = subprocess.run(argv, env=env, capture_output=True, text=True, check=False)
+    if proc.returncode != 0:
+        tree = "this tree" if src is None else f"the baseline's tree ({src})"
+        raise SystemExit(
+            f"bench_generation: {case} {variant} failed in {tree} (exit {proc.returncode}); its last "
+            f"lines:\n{proc.stderr.strip()[-2000:]}"
+        )
     return json.loads(proc.stdout.splitlines()[-1])
 
 
@@ -116,13 +122,29 @@ def row(label: str, t: dict[str, float]) -> str:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--cases", nargs="+", default=["A", "B1", "B2", "C"])
-    ap.add_argument("--variants", nargs="+", default=["standard", "model-based"])
+    ap.add_argument(
+        "--cases", nargs="+", default=["A", "B1", "B2", "C"], help="cases (default: the paper's four)"
+    )
+    ap.add_argument(
+        "--variants",
+        nargs="+",
+        default=["standard", "model-based"],
+        choices=["standard", "model-based"],
+        help="evolution variants (default: both)",
+    )
     ap.add_argument("--generations", type=int, default=4, help="generations timed per child (default 4)")
     ap.add_argument("--repeat", type=int, default=3, help="children per tree; best of (default 3)")
     ap.add_argument("--population", type=int, default=100, help="individuals (default 100: the paper's)")
     ap.add_argument("--baseline", metavar="REF", help="also measure git revision REF, alternating")
     args = ap.parse_args()
+    from swarmkit.cases import get_case
+    from swarmkit.errors import SwarmkitError
+
+    for case in args.cases:  # a typo is named before any child starts
+        try:
+            get_case(case)
+        except SwarmkitError as err:
+            ap.error(str(err))
     base_src = _baseline_src(args.baseline) if args.baseline else None
     from bench_phases import cpu_name
 
