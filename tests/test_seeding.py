@@ -1,4 +1,4 @@
-"""The seeding contract's child streams: one stream alone is the one ``run_streams`` gives."""
+"""The seeding contract's child streams: each is the child numpy's ``spawn`` gives a fresh sequence."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ from swarmkit import seeding
 )
 def test_one_stream_is_the_child_run_streams_gives(root: int, run: int, spawned: int, role: str) -> None:
     fresh = seeding.run_seed(root, "B1", "train", run)
-    expected = seeding.run_streams(fresh)[role].generate_state(8)
+    expected = fresh.spawn(len(seeding.STREAMS))[seeding.STREAMS.index(role)].generate_state(8)
     used = seeding.run_seed(root, "B1", "train", run)
     used.spawn(spawned)  # a sequence that has spawned already: stream() does not depend on it
     got = seeding.stream(used, role)

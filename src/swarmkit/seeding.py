@@ -47,18 +47,19 @@ def int_seed(seq: np.random.SeedSequence) -> int:
 
 
 def run_streams(seq: np.random.SeedSequence) -> dict[str, np.random.SeedSequence]:
-    """The named child streams of a run's seed sequence (see :data:`STREAMS`)."""
-    return dict(zip(STREAMS, seq.spawn(len(STREAMS)), strict=True))
+    """The named child streams of a run's seed sequence (see :data:`STREAMS` and :func:`stream`)."""
+    return {role: stream(seq, role) for role in STREAMS}
 
 
 def stream(seq: np.random.SeedSequence, role: str) -> np.random.SeedSequence:
-    """The child stream ``role`` of a run's seed sequence, alone: ``run_streams(seq)[role]`` for a sequence
-    that has spawned nothing yet, whatever ``seq`` has spawned.
+    """The child stream ``role`` of a run's seed sequence: the child ``seq.spawn`` gives in that role's
+    place on a sequence that has spawned nothing yet (the same entropy, the spawn key extended by the
+    role's index, the same pool size), whatever ``seq`` has spawned, and without spawning.
 
-    Why: the engine and the planner need two or three of a run's five streams, and every
-    :class:`numpy.random.SeedSequence` costs a hash of its pool; building only those saves most of a
-    generation's set-up (500 runs, every generation of an evolution). It is the child ``spawn`` builds:
-    the same entropy, the spawn key extended by the role's index, the same pool size."""
+    Why stateless: ``spawn`` counts its children, so a second split of the same object would give other
+    streams; a run's streams must be a function of its seed alone. Why one at a time: every
+    :class:`numpy.random.SeedSequence` costs a hash of its pool, and the planner and the engine need two or
+    three of a run's five streams (500 runs in every generation of an evolution)."""
     try:
         k = STREAMS.index(role)
     except ValueError:

@@ -487,9 +487,7 @@ def animate_run(
     streams = seeding.run_streams(seq)
     matrix, policy_text = _resolve_policy(study, policy, streams)
     world = make_arena(arena, seeding.rng(streams["arena"]))
-    # A fresh sequence for the engine: spawn() above was stateful (the engine rebuilds it anyway).
-    fresh = seeding.run_seed(int(seed), study.name, dataset, int(run))
-    frames = simulate_frames(study, matrix, world, int(robots), duration, fresh)
+    frames = simulate_frames(study, matrix, world, int(robots), duration, seq)
     arena_text = world.name if world.name in ("square20", "square10", "random") else Path(world.name).name
     title = (
         f"Case {study.name}: {study.title}  ·  {robots} robots  ·  arena {arena_text}  ·  {policy_text}"

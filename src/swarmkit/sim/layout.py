@@ -141,19 +141,19 @@ def allocate(
 
     n_runs = len(runs)
     n_arr = np.zeros(n_runs, np.int64)
-    walls_list = []
     # An arena is immutable and most runs share one (an evolution's 500 runs, a dataset's shard), so its
-    # walls are read and checked once per arena object, not per run.
-    arena_walls: dict[int, np.ndarray] = {}
+    # walls, spawn box and reach are read and checked once per arena object, not per run.
+    arena_of: dict[int, tuple[np.ndarray, np.ndarray, float]] = {}
+    run_arenas = []
     for r, spec in enumerate(runs):
         where = f"run {r}"
         n = spec.n_robots
         if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 1:
             raise SwarmkitError(f"{where}: n_robots={n!r} must be a whole number >= 1")
         n_arr[r] = n
-        if id(spec.arena) not in arena_walls:
-            arena_walls[id(spec.arena)] = _arena_walls(spec.arena, where)
-        walls_list.append(arena_walls[id(spec.arena)])
+        if id(spec.arena) not in arena_of:
+            arena_of[id(spec.arena)] = (_arena_walls(spec.arena, where), *_spawn_box(spec.arena, where))
+        run_arenas.append(arena_of[id(spec.arena)])
     max_n = int(n_arr.max())
     n_items = controller.n_items(params)
     ni_alloc = max(n_items, 1)
@@ -168,7 +168,7 @@ def allocate(
     # per-robot counts: 0 robots when off (the kernel then skips them; one compiled version serves both)
     n_rc = max_n if robot_counts else 0
     rcounts = np.zeros((n_runs, n_rc, case.n_actions + 1, case.n_states, case.n_states), np.int64)
-    max_walls = max(1, max(len(w) for w in walls_list))
+    max_walls = max(1, max(len(a[0]) for a in run_arenas))
     walls_arr = np.zeros((n_runs, max_walls, 4))
     n_walls = np.zeros(n_runs, np.int64)
     sbox = np.zeros((n_runs, 4))
@@ -178,23 +178,19 @@ def allocate(
 
     grids: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     run_grids = []
-    arena_box: dict[int, tuple[np.ndarray, float]] = {}
     last_policy: tuple[Any, np.ndarray] | None = None  # consecutive runs often share one policy object
     for r, spec in enumerate(runs):
         where = f"run {r}"
         if last_policy is None or last_policy[0] is not spec.policy:
             last_policy = (spec.policy, validate_policy_for_engine(case, spec.policy, where))
         policy[r, :] = last_policy[1]
-        walls = walls_list[r]
+        walls, sbox[r], reach_arr[r] = run_arenas[r]
         walls_arr[r, : len(walls)] = walls
         n_walls[r] = len(walls)
         key = walls.tobytes()
         if key not in grids:
             grids[key] = wall_grid(walls)
         run_grids.append(grids[key])
-        if id(spec.arena) not in arena_box:
-            arena_box[id(spec.arena)] = _spawn_box(spec.arena, where)
-        sbox[r], reach_arr[r] = arena_box[id(spec.arena)]
         if not isinstance(spec.seed, np.random.SeedSequence):
             raise SwarmkitError(f"{where}: seed must be a numpy SeedSequence (see swarmkit.seeding.run_seed)")
         spawn = rng(stream(spec.seed, "spawn"))

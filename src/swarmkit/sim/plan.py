@@ -53,16 +53,16 @@ class ArenaSource:
         self.spec = str(spec)
         self._fixed: Any = None
 
-    def get(self, rng: np.random.Generator | Callable[[], np.random.Generator]) -> Any:
-        """Run's arena: drawn from ``rng`` for ``random``, else the shared one. ``rng`` may be a function
-        that makes the generator, called only when one is drawn (most runs of a fixed arena need none)."""
+    def get(self, make_rng: Callable[[], np.random.Generator]) -> Any:
+        """A run's arena: drawn from ``make_rng()`` (its ``arena`` stream) for ``random``, else the shared
+        one. A function, not a generator, so that the runs of a fixed arena, which draw nothing, build
+        none."""
         from swarmkit.sim.arenas import make_arena
 
-        if self.spec == "random" or self._fixed is None:
-            arena = make_arena(self.spec, rng() if callable(rng) else rng)
-            if self.spec == "random":
-                return arena
-            self._fixed = arena
+        if self.spec == "random":
+            return make_arena(self.spec, make_rng())
+        if self._fixed is None:
+            self._fixed = make_arena(self.spec, make_rng())
         return self._fixed
 
 

@@ -212,9 +212,8 @@ def simulate_dataset(
     arenas = ArenaSource(str(arena))
     # Build (and so validate) the arena of the first run now, before any file is created.
     first = run_ids[0] if len(run_ids) else 0
-    arenas.get(
-        seeding.rng(seeding.run_streams(seeding.run_seed(root_seed, study.name, dataset, first))["arena"])
-    )
+    first_seq = seeding.run_seed(root_seed, study.name, dataset, first)
+    arenas.get(lambda: seeding.rng(seeding.stream(first_seq, "arena")))
     out_dir = Path(out)
     if out_dir.exists() and not out_dir.is_dir():
         raise SwarmkitError(
